@@ -1,0 +1,56 @@
+cmake_minimum_required(VERSION 3.25)
+project(nanostage VERSION 0.1.0 LANGUAGES C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+add_compile_options(-Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
+
+# --- dependencies, as Debian 12 ships them ----------------------------------
+find_package(SUNDIALS 6.4 REQUIRED CONFIG)
+find_package(Lua 5.4 EXACT REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1>=0.2.5)
+find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
+find_library(KLU_LIBRARY klu REQUIRED)
+find_path(UDUNITS2_INCLUDE_DIR udunits2.h REQUIRED)
+find_library(UDUNITS2_LIBRARY udunits2 REQUIRED)
+find_library(LAPACKE_LIBRARY lapacke REQUIRED)
+find_library(M_LIBRARY m REQUIRED)
+
+# --- kernel: the numerical core (no Lua, YAML or file I/O) -------------------
+file(GLOB NS_KERNEL_SOURCES CONFIGURE_DEPENDS kernel/src/*.c)
+add_library(ns_kernel STATIC ${NS_KERNEL_SOURCES})
+target_include_directories(ns_kernel PUBLIC kernel/include PRIVATE ${KLU_INCLUDE_DIR})
+target_link_libraries(ns_kernel PUBLIC
+  SUNDIALS::cvodes_shared SUNDIALS::arkode_shared SUNDIALS::kinsol_shared
+  SUNDIALS::sunlinsolklu_shared SUNDIALS::sunlinsoldense_shared
+  SUNDIALS::sunmatrixsparse_shared SUNDIALS::sunmatrixdense_shared
+  SUNDIALS::nvecserial_shared ${KLU_LIBRARY} ${LAPACKE_LIBRARY} ${M_LIBRARY})
+target_compile_definitions(ns_kernel PUBLIC NS_VERSION="${PROJECT_VERSION}")
+
+# --- Lua glue: the nanostage.core module and the nanostage host -------------
+file(GLOB NS_LUA_SOURCES CONFIGURE_DEPENDS lua/*.c)
+list(REMOVE_ITEM NS_LUA_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/lua/main.c)
+add_library(ns_lua OBJECT ${NS_LUA_SOURCES})
+target_include_directories(ns_lua PUBLIC lua ${LUA_INCLUDE_DIR} ${UDUNITS2_INCLUDE_DIR})
+target_link_libraries(ns_lua PUBLIC ns_kernel PkgConfig::YAML ${UDUNITS2_LIBRARY})
+
+# nanostage/core.so, for `require "nanostage"` from a stock lua5.4 (which owns the VM)
+add_library(ns_core_module MODULE $<TARGET_OBJECTS:ns_lua>)
+target_link_libraries(ns_core_module PRIVATE ns_lua)
+set_target_properties(ns_core_module PROPERTIES PREFIX "" OUTPUT_NAME core
+  LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/nanostage)
+
+# the nanostage host: Lua 5.4 embedded, the package preloaded
+add_executable(nanostage lua/main.c $<TARGET_OBJECTS:ns_lua>)
+target_link_libraries(nanostage PRIVATE ns_lua ${LUA_LIBRARIES})
+target_compile_definitions(nanostage PRIVATE NS_SOURCE_ROOT="${CMAKE_CURRENT_SOURCE_DIR}")
+
+# --- tests ------------------------------------------------------------------
+enable_testing()
+add_subdirectory(tests)

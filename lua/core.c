@@ -1,0 +1,14 @@
+/* The nanostage.core Lua module: the kernel and the I/O helpers, as one table. */
+#include "ns_lua.h"
+
+int luaopen_nanostage_core(lua_State* L)
+{
+  lua_newtable(L);
+  nslua_register_yaml(L);
+  nslua_register_units(L);
+  nslua_register_kernel(L);
+  nslua_register_fs(L);
+  lua_pushliteral(L, NS_VERSION);
+  lua_setfield(L, -2, "version");
+  return 1;
+}

@@ -1,0 +1,17 @@
+/* The Lua glue's internal interface: each part registers its functions into
+ * the nanostage.core table that is on top of the stack. */
+#ifndef NS_LUA_H
+#define NS_LUA_H
+
+#include <lauxlib.h>
+#include <lua.h>
+
+void nslua_register_yaml(lua_State* L);   /* yaml.c: load_yaml */
+void nslua_register_units(lua_State* L);  /* units.c: units_* */
+void nslua_register_kernel(lua_State* L); /* kernel.c: model, run, ... */
+void nslua_register_fs(lua_State* L);     /* fs.c: fs_* (directories, atomic writes) */
+
+/* luaopen for "nanostage.core" (core.c). */
+int luaopen_nanostage_core(lua_State* L);
+
+#endif
