@@ -158,7 +158,7 @@ int ns_trajectory_build(ns_trajectory* tr, const ns_segment* seg, int n, double 
     if (rc) return rc;
   }
 
-  memcpy(tr->seg, seg, (size_t)n * sizeof *seg);
+  if (n > 0) memcpy(tr->seg, seg, (size_t)n * sizeof *seg);
   tr->nseg = n;
   tr->t_pe_s = t_pe_s;
 

@@ -1,0 +1,200 @@
+/* Phase metrics: statistics by phase group, moving average and std over scan_work, settling time. */
+#include "ns_metrics.h"
+
+#include <math.h>
+#include <stddef.h>
+
+const char* ns_group_name(ns_group g)
+{
+  switch (g) {
+  case NS_GROUP_SCA: return "Sca";
+  case NS_GROUP_SCW: return "Scw";
+  case NS_GROUP_ST: return "St";
+  case NS_GROUP_PE: return "PE";
+  case NS_GROUP_SB: return "SB";
+  case NS_GROUP_SS: return "SS";
+  case NS_GROUP_AL: return "AL";
+  default: return "?";
+  }
+}
+
+int ns_group_contains(ns_group g, ns_phase p)
+{
+  if ((int)p < 0 || p >= NS_PHASE_COUNT) return 0;
+  switch (g) {
+  case NS_GROUP_SCA: return p == NS_PHASE_SCAN_ACCEL || p == NS_PHASE_SCAN_DECEL;
+  case NS_GROUP_SCW: return p == NS_PHASE_SCAN_WORK;
+  case NS_GROUP_ST: return p == NS_PHASE_STEP;
+  case NS_GROUP_PE: return p == NS_PHASE_SETTLE;
+  case NS_GROUP_SS:
+    return p == NS_PHASE_SCAN_ACCEL || p == NS_PHASE_SCAN_WORK || p == NS_PHASE_SCAN_DECEL || p == NS_PHASE_STEP;
+  case NS_GROUP_AL: return 1;
+  case NS_GROUP_SB:
+  default: return 0;
+  }
+}
+
+/* whether sample i is selected for group g (SB handled by the caller) */
+static int selected(const unsigned char* phase, int i, ns_group g)
+{
+  if (g == NS_GROUP_AL) return 1;
+  return phase ? ns_group_contains(g, (ns_phase)phase[i]) : 0;
+}
+
+/* the statistics over the selected samples; SB is not handled here */
+static void stats_select(const double* x, const unsigned char* phase, int n, ns_group g, int all, ns_stats* out)
+{
+  /* first pass: count, extremes, sum */
+  int m = 0, finite = 1;
+  double mn = INFINITY, mx = -INFINITY, sum = 0.0;
+  for (int i = 0; i < n; i++) {
+    if (!all && !selected(phase, i, g)) continue;
+    double v = x[i];
+    if (!isfinite(v)) finite = 0;
+    m++;
+    if (v < mn) mn = v;
+    if (v > mx) mx = v;
+    sum += v;
+  }
+  out->n = m;
+  if (m == 0 || !finite) {
+    out->min = out->max = out->maxabs = out->p2p = out->mean = out->std = out->rms = NAN;
+    return;
+  }
+  double mean = sum / m;
+
+  /* second pass: deviations from the mean (with the rounding correction of
+   * the corrected two-pass algorithm) and the scaled mean square */
+  double maxabs = fmax(fabs(mn), fabs(mx));
+  double sd = 0.0, sd2 = 0.0, sq = 0.0;
+  for (int i = 0; i < n; i++) {
+    if (!all && !selected(phase, i, g)) continue;
+    double d = x[i] - mean;
+    sd += d;
+    sd2 += d * d;
+    if (maxabs > 0) {
+      double r = x[i] / maxabs;
+      sq += r * r;
+    }
+  }
+  mean += sd / m;
+  double var = (sd2 - sd * sd / m) / m;
+  out->min = mn;
+  out->max = mx;
+  out->maxabs = maxabs;
+  out->p2p = mx - mn;
+  out->mean = mean;
+  out->std = sqrt(fmax(var, 0.0));
+  out->rms = maxabs > 0 ? maxabs * sqrt(sq / m) : 0.0;
+}
+
+void ns_stats_compute(const double* x, int n, ns_stats* out)
+{
+  stats_select(x, NULL, x ? n : 0, NS_GROUP_AL, 1, out);
+}
+
+void ns_stats_group(const double* x, const unsigned char* phase, int n, ns_group g, ns_stats* out)
+{
+  if (!x || n < 0) n = 0;
+  if (g == NS_GROUP_SB) {
+    stats_select(x, NULL, n > 0 ? 1 : 0, NS_GROUP_AL, 1, out);
+    return;
+  }
+  stats_select(x, phase, n, g, g == NS_GROUP_AL, out);
+}
+
+void ns_metrics_table(const double* x, const unsigned char* phase, int n, ns_stats out[NS_GROUP_COUNT])
+{
+  for (int g = 0; g < NS_GROUP_COUNT; g++) ns_stats_group(x, phase, n, (ns_group)g, &out[g]);
+}
+
+int ns_moving_stats(const double* x, const unsigned char* phase, int n, double fs_hz, double window_s, double* ma,
+                    double* msd, ns_error* err)
+{
+  if (n < 0 || (n > 0 && (!x || !phase)))
+    return ns_error_set(err, NS_EINVAL, "moving_stats", NAN, "moving_stats: bad samples (n = %d, x or phase NULL)", n);
+  if (!isfinite(fs_hz) || fs_hz <= 0)
+    return ns_error_set(err, NS_EINVAL, "moving_stats", NAN, "moving_stats: fs_hz must be finite and > 0 (got %g)",
+                        fs_hz);
+  if (!isfinite(window_s) || window_s <= 0)
+    return ns_error_set(err, NS_EINVAL, "moving_stats", NAN,
+                        "moving_stats: window_s must be finite and > 0 s (got %g)", window_s);
+  double half = round(0.5 * window_s * fs_hz);
+  if (half < 1 || half > 1e9)
+    return ns_error_set(err, NS_EINVAL, "moving_stats", NAN,
+                        "moving_stats: window %g s at %g Hz spans %g half-windows of samples, expected 1 to 1e9",
+                        window_s, fs_hz, half);
+  int m = (int)half;
+
+  /* run by run: i is the start of a scan_work run, e its end (exclusive) */
+  for (int i = 0; i < n; i++) {
+    if (ma) ma[i] = NAN;
+    if (msd) msd[i] = NAN;
+  }
+  int i = 0;
+  while (i < n) {
+    if (phase[i] != NS_PHASE_SCAN_WORK) {
+      i++;
+      continue;
+    }
+    int e = i;
+    while (e < n && phase[e] == NS_PHASE_SCAN_WORK) e++;
+
+    /* centres whose window [c − m, c + m] lies inside [i, e) */
+    for (int c = i + m; c + m < e; c++) {
+      const double* w = x + (c - m);
+      double s = 0.5 * (w[0] + w[2 * m]);
+      for (int k = 1; k < 2 * m; k++) s += w[k];
+      double mean = s / (2 * m);
+      if (ma) ma[c] = mean;
+      if (msd) {
+        double d0 = w[0] - mean, d1 = w[2 * m] - mean;
+        double q = 0.5 * (d0 * d0 + d1 * d1);
+        for (int k = 1; k < 2 * m; k++) {
+          double d = w[k] - mean;
+          q += d * d;
+        }
+        msd[c] = sqrt(q / (2 * m));
+      }
+    }
+    i = e;
+  }
+  return NS_OK;
+}
+
+double ns_settling_time(const double* x, int n, double fs_hz, int i_start, double window)
+{
+  if (!x || i_start < 0 || i_start >= n || !(fs_hz > 0) || !isfinite(fs_hz) || !(window >= 0)) return NAN;
+  /* the last sample outside the window */
+  int last = -1;
+  for (int i = n - 1; i >= i_start; i--)
+    if (!(fabs(x[i]) <= window)) {
+      last = i;
+      break;
+    }
+  if (last == n - 1) return NAN;
+  int k = last < 0 ? i_start : last + 1;
+  return (k - i_start) / fs_hz;
+}
+
+int ns_phase_runs(const unsigned char* phase, int n, ns_phase p, int* start, int* end, int max_runs)
+{
+  int count = 0;
+  if (!phase) return 0;
+  int i = 0;
+  while (i < n) {
+    if (phase[i] != (unsigned char)p) {
+      i++;
+      continue;
+    }
+    int e = i;
+    while (e < n && phase[e] == (unsigned char)p) e++;
+    if (count < max_runs) {
+      if (start) start[count] = i;
+      if (end) end[count] = e;
+    }
+    count++;
+    i = e;
+  }
+  return count;
+}
