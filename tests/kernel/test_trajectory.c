@@ -10,7 +10,7 @@ static int failures = 0;
   do {                                                                                                                 \
     if (!(cond)) {                                                                                                     \
       failures++;                                                                                                      \
-      fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond);                                       \
+      fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond);                                         \
     }                                                                                                                  \
   } while (0)
 #define CHECK_NEAR(x, y, tol)                                                                                          \
@@ -18,7 +18,7 @@ static int failures = 0;
     double x_ = (x), y_ = (y);                                                                                         \
     if (!(fabs(x_ - y_) <= (tol))) {                                                                                   \
       failures++;                                                                                                      \
-      fprintf(stderr, "%s:%d: CHECK_NEAR failed: %s = %.17g, %s = %.17g, tol %g\n", __FILE__, __LINE__, #x, x_, #y,   \
+      fprintf(stderr, "%s:%d: CHECK_NEAR failed: %s = %.17g, %s = %.17g, tol %g\n", __FILE__, __LINE__, #x, x_, #y,    \
               y_, (double)(tol));                                                                                      \
     }                                                                                                                  \
   } while (0)
