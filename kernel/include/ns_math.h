@@ -4,6 +4,8 @@
 
 #include <math.h>
 
+#define NS_PI 3.14159265358979323846
+
 /* A rigid pose: rotation R (row-major 3x3) and position p. As a homogeneous
  * transform a_b T = [R p; 0 1] it gives frame b in frame a. */
 typedef struct ns_pose {

@@ -1,0 +1,62 @@
+/* One run's mutable state and scratch for a compiled model. Two threads may
+ * simulate one model with two ns_data. */
+#ifndef NS_DATA_H
+#define NS_DATA_H
+
+#include "ns_error.h"
+#include "ns_math.h"
+#include "ns_model.h"
+
+/* The kinematic state of a body (or of the ground) in W. */
+typedef struct ns_body_state {
+  ns_pose T;    /* world pose of the body frame */
+  double v[3];  /* CoM velocity, W */
+  double w[3];  /* angular velocity, W */
+  double wb[3]; /* angular velocity, body frame */
+} ns_body_state;
+
+typedef struct ns_data {
+  const ns_model* m;
+  double t;
+  int equilibrium; /* 1: velocities zero, ground and trajectory at rest */
+
+  /* trajectory at t: position, velocity, acceleration of the axes x, y */
+  double s[2], sd[2], sdd[2];
+
+  ns_body_state ground;
+  ns_body_state* bs;  /* nbody */
+  double* force;      /* 3·nbody: Σ F in W */
+  double* moment;     /* 3·nbody: Σ M about the CoM, in W */
+  double* act_force;  /* per element (actuators: assigned scalar force, N) */
+  double* magnitude;  /* per element: |force| of its last evaluation */
+  int current;        /* element being evaluated (for magnitudes) */
+
+  ns_error err;
+  char sun_msg[256]; /* the last SUNDIALS error message */
+  volatile int* cancel; /* optional: non-zero stops a run between steps */
+} ns_data;
+
+/* Creates run data for a compiled model; NULL when out of memory. */
+ns_data* ns_data_create(const ns_model* m);
+void ns_data_free(ns_data* d);
+
+/* Sets time and state x (nstate values: per body δr, θ, δv, ω) and computes
+ * every body's pose and velocities, the ground's, and the trajectory. */
+void ns_data_set_state(ns_data* d, double t, const double* x);
+
+/* Evaluates every element at the current state into force/moment. Returns 0,
+ * or a negative status with d->err filled (naming the element and time). */
+int ns_data_forces(ns_data* d);
+
+/* The full right-hand side ẋ = f(t, x). Returns 0, > 0 for a recoverable
+ * failure (non-finite value), < 0 for a fatal one; d->err says which. */
+int ns_rhs(ns_data* d, double t, const double* x, double* xdot);
+
+/* World position and velocity of a point fixed on a body, given in the
+ * body frame (ground included). */
+void ns_point_state(const ns_data* d, int body, const double c[3], double p[3], double v[3]);
+
+/* The body's (or ground's) state. */
+const ns_body_state* ns_body_state_of(const ns_data* d, int body);
+
+#endif

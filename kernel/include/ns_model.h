@@ -1,0 +1,129 @@
+/* The compiled system model: bodies, markers, surfaces, elements, the
+ * trajectory and the solver settings. Built once, then read-only; one run's
+ * mutable state lives in ns_data (ns_data.h). */
+#ifndef NS_MODEL_H
+#define NS_MODEL_H
+
+#include "ns_error.h"
+#include "ns_map.h"
+#include "ns_math.h"
+#include "ns_trajectory.h"
+
+#define NS_GROUND (-1) /* body index of the ground pseudo-body */
+#define NS_NAME_MAX 64
+#define NS_BODY_STATES 12 /* δr(3) θ(3) δv(3) ω(3) */
+
+/* which trajectory axes a body rides (MODEL.md §1) */
+enum { NS_RIDES_X = 1, NS_RIDES_Y = 2 };
+
+/* A rigid body in deviation coordinates. The body frame sits at the CoM with
+ * axes parallel to W in the nominal pose. */
+typedef struct ns_body {
+  char name[NS_NAME_MAX];
+  double mass_kg;
+  double J[9];    /* inertia about the CoM, body axes, kg·m² */
+  double Jinv[9]; /* its inverse */
+  double r0[3];   /* nominal CoM position in W, m */
+  int rides;      /* NS_RIDES_* mask */
+} ns_body;
+
+/* A frame fixed on a body (or the ground): pose relative to the body frame. */
+typedef struct ns_marker {
+  char name[NS_NAME_MAX];
+  int body;
+  ns_pose T;
+} ns_marker;
+
+/* A guide surface on a body: origin o, in-plane axes u, v and outward normal
+ * n, all in the body frame (m), and its flatness-error map e(u, v). */
+typedef struct ns_surface {
+  char name[NS_NAME_MAX];
+  int body;
+  double o[3], u[3], v[3], n[3];
+  ns_map map;
+} ns_surface;
+
+struct ns_element_ops;
+
+/* A force element joining body a to body b (b may be NS_GROUND). */
+typedef struct ns_element {
+  const struct ns_element_ops* ops;
+  char name[NS_NAME_MAX];
+  int a, b;
+  void* p; /* kind-specific parameters, owned by the model */
+} ns_element;
+
+/* Ground motion u(t) and its rate: translations (m) and small rotations
+ * (rad, Trans·Rz·Ry·Rx, MODEL.md §8). NULL means the ground is at rest. */
+typedef void (*ns_ground_fn)(const void* ctx, double t, double u[6], double udot[6]);
+
+typedef enum ns_integrator {
+  NS_BDF_DENSE = 0, /* CVODE BDF + Newton, dense direct solver */
+  NS_BDF_KLU,       /* CVODE BDF + Newton, SuiteSparse KLU on the sparse Jacobian */
+  NS_ADAMS,         /* CVODE Adams–Moulton + fixed-point iteration */
+  NS_ERK,           /* ARKODE explicit Runge–Kutta, Verner 8(7) */
+  NS_INTEGRATOR_COUNT
+} ns_integrator;
+
+typedef struct ns_settings {
+  ns_integrator integrator;
+  double rtol;
+  double atol_pos_m, atol_ang_rad, atol_vel_mps, atol_omega_radps;
+  double sample_rate_hz; /* output samples, default 10 kHz */
+  double max_step_s;     /* 0 = unlimited */
+  long max_steps;        /* per output interval */
+  double eq_ftol_N;      /* static-equilibrium residual tolerance */
+} ns_settings;
+
+typedef struct ns_model {
+  int nbody, nmarker, nsurface, nelement;
+  ns_body* body;
+  ns_marker* marker;
+  ns_surface* surface;
+  ns_element* element;
+  int cap_body, cap_marker, cap_surface, cap_element;
+
+  int nstate; /* NS_BODY_STATES · nbody */
+
+  ns_trajectory traj;
+
+  /* MODEL.md §6: the operating point (a marker) and the metrology body */
+  int op_marker;
+  int metrology_body;
+
+  ns_ground_fn ground_fn;
+  const void* ground_ctx;
+
+  ns_settings settings;
+  int compiled;
+} ns_model;
+
+/* Creates an empty model with default settings; NULL when out of memory.
+ * The caller owns it and frees it with ns_model_free. */
+ns_model* ns_model_create(void);
+void ns_model_free(ns_model* m);
+void ns_settings_default(ns_settings* s);
+
+/* Builders (before ns_model_compile). Each returns the new object's index
+ * (≥ 0) or a negative status with err filled. Units are SI. */
+int ns_model_add_body(ns_model* m, const char* name, double mass_kg, const double J[9],
+                      const double r0[3], int rides, ns_error* err);
+int ns_model_add_marker(ns_model* m, const char* name, int body, const ns_pose* T, ns_error* err);
+int ns_model_add_surface(ns_model* m, const char* name, int body, const double o[3],
+                         const double u[3], const double n[3], ns_error* err);
+/* Takes ownership of p (freed with ops->free) whether or not it succeeds. */
+int ns_model_add_element(ns_model* m, const struct ns_element_ops* ops, const char* name, int a,
+                         int b, void* p, ns_error* err);
+
+/* Checks the model and freezes it. Returns NS_OK or NS_EINVAL. */
+int ns_model_compile(ns_model* m, ns_error* err);
+
+/* Index of the named object, or -1. */
+int ns_model_find_body(const ns_model* m, const char* name);
+int ns_model_find_marker(const ns_model* m, const char* name);
+int ns_model_find_element(const ns_model* m, const char* name);
+
+/* "ground" for NS_GROUND, else the body's name */
+const char* ns_model_body_name(const ns_model* m, int body);
+
+#endif

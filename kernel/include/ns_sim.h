@@ -1,0 +1,58 @@
+/* Simulation procedure (MODEL.md §5): static equilibrium with KINSOL, the
+ * transient with a selectable SUNDIALS integrator, and the recorded samples. */
+#ifndef NS_SIM_H
+#define NS_SIM_H
+
+#include "ns_data.h"
+#include "ns_element.h"
+#include "ns_model.h"
+
+typedef struct ns_eq_report {
+  double residual_N;  /* max |ΣF| (N) and |ΣM| (N·m) over the solved equations */
+  double hold_N[2];   /* motor holding force along x and y (summed over movers) */
+  long iterations, fevals;
+} ns_eq_report;
+
+/* Solves the static equilibrium (§5.3): velocities zero, ground and trajectory
+ * at rest, each actuated axis held at its reference. Writes the state into
+ * x (nstate values) and the report; leaves d at the solution. */
+int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep);
+
+/* Solver statistics of one transient run. */
+typedef struct ns_run_stats {
+  long steps, rhs_evals, jac_evals, jac_rhs_evals /* RHS evaluations inside FD Jacobians */, lin_setups, nonlin_iters, err_test_fails, conv_fails, root_evals;
+  double last_step_s, wall_s;
+} ns_run_stats;
+
+/* Samples of one run, at the model's sample rate, from t = 0 to the
+ * trajectory's end. Column arrays of length n (act: nact per sample). */
+typedef struct ns_recording {
+  int n, nact;
+  double* t;
+  unsigned char* phase;
+  double* s;     /* 2 per sample: ideal x, y */
+  double* e;     /* 6 per sample: e_x, e_y, e_z, e_θx, e_θy, e_θz */
+  double* act;   /* nact per sample: actuator forces, N, in element order */
+  double* state; /* nstate per sample */
+  int* act_element; /* element index of each actuator column */
+} ns_recording;
+
+/* Allocates a recording for the model's trajectory; NULL when out of memory. */
+ns_recording* ns_recording_create(const ns_model* m);
+void ns_recording_free(ns_recording* r);
+
+/* Integrates from state x0 at t = 0 (normally the equilibrium) to the end of
+ * the trajectory, filling rec (rec->n is the number of samples written, also
+ * on failure) and st. Stops at every trajectory breakpoint; touch-down is
+ * located by root finding. On failure d->err names the flag, the time, the
+ * step size and the element with the largest contribution. */
+int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* rec, ns_run_stats* st);
+
+/* Motion errors of the operating point in the metrology body's frame at the
+ * state in d (MODEL.md §6, §8): e[0..2] position (m), e[3..5] rotation vector (rad). */
+void ns_motion_errors(const ns_model* m, const ns_data* d, double e[6]);
+
+/* Evaluates element k's report at the state in d (after ns_data_set_state). */
+void ns_element_report_at(const ns_model* m, ns_data* d, int k, ns_element_report* r);
+
+#endif

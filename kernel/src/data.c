@@ -1,0 +1,186 @@
+/* Run data: state → poses and velocities, force evaluation, the right-hand side. */
+#include "ns_data.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "ns_elements.h"
+#include "ns_element.h"
+
+ns_data* ns_data_create(const ns_model* m)
+{
+  if (!m || !m->compiled) return NULL;
+  ns_data* d = calloc(1, sizeof *d);
+  if (!d) return NULL;
+  d->m = m;
+  size_t nb = (size_t)m->nbody, ne = (size_t)(m->nelement > 0 ? m->nelement : 1);
+  d->bs = calloc(nb, sizeof *d->bs);
+  d->force = calloc(3 * nb, sizeof(double));
+  d->moment = calloc(3 * nb, sizeof(double));
+  d->act_force = calloc(ne, sizeof(double));
+  d->magnitude = calloc(ne, sizeof(double));
+  if (!d->bs || !d->force || !d->moment || !d->act_force || !d->magnitude) {
+    ns_data_free(d);
+    return NULL;
+  }
+  ns_error_clear(&d->err);
+  ns_pose_identity(&d->ground.T);
+  return d;
+}
+
+void ns_data_free(ns_data* d)
+{
+  if (!d) return;
+  free(d->bs);
+  free(d->force);
+  free(d->moment);
+  free(d->act_force);
+  free(d->magnitude);
+  free(d);
+}
+
+/* the ground's pose Trans(u)·Rz·Ry·Rx and its velocities */
+static void set_ground(ns_data* d)
+{
+  const ns_model* m = d->m;
+  ns_body_state* g = &d->ground;
+  if (!m->ground_fn || d->equilibrium) {
+    ns_pose_identity(&g->T);
+    memset(g->v, 0, sizeof g->v);
+    memset(g->w, 0, sizeof g->w);
+    memset(g->wb, 0, sizeof g->wb);
+    return;
+  }
+  double u[6], ud[6];
+  m->ground_fn(m->ground_ctx, d->t, u, ud);
+  ns_cardan_to_R(g->T.R, u + 3);
+  ns_v3_copy(g->T.p, u);
+  ns_v3_copy(g->v, ud);
+  double ca = cos(u[3]), sa = sin(u[3]), cb = cos(u[4]), sb = sin(u[4]);
+  g->wb[0] = ud[3] - ud[5] * sb;
+  g->wb[1] = ud[4] * ca + ud[5] * sa * cb;
+  g->wb[2] = -ud[4] * sa + ud[5] * ca * cb;
+  ns_m3_mul_v(g->w, g->T.R, g->wb);
+}
+
+void ns_data_set_state(ns_data* d, double t, const double* x)
+{
+  const ns_model* m = d->m;
+  d->t = t;
+  if (d->equilibrium) {
+    memset(d->s, 0, sizeof d->s);
+    memset(d->sd, 0, sizeof d->sd);
+    memset(d->sdd, 0, sizeof d->sdd);
+  } else {
+    ns_trajectory_eval(&m->traj, t, d->s, d->sd, d->sdd);
+  }
+  set_ground(d);
+  for (int i = 0; i < m->nbody; i++) {
+    const ns_body* b = &m->body[i];
+    const double* xi = x + NS_BODY_STATES * i;
+    ns_body_state* s = &d->bs[i];
+    ns_v3_add(s->T.p, b->r0, xi);
+    ns_v3_copy(s->v, xi + 6);
+    if (b->rides & NS_RIDES_X) {
+      s->T.p[0] += d->s[0];
+      s->v[0] += d->sd[0];
+    }
+    if (b->rides & NS_RIDES_Y) {
+      s->T.p[1] += d->s[1];
+      s->v[1] += d->sd[1];
+    }
+    ns_cardan_to_R(s->T.R, xi + 3);
+    ns_v3_copy(s->wb, xi + 9);
+    ns_m3_mul_v(s->w, s->T.R, s->wb);
+  }
+}
+
+const ns_body_state* ns_body_state_of(const ns_data* d, int body)
+{
+  return body == NS_GROUND ? &d->ground : &d->bs[body];
+}
+
+void ns_point_state(const ns_data* d, int body, const double c[3], double p[3], double v[3])
+{
+  const ns_body_state* s = ns_body_state_of(d, body);
+  double rc[3];
+  ns_m3_mul_v(rc, s->T.R, c);
+  ns_v3_add(p, s->T.p, rc);
+  if (v) {
+    ns_v3_cross(v, s->w, rc);
+    ns_v3_add(v, v, s->v);
+  }
+}
+
+void ns_apply_force(const ns_model* m, ns_data* d, int body, const double f[3], const double x[3])
+{
+  (void)m;
+  d->magnitude[d->current] += ns_v3_norm(f);
+  if (body == NS_GROUND) return;
+  double r[3], mo[3];
+  ns_v3_sub(r, x, d->bs[body].T.p);
+  ns_v3_cross(mo, r, f);
+  ns_v3_add(d->force + 3 * body, d->force + 3 * body, f);
+  ns_v3_add(d->moment + 3 * body, d->moment + 3 * body, mo);
+}
+
+void ns_apply_moment(ns_data* d, int body, const double mo[3])
+{
+  if (body == NS_GROUND) return;
+  ns_v3_add(d->moment + 3 * body, d->moment + 3 * body, mo);
+}
+
+int ns_data_forces(ns_data* d)
+{
+  const ns_model* m = d->m;
+  memset(d->force, 0, 3 * (size_t)m->nbody * sizeof(double));
+  memset(d->moment, 0, 3 * (size_t)m->nbody * sizeof(double));
+  ns_assign_forces(m, d);
+  for (int k = 0; k < m->nelement; k++) {
+    const ns_element* e = &m->element[k];
+    d->current = k;
+    d->magnitude[k] = 0.0;
+    int rc = e->ops->force(m, e, d);
+    if (rc) return rc;
+    if (!isfinite(d->magnitude[k]))
+      return ns_error_set(&d->err, NS_ENONFINITE, e->name, d->t,
+                          "%s '%s' produced a non-finite force at t = %.9g s", e->ops->kind, e->name, d->t);
+  }
+  return 0;
+}
+
+int ns_rhs(ns_data* d, double t, const double* x, double* xdot)
+{
+  const ns_model* m = d->m;
+  ns_data_set_state(d, t, x);
+  int rc = ns_data_forces(d);
+  if (rc == NS_ENONFINITE) return 1;
+  if (rc) return -1;
+  for (int i = 0; i < m->nbody; i++) {
+    const ns_body* b = &m->body[i];
+    const ns_body_state* s = &d->bs[i];
+    const double* xi = x + NS_BODY_STATES * i;
+    double* fi = xdot + NS_BODY_STATES * i;
+    /* kinematics: δṙ = δv, Cardan rates from ω */
+    ns_v3_copy(fi, xi + 6);
+    ns_cardan_rates(fi + 3, xi + 3, xi + 9);
+    /* Newton: δv̇ = ΣF/m − a_ref */
+    ns_v3_scale(fi + 6, d->force + 3 * i, 1.0 / b->mass_kg);
+    if (b->rides & NS_RIDES_X) fi[6] -= d->sdd[0];
+    if (b->rides & NS_RIDES_Y) fi[7] -= d->sdd[1];
+    /* Euler, body frame: J ω̇ = M − ω × Jω */
+    double Mb[3], Jw[3], gyr[3];
+    ns_m3_mul_tv(Mb, s->T.R, d->moment + 3 * i);
+    ns_m3_mul_v(Jw, b->J, s->wb);
+    ns_v3_cross(gyr, s->wb, Jw);
+    ns_v3_sub(Mb, Mb, gyr);
+    ns_m3_mul_v(fi + 9, b->Jinv, Mb);
+  }
+  for (int j = 0; j < m->nstate; j++)
+    if (!isfinite(xdot[j])) {
+      ns_error_set(&d->err, NS_ENONFINITE, ns_model_body_name(m, j / NS_BODY_STATES), t,
+                   "non-finite derivative of body '%s' at t = %.9g s", ns_model_body_name(m, j / NS_BODY_STATES), t);
+      return 1;
+    }
+  return 0;
+}

@@ -1,0 +1,222 @@
+/* Aerostatic bearing pad: a nonlinear air-film spring with preload and
+ * squeeze damping between a point on one body and a guide surface on another. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "ns_elements.h"
+
+double ns_load_eval(const ns_load_model* L, double h, double* k)
+{
+  switch (L->kind) {
+  case NS_LOAD_RICHARDS: {
+    double E = exp(L->b - L->c * h / L->h_unit_m);
+    double base = 1.0 + E;
+    double f = L->a_N * pow(base, -1.0 / L->d);
+    if (k) *k = -f * (L->c / L->d) * E / base / L->h_unit_m;
+    return f;
+  }
+  case NS_LOAD_LINEAR:
+    if (k) *k = L->k0_Npm;
+    return L->f0_N + L->k0_Npm * (L->hr_m - h);
+  case NS_LOAD_TABLE: {
+    const int n = L->n;
+    if (h <= L->h_m[0] || h >= L->h_m[n - 1]) {
+      int i = h <= L->h_m[0] ? 0 : n - 1;
+      if (k) *k = -L->dF[i];
+      return L->F_N[i] + L->dF[i] * (h - L->h_m[i]);
+    }
+    int lo = 0, hi = n - 1;
+    while (hi - lo > 1) {
+      int mid = (lo + hi) / 2;
+      if (L->h_m[mid] <= h) lo = mid; else hi = mid;
+    }
+    /* cubic Hermite on [h_lo, h_hi] */
+    double dh = L->h_m[hi] - L->h_m[lo], s = (h - L->h_m[lo]) / dh;
+    double h00 = (1 + 2 * s) * (1 - s) * (1 - s), h10 = s * (1 - s) * (1 - s);
+    double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
+    double d00 = 6 * s * s - 6 * s, d10 = 3 * s * s - 4 * s + 1, d01 = -d00, d11 = 3 * s * s - 2 * s;
+    double f = h00 * L->F_N[lo] + h10 * dh * L->dF[lo] + h01 * L->F_N[hi] + h11 * dh * L->dF[hi];
+    if (k)
+      *k = -((d00 * L->F_N[lo] + d01 * L->F_N[hi]) / dh + d10 * L->dF[lo] + d11 * L->dF[hi]);
+    return f;
+  }
+  }
+  if (k) *k = NAN;
+  return NAN;
+}
+
+/* Fritsch–Carlson monotone slopes */
+int ns_load_table_init(ns_load_model* L, ns_error* err)
+{
+  int n = L->n;
+  if (n < 2 || n > NS_TABLE_MAX)
+    return ns_error_set(err, NS_EINVAL, "table", NAN, "a load table needs 2 to %d points, got %d", NS_TABLE_MAX, n);
+  double del[NS_TABLE_MAX];
+  for (int i = 0; i + 1 < n; i++) {
+    double dh = L->h_m[i + 1] - L->h_m[i];
+    if (!(dh > 0) || !isfinite(L->F_N[i]) || !isfinite(L->F_N[i + 1]))
+      return ns_error_set(err, NS_EINVAL, "table", NAN,
+                          "load table: gaps must increase strictly and loads be finite (point %d)", i + 2);
+    del[i] = (L->F_N[i + 1] - L->F_N[i]) / dh;
+  }
+  if (n == 2) {
+    L->dF[0] = L->dF[1] = del[0];
+    return NS_OK;
+  }
+  for (int i = 1; i + 1 < n; i++) {
+    if (del[i - 1] * del[i] <= 0) {
+      L->dF[i] = 0.0;
+    } else {
+      double h1 = L->h_m[i] - L->h_m[i - 1], h2 = L->h_m[i + 1] - L->h_m[i];
+      double w1 = 2 * h2 + h1, w2 = h2 + 2 * h1;
+      L->dF[i] = (w1 + w2) / (w1 / del[i - 1] + w2 / del[i]);
+    }
+  }
+  /* one-sided three-point ends, limited to keep monotonicity */
+  for (int e = 0; e < 2; e++) {
+    int i = e ? n - 1 : 0, j = e ? n - 2 : 1, jj = e ? n - 3 : 2;
+    double h1 = fabs(L->h_m[j] - L->h_m[i]), h2 = fabs(L->h_m[jj] - L->h_m[j]);
+    double d1 = del[e ? n - 2 : 0], d2 = del[e ? n - 3 : 1];
+    double s = ((2 * h1 + h2) * d1 - h1 * d2) / (h1 + h2);
+    if (s * d1 <= 0) s = 0;
+    else if (d1 * d2 <= 0 && fabs(s) > fabs(3 * d1)) s = 3 * d1;
+    L->dF[i] = s;
+  }
+  return NS_OK;
+}
+
+double ns_preload_eval(const ns_pad_params* p, double h, double* dfdh)
+{
+  switch (p->preload) {
+  case NS_PRELOAD_CONSTANT:
+    if (dfdh) *dfdh = 0.0;
+    return p->P0_N;
+  case NS_PRELOAD_MAGNET: {
+    double r = (p->h0_m + p->gm_m) / (h + p->gm_m);
+    if (dfdh) *dfdh = -2.0 * p->P0_N * r * r / (h + p->gm_m);
+    return p->P0_N * r * r;
+  }
+  case NS_PRELOAD_NONE:
+  default:
+    if (dfdh) *dfdh = 0.0;
+    return 0.0;
+  }
+}
+
+/* gap h, its rate, the world force direction and the acting point */
+typedef struct pad_kin {
+  double h, hdot, nW[3], pF[3];
+} pad_kin;
+
+static void pad_kinematics(const ns_model* m, const ns_element* e, const ns_data* d, pad_kin* k)
+{
+  const ns_pad_params* p = e->p;
+  const ns_marker* mk = &m->marker[p->marker];
+  const ns_surface* s = &m->surface[p->surface];
+  const ns_body_state* B = ns_body_state_of(d, e->b);
+  double vF[3], rel[3], pB[3], vrel[3], vB[3], t3[3];
+  ns_point_state(d, e->a, mk->T.p, k->pF, vF);
+  /* F's position and velocity relative to B, in B's frame */
+  ns_v3_sub(rel, k->pF, B->T.p);
+  ns_m3_mul_tv(pB, B->T.R, rel);
+  ns_v3_cross(t3, B->w, rel);
+  ns_v3_sub(vrel, vF, B->v);
+  ns_v3_sub(vrel, vrel, t3);
+  ns_m3_mul_tv(vB, B->T.R, vrel);
+  ns_v3_sub(pB, pB, s->o);
+  double u = ns_v3_dot(s->u, pB), v = ns_v3_dot(s->v, pB), grad[2];
+  double e_s = ns_map_eval(&s->map, u, v, grad);
+  k->h = ns_v3_dot(s->n, pB) - e_s;
+  k->hdot = ns_v3_dot(s->n, vB) - grad[0] * ns_v3_dot(s->u, vB) - grad[1] * ns_v3_dot(s->v, vB);
+  if (p->direction == NS_DIR_SURFACE)
+    ns_m3_mul_v(k->nW, B->T.R, s->n);
+  else
+    ns_v3_copy(k->nW, s->n);
+}
+
+static double pad_scalar_force(const ns_pad_params* p, double h, double hdot, double* k)
+{
+  double ka, dpre;
+  double f = ns_load_eval(&p->load, h, &ka) - ns_preload_eval(p, h, &dpre) - p->c_Nspm * hdot;
+  if (k) *k = ka + dpre;
+  return f;
+}
+
+static int pad_force(const ns_model* m, const ns_element* e, ns_data* d)
+{
+  pad_kin k;
+  pad_kinematics(m, e, d, &k);
+  double f = pad_scalar_force(e->p, k.h, k.hdot, NULL), fa[3], fb[3];
+  ns_v3_scale(fa, k.nW, f);
+  ns_v3_scale(fb, k.nW, -f);
+  ns_apply_force(m, d, e->a, fa, k.pF);
+  ns_apply_force(m, d, e->b, fb, k.pF);
+  return 0;
+}
+
+static void pad_roots(const ns_model* m, const ns_element* e, const ns_data* d, double* g)
+{
+  pad_kin k;
+  pad_kinematics(m, e, d, &k);
+  g[0] = k.h - ((const ns_pad_params*)e->p)->hmin_m;
+}
+
+static void pad_report(const ns_model* m, const ns_element* e, const ns_data* d, ns_element_report* r)
+{
+  pad_kin k;
+  pad_kinematics(m, e, d, &k);
+  r->gap_m = k.h;
+  r->force_N = pad_scalar_force(e->p, k.h, k.hdot, &r->stiffness_Npm);
+  const ns_body_state* A = ns_body_state_of(d, e->a);
+  double arm[3];
+  ns_v3_scale(r->wrench_A, k.nW, r->force_N);
+  ns_v3_sub(arm, k.pF, A->T.p);
+  ns_v3_cross(r->wrench_A + 3, arm, r->wrench_A);
+}
+
+static void pad_free(void* p) { free(p); }
+
+const ns_element_ops ns_pad_ops = {"pad", pad_force, 1, pad_roots, pad_report, pad_free};
+
+static int check_load(const ns_load_model* L, const char* name, ns_error* err)
+{
+  switch (L->kind) {
+  case NS_LOAD_RICHARDS:
+    if (!(L->a_N > 0) || !isfinite(L->a_N) || !isfinite(L->b) || !isfinite(L->c) || L->c == 0 ||
+        !(L->d > 0) || !isfinite(L->d) || !(L->h_unit_m > 0))
+      return ns_error_set(err, NS_EINVAL, name, NAN,
+                          "pad '%s': Richards model needs a > 0, finite b, c ≠ 0, d > 0 and a positive gap unit", name);
+    return 0;
+  case NS_LOAD_LINEAR:
+    if (!isfinite(L->f0_N) || !(L->k0_Npm > 0) || !isfinite(L->k0_Npm) || !(L->hr_m > 0))
+      return ns_error_set(err, NS_EINVAL, name, NAN,
+                          "pad '%s': constant-stiffness model needs finite f0, k0 > 0 and a positive rated gap", name);
+    return 0;
+  case NS_LOAD_TABLE: return 0;
+  }
+  return ns_error_set(err, NS_EINVAL, name, NAN, "pad '%s': unknown load model %d", name, (int)L->kind);
+}
+
+int ns_add_pad(ns_model* m, const char* name, const ns_pad_params* in, ns_error* err)
+{
+  if (in->marker < 0 || in->marker >= m->nmarker || in->surface < 0 || in->surface >= m->nsurface)
+    return ns_error_set(err, NS_EINVAL, name, NAN, "pad '%s': marker or surface does not exist", name);
+  if (check_load(&in->load, name, err)) return err ? err->code : NS_EINVAL;
+  if (!(in->h0_m > 0) || !(in->hmin_m >= 0) || !(in->c_Nspm >= 0) || !(in->P0_N >= 0) ||
+      !isfinite(in->h0_m) || !isfinite(in->c_Nspm) || !isfinite(in->P0_N))
+    return ns_error_set(err, NS_EINVAL, name, NAN,
+                        "pad '%s': design gap must be positive; h_min, damping and preload non-negative and finite", name);
+  if (in->preload == NS_PRELOAD_MAGNET && !(in->gm_m > 0))
+    return ns_error_set(err, NS_EINVAL, name, NAN, "pad '%s': magnet preload needs a positive magnetic gap", name);
+  ns_pad_params* p = malloc(sizeof *p);
+  if (!p) return ns_error_set(err, NS_ENOMEM, name, NAN, "out of memory adding pad '%s'", name);
+  *p = *in;
+  if (p->load.kind == NS_LOAD_TABLE) {
+    int rc = ns_load_table_init(&p->load, err);
+    if (rc) {
+      free(p);
+      return rc;
+    }
+  }
+  return ns_model_add_element(m, &ns_pad_ops, name, m->marker[p->marker].body, m->surface[p->surface].body, p, err);
+}

@@ -1,0 +1,489 @@
+/* Transient simulation (MODEL.md §5.4) with SUNDIALS: CVODES BDF (dense or
+ * KLU), CVODES Adams, or ARKODE explicit Runge–Kutta; stops at trajectory
+ * breakpoints, samples at a fixed rate, locates touch-down by root finding. */
+#define _POSIX_C_SOURCE 200809L /* clock_gettime */
+
+#include <arkode/arkode_erkstep.h>
+#include <cvodes/cvodes.h>
+#include <nvector/nvector_serial.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+#include <time.h>
+
+#include "ns_elements.h"
+#include "ns_sim.h"
+
+typedef struct run_ctx {
+  const ns_model* m;
+  ns_data* d;
+  int n;
+  double* f0;          /* Jacobian scratch: f(x) */
+  double* f1;          /* f(x + δ e_j) */
+  double* xp;          /* perturbed state */
+  unsigned char* conn; /* nbody × nbody: bodies joined by an element */
+  int nroot;
+} run_ctx;
+
+/* ---- callbacks ------------------------------------------------------------ */
+
+/* SUNDIALS error messages go into the run's error record, never to stderr */
+static void err_cb(int code, const char* module, const char* function, char* msg, void* user)
+{
+  ns_data* d = user;
+  (void)code;
+  snprintf(d->sun_msg, sizeof d->sun_msg, "%s/%s: %s", module, function, msg);
+}
+
+static int rhs_cb(sunrealtype t, N_Vector y, N_Vector ydot, void* user)
+{
+  run_ctx* c = user;
+  return ns_rhs(c->d, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+}
+
+static int root_cb(sunrealtype t, N_Vector y, sunrealtype* g, void* user)
+{
+  run_ctx* c = user;
+  const ns_model* m = c->m;
+  ns_data_set_state(c->d, t, N_VGetArrayPointer(y));
+  for (int k = 0; k < m->nelement; k++) {
+    const ns_element* e = &m->element[k];
+    if (e->ops->nroot) {
+      e->ops->roots(m, e, c->d, g);
+      g += e->ops->nroot;
+    }
+  }
+  return 0;
+}
+
+/* typical magnitude of each state kind, for difference increments */
+static double typical(int j)
+{
+  int k = j % NS_BODY_STATES;
+  return k < 6 ? 1e-6 : 1e-4;
+}
+
+/* forward-difference Jacobian column by column (the RHS allocates nothing,
+ * a column costs one evaluation); calls put(col, f1 - f0 scaled) */
+static int fd_jacobian(run_ctx* c, double t, const double* x, const double* fx, SUNMatrix J, int sparse)
+{
+  const int n = c->n, nb = c->m->nbody;
+  memcpy(c->xp, x, (size_t)n * sizeof(double));
+  sunindextype* colptr = sparse ? SUNSparseMatrix_IndexPointers(J) : NULL;
+  sunindextype* rowval = sparse ? SUNSparseMatrix_IndexValues(J) : NULL;
+  sunrealtype* val = sparse ? SUNSparseMatrix_Data(J) : NULL;
+  sunindextype nz = 0;
+  for (int j = 0; j < n; j++) {
+    double dx = 1.4901161193847656e-08 * fmax(fabs(x[j]), typical(j));
+    c->xp[j] = x[j] + dx;
+    int rc = ns_rhs(c->d, t, c->xp, c->f1);
+    c->xp[j] = x[j];
+    if (rc) return rc;
+    int bj = j / NS_BODY_STATES;
+    if (sparse) colptr[j] = nz;
+    for (int bi = 0; bi < nb; bi++) {
+      if (!c->conn[bi * nb + bj]) continue;
+      for (int k = 0; k < NS_BODY_STATES; k++) {
+        int i = NS_BODY_STATES * bi + k;
+        double v = (c->f1[i] - fx[i]) / dx;
+        if (sparse) {
+          rowval[nz] = i;
+          val[nz++] = v;
+        } else {
+          SM_ELEMENT_D(J, i, j) = v;
+        }
+      }
+    }
+  }
+  if (sparse) colptr[n] = nz;
+  return 0;
+}
+
+static int jac_cb(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* user, N_Vector t1, N_Vector t2,
+                  N_Vector t3)
+{
+  (void)t1, (void)t2, (void)t3;
+  run_ctx* c = user;
+  int sparse = SUNMatGetID(J) == SUNMATRIX_SPARSE;
+  if (!sparse) SUNMatZero(J);
+  return fd_jacobian(c, t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy), J, sparse);
+}
+
+/* ---- recording ------------------------------------------------------------ */
+
+ns_recording* ns_recording_create(const ns_model* m)
+{
+  ns_recording* r = calloc(1, sizeof *r);
+  if (!r) return NULL;
+  double T = ns_trajectory_duration(&m->traj);
+  int n = (int)floor(T * m->settings.sample_rate_hz + 1e-9) + 1;
+  for (int k = 0; k < m->nelement; k++)
+    if (m->element[k].ops == &ns_actuator_ops) r->nact++;
+  size_t N = (size_t)n;
+  r->t = malloc(N * sizeof(double));
+  r->phase = malloc(N);
+  r->s = malloc(2 * N * sizeof(double));
+  r->e = malloc(6 * N * sizeof(double));
+  r->act = malloc((r->nact ? (size_t)r->nact : 1) * N * sizeof(double));
+  r->state = malloc((size_t)m->nstate * N * sizeof(double));
+  r->act_element = malloc((r->nact ? (size_t)r->nact : 1) * sizeof(int));
+  if (!r->t || !r->phase || !r->s || !r->e || !r->act || !r->state || !r->act_element) {
+    ns_recording_free(r);
+    return NULL;
+  }
+  for (int k = 0, j = 0; k < m->nelement; k++)
+    if (m->element[k].ops == &ns_actuator_ops) r->act_element[j++] = k;
+  r->n = 0;
+  return r;
+}
+
+void ns_recording_free(ns_recording* r)
+{
+  if (!r) return;
+  free(r->t), free(r->phase), free(r->s), free(r->e), free(r->act), free(r->state), free(r->act_element);
+  free(r);
+}
+
+static int recording_capacity(const ns_model* m)
+{
+  return (int)floor(ns_trajectory_duration(&m->traj) * m->settings.sample_rate_hz + 1e-9) + 1;
+}
+
+/* stores the sample at time t, state x */
+static void record(const ns_model* m, ns_data* d, ns_recording* r, double t, const double* x)
+{
+  int i = r->n++;
+  ns_data_set_state(d, t, x);
+  ns_assign_forces(m, d);
+  r->t[i] = t;
+  r->phase[i] = (unsigned char)ns_trajectory_phase(&m->traj, t);
+  r->s[2 * i] = d->s[0];
+  r->s[2 * i + 1] = d->s[1];
+  ns_motion_errors(m, d, r->e + 6 * i);
+  for (int j = 0; j < r->nact; j++) r->act[(size_t)r->nact * i + j] = d->act_force[r->act_element[j]];
+  memcpy(r->state + (size_t)m->nstate * i, x, (size_t)m->nstate * sizeof(double));
+}
+
+/* ---- the integrators behind one interface ---------------------------------- */
+
+typedef struct integ {
+  ns_integrator kind;
+  void* mem;
+  SUNMatrix J;
+  SUNLinearSolver LS;
+  SUNNonlinearSolver NLS;
+} integ;
+
+static const char* flag_name(const integ* g, int flag, char* buf, size_t len)
+{
+  char* s = g->kind == NS_ERK ? ERKStepGetReturnFlagName(flag) : CVodeGetReturnFlagName(flag);
+  snprintf(buf, len, "%s", s ? s : "unknown flag");
+  free(s);
+  return buf;
+}
+
+static int integ_init(integ* g, run_ctx* c, SUNContext ctx, N_Vector y, N_Vector atol, const char** call)
+{
+  const ns_model* m = c->m;
+  const ns_settings* s = &m->settings;
+  int flag = 0;
+  g->kind = s->integrator;
+  if (g->kind == NS_ERK) {
+    *call = "ERKStepCreate";
+    if (!(g->mem = ERKStepCreate(rhs_cb, 0.0, y, ctx))) return -1;
+    *call = "ERKStepSetTableNum";
+    if ((flag = ERKStepSetTableNum(g->mem, ARKODE_FEHLBERG_13_7_8))) return flag;
+    *call = "ERKStepSVtolerances";
+    if ((flag = ERKStepSVtolerances(g->mem, s->rtol, atol))) return flag;
+    if ((flag = ERKStepSetUserData(g->mem, c))) return flag;
+    if ((flag = ERKStepSetErrHandlerFn(g->mem, err_cb, c->d))) return flag;
+    *call = "ERKStepSetMaxNumSteps";
+    if ((flag = ERKStepSetMaxNumSteps(g->mem, s->max_steps))) return flag;
+    if (s->max_step_s > 0 && (flag = ERKStepSetMaxStep(g->mem, s->max_step_s))) return flag;
+    if (c->nroot) {
+      *call = "ERKStepRootInit";
+      if ((flag = ERKStepRootInit(g->mem, c->nroot, root_cb))) return flag;
+    }
+    return 0;
+  }
+  *call = "CVodeCreate";
+  if (!(g->mem = CVodeCreate(g->kind == NS_ADAMS ? CV_ADAMS : CV_BDF, ctx))) return -1;
+  *call = "CVodeInit";
+  if ((flag = CVodeInit(g->mem, rhs_cb, 0.0, y))) return flag;
+  *call = "CVodeSVtolerances";
+  if ((flag = CVodeSVtolerances(g->mem, s->rtol, atol))) return flag;
+  if ((flag = CVodeSetUserData(g->mem, c))) return flag;
+  if ((flag = CVodeSetErrHandlerFn(g->mem, err_cb, c->d))) return flag;
+  *call = "CVodeSetMaxNumSteps";
+  if ((flag = CVodeSetMaxNumSteps(g->mem, s->max_steps))) return flag;
+  if (s->max_step_s > 0 && (flag = CVodeSetMaxStep(g->mem, s->max_step_s))) return flag;
+  if (g->kind == NS_ADAMS) {
+    *call = "SUNNonlinSol_FixedPoint";
+    if (!(g->NLS = SUNNonlinSol_FixedPoint(y, 0, ctx))) return -1;
+    *call = "CVodeSetNonlinearSolver";
+    if ((flag = CVodeSetNonlinearSolver(g->mem, g->NLS))) return flag;
+  } else {
+    int n = c->n;
+    if (g->kind == NS_BDF_KLU) {
+      long nnz = 0;
+      for (int i = 0; i < m->nbody * m->nbody; i++) nnz += c->conn[i];
+      nnz *= NS_BODY_STATES * NS_BODY_STATES;
+      *call = "SUNSparseMatrix";
+      if (!(g->J = SUNSparseMatrix(n, n, nnz, CSC_MAT, ctx))) return -1;
+      *call = "SUNLinSol_KLU";
+      if (!(g->LS = SUNLinSol_KLU(y, g->J, ctx))) return -1;
+    } else {
+      *call = "SUNDenseMatrix";
+      if (!(g->J = SUNDenseMatrix(n, n, ctx))) return -1;
+      *call = "SUNLinSol_Dense";
+      if (!(g->LS = SUNLinSol_Dense(y, g->J, ctx))) return -1;
+    }
+    *call = "CVodeSetLinearSolver";
+    if ((flag = CVodeSetLinearSolver(g->mem, g->LS, g->J))) return flag;
+    *call = "CVodeSetJacFn";
+    if ((flag = CVodeSetJacFn(g->mem, jac_cb))) return flag;
+  }
+  if (c->nroot) {
+    *call = "CVodeRootInit";
+    if ((flag = CVodeRootInit(g->mem, c->nroot, root_cb))) return flag;
+  }
+  return 0;
+}
+
+static int integ_stop(integ* g, double tstop)
+{
+  return g->kind == NS_ERK ? ERKStepSetStopTime(g->mem, tstop) : CVodeSetStopTime(g->mem, tstop);
+}
+
+static int integ_advance(integ* g, double tout, N_Vector y, double* t)
+{
+  int flag = g->kind == NS_ERK ? ERKStepEvolve(g->mem, tout, y, t, ARK_NORMAL) : CVode(g->mem, tout, y, t, CV_NORMAL);
+  return flag;
+}
+
+static int integ_reinit(integ* g, double t, N_Vector y)
+{
+  return g->kind == NS_ERK ? ERKStepReset(g->mem, t, y) : CVodeReInit(g->mem, t, y);
+}
+
+static void integ_roots(integ* g, int* info)
+{
+  if (g->kind == NS_ERK) ERKStepGetRootInfo(g->mem, info);
+  else CVodeGetRootInfo(g->mem, info);
+}
+
+/* the integrator's counters since its creation or last re-initialization */
+static void integ_counters(const integ* g, ns_run_stats* st, int nroot)
+{
+  memset(st, 0, sizeof *st);
+  if (g->kind == NS_ERK) {
+    ERKStepGetNumSteps(g->mem, &st->steps);
+    ERKStepGetNumRhsEvals(g->mem, &st->rhs_evals);
+    ERKStepGetNumErrTestFails(g->mem, &st->err_test_fails);
+    ERKStepGetLastStep(g->mem, &st->last_step_s);
+    if (nroot) ERKStepGetNumGEvals(g->mem, &st->root_evals);
+    return;
+  }
+  CVodeGetNumSteps(g->mem, &st->steps);
+  CVodeGetNumRhsEvals(g->mem, &st->rhs_evals);
+  CVodeGetNumErrTestFails(g->mem, &st->err_test_fails);
+  CVodeGetNumNonlinSolvIters(g->mem, &st->nonlin_iters);
+  CVodeGetNumNonlinSolvConvFails(g->mem, &st->conv_fails);
+  CVodeGetLastStep(g->mem, &st->last_step_s);
+  if (nroot) CVodeGetNumGEvals(g->mem, &st->root_evals);
+  if (g->kind != NS_ADAMS) {
+    CVodeGetNumJacEvals(g->mem, &st->jac_evals);
+    CVodeGetNumLinSolvSetups(g->mem, &st->lin_setups);
+  }
+}
+
+/* total = base + the integrator's current counters */
+static void integ_stats(const integ* g, const ns_run_stats* base, ns_run_stats* total, int nroot)
+{
+  ns_run_stats now;
+  integ_counters(g, &now, nroot);
+  total->steps = base->steps + now.steps;
+  total->rhs_evals = base->rhs_evals + now.rhs_evals;
+  total->jac_evals = base->jac_evals + now.jac_evals;
+  total->lin_setups = base->lin_setups + now.lin_setups;
+  total->nonlin_iters = base->nonlin_iters + now.nonlin_iters;
+  total->err_test_fails = base->err_test_fails + now.err_test_fails;
+  total->conv_fails = base->conv_fails + now.conv_fails;
+  total->root_evals = base->root_evals + now.root_evals;
+  total->last_step_s = now.last_step_s;
+}
+
+static void integ_free(integ* g)
+{
+  if (g->kind == NS_ERK) ERKStepFree(&g->mem);
+  else CVodeFree(&g->mem);
+  SUNLinSolFree(g->LS);
+  SUNMatDestroy(g->J);
+  SUNNonlinSolFree(g->NLS);
+}
+
+/* ---- the run --------------------------------------------------------------- */
+
+static double now_s(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* the element with the largest force magnitude at the last state */
+static const char* worst_element(const ns_model* m, ns_data* d, double t, const double* x, double* mag)
+{
+  ns_data_set_state(d, t, x);
+  ns_data_forces(d);
+  int w = -1;
+  *mag = 0.0;
+  for (int k = 0; k < m->nelement; k++)
+    if (w < 0 || !(d->magnitude[k] <= *mag)) {
+      w = k;
+      *mag = d->magnitude[k];
+    }
+  return w >= 0 ? m->element[w].name : "none";
+}
+
+/* touch-down: the first pad whose root fired */
+static int touchdown(const ns_model* m, ns_data* d, const int* info, double t, const double* x)
+{
+  ns_data_set_state(d, t, x);
+  int r = 0;
+  for (int k = 0; k < m->nelement; k++) {
+    const ns_element* e = &m->element[k];
+    for (int j = 0; j < e->ops->nroot; j++, r++) {
+      if (!info[r]) continue;
+      ns_element_report rep;
+      ns_element_report_at(m, d, k, &rep);
+      return ns_error_set(&d->err, NS_ETOUCHDOWN, e->name, t,
+                          "bearing touch-down: pad '%s' gap %.4g µm reached h_min %.4g µm at t = %.6f s", e->name,
+                          rep.gap_m * 1e6, ((const ns_pad_params*)e->p)->hmin_m * 1e6, t);
+    }
+  }
+  return ns_error_set(&d->err, NS_ETOUCHDOWN, "root", t, "a guard root fired at t = %.6f s", t);
+}
+
+int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* rec, ns_run_stats* st)
+{
+  memset(st, 0, sizeof *st);
+  ns_error_clear(&d->err);
+  rec->n = 0;
+  double wall0 = now_s();
+  const int n = m->nstate, nb = m->nbody, ncap = recording_capacity(m);
+  const double fs = m->settings.sample_rate_hz;
+  run_ctx c = {m, d, n, NULL, NULL, NULL, NULL, 0};
+  for (int k = 0; k < m->nelement; k++) c.nroot += m->element[k].ops->nroot;
+  c.f0 = malloc((size_t)n * sizeof(double));
+  c.f1 = malloc((size_t)n * sizeof(double));
+  c.xp = malloc((size_t)n * sizeof(double));
+  c.conn = calloc((size_t)nb * (size_t)nb, 1);
+  int* info = malloc((size_t)(c.nroot ? c.nroot : 1) * sizeof(int));
+  SUNContext ctx = NULL;
+  N_Vector y = NULL, atol = NULL;
+  integ g = {m->settings.integrator, NULL, NULL, NULL, NULL};
+  ns_run_stats base = {0};
+  int rc = NS_OK, flag = 0;
+  const char* call = "malloc";
+  char buf[64];
+  if (!c.f0 || !c.f1 || !c.xp || !c.conn || !info) {
+    rc = ns_error_set(&d->err, NS_ENOMEM, "transient", 0.0, "out of memory setting up the transient");
+    goto done;
+  }
+  for (int i = 0; i < nb; i++) c.conn[i * nb + i] = 1;
+  for (int k = 0; k < m->nelement; k++) {
+    int a = m->element[k].a, b = m->element[k].b;
+    if (a >= 0 && b >= 0) c.conn[a * nb + b] = c.conn[b * nb + a] = 1;
+  }
+  call = "SUNContext_Create";
+  if ((flag = SUNContext_Create(NULL, &ctx))) goto sunfail;
+  call = "N_VNew_Serial";
+  y = N_VNew_Serial(n, ctx);
+  atol = N_VNew_Serial(n, ctx);
+  if (!y || !atol) { flag = -1; goto sunfail; }
+  memcpy(N_VGetArrayPointer(y), x0, (size_t)n * sizeof(double));
+  {
+    double* a = N_VGetArrayPointer(atol);
+    const ns_settings* s = &m->settings;
+    const double kinds[4] = {s->atol_pos_m, s->atol_ang_rad, s->atol_vel_mps, s->atol_omega_radps};
+    for (int j = 0; j < n; j++) a[j] = kinds[(j % NS_BODY_STATES) / 3];
+  }
+  if ((flag = integ_init(&g, &c, ctx, y, atol, &call))) goto sunfail;
+  if (c.nroot) {
+    if (g.kind == NS_ERK) ERKStepSetNoInactiveRootWarn(g.mem);
+    else CVodeSetNoInactiveRootWarn(g.mem);
+  }
+
+  const double* bp;
+  int nbp = ns_trajectory_breakpoints(&m->traj, &bp), ib = 0;
+  while (ib < nbp && bp[ib] <= 0.0) ib++;
+  double t = 0.0;
+  record(m, d, rec, 0.0, x0);
+  if (ib < nbp && (flag = integ_stop(&g, bp[ib]))) { call = "SetStopTime"; goto sunfail; }
+  for (int k = 1; k < ncap; k++) {
+    double tk = k / fs;
+    if (d->cancel && *d->cancel) {
+      rc = ns_error_set(&d->err, NS_ECANCEL, "transient", t, "run cancelled at t = %.6f s", t);
+      goto done;
+    }
+    /* pass every breakpoint before this sample: stop there and restart */
+    while (ib < nbp && bp[ib] <= tk) {
+      if (bp[ib] > t) {
+        call = "advance";
+        flag = integ_advance(&g, bp[ib], y, &t);
+        if (flag == CV_ROOT_RETURN) goto root;
+        if (flag < 0) goto sunfail;
+        t = bp[ib];
+        if (ib + 1 < nbp) {
+          integ_stats(&g, &base, &base, c.nroot);
+          if ((flag = integ_reinit(&g, t, y))) { call = "ReInit"; goto sunfail; }
+        }
+      }
+      ib++;
+      if (ib < nbp && (flag = integ_stop(&g, bp[ib]))) { call = "SetStopTime"; goto sunfail; }
+    }
+    if (tk > t) {
+      call = "advance";
+      flag = integ_advance(&g, tk, y, &t);
+      if (flag == CV_ROOT_RETURN) goto root;
+      if (flag < 0) goto sunfail;
+    }
+    record(m, d, rec, tk, N_VGetArrayPointer(y));
+  }
+  goto done;
+
+root:
+  integ_roots(&g, info);
+  rc = touchdown(m, d, info, t, N_VGetArrayPointer(y));
+  goto done;
+
+sunfail:
+  if (g.mem) integ_stats(&g, &base, st, c.nroot);
+  if (d->err.code != NS_OK && d->err.code != NS_ENONFINITE) {
+    rc = d->err.code;
+  } else {
+    double mag = 0.0;
+    char prev[512];
+    snprintf(prev, sizeof prev, "%s", d->err.code ? d->err.msg : "");
+    const char* w = y ? worst_element(m, d, t, N_VGetArrayPointer(y), &mag) : "none";
+    rc = ns_error_set(&d->err, NS_ESOLVER, w, t,
+                      "%s failed: %s at t = %.9g s, step size %.3g s; largest contribution: element '%s' (%.3g N); %s",
+                      call, g.mem ? flag_name(&g, flag, buf, sizeof buf) : "setup failure", t, st->last_step_s, w, mag,
+                      prev[0] ? prev : d->sun_msg);
+  }
+done:
+  if (g.mem) integ_stats(&g, &base, st, c.nroot);
+  st->jac_rhs_evals = st->jac_evals * n;
+  st->wall_s = now_s() - wall0;
+  integ_free(&g);
+  N_VDestroy(y), N_VDestroy(atol);
+  SUNContext_Free(&ctx);
+  free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(info);
+  return rc;
+}
