@@ -35,6 +35,10 @@ int ns_group_contains(ns_group g, ns_phase p);
 /* Statistics of x[0..n-1] (two-pass mean and std, rms scaled by max|x|). */
 void ns_stats_compute(const double* x, int n, ns_stats* out);
 
+/* Statistics of the finite samples of x[0..n-1] only (n counts them), e.g.
+ * of a moving average that is NaN outside the scan_work windows. */
+void ns_stats_finite(const double* x, int n, ns_stats* out);
+
 /* Statistics over the samples x[i] of group g, by their phase labels
  * phase[i] (ns_phase values; may be NULL for AL and SB). SB takes sample 0
  * only: n = 1, min = max = mean = x[0], maxabs = rms = |x[0]|, p2p = std = 0;

@@ -41,8 +41,10 @@ static int selected(const unsigned char* phase, int i, ns_group g)
   return phase ? ns_group_contains(g, (ns_phase)phase[i]) : 0;
 }
 
-/* the statistics over the selected samples; SB is not handled here */
-static void stats_select(const double* x, const unsigned char* phase, int n, ns_group g, int all, ns_stats* out)
+/* the statistics over the selected samples (all: every sample; skip: leave
+ * out non-finite ones instead of poisoning the result); SB is not handled here */
+static void stats_select(const double* x, const unsigned char* phase, int n, ns_group g, int all, int skip,
+                         ns_stats* out)
 {
   /* first pass: count, extremes, sum */
   int m = 0, finite = 1;
@@ -50,6 +52,7 @@ static void stats_select(const double* x, const unsigned char* phase, int n, ns_
   for (int i = 0; i < n; i++) {
     if (!all && !selected(phase, i, g)) continue;
     double v = x[i];
+    if (skip && !isfinite(v)) continue;
     if (!isfinite(v)) finite = 0;
     m++;
     if (v < mn) mn = v;
@@ -69,6 +72,7 @@ static void stats_select(const double* x, const unsigned char* phase, int n, ns_
   double sd = 0.0, sd2 = 0.0, sq = 0.0;
   for (int i = 0; i < n; i++) {
     if (!all && !selected(phase, i, g)) continue;
+    if (skip && !isfinite(x[i])) continue;
     double d = x[i] - mean;
     sd += d;
     sd2 += d * d;
@@ -90,17 +94,22 @@ static void stats_select(const double* x, const unsigned char* phase, int n, ns_
 
 void ns_stats_compute(const double* x, int n, ns_stats* out)
 {
-  stats_select(x, NULL, x ? n : 0, NS_GROUP_AL, 1, out);
+  stats_select(x, NULL, x ? n : 0, NS_GROUP_AL, 1, 0, out);
+}
+
+void ns_stats_finite(const double* x, int n, ns_stats* out)
+{
+  stats_select(x, NULL, x ? n : 0, NS_GROUP_AL, 1, 1, out);
 }
 
 void ns_stats_group(const double* x, const unsigned char* phase, int n, ns_group g, ns_stats* out)
 {
   if (!x || n < 0) n = 0;
   if (g == NS_GROUP_SB) {
-    stats_select(x, NULL, n > 0 ? 1 : 0, NS_GROUP_AL, 1, out);
+    stats_select(x, NULL, n > 0 ? 1 : 0, NS_GROUP_AL, 1, 0, out);
     return;
   }
-  stats_select(x, phase, n, g, g == NS_GROUP_AL, out);
+  stats_select(x, phase, n, g, g == NS_GROUP_AL, 0, out);
 }
 
 void ns_metrics_table(const double* x, const unsigned char* phase, int n, ns_stats out[NS_GROUP_COUNT])

@@ -95,6 +95,10 @@ static void test_groups(void)
   CHECK(t[NS_GROUP_SCW].n == 2 && all_nan(&t[NS_GROUP_SCW]));
   CHECK(all_nan(&t[NS_GROUP_AL]) && all_nan(&t[NS_GROUP_SS]));
   CHECK_STATS(&t[NS_GROUP_SCA], 2, 1, 4, 4, 3, 2.5, 1.5, sqrt(17.0 / 2));
+  /* ns_stats_finite leaves the NaN out: {1, 4, 3} → mean 8/3, var (25/9 + 16/9 + 1/9)/3 = 14/9, rms √(26/3) */
+  const double w[4] = { 1, NAN, 4, 3 };
+  ns_stats_finite(w, 4, &s);
+  CHECK_STATS(&s, 3, 1, 4, 4, 3, 8.0 / 3, sqrt(14.0 / 9), sqrt(26.0 / 3));
   /* all zeros: rms 0, not NaN */
   const double zero[3] = { 0, 0, 0 };
   ns_stats_compute(zero, 3, &s);
