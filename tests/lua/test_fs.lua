@@ -1,0 +1,92 @@
+-- Tests of core.fs_*: listing, mkdir -p, atomic writes and their cleanup on failure.
+local core = require "nanostage.core"
+
+local checks = 0
+local function fail(msg) error(msg, 2) end
+local function ok(cond, what)
+  checks = checks + 1
+  if not cond then fail(what) end
+end
+local function has(s, sub, what)
+  checks = checks + 1
+  if type(s) ~= "string" or not s:find(sub, 1, true) then fail(("%s: %q lacks %q"):format(what, tostring(s), sub)) end
+end
+
+-- a fresh directory under the test tmp dir (NS_TEST_TMP from CTest) or /tmp
+local base = os.tmpname()
+os.remove(base)
+local tmpdir = os.getenv "NS_TEST_TMP"
+if tmpdir and tmpdir ~= "" then
+  assert(core.fs_mkdir_p(tmpdir))
+  base = tmpdir .. "/" .. base:match "[^/]+$"
+end
+local root = base .. ".fs"
+
+ok(core.fs_mkdir_p(root .. "/a/b/c") == true, "mkdir_p")
+ok(core.fs_mkdir_p(root .. "/a/b/c") == true, "mkdir_p of an existing directory")
+ok(core.fs_isdir(root .. "/a/b"), "isdir")
+ok(not core.fs_isdir(root .. "/nope"), "isdir of nothing")
+ok(not core.fs_exists(root .. "/nope"), "exists of nothing")
+
+-- atomic writes: content replaced whole, no temporary left
+ok(core.fs_write_atomic(root .. "/a/f.txt", "first") == true, "write")
+ok(core.fs_write_atomic(root .. "/a/f.txt", "second\0binary") == true, "overwrite")
+local f = assert(io.open(root .. "/a/f.txt", "rb"))
+ok(f:read "a" == "second\0binary", "content after overwrite")
+f:close()
+ok(core.fs_exists(root .. "/a/f.txt"), "exists")
+local names = core.fs_list(root .. "/a")
+ok(#names == 2 and names[1] == "b" and names[2] == "f.txt", "list sorted, without . and ..")
+
+-- failures: nil, message with strerror; the temporary is removed
+local r, err = core.fs_write_atomic(root .. "/a/b", "x")   -- rename over a directory
+ok(r == nil, "write over a directory fails")
+has(err, "cannot write '" .. root .. "/a/b': Is a directory", "write over a directory")
+r, err = core.fs_write_atomic(root .. "/missing/f.txt", "x")
+has(err, "No such file or directory", "write into a missing directory")
+r, err = core.fs_list(root .. "/missing")
+ok(r == nil, "list of a missing directory")
+has(err, "cannot list", "list of a missing directory")
+r, err = core.fs_mkdir_p(root .. "/a/f.txt/sub")
+has(err, "cannot create directory '" .. root .. "/a/f.txt'", "mkdir_p through a file")
+r, err = core.fs_remove(root .. "/nope")
+has(err, "cannot remove", "remove of nothing")
+r, err = core.fs_rename(root .. "/nope", root .. "/nope2")
+has(err, "cannot rename", "rename of nothing")
+for _, n in ipairs(core.fs_list(root .. "/a")) do
+  ok(not n:find(".tmp.", 1, true), "temporary file left behind: " .. n)
+end
+
+-- disk full, via ulimit -f in a child stock lua5.4 (skipped when not available)
+local so = package.searchpath("nanostage.core", package.cpath)
+if so and os.execute "command -v lua5.4 >/dev/null 2>&1" then
+  local cpath = so:gsub("nanostage/core%.so$", "?.so")
+  local script = ([[package.cpath=%q..";"..package.cpath
+    local c = require "nanostage.core"
+    local r, e = c.fs_write_atomic(%q, string.rep("x", 200000))
+    io.write(tostring(r), "|", tostring(e))]]):format(cpath, root .. "/big.bin")
+  local cmd = ("sh -c 'ulimit -f 8; trap \"\" XFSZ; exec lua5.4 -e \"$0\"' %q"):format(script)
+  local p = assert(io.popen(cmd))
+  local out = p:read "a"
+  p:close()
+  has(out, "nil|cannot write '" .. root .. "/big.bin': File too large", "write past ulimit -f")
+  ok(not core.fs_exists(root .. "/big.bin"), "no partial file after a failed write")
+  for _, n in ipairs(core.fs_list(root)) do
+    ok(not n:find(".tmp.", 1, true), "temporary file left behind: " .. n)
+  end
+else
+  print "test_fs: ulimit -f case skipped (no lua5.4 with nanostage/core.so on package.cpath)"
+end
+
+-- wrong arguments raise
+ok(not pcall(core.fs_write_atomic, root .. "/x"), "write_atomic without data raises")
+ok(not pcall(core.fs_list), "fs_list() raises")
+
+-- clean up
+assert(core.fs_remove(root .. "/a/f.txt"))
+assert(core.fs_remove(root .. "/a/b/c"))
+assert(core.fs_remove(root .. "/a/b"))
+assert(core.fs_remove(root .. "/a"))
+assert(core.fs_remove(root))
+ok(not core.fs_exists(root), "temporary directory removed")
+print(("test_fs: %d checks, ok"):format(checks))
