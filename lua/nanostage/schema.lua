@@ -44,6 +44,7 @@ local function article(word)
 end
 
 local function kind_label(t)
+  if t == "dimensionless" then return "dimensionless number" end
   return (t:gsub("^rot_", "rotational "))
 end
 
@@ -77,7 +78,7 @@ local function expected(entry)
     return "one of " .. table.concat(v, ", ")
   elseif t == "table" then return "a mapping"
   elseif t == "list" then
-    local of = entry.of and (" of " .. expected(entry.of)) or ""
+    local of = entry.of and (" (each element: " .. expected(entry.of) .. ")") or ""
     return (entry.n and ("a list of %d elements"):format(entry.n) or "a list") .. of
   end
   return "the name of " .. article(t:sub(5))
@@ -263,7 +264,7 @@ function V:quantity(entry, v, parent, key, path)
   local t = entry[1]
   local unit = KINDS[t][1]
   if type(v) == "number" then
-    if self.source ~= "lua" and t ~= "dimensionless" and v ~= 0 and v == v then
+    if self.source ~= "lua" and t ~= "dimensionless" and v ~= 0 and v == v and math.abs(v) ~= math.huge then
       self:add(parent, key, path, ("expected %s with a unit, found %s (a bare number; write '%s %s' if SI is meant)")
                :format(article(kind_label(t)), found(v), fmt_si(v), unit))
       return nil
