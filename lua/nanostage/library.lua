@@ -68,8 +68,9 @@ function M.add_path(dir)
 end
 
 -- library.register_kind(kind, schema_fn): schema_fn(raw) returns the schema a
--- component of that kind is validated against (a plain schema table is also
--- accepted).
+-- component of that kind is validated against, or nil, message[, key] when
+-- raw cannot be validated (key: the offending top-level key, for the
+-- position); a plain schema table is also accepted.
 function M.register_kind(kind, schema_fn)
   if type(kind) ~= "string" then error("library.register_kind: kind must be a string", 2) end
   local t = type(schema_fn)
@@ -124,7 +125,7 @@ local function read_entry(file, tree)
   for _, key in ipairs { "kind", "name" } do
     local v = doc[key]
     if v == nil then
-      return nil, ("%s: missing required key '%s' (every library file names its %s)"):format(at, key, key)
+      return nil, ("%s: missing required key '%s' (every library file has a kind and a name)"):format(at, key)
     end
     if type(v) ~= "string" or v == "" then
       return nil, ("%s: %s: expected a non-empty string, found %s"):format(pos(file, marks, doc, key),
@@ -306,14 +307,17 @@ function M.get(kind, name)
   return get_from(idx, state.dirs, kind, name)
 end
 
--- the schema of a kind for a raw component, or nil, message
+-- the schema of a kind for a raw component, or nil, message, key (the key
+-- whose value made the schema function refuse, for the position)
 local function schema_for(kind, raw)
   local fn = state.kinds[kind]
   if fn == nil then return nil end
   if type(fn) == "table" then return fn end
-  local ok, s = pcall(fn, raw)
+  local ok, s, msg, key = pcall(fn, raw)
   if not ok then return nil, tostring(s) end
-  if type(s) ~= "table" then return nil, ("the schema function of kind '%s' returned no schema"):format(kind) end
+  if type(s) ~= "table" then
+    return nil, msg or ("the schema function of kind '%s' returned no schema"):format(kind), key
+  end
   return s
 end
 
@@ -332,9 +336,12 @@ end
 local function validate_entry(idx, dirs, e)
   local ok, raw, _, marks = pcall(get_from, idx, dirs, e.kind, e.name)
   if not ok then return nil, { tostring(raw) } end
-  local sch, err = schema_for(e.kind, raw)
+  local sch, err, key = schema_for(e.kind, raw)
   if not sch then
-    if err then return nil, { ("%s: %s"):format(e.file, err) } end
+    if err then
+      local where = key and pos(e.file, e.marks, e.doc, key) or e.file
+      return nil, { ("%s: %s%s"):format(where, key and (tostring(key) .. ": ") or "", err) }
+    end
     return nil, { ("%s: kind: no schema registered for kind '%s'"):format(pos(e.file, e.marks, e.doc, "kind"), e.kind) }
   end
   return schema.validate(raw, sch, { marks = marks, file = e.file, source = "yaml",
@@ -405,16 +412,18 @@ function M.check(paths)
       end
     end
   end
+  local searched = table.move(dirs, 1, #dirs, 1, {})
+  for _, p in ipairs(paths) do searched[#searched + 1] = p end
   for _, e in ipairs(checked) do
     if not kind_known(e.kind) then
       local s = schema.suggest(e.kind, all_kinds())
       problems[#problems + 1] = ("%s: kind: unknown kind '%s'%s"):format(pos(e.file, e.marks, e.doc, "kind"),
         e.kind, s and (" (did you mean '%s'?)"):format(s) or (" (known: %s)"):format(table.concat(all_kinds(), ", ")))
     elseif state.kinds[e.kind] then
-      local _, ps = validate_entry(idx, dirs, e)
+      local _, ps = validate_entry(idx, searched, e)
       for _, p in ipairs(ps) do problems[#problems + 1] = p end
     else
-      local ok, err = pcall(get_from, idx, dirs, e.kind, e.name)
+      local ok, err = pcall(get_from, idx, searched, e.kind, e.name)
       if not ok then problems[#problems + 1] = tostring(err) end
     end
   end
