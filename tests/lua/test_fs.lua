@@ -57,16 +57,27 @@ for _, n in ipairs(core.fs_list(root .. "/a")) do
   ok(not n:find(".tmp.", 1, true), "temporary file left behind: " .. n)
 end
 
--- disk full, via ulimit -f in a child stock lua5.4 (skipped when not available)
-local so = package.searchpath("nanostage.core", package.cpath)
-if so and os.execute "command -v lua5.4 >/dev/null 2>&1" then
-  local cpath = so:gsub("nanostage/core%.so$", "?.so")
-  local script = ([[package.cpath=%q..";"..package.cpath
-    local c = require "nanostage.core"
-    local r, e = c.fs_write_atomic(%q, string.rep("x", 200000))
-    io.write(tostring(r), "|", tostring(e))]]):format(cpath, root .. "/big.bin")
-  local cmd = ("sh -c 'ulimit -f 8; trap \"\" XFSZ; exec lua5.4 -e \"$0\"' %q"):format(script)
-  local p = assert(io.popen(cmd))
+-- disk full, via ulimit -f in a child process: the nanostage host running this
+-- test, or a stock lua5.4 that finds nanostage/core.so (skipped otherwise)
+local function child_command(script_file)
+  local p = io.popen "readlink /proc/$PPID/exe 2>/dev/null"
+  local exe = p and p:read "l"
+  if p then p:close() end
+  if exe and exe:match "/nanostage$" then return ("%q run %q"):format(exe, script_file), "" end
+  local so = package.searchpath("nanostage.core", package.cpath)
+  if so and os.execute "command -v lua5.4 >/dev/null 2>&1" then
+    return ("lua5.4 %q"):format(script_file), ("package.cpath=%q..';'..package.cpath\n"):format(so:gsub("nanostage/core%.so$", "?.so"))
+  end
+end
+local script_file = root .. "/child.lua"
+local cmd, prelude = child_command(script_file)
+if cmd then
+  assert(core.fs_write_atomic(script_file, prelude .. ([[
+local c = require "nanostage.core"
+local r, e = c.fs_write_atomic(%q, string.rep("x", 200000))
+io.write(tostring(r), "|", tostring(e))
+]]):format(root .. "/big.bin")))
+  local p = assert(io.popen(("sh -c 'ulimit -f 8; trap \"\" XFSZ; exec %s' 2>&1"):format(cmd)))
   local out = p:read "a"
   p:close()
   has(out, "nil|cannot write '" .. root .. "/big.bin': File too large", "write past ulimit -f")
@@ -74,8 +85,9 @@ if so and os.execute "command -v lua5.4 >/dev/null 2>&1" then
   for _, n in ipairs(core.fs_list(root)) do
     ok(not n:find(".tmp.", 1, true), "temporary file left behind: " .. n)
   end
+  assert(core.fs_remove(script_file))
 else
-  print "test_fs: ulimit -f case skipped (no lua5.4 with nanostage/core.so on package.cpath)"
+  print "test_fs: ulimit -f case skipped (neither the nanostage host nor lua5.4 with core.so)"
 end
 
 -- wrong arguments raise
