@@ -5,7 +5,6 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 #include <udunits2.h>
 
@@ -183,7 +182,14 @@ static int l_units_to_si(lua_State* L)
   char num[UNIT_TEXT_MAX];
   memcpy(num, text, nlen);
   num[nlen] = 0;
-  double value = strtod(num, NULL);
+  /* lua_stringtonumber, unlike strtod, does not depend on the C locale */
+  if (lua_stringtonumber(L, num) == 0) {
+    luaL_pushfail(L);
+    lua_pushfstring(L, "'%s' is not a quantity (bad number)", text);
+    return 2;
+  }
+  double value = (double)lua_tonumber(L, -1);
+  lua_pop(L, 1);
   if (!isfinite(value)) {
     luaL_pushfail(L);
     lua_pushfstring(L, "'%s' is not a finite number (out of range)", text);
