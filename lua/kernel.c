@@ -1,4 +1,934 @@
-/* Lua bindings of the kernel (in progress). */
-#include "ns_lua.h"
+/* Lua bindings of the kernel: a model built from a description table (the
+ * compiled-model dump, MODEL.md §9), its equilibrium, runs and their samples. */
+#define _POSIX_C_SOURCE 200809L /* fsync, fileno */
 
-void nslua_register_kernel(lua_State* L) { (void)L; }
+#include <errno.h>
+#include <lapacke.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sundials/sundials_version.h>
+#include <unistd.h>
+#include <yaml.h>
+
+#include "ns_elements.h"
+#include "ns_lua.h"
+#include "ns_metrics.h"
+#include "ns_sim.h"
+
+#define MODEL_MT "nanostage.model"
+#define RUN_MT "nanostage.run"
+
+/* A model userdata: closed (m == NULL) until built, so __gc is always safe. */
+typedef struct lmodel {
+  ns_model* m;
+} lmodel;
+
+/* A run keeps its model alive through a registry reference. */
+typedef struct lrun {
+  ns_recording* rec;
+  ns_run_stats st;
+  int model_ref;
+  const ns_model* m;
+  int status;
+  char msg[640];
+} lrun;
+
+/* ---- reading the description table --------------------------------------- */
+
+/* the description path of the value being read, for messages */
+typedef struct dpath {
+  const char* section;
+  int index;
+  const char* name;
+} dpath;
+
+static int fail(lua_State* L, const dpath* p, const char* key, const char* what)
+{
+  if (p->name)
+    return luaL_error(L, "model description: %s '%s': %s: %s", p->section, p->name, key, what);
+  return luaL_error(L, "model description: %s[%d]: %s: %s", p->section, p->index, key, what);
+}
+
+/* number field; def = NAN means required */
+static double getnum(lua_State* L, int t, const char* key, double def, const dpath* p)
+{
+  lua_getfield(L, t, key);
+  double v = def;
+  if (lua_isnil(L, -1)) {
+    if (isnan(def)) fail(L, p, key, "missing number");
+  } else if (!lua_isnumber(L, -1)) {
+    fail(L, p, key, lua_pushfstring(L, "expected a number, got %s", luaL_typename(L, -1)));
+  } else {
+    v = lua_tonumber(L, -1);
+    if (!isfinite(v)) fail(L, p, key, "must be finite");
+  }
+  lua_pop(L, 1);
+  return v;
+}
+
+/* string field; def = NULL means required (the string stays valid while the
+ * description table lives) */
+static const char* getstr(lua_State* L, int t, const char* key, const char* def, const dpath* p)
+{
+  lua_getfield(L, t, key);
+  const char* s = def;
+  if (lua_isnil(L, -1)) {
+    if (!def) fail(L, p, key, "missing string");
+  } else if (lua_type(L, -1) != LUA_TSTRING) {
+    fail(L, p, key, lua_pushfstring(L, "expected a string, got %s", luaL_typename(L, -1)));
+  } else {
+    s = lua_tostring(L, -1);
+  }
+  lua_pop(L, 1);
+  return s;
+}
+
+/* array field of exactly n numbers (or, with n2 > 0, of n2 numbers); returns
+ * the count read, 0 when absent and optional */
+static int getvec(lua_State* L, int t, const char* key, double* out, int n, int n2, int required, const dpath* p)
+{
+  lua_getfield(L, t, key);
+  if (lua_isnil(L, -1) && !required) {
+    lua_pop(L, 1);
+    return 0;
+  }
+  if (!lua_istable(L, -1)) fail(L, p, key, lua_pushfstring(L, "expected a list of %d numbers", n));
+  int len = (int)luaL_len(L, -1);
+  if (len != n && !(n2 > 0 && len == n2))
+    fail(L, p, key, n2 > 0 ? lua_pushfstring(L, "expected %d or %d numbers, got %d", n, n2, len)
+                           : lua_pushfstring(L, "expected %d numbers, got %d", n, len));
+  for (int i = 0; i < len; i++) {
+    lua_rawgeti(L, -1, i + 1);
+    if (!lua_isnumber(L, -1)) fail(L, p, key, lua_pushfstring(L, "item %d is not a number", i + 1));
+    out[i] = lua_tonumber(L, -1);
+    if (!isfinite(out[i])) fail(L, p, key, lua_pushfstring(L, "item %d is not finite", i + 1));
+    lua_pop(L, 1);
+  }
+  lua_pop(L, 1);
+  return len;
+}
+
+static int option(lua_State* L, const char* s, const char* const* names, const char* key, const dpath* p)
+{
+  for (int i = 0; names[i]; i++)
+    if (strcmp(s, names[i]) == 0) return i;
+  luaL_Buffer b;
+  luaL_buffinit(L, &b);
+  luaL_addstring(&b, "expected one of");
+  for (int i = 0; names[i]; i++) {
+    luaL_addstring(&b, i ? ", " : " ");
+    luaL_addstring(&b, names[i]);
+  }
+  lua_pushfstring(L, "; got '%s'", s);
+  luaL_addvalue(&b);
+  luaL_pushresult(&b);
+  return fail(L, p, key, lua_tostring(L, -1));
+}
+
+static int body_ref(lua_State* L, const ns_model* m, const char* name, const char* key, const dpath* p)
+{
+  int b = ns_model_find_body(m, name);
+  if (b < NS_GROUND) fail(L, p, key, lua_pushfstring(L, "no body named '%s'", name));
+  return b;
+}
+
+static int marker_ref(lua_State* L, const ns_model* m, const char* name, const char* key, const dpath* p)
+{
+  int k = ns_model_find_marker(m, name);
+  if (k < 0) fail(L, p, key, lua_pushfstring(L, "no marker named '%s'", name));
+  return k;
+}
+
+static void check_rc(lua_State* L, int rc, const ns_error* err)
+{
+  if (rc < 0) luaL_error(L, "model description: %s", err->msg);
+}
+
+/* iterates the array field `key` of the description at index 1, calling fn
+ * with the item on top of the stack */
+static void each(lua_State* L, const char* key, ns_model* m,
+                 void (*fn)(lua_State* L, ns_model* m, int t, const dpath* p))
+{
+  lua_getfield(L, 1, key);
+  if (lua_isnil(L, -1)) {
+    lua_pop(L, 1);
+    return;
+  }
+  luaL_checktype(L, -1, LUA_TTABLE);
+  int n = (int)luaL_len(L, -1);
+  for (int i = 1; i <= n; i++) {
+    lua_rawgeti(L, -1, i);
+    if (!lua_istable(L, -1)) luaL_error(L, "model description: %s[%d]: expected a table", key, i);
+    dpath p = {key, i, NULL};
+    lua_getfield(L, -1, "name");
+    p.name = lua_tostring(L, -1);
+    lua_pop(L, 1);
+    fn(L, m, lua_gettop(L), &p);
+    lua_pop(L, 1);
+  }
+  lua_pop(L, 1);
+}
+
+static void read_pose(lua_State* L, int t, ns_pose* T, const dpath* p)
+{
+  ns_pose_identity(T);
+  getvec(L, t, "p", T->p, 3, 0, 0, p);
+  double R[9];
+  if (getvec(L, t, "R", R, 9, 0, 0, p)) memcpy(T->R, R, sizeof R);
+}
+
+static void add_body(lua_State* L, ns_model* m, int t, const dpath* p)
+{
+  ns_error err;
+  double J[9] = {0}, r0[3];
+  int nJ = getvec(L, t, "inertia", J, 3, 9, 1, p);
+  if (nJ == 3) {
+    double d[3] = {J[0], J[1], J[2]};
+    memset(J, 0, sizeof J);
+    J[0] = d[0], J[4] = d[1], J[8] = d[2];
+  }
+  getvec(L, t, "r0", r0, 3, 0, 1, p);
+  const char* rides = getstr(L, t, "rides", "", p);
+  int mask = 0;
+  for (const char* c = rides; *c; c++) {
+    if (*c == 'x') mask |= NS_RIDES_X;
+    else if (*c == 'y') mask |= NS_RIDES_Y;
+    else fail(L, p, "rides", "expected a combination of 'x' and 'y'");
+  }
+  check_rc(L, ns_model_add_body(m, getstr(L, t, "name", NULL, p), getnum(L, t, "mass", NAN, p), J, r0, mask, &err), &err);
+}
+
+static void add_marker(lua_State* L, ns_model* m, int t, const dpath* p)
+{
+  ns_error err;
+  ns_pose T;
+  read_pose(L, t, &T, p);
+  int b = body_ref(L, m, getstr(L, t, "body", NULL, p), "body", p);
+  check_rc(L, ns_model_add_marker(m, getstr(L, t, "name", NULL, p), b, &T, &err), &err);
+}
+
+static void add_surface(lua_State* L, ns_model* m, int t, const dpath* p)
+{
+  ns_error err;
+  double o[3], u[3], n[3];
+  getvec(L, t, "o", o, 3, 0, 1, p);
+  getvec(L, t, "u", u, 3, 0, 1, p);
+  getvec(L, t, "n", n, 3, 0, 1, p);
+  int b = body_ref(L, m, getstr(L, t, "body", NULL, p), "body", p);
+  check_rc(L, ns_model_add_surface(m, getstr(L, t, "name", NULL, p), b, o, u, n, &err), &err);
+}
+
+static void read_load(lua_State* L, int t, ns_load_model* ld, const dpath* p)
+{
+  static const char* const kinds[] = {"richards", "linear", "table", NULL};
+  lua_getfield(L, t, "load");
+  if (!lua_istable(L, -1)) fail(L, p, "load", "expected a load-model table");
+  int lt = lua_gettop(L);
+  ld->kind = (ns_load_kind)option(L, getstr(L, lt, "kind", NULL, p), kinds, "load.kind", p);
+  if (ld->kind == NS_LOAD_RICHARDS) {
+    ld->a_N = getnum(L, lt, "a", NAN, p);
+    ld->b = getnum(L, lt, "b", NAN, p);
+    ld->c = getnum(L, lt, "c", NAN, p);
+    ld->d = getnum(L, lt, "d", NAN, p);
+    ld->h_unit_m = getnum(L, lt, "h_unit", 1e-6, p);
+  } else if (ld->kind == NS_LOAD_LINEAR) {
+    ld->f0_N = getnum(L, lt, "f0", NAN, p);
+    ld->k0_Npm = getnum(L, lt, "k0", NAN, p);
+    ld->hr_m = getnum(L, lt, "hr", NAN, p);
+  } else {
+    lua_getfield(L, lt, "h");
+    int n = lua_istable(L, -1) ? (int)luaL_len(L, -1) : 0;
+    lua_pop(L, 1);
+    if (n < 2 || n > NS_TABLE_MAX) fail(L, p, "load.h", lua_pushfstring(L, "expected 2 to %d gaps", NS_TABLE_MAX));
+    ld->n = n;
+    getvec(L, lt, "h", ld->h_m, n, 0, 1, p);
+    getvec(L, lt, "F", ld->F_N, n, 0, 1, p);
+  }
+  lua_pop(L, 1);
+}
+
+static void add_element(lua_State* L, ns_model* m, int t, const dpath* p)
+{
+  static const char* const kinds[] = {"gravity", "pad", "bushing", "actuator", NULL};
+  ns_error err;
+  const char* name = getstr(L, t, "name", NULL, p);
+  int kind = option(L, getstr(L, t, "kind", NULL, p), kinds, "kind", p);
+  int rc = 0;
+  if (kind == 0) {
+    int b = body_ref(L, m, getstr(L, t, "body", NULL, p), "body", p);
+    rc = ns_model_add_element(m, &ns_gravity_ops, name, b, NS_GROUND, NULL, &err);
+  } else if (kind == 1) {
+    static const char* const pre[] = {"none", "constant", "magnet", NULL};
+    static const char* const dirs[] = {"nominal", "surface", NULL};
+    ns_pad_params pp;
+    memset(&pp, 0, sizeof pp);
+    pp.marker = marker_ref(L, m, getstr(L, t, "marker", NULL, p), "marker", p);
+    pp.surface = -1;
+    const char* sname = getstr(L, t, "surface", NULL, p);
+    for (int i = 0; i < m->nsurface; i++)
+      if (strcmp(m->surface[i].name, sname) == 0) pp.surface = i;
+    if (pp.surface < 0) fail(L, p, "surface", lua_pushfstring(L, "no surface named '%s'", sname));
+    read_load(L, t, &pp.load, p);
+    lua_getfield(L, t, "preload");
+    if (lua_istable(L, -1)) {
+      int pt = lua_gettop(L);
+      pp.preload = (ns_preload_kind)option(L, getstr(L, pt, "kind", "none", p), pre, "preload.kind", p);
+      pp.P0_N = getnum(L, pt, "P0", 0.0, p);
+      pp.gm_m = getnum(L, pt, "gm", 0.0, p);
+    }
+    lua_pop(L, 1);
+    pp.c_Nspm = getnum(L, t, "c", 0.0, p);
+    pp.h0_m = getnum(L, t, "h0", NAN, p);
+    pp.hmin_m = getnum(L, t, "hmin", 0.5e-6, p);
+    pp.direction = (ns_pad_direction)option(L, getstr(L, t, "direction", "nominal", p), dirs, "direction", p);
+    rc = ns_add_pad(m, name, &pp, &err);
+  } else if (kind == 2) {
+    ns_bushing_params bp;
+    memset(&bp, 0, sizeof bp);
+    bp.marker_a = marker_ref(L, m, getstr(L, t, "marker_a", NULL, p), "marker_a", p);
+    bp.marker_b = marker_ref(L, m, getstr(L, t, "marker_b", NULL, p), "marker_b", p);
+    double K[36], C[36] = {0};
+    int nk = getvec(L, t, "K", K, 6, 36, 1, p), nc = getvec(L, t, "C", C, 6, 36, 0, p);
+    for (int i = 0; i < 6; i++) {
+      if (nk == 6) bp.K[7 * i] = K[i];
+      if (nc == 6) bp.C[7 * i] = C[i];
+    }
+    if (nk == 36) memcpy(bp.K, K, sizeof K);
+    if (nc == 36) memcpy(bp.C, C, sizeof C);
+    getvec(L, t, "W0", bp.W0, 6, 0, 0, p);
+    rc = ns_add_bushing(m, name, &bp, &err);
+  } else {
+    static const char* const axes[] = {"x", "y", NULL};
+    static const char* const src[] = {"assign", "constant", NULL};
+    ns_actuator_params ap;
+    memset(&ap, 0, sizeof ap);
+    ap.marker = marker_ref(L, m, getstr(L, t, "marker", NULL, p), "marker", p);
+    ap.stator = body_ref(L, m, getstr(L, t, "stator", NULL, p), "stator", p);
+    getvec(L, t, "dir", ap.dir, 3, 0, 1, p);
+    ap.axis = option(L, getstr(L, t, "axis", NULL, p), axes, "axis", p);
+    ap.source = (ns_act_source)option(L, getstr(L, t, "source", "assign", p), src, "source", p);
+    ap.constant_N = getnum(L, t, "force", 0.0, p);
+    rc = ns_add_actuator(m, name, &ap, &err);
+  }
+  check_rc(L, rc, &err);
+}
+
+static void read_trajectory(lua_State* L, ns_model* m)
+{
+  static const char* const kinds[] = {"move", "dwell", NULL};
+  static const char* const axes[] = {"x", "y", NULL};
+  static const char* const roles[] = {"scan", "step", NULL};
+  ns_segment seg[NS_TRAJ_MAX_SEGMENTS];
+  ns_error err;
+  lua_getfield(L, 1, "trajectory");
+  if (!lua_istable(L, -1)) luaL_error(L, "model description: trajectory: expected a table of segments");
+  int tt = lua_gettop(L);
+  dpath tp = {"trajectory", 0, NULL};
+  double t_pe = getnum(L, tt, "t_pe", 0.5, &tp);
+  lua_getfield(L, tt, "segments");
+  if (!lua_istable(L, -1)) luaL_error(L, "model description: trajectory.segments: expected a list");
+  int n = (int)luaL_len(L, -1);
+  if (n > NS_TRAJ_MAX_SEGMENTS) luaL_error(L, "model description: trajectory: more than %d segments", NS_TRAJ_MAX_SEGMENTS);
+  for (int i = 0; i < n; i++) {
+    lua_rawgeti(L, -1, i + 1);
+    int st = lua_gettop(L);
+    dpath p = {"trajectory.segments", i + 1, NULL};
+    if (!lua_istable(L, st)) luaL_error(L, "model description: trajectory.segments[%d]: expected a table", i + 1);
+    memset(&seg[i], 0, sizeof seg[i]);
+    seg[i].kind = option(L, getstr(L, st, "kind", NULL, &p), kinds, "kind", &p) ? NS_SEG_DWELL : NS_SEG_MOVE;
+    if (seg[i].kind == NS_SEG_MOVE) {
+      seg[i].axis = option(L, getstr(L, st, "axis", NULL, &p), axes, "axis", &p);
+      seg[i].distance_m = getnum(L, st, "distance", NAN, &p);
+      seg[i].vmax = getnum(L, st, "vmax", NAN, &p);
+      seg[i].amax = getnum(L, st, "amax", NAN, &p);
+      seg[i].jmax = getnum(L, st, "jmax", 0.0, &p);
+      seg[i].role = option(L, getstr(L, st, "role", "scan", &p), roles, "role", &p) ? NS_ROLE_STEP : NS_ROLE_SCAN;
+    } else {
+      seg[i].duration_s = getnum(L, st, "duration", NAN, &p);
+    }
+    lua_pop(L, 1);
+  }
+  lua_pop(L, 2);
+  if (ns_trajectory_build(&m->traj, seg, n, t_pe, &err))
+    luaL_error(L, "model description: trajectory: %s", err.msg);
+}
+
+static const char* const integrators[] = {"bdf_dense", "bdf_klu", "adams", "erk", "erk6", NULL};
+
+static void read_settings(lua_State* L, ns_model* m)
+{
+  lua_getfield(L, 1, "settings");
+  if (lua_istable(L, -1)) {
+    int t = lua_gettop(L);
+    dpath p = {"settings", 0, "solver"};
+    ns_settings* s = &m->settings;
+    s->integrator = (ns_integrator)option(L, getstr(L, t, "integrator", integrators[s->integrator], &p), integrators,
+                                          "integrator", &p);
+    s->rtol = getnum(L, t, "rtol", s->rtol, &p);
+    s->atol_pos_m = getnum(L, t, "atol_pos", s->atol_pos_m, &p);
+    s->atol_ang_rad = getnum(L, t, "atol_ang", s->atol_ang_rad, &p);
+    s->atol_vel_mps = getnum(L, t, "atol_vel", s->atol_vel_mps, &p);
+    s->atol_omega_radps = getnum(L, t, "atol_omega", s->atol_omega_radps, &p);
+    s->sample_rate_hz = getnum(L, t, "sample_rate", s->sample_rate_hz, &p);
+    s->max_step_s = getnum(L, t, "max_step", s->max_step_s, &p);
+    s->max_steps = (long)getnum(L, t, "max_steps", (double)s->max_steps, &p);
+    s->eq_ftol_N = getnum(L, t, "eq_ftol", s->eq_ftol_N, &p);
+  }
+  lua_pop(L, 1);
+}
+
+/* core.model(desc) → model: builds and compiles; raises a Lua error naming
+ * the offending entry of the description. */
+static int l_model(lua_State* L)
+{
+  luaL_checktype(L, 1, LUA_TTABLE);
+  lmodel* lm = lua_newuserdatauv(L, sizeof *lm, 1);
+  lm->m = NULL;
+  luaL_setmetatable(L, MODEL_MT);
+  lm->m = ns_model_create();
+  if (!lm->m) return luaL_error(L, "out of memory creating a model");
+  ns_model* m = lm->m;
+  each(L, "bodies", m, add_body);
+  each(L, "markers", m, add_marker);
+  each(L, "surfaces", m, add_surface);
+  each(L, "elements", m, add_element);
+  read_trajectory(L, m);
+  read_settings(L, m);
+  dpath p = {"model", 0, "top level"};
+  const char* op = getstr(L, 1, "operating_point", "", &p);
+  if (*op) m->op_marker = marker_ref(L, m, op, "operating_point", &p);
+  m->metrology_body = body_ref(L, m, getstr(L, 1, "metrology_body", "ground", &p), "metrology_body", &p);
+  ns_error err;
+  if (ns_model_compile(m, &err)) return luaL_error(L, "model description: %s", err.msg);
+  lua_pushvalue(L, 1);
+  lua_setiuservalue(L, -2, 1); /* keep the description with the model */
+  return 1;
+}
+
+static lmodel* checkmodel(lua_State* L, int i)
+{
+  lmodel* lm = luaL_checkudata(L, i, MODEL_MT);
+  if (!lm->m) luaL_argerror(L, i, "model is closed");
+  return lm;
+}
+
+static int l_model_gc(lua_State* L)
+{
+  lmodel* lm = luaL_checkudata(L, 1, MODEL_MT);
+  ns_model_free(lm->m);
+  lm->m = NULL;
+  return 0;
+}
+
+static int l_model_tostring(lua_State* L)
+{
+  lmodel* lm = luaL_checkudata(L, 1, MODEL_MT);
+  if (!lm->m) return lua_pushliteral(L, "nanostage.model (closed)"), 1;
+  lua_pushfstring(L, "nanostage.model (%d bodies, %d elements, %d states)", lm->m->nbody, lm->m->nelement,
+                  lm->m->nstate);
+  return 1;
+}
+
+static void push_array(lua_State* L, const double* x, int n)
+{
+  lua_createtable(L, n, 0);
+  for (int i = 0; i < n; i++) {
+    lua_pushnumber(L, x[i]);
+    lua_rawseti(L, -2, i + 1);
+  }
+}
+
+static void push_report(lua_State* L, const ns_model* m, int k, const ns_element_report* r)
+{
+  lua_createtable(L, 0, 6);
+  lua_pushstring(L, m->element[k].name);
+  lua_setfield(L, -2, "name");
+  lua_pushstring(L, m->element[k].ops->kind);
+  lua_setfield(L, -2, "kind");
+  if (!isnan(r->gap_m)) lua_pushnumber(L, r->gap_m), lua_setfield(L, -2, "gap");
+  if (!isnan(r->force_N)) lua_pushnumber(L, r->force_N), lua_setfield(L, -2, "force");
+  if (!isnan(r->stiffness_Npm)) lua_pushnumber(L, r->stiffness_Npm), lua_setfield(L, -2, "stiffness");
+  push_array(L, r->wrench_A, 6);
+  lua_setfield(L, -2, "wrench");
+}
+
+/* model:equilibrium() → report {x, residual, hold_x, hold_y, iterations,
+ * elements = {{name, kind, gap, force, stiffness, wrench}...}, errors = {6}}
+ * or nil, message */
+static int l_equilibrium(lua_State* L)
+{
+  const ns_model* m = checkmodel(L, 1)->m;
+  ns_data* d = ns_data_create(m);
+  double* x = malloc((size_t)m->nstate * sizeof(double));
+  if (!d || !x) {
+    ns_data_free(d), free(x);
+    return luaL_error(L, "out of memory in the equilibrium");
+  }
+  ns_eq_report rep;
+  int rc = ns_equilibrium(m, d, x, &rep);
+  if (rc) {
+    lua_pushnil(L);
+    lua_pushstring(L, d->err.msg);
+    ns_data_free(d), free(x);
+    return 2;
+  }
+  lua_createtable(L, 0, 8);
+  push_array(L, x, m->nstate);
+  lua_setfield(L, -2, "x");
+  lua_pushnumber(L, rep.residual_N), lua_setfield(L, -2, "residual");
+  lua_pushnumber(L, rep.hold_N[0]), lua_setfield(L, -2, "hold_x");
+  lua_pushnumber(L, rep.hold_N[1]), lua_setfield(L, -2, "hold_y");
+  lua_pushinteger(L, rep.iterations), lua_setfield(L, -2, "iterations");
+  lua_pushinteger(L, rep.fevals), lua_setfield(L, -2, "fevals");
+  ns_data_set_state(d, 0.0, x);
+  ns_data_forces(d);
+  lua_createtable(L, m->nelement, 0);
+  for (int k = 0; k < m->nelement; k++) {
+    ns_element_report r;
+    ns_element_report_at(m, d, k, &r);
+    push_report(L, m, k, &r);
+    lua_rawseti(L, -2, k + 1);
+  }
+  lua_setfield(L, -2, "elements");
+  double e[6];
+  ns_motion_errors(m, d, e);
+  push_array(L, e, 6);
+  lua_setfield(L, -2, "errors");
+  ns_data_free(d), free(x);
+  return 1;
+}
+
+/* the state argument at index i: nstate numbers */
+static double* check_state(lua_State* L, int i, const ns_model* m)
+{
+  luaL_checktype(L, i, LUA_TTABLE);
+  if ((int)luaL_len(L, i) != m->nstate)
+    luaL_argerror(L, i, lua_pushfstring(L, "expected a state of %d numbers", m->nstate));
+  double* x = malloc((size_t)m->nstate * sizeof(double));
+  if (!x) luaL_error(L, "out of memory");
+  for (int j = 0; j < m->nstate; j++) {
+    lua_rawgeti(L, i, j + 1);
+    x[j] = lua_tonumber(L, -1);
+    lua_pop(L, 1);
+    if (!isfinite(x[j])) {
+      free(x);
+      luaL_argerror(L, i, lua_pushfstring(L, "state item %d is not a finite number", j + 1));
+    }
+  }
+  return x;
+}
+
+static volatile int* g_cancel; /* set by the host's SIGINT handler */
+
+/* core.set_cancel_flag(): internal; the host passes its flag pointer */
+void nslua_set_cancel(volatile int* flag) { g_cancel = flag; }
+
+/* model:simulate(x0) → run (its status tells success; run:error() the message) */
+static int l_simulate(lua_State* L)
+{
+  const ns_model* m = checkmodel(L, 1)->m;
+  double* x0 = check_state(L, 2, m);
+  lrun* r = lua_newuserdatauv(L, sizeof *r, 0);
+  memset(r, 0, sizeof *r);
+  r->model_ref = LUA_NOREF;
+  luaL_setmetatable(L, RUN_MT);
+  ns_data* d = ns_data_create(m);
+  r->rec = ns_recording_create(m);
+  if (!d || !r->rec) {
+    ns_data_free(d), free(x0);
+    return luaL_error(L, "out of memory creating a run");
+  }
+  lua_pushvalue(L, 1);
+  r->model_ref = luaL_ref(L, LUA_REGISTRYINDEX);
+  r->m = m;
+  d->cancel = g_cancel;
+  r->status = ns_simulate(m, d, x0, r->rec, &r->st);
+  if (r->status) snprintf(r->msg, sizeof r->msg, "%s", d->err.msg);
+  ns_data_free(d), free(x0);
+  return 1;
+}
+
+static lrun* checkrun(lua_State* L, int i)
+{
+  lrun* r = luaL_checkudata(L, i, RUN_MT);
+  if (!r->rec) luaL_argerror(L, i, "run is closed");
+  return r;
+}
+
+static int l_run_gc(lua_State* L)
+{
+  lrun* r = luaL_checkudata(L, 1, RUN_MT);
+  ns_recording_free(r->rec);
+  r->rec = NULL;
+  if (r->model_ref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, r->model_ref);
+  r->model_ref = LUA_NOREF;
+  return 0;
+}
+
+/* run:ok() → true or false, message */
+static int l_run_ok(lua_State* L)
+{
+  lrun* r = checkrun(L, 1);
+  lua_pushboolean(L, r->status == 0);
+  if (r->status == 0) return 1;
+  lua_pushstring(L, r->msg);
+  lua_pushstring(L, ns_error_name(r->status));
+  return 3;
+}
+
+static const char* const error_names[6] = {"e_x", "e_y", "e_z", "e_thx", "e_thy", "e_thz"};
+
+/* the samples of one named column into buf (n values); 0 if unknown */
+static int column(const lrun* r, const char* name, double* buf)
+{
+  const ns_recording* rec = r->rec;
+  const int n = rec->n;
+  if (strcmp(name, "t") == 0) {
+    memcpy(buf, rec->t, (size_t)n * sizeof(double));
+    return 1;
+  }
+  if (strcmp(name, "x") == 0 || strcmp(name, "y") == 0) {
+    int a = name[0] == 'y';
+    for (int i = 0; i < n; i++) buf[i] = rec->s[2 * i + a];
+    return 1;
+  }
+  for (int j = 0; j < 6; j++)
+    if (strcmp(name, error_names[j]) == 0) {
+      for (int i = 0; i < n; i++) buf[i] = rec->e[6 * i + j];
+      return 1;
+    }
+  for (int j = 0; j < rec->nact; j++)
+    if (strncmp(name, "F_", 2) == 0 && strcmp(name + 2, r->m->element[rec->act_element[j]].name) == 0) {
+      for (int i = 0; i < n; i++) buf[i] = rec->act[(size_t)rec->nact * i + j];
+      return 1;
+    }
+  return 0;
+}
+
+/* run:columns() → the names of every column, in CSV order */
+static int l_run_columns(lua_State* L)
+{
+  lrun* r = checkrun(L, 1);
+  lua_newtable(L);
+  int k = 0;
+  const char* fixed[] = {"t", "phase", "x", "y"};
+  for (int i = 0; i < 4; i++) lua_pushstring(L, fixed[i]), lua_rawseti(L, -2, ++k);
+  for (int i = 0; i < 6; i++) lua_pushstring(L, error_names[i]), lua_rawseti(L, -2, ++k);
+  for (int j = 0; j < r->rec->nact; j++)
+    lua_pushfstring(L, "F_%s", r->m->element[r->rec->act_element[j]].name), lua_rawseti(L, -2, ++k);
+  return 1;
+}
+
+/* run:column(name) → array of samples ("phase" gives phase names) */
+static int l_run_column(lua_State* L)
+{
+  lrun* r = checkrun(L, 1);
+  const char* name = luaL_checkstring(L, 2);
+  const int n = r->rec->n;
+  if (strcmp(name, "phase") == 0) {
+    lua_createtable(L, n, 0);
+    for (int i = 0; i < n; i++) lua_pushstring(L, ns_phase_name((ns_phase)r->rec->phase[i])), lua_rawseti(L, -2, i + 1);
+    return 1;
+  }
+  double* buf = malloc(((size_t)n + 1) * sizeof(double));
+  if (!buf) return luaL_error(L, "out of memory");
+  if (!column(r, name, buf)) {
+    free(buf);
+    return luaL_argerror(L, 2, lua_pushfstring(L, "no column named '%s'", name));
+  }
+  lua_createtable(L, n, 0);
+  for (int i = 0; i < n; i++) lua_pushnumber(L, buf[i]), lua_rawseti(L, -2, i + 1);
+  free(buf);
+  return 1;
+}
+
+static void push_stats(lua_State* L, const ns_stats* s)
+{
+  lua_createtable(L, 0, 8);
+  lua_pushinteger(L, s->n), lua_setfield(L, -2, "n");
+  const char* k[] = {"min", "max", "maxabs", "p2p", "mean", "std", "rms"};
+  const double v[] = {s->min, s->max, s->maxabs, s->p2p, s->mean, s->std, s->rms};
+  for (int i = 0; i < 7; i++)
+    if (!isnan(v[i])) lua_pushnumber(L, v[i]), lua_setfield(L, -2, k[i]);
+}
+
+/* run:metrics([names]) → {signal = {Sca = stats, Scw = ..., ...}} for the
+ * motion errors (or the named columns) */
+static int l_run_metrics(lua_State* L)
+{
+  lrun* r = checkrun(L, 1);
+  const int n = r->rec->n;
+  double* buf = malloc(((size_t)n + 1) * sizeof(double));
+  if (!buf) return luaL_error(L, "out of memory");
+  lua_newtable(L);
+  int nn = lua_istable(L, 2) ? (int)luaL_len(L, 2) : 6;
+  for (int j = 0; j < nn; j++) {
+    const char* name = error_names[j];
+    if (lua_istable(L, 2)) {
+      lua_rawgeti(L, 2, j + 1);
+      name = lua_tostring(L, -1);
+      lua_pop(L, 1);
+    }
+    if (!name || !column(r, name, buf)) {
+      free(buf);
+      return luaL_argerror(L, 2, lua_pushfstring(L, "no column named '%s'", name ? name : "?"));
+    }
+    ns_stats tab[NS_GROUP_COUNT];
+    ns_metrics_table(buf, r->rec->phase, n, tab);
+    lua_createtable(L, 0, NS_GROUP_COUNT);
+    for (int g = 0; g < NS_GROUP_COUNT; g++) {
+      push_stats(L, &tab[g]);
+      lua_setfield(L, -2, ns_group_name((ns_group)g));
+    }
+    lua_setfield(L, -2, name);
+  }
+  free(buf);
+  return 1;
+}
+
+/* run:stats() → solver statistics */
+static int l_run_stats(lua_State* L)
+{
+  lrun* r = checkrun(L, 1);
+  const ns_run_stats* s = &r->st;
+  lua_createtable(L, 0, 12);
+  lua_pushinteger(L, s->steps), lua_setfield(L, -2, "steps");
+  lua_pushinteger(L, s->rhs_evals), lua_setfield(L, -2, "rhs_evals");
+  lua_pushinteger(L, s->jac_evals), lua_setfield(L, -2, "jac_evals");
+  lua_pushinteger(L, s->jac_rhs_evals), lua_setfield(L, -2, "jac_rhs_evals");
+  lua_pushinteger(L, s->lin_setups), lua_setfield(L, -2, "lin_setups");
+  lua_pushinteger(L, s->nonlin_iters), lua_setfield(L, -2, "nonlin_iters");
+  lua_pushinteger(L, s->err_test_fails), lua_setfield(L, -2, "err_test_fails");
+  lua_pushinteger(L, s->conv_fails), lua_setfield(L, -2, "conv_fails");
+  lua_pushinteger(L, s->root_evals), lua_setfield(L, -2, "root_evals");
+  lua_pushnumber(L, s->wall_s), lua_setfield(L, -2, "wall_s");
+  lua_pushinteger(L, r->rec->n), lua_setfield(L, -2, "samples");
+  lua_pushstring(L, integrators[r->m->settings.integrator]), lua_setfield(L, -2, "integrator");
+  return 1;
+}
+
+/* run:state(i) → the full state at sample i (1-based) */
+static int l_run_state(lua_State* L)
+{
+  lrun* r = checkrun(L, 1);
+  lua_Integer i = luaL_checkinteger(L, 2);
+  luaL_argcheck(L, i >= 1 && i <= r->rec->n, 2, "sample index out of range");
+  push_array(L, r->rec->state + (size_t)r->m->nstate * (size_t)(i - 1), r->m->nstate);
+  return 1;
+}
+
+/* run:write_csv(path, units) → true or nil, message. Writes to a temporary
+ * name, fsyncs and renames, so an interrupted write leaves no CSV. */
+static int l_run_write_csv(lua_State* L)
+{
+  lrun* r = checkrun(L, 1);
+  const char* path = luaL_checkstring(L, 2);
+  luaL_checktype(L, 3, LUA_TTABLE); /* header names with units, one per column */
+  lua_pushcfunction(L, l_run_columns);
+  lua_pushvalue(L, 1);
+  lua_call(L, 1, 1);
+  int ncol = (int)luaL_len(L, -1), cols = lua_gettop(L);
+  const int n = r->rec->n;
+  double* data = malloc((size_t)ncol * ((size_t)n + 1) * sizeof(double));
+  char* tmp = malloc(strlen(path) + 32);
+  if (!data || !tmp) {
+    free(data), free(tmp);
+    return luaL_error(L, "out of memory");
+  }
+  for (int c = 0; c < ncol; c++) {
+    lua_rawgeti(L, cols, c + 1);
+    const char* name = lua_tostring(L, -1);
+    if (strcmp(name, "phase") != 0) column(r, name, data + (size_t)c * (size_t)n);
+    lua_pop(L, 1);
+  }
+  sprintf(tmp, "%s.tmp.%ld", path, (long)getpid());
+  FILE* f = fopen(tmp, "w");
+  int ok = f != NULL;
+  for (int c = 0; ok && c < ncol; c++) {
+    lua_rawgeti(L, 3, c + 1);
+    ok = fprintf(f, "%s%s", c ? "," : "", lua_isstring(L, -1) ? lua_tostring(L, -1) : "?") >= 0;
+    lua_pop(L, 1);
+  }
+  if (ok) ok = fputc('\n', f) != EOF;
+  for (int i = 0; ok && i < n; i++) {
+    for (int c = 0; ok && c < ncol; c++) {
+      lua_rawgeti(L, cols, c + 1);
+      int is_phase = strcmp(lua_tostring(L, -1), "phase") == 0;
+      lua_pop(L, 1);
+      if (is_phase) ok = fprintf(f, ",%s", ns_phase_name((ns_phase)r->rec->phase[i])) >= 0;
+      else ok = fprintf(f, c ? ",%.17g" : "%.9f", data[(size_t)c * (size_t)n + (size_t)i]) >= 0;
+    }
+    if (ok) ok = fputc('\n', f) != EOF;
+  }
+  int e = errno;
+  if (f) {
+    if (fflush(f) != 0 || fsync(fileno(f)) != 0) ok = 0, e = errno;
+    if (fclose(f) != 0 && ok) ok = 0, e = errno;
+  }
+  if (ok && rename(tmp, path) != 0) ok = 0, e = errno;
+  if (!ok) remove(tmp);
+  free(data), free(tmp);
+  if (!ok) {
+    lua_pushnil(L);
+    lua_pushfstring(L, "cannot write '%s': %s", path, strerror(e));
+    return 2;
+  }
+  lua_pushboolean(L, 1);
+  return 1;
+}
+
+/* core.load_eval(load, h) → f_air (N), stiffness −df/dh (N/m) of a load-model
+ * description (the `load` table of a pad) at gap h (m) */
+static int l_load_eval(lua_State* L)
+{
+  luaL_checktype(L, 1, LUA_TTABLE);
+  double h = luaL_checknumber(L, 2), k;
+  ns_load_model ld;
+  memset(&ld, 0, sizeof ld);
+  lua_createtable(L, 0, 1);
+  lua_pushvalue(L, 1);
+  lua_setfield(L, -2, "load");
+  dpath p = {"load", 0, "model"};
+  read_load(L, lua_gettop(L), &ld, &p);
+  ns_error err;
+  if (ld.kind == NS_LOAD_TABLE && ns_load_table_init(&ld, &err)) return luaL_error(L, "%s", err.msg);
+  lua_pushnumber(L, ns_load_eval(&ld, h, &k));
+  lua_pushnumber(L, k);
+  return 2;
+}
+
+/* core.solve(A, b) → x with A x = b (A: list of n rows of n numbers), by
+ * LAPACK's dgesv; nil, message when A is singular */
+static int l_solve(lua_State* L)
+{
+  luaL_checktype(L, 1, LUA_TTABLE);
+  luaL_checktype(L, 2, LUA_TTABLE);
+  int n = (int)luaL_len(L, 2);
+  luaL_argcheck(L, n >= 1 && n <= 64 && (int)luaL_len(L, 1) == n, 1, "expected an n×n matrix, 1 ≤ n ≤ 64");
+  double A[64 * 64], b[64];
+  lapack_int piv[64];
+  for (int i = 0; i < n; i++) {
+    lua_rawgeti(L, 1, i + 1);
+    luaL_argcheck(L, lua_istable(L, -1) && (int)luaL_len(L, -1) == n, 1, "each row must have n numbers");
+    for (int j = 0; j < n; j++) {
+      lua_rawgeti(L, -1, j + 1);
+      A[i * n + j] = luaL_checknumber(L, -1);
+      lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    lua_rawgeti(L, 2, i + 1);
+    b[i] = luaL_checknumber(L, -1);
+    lua_pop(L, 1);
+  }
+  lapack_int info = LAPACKE_dgesv(LAPACK_ROW_MAJOR, n, 1, A, n, piv, b, 1);
+  if (info != 0) {
+    lua_pushnil(L);
+    lua_pushfstring(L, "singular matrix (LAPACK dgesv info %d)", (int)info);
+    return 2;
+  }
+  push_array(L, b, n);
+  return 1;
+}
+
+/* core.hash(s) → 16 hex digits of the 64-bit FNV-1a hash of s */
+static int l_hash(lua_State* L)
+{
+  size_t n;
+  const unsigned char* s = (const unsigned char*)luaL_checklstring(L, 1, &n);
+  unsigned long long h = 1469598103934665603ULL;
+  for (size_t i = 0; i < n; i++) h = (h ^ s[i]) * 1099511628211ULL;
+  char buf[17];
+  snprintf(buf, sizeof buf, "%016llx", h);
+  lua_pushstring(L, buf);
+  return 1;
+}
+
+/* core.versions() → the versions of the kernel and its libraries */
+static int l_versions(lua_State* L)
+{
+  char sun[32];
+  SUNDIALSGetVersion(sun, (int)sizeof sun);
+  lua_createtable(L, 0, 4);
+  lua_pushliteral(L, NS_VERSION), lua_setfield(L, -2, "nanostage");
+  lua_pushstring(L, sun), lua_setfield(L, -2, "sundials");
+  lua_pushstring(L, yaml_get_version_string()), lua_setfield(L, -2, "libyaml");
+  lua_pushliteral(L, LUA_RELEASE), lua_setfield(L, -2, "lua");
+  return 1;
+}
+
+/* core.phase_names() → the trajectory phase names */
+static int l_phase_names(lua_State* L)
+{
+  lua_createtable(L, NS_PHASE_COUNT, 0);
+  for (int p = 0; p < NS_PHASE_COUNT; p++) lua_pushstring(L, ns_phase_name((ns_phase)p)), lua_rawseti(L, -2, p + 1);
+  return 1;
+}
+
+/* model:trajectory(t) → x, y, vx, vy, ax, ay, phase */
+static int l_model_trajectory(lua_State* L)
+{
+  const ns_model* m = checkmodel(L, 1)->m;
+  double t = luaL_checknumber(L, 2), s[2], v[2], a[2];
+  ns_trajectory_eval(&m->traj, t, s, v, a);
+  lua_pushnumber(L, s[0]), lua_pushnumber(L, s[1]), lua_pushnumber(L, v[0]), lua_pushnumber(L, v[1]);
+  lua_pushnumber(L, a[0]), lua_pushnumber(L, a[1]);
+  lua_pushstring(L, ns_phase_name(ns_trajectory_phase(&m->traj, t)));
+  return 7;
+}
+
+/* model:info() → {nstate, duration, breakpoints, bodies = {names}} */
+static int l_model_info(lua_State* L)
+{
+  const ns_model* m = checkmodel(L, 1)->m;
+  lua_createtable(L, 0, 4);
+  lua_pushinteger(L, m->nstate), lua_setfield(L, -2, "nstate");
+  lua_pushnumber(L, ns_trajectory_duration(&m->traj)), lua_setfield(L, -2, "duration");
+  const double* bp;
+  int nbp = ns_trajectory_breakpoints(&m->traj, &bp);
+  push_array(L, bp, nbp);
+  lua_setfield(L, -2, "breakpoints");
+  lua_createtable(L, m->nbody, 0);
+  for (int i = 0; i < m->nbody; i++) lua_pushstring(L, m->body[i].name), lua_rawseti(L, -2, i + 1);
+  lua_setfield(L, -2, "bodies");
+  return 1;
+}
+
+/* model:description() → the table the model was built from */
+static int l_model_description(lua_State* L)
+{
+  checkmodel(L, 1);
+  lua_getiuservalue(L, 1, 1);
+  return 1;
+}
+
+void nslua_register_kernel(lua_State* L)
+{
+  static const luaL_Reg model_methods[] = {{"equilibrium", l_equilibrium},
+                                           {"simulate", l_simulate},
+                                           {"trajectory", l_model_trajectory},
+                                           {"info", l_model_info},
+                                           {"description", l_model_description},
+                                           {NULL, NULL}};
+  static const luaL_Reg run_methods[] = {{"ok", l_run_ok},           {"columns", l_run_columns},
+                                         {"column", l_run_column},   {"metrics", l_run_metrics},
+                                         {"stats", l_run_stats},     {"state", l_run_state},
+                                         {"write_csv", l_run_write_csv}, {NULL, NULL}};
+  luaL_newmetatable(L, MODEL_MT);
+  luaL_newlib(L, model_methods);
+  lua_setfield(L, -2, "__index");
+  lua_pushcfunction(L, l_model_gc), lua_setfield(L, -2, "__gc");
+  lua_pushcfunction(L, l_model_tostring), lua_setfield(L, -2, "__tostring");
+  lua_pop(L, 1);
+  luaL_newmetatable(L, RUN_MT);
+  luaL_newlib(L, run_methods);
+  lua_setfield(L, -2, "__index");
+  lua_pushcfunction(L, l_run_gc), lua_setfield(L, -2, "__gc");
+  lua_pop(L, 1);
+  lua_pushcfunction(L, l_model), lua_setfield(L, -2, "model");
+  lua_pushcfunction(L, l_phase_names), lua_setfield(L, -2, "phase_names");
+  lua_pushcfunction(L, l_load_eval), lua_setfield(L, -2, "load_eval");
+  lua_pushcfunction(L, l_hash), lua_setfield(L, -2, "hash");
+  lua_pushcfunction(L, l_solve), lua_setfield(L, -2, "solve");
+  lua_pushcfunction(L, l_versions), lua_setfield(L, -2, "versions");
+}

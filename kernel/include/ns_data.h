@@ -10,6 +10,8 @@
 /* The kinematic state of a body (or of the ground) in W. */
 typedef struct ns_body_state {
   ns_pose T;    /* world pose of the body frame */
+  double dR[9]; /* T.R − I, accurate for small rotations */
+  double dp[3]; /* T.p − r0: trajectory plus deviation */
   double v[3];  /* CoM velocity, W */
   double w[3];  /* angular velocity, W */
   double wb[3]; /* angular velocity, body frame */
@@ -55,6 +57,13 @@ int ns_rhs(ns_data* d, double t, const double* x, double* xdot);
 /* World position and velocity of a point fixed on a body, given in the
  * body frame (ground included). */
 void ns_point_state(const ns_data* d, int body, const double c[3], double p[3], double v[3]);
+
+/* Position of point c (body a's frame) relative to point o (body b's frame),
+ * in b's frame: R_bᵀ(p_a(c) − p_b) − o. Computed in deviation form, so that
+ * rounding that depends on the state stays at the size of the deviations
+ * (1e-22 m for µm motions) rather than of the positions (1e-17 m). */
+void ns_relative_point(const ns_model* m, const ns_data* d, int a, const double c[3], int b, const double o[3],
+                       double out[3]);
 
 /* The body's (or ground's) state. */
 const ns_body_state* ns_body_state_of(const ns_data* d, int body);

@@ -48,6 +48,9 @@ void ns_m3_identity(double* O);
 
 /* R = Rz(ψ) Ry(β) Rx(α) for Cardan angles th = (α, β, ψ). */
 void ns_cardan_to_R(double* R, const double* th);
+/* dR = R − I for Cardan angles th, computed without cancellation, so that
+ * (R − I)·c keeps full relative precision for small rotations. */
+void ns_cardan_to_dR(double* dR, const double* th);
 /* The Cardan rates (α̇, β̇, ψ̇) for body-frame angular velocity w at angles
  * th (MODEL.md §1); valid for |β| < 90°. */
 void ns_cardan_rates(double* thdot, const double* th, const double* w);

@@ -21,9 +21,10 @@ static void bushing_wrench(const ns_model* m, const ns_element* e, const ns_data
   ns_m3_mul(RB, B->T.R, mb->T.R);
 
   /* relative pose of P_A in P_B: δ, φ = log(R_rel), and their rates */
-  double q[12], dr[3], t3[3], t4[3], dw[3];
+  double q[12], dr[3], t3[3], t4[3], dw[3], rel[3];
   ns_v3_sub(dr, pA, pB);
-  ns_m3_mul_tv(q, RB, dr);
+  ns_relative_point(m, d, e->a, ma->T.p, e->b, mb->T.p, rel);
+  ns_m3_mul_tv(q, mb->T.R, rel);
   ns_m3_tmul(Rrel, RB, RA);
   ns_rotvec_from_R(q + 3, Rrel);
   ns_v3_cross(t3, B->w, dr);

@@ -46,6 +46,8 @@ static void set_ground(ns_data* d)
   ns_body_state* g = &d->ground;
   if (!m->ground_fn || d->equilibrium) {
     ns_pose_identity(&g->T);
+    memset(g->dR, 0, sizeof g->dR);
+    memset(g->dp, 0, sizeof g->dp);
     memset(g->v, 0, sizeof g->v);
     memset(g->w, 0, sizeof g->w);
     memset(g->wb, 0, sizeof g->wb);
@@ -53,8 +55,10 @@ static void set_ground(ns_data* d)
   }
   double u[6], ud[6];
   m->ground_fn(m->ground_ctx, d->t, u, ud);
-  ns_cardan_to_R(g->T.R, u + 3);
+  ns_cardan_to_dR(g->dR, u + 3);
+  for (int i = 0; i < 9; i++) g->T.R[i] = g->dR[i] + (i % 4 == 0 ? 1.0 : 0.0);
   ns_v3_copy(g->T.p, u);
+  ns_v3_copy(g->dp, u);
   ns_v3_copy(g->v, ud);
   double ca = cos(u[3]), sa = sin(u[3]), cb = cos(u[4]), sb = sin(u[4]);
   g->wb[0] = ud[3] - ud[5] * sb;
@@ -79,17 +83,19 @@ void ns_data_set_state(ns_data* d, double t, const double* x)
     const ns_body* b = &m->body[i];
     const double* xi = x + NS_BODY_STATES * i;
     ns_body_state* s = &d->bs[i];
-    ns_v3_add(s->T.p, b->r0, xi);
+    ns_v3_copy(s->dp, xi);
     ns_v3_copy(s->v, xi + 6);
     if (b->rides & NS_RIDES_X) {
-      s->T.p[0] += d->s[0];
+      s->dp[0] += d->s[0];
       s->v[0] += d->sd[0];
     }
     if (b->rides & NS_RIDES_Y) {
-      s->T.p[1] += d->s[1];
+      s->dp[1] += d->s[1];
       s->v[1] += d->sd[1];
     }
-    ns_cardan_to_R(s->T.R, xi + 3);
+    ns_v3_add(s->T.p, b->r0, s->dp);
+    ns_cardan_to_dR(s->dR, xi + 3);
+    for (int k = 0; k < 9; k++) s->T.R[k] = s->dR[k] + (k % 4 == 0 ? 1.0 : 0.0);
     ns_v3_copy(s->wb, xi + 9);
     ns_m3_mul_v(s->w, s->T.R, s->wb);
   }
@@ -110,6 +116,24 @@ void ns_point_state(const ns_data* d, int body, const double c[3], double p[3], 
     ns_v3_cross(v, s->w, rc);
     ns_v3_add(v, v, s->v);
   }
+}
+
+void ns_relative_point(const ns_model* m, const ns_data* d, int a, const double c[3], int b, const double o[3],
+                       double out[3])
+{
+  static const double zero[3] = {0, 0, 0};
+  const double* ra = a == NS_GROUND ? zero : m->body[a].r0;
+  const double* rb = b == NS_GROUND ? zero : m->body[b].r0;
+  const ns_body_state* A = ns_body_state_of(d, a);
+  const ns_body_state* B = ns_body_state_of(d, b);
+  double dev[3], t[3], full[3];
+  /* the deviation: trajectory and state offsets, and A's rotation of c */
+  ns_m3_mul_v(t, A->dR, c);
+  for (int i = 0; i < 3; i++) dev[i] = (A->dp[i] - B->dp[i]) + t[i];
+  /* B's rotation of the whole relative vector */
+  for (int i = 0; i < 3; i++) full[i] = (ra[i] - rb[i]) + c[i] + dev[i];
+  ns_m3_mul_tv(t, B->dR, full);
+  for (int i = 0; i < 3; i++) out[i] = (((ra[i] - rb[i]) + (c[i] - o[i])) + dev[i]) + t[i];
 }
 
 void ns_apply_force(const ns_model* m, ns_data* d, int body, const double f[3], const double x[3])

@@ -40,6 +40,29 @@ void ns_cardan_to_R(double* R, const double* th)
   R[6] = -sb;     R[7] = cb * sa;                R[8] = cb * ca;
 }
 
+/* cos x − 1 without cancellation */
+static double cosm1(double x)
+{
+  double h = sin(0.5 * x);
+  return -2.0 * h * h;
+}
+
+void ns_cardan_to_dR(double* dR, const double* th)
+{
+  double sa = sin(th[0]), sb = sin(th[1]), sp = sin(th[2]);
+  double ma = cosm1(th[0]), mb = cosm1(th[1]), mp = cosm1(th[2]);
+  double ca = 1.0 + ma, cb = 1.0 + mb, cp = 1.0 + mp;
+  dR[0] = mp * mb + mp + mb;
+  dR[1] = cp * sb * sa - sp * ca;
+  dR[2] = cp * sb * ca + sp * sa;
+  dR[3] = sp * cb;
+  dR[4] = sp * sb * sa + mp * ma + mp + ma;
+  dR[5] = sp * sb * ca - cp * sa;
+  dR[6] = -sb;
+  dR[7] = cb * sa;
+  dR[8] = mb * ma + mb + ma;
+}
+
 /* inverse of ω = [α̇ − ψ̇ sβ; β̇ cα + ψ̇ sα cβ; −β̇ sα + ψ̇ cα cβ] */
 void ns_cardan_rates(double* thdot, const double* th, const double* w)
 {

@@ -116,14 +116,13 @@ static void pad_kinematics(const ns_model* m, const ns_element* e, const ns_data
   const ns_body_state* B = ns_body_state_of(d, e->b);
   double vF[3], rel[3], pB[3], vrel[3], vB[3], t3[3];
   ns_point_state(d, e->a, mk->T.p, k->pF, vF);
-  /* F's position and velocity relative to B, in B's frame */
+  /* F's position (from the surface origin) and velocity relative to B, in B's frame */
+  ns_relative_point(m, d, e->a, mk->T.p, e->b, s->o, pB);
   ns_v3_sub(rel, k->pF, B->T.p);
-  ns_m3_mul_tv(pB, B->T.R, rel);
   ns_v3_cross(t3, B->w, rel);
   ns_v3_sub(vrel, vF, B->v);
   ns_v3_sub(vrel, vrel, t3);
   ns_m3_mul_tv(vB, B->T.R, vrel);
-  ns_v3_sub(pB, pB, s->o);
   double u = ns_v3_dot(s->u, pB), v = ns_v3_dot(s->v, pB), grad[2];
   double e_s = ns_map_eval(&s->map, u, v, grad);
   k->h = ns_v3_dot(s->n, pB) - e_s;

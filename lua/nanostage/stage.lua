@@ -1,0 +1,136 @@
+-- Stage instances: a topology template with its parameters (from the library
+-- or a script), set by path with units, compiled to a kernel model.
+local core = require "nanostage.core"
+local library = require "nanostage.library"
+local schema = require "nanostage.schema"
+local template = require "nanostage.template"
+
+local M = {}
+local Stage = {}
+Stage.__index = Stage
+
+local function deepcopy(v)
+  if type(v) ~= "table" then return v end
+  local o = {}
+  for k, x in pairs(v) do o[k] = deepcopy(x) end
+  return o
+end
+
+-- the context a template's build function gets
+local function build_ctx()
+  return {
+    load = function(kind, name) return library.load(kind, name) end,
+    solve3 = function(A, b)
+      local x, err = core.solve(A, b)
+      if not x then error("isolator balance: " .. err, 0) end
+      return x
+    end,
+  }
+end
+
+-- ns.stage(name | {template = ..., params = {...}}) -> stage. A name loads a
+-- library stage instance (validated against its template's schema).
+function M.new(spec)
+  template.register_kinds()
+  local self = setmetatable({}, Stage)
+  if type(spec) == "string" then
+    local s = library.load("stage", spec)
+    self.name, self.template_name, self.params = spec, s.template, s.params
+  elseif type(spec) == "table" then
+    if type(spec.template) ~= "string" then error("ns.stage: 'template' must name a topology template", 2) end
+    local t = template.load(spec.template)
+    local p, problems = schema.validate(spec.params or {}, t.params, { source = "lua", where = "ns.stage",
+      resolve = function(kind, name)
+        local idx = library.index()
+        if idx[kind] and idx[kind][name] then return true end
+        return nil, ("unknown %s '%s'"):format(kind, tostring(name))
+      end })
+    if #problems > 0 then error(table.concat(problems, "\n"), 2) end
+    self.name, self.template_name, self.params = spec.name or spec.template, spec.template, p
+  else
+    error(("ns.stage: expected a stage name or a table, got %s"):format(type(spec)), 2)
+  end
+  self.template = template.load(self.template_name)
+  return self
+end
+
+-- the schema entry and parent table of a dotted parameter path
+local function locate(self, path)
+  local fields, tbl, entry = self.template.params, self.params, nil
+  local parts = {}
+  for part in path:gmatch "[^.]+" do parts[#parts + 1] = part end
+  for i, part in ipairs(parts) do
+    entry = fields and fields[part]
+    if not entry then
+      local cands = {}
+      for k in pairs(fields or {}) do cands[#cands + 1] = k end
+      local s = schema.suggest(part, cands)
+      error(("stage '%s': no parameter '%s'%s"):format(self.name, table.concat(parts, ".", 1, i),
+        s and (" (did you mean '%s'?)"):format(table.concat(parts, ".", 1, i - 1) .. (i > 1 and "." or "") .. s) or ""), 3)
+    end
+    if i < #parts then
+      if entry[1] ~= "table" then error(("stage '%s': '%s' is not a group of parameters"):format(self.name,
+        table.concat(parts, ".", 1, i)), 3) end
+      tbl[part] = tbl[part] or {}
+      tbl, fields = tbl[part], entry.fields
+    end
+  end
+  return entry, tbl, parts[#parts]
+end
+
+-- stage:set(path, value): value with units ("5 mm") or a number in SI
+function Stage:set(path, value)
+  if type(path) ~= "string" then error("stage:set: bad argument #1 (parameter path expected)", 2) end
+  local entry, tbl, key = locate(self, path)
+  local v, problems = schema.validate(value, entry, { source = "lua", path = path, resolve = function(kind, name)
+    local idx = library.index()
+    if idx[kind] and idx[kind][name] then return true end
+    return nil, ("unknown %s '%s'"):format(kind, tostring(name))
+  end })
+  if #problems > 0 then error(("stage '%s': %s"):format(self.name, table.concat(problems, "; ")), 2) end
+  tbl[key] = v
+  self.model = nil
+  return self
+end
+
+-- stage:get(path) -> the SI value
+function Stage:get(path)
+  local _, tbl, key = locate(self, path)
+  return tbl[key]
+end
+
+-- a copy of the stage (parameters independent)
+function Stage:copy()
+  local o = setmetatable({}, Stage)
+  o.name, o.template_name, o.template, o.params = self.name, self.template_name, self.template, deepcopy(self.params)
+  return o
+end
+
+-- stage:description() -> the compiled-model description (MODEL.md §9)
+function Stage:description()
+  local d = self.template.build(deepcopy(self.params), build_ctx())
+  d.stage = self.name
+  d.template = self.template_name
+  return d
+end
+
+-- stage:compile() -> the kernel model (cached until a parameter changes)
+function Stage:compile()
+  if not self.model then self.model = core.model(self:description()) end
+  return self.model
+end
+
+-- stage:equilibrium() -> the static-equilibrium report; raises on failure
+function Stage:equilibrium()
+  local eq, err = self:compile():equilibrium()
+  if not eq then error(("stage '%s': %s"):format(self.name, err), 2) end
+  return eq
+end
+
+-- stage:simulate{...} -> run (nanostage.run); see run.lua for the options
+function Stage:simulate(opts)
+  return require("nanostage.run").simulate(self, opts or {})
+end
+
+M.Stage = Stage
+return M

@@ -1,0 +1,79 @@
+-- Aerostatic bearing pad: its load model (Richards, constant stiffness or a
+-- measured table), squeeze damping and touch-down limit; the schema of the
+-- library kind `bearing`, and the rated operating point and constant
+-- equivalent used by the topology templates (MODEL.md §2.1).
+local core = require "nanostage.core"
+
+local T = {
+  name = "aerostatic",
+  component = "bearing",
+  doc = "Aerostatic bearing pad: load-gap model, squeeze damping, touch-down gap.",
+  params = {
+    model = { "enum", values = { "richards", "linear", "table" }, default = "richards",
+              doc = "load model f_air(h)" },
+    richards = { "table", optional = true, doc = "f = a/(1 + exp(b - c h/h_unit))^(1/d)", fields = {
+      a = { "force", required = true, doc = "asymptotic load" },
+      b = { "number", required = true, doc = "shape coefficient" },
+      c = { "number", required = true, doc = "gap coefficient per h_unit (< 0: load falls with the gap)" },
+      d = { "number", required = true, range = { 0 }, open = true, doc = "asymmetry exponent" },
+      h_unit = { "length", default = "1 um", range = { 0 }, open = true, doc = "gap unit of the fit" },
+    } },
+    linear = { "table", optional = true, doc = "f = f0 + k0 (hr - h)", fields = {
+      f0 = { "force", required = true, doc = "load at the rated gap" },
+      k0 = { "stiffness", required = true, range = { 0 }, open = true, doc = "constant stiffness" },
+      hr = { "length", required = true, range = { 0 }, open = true, doc = "rated gap" },
+    } },
+    table = { "table", optional = true, doc = "measured load-gap points, PCHIP between them", fields = {
+      h = { "list", of = { "length" }, required = true, doc = "gaps, increasing" },
+      F = { "list", of = { "force" }, required = true, doc = "loads at those gaps" },
+    } },
+    damping = { "damping", default = "300 N.s/m", range = { 0 }, doc = "squeeze-film damping per pad" },
+    h_min = { "length", default = "0.5 um", range = { 0 }, doc = "touch-down gap" },
+    valid = { "list", of = { "length" }, n = 2, optional = true, doc = "gap range the model is valid in" },
+    diameter = { "length", optional = true, doc = "pad diameter (information)" },
+    supply = { "pressure", optional = true, doc = "supply pressure, gauge (information)" },
+  },
+}
+
+-- the kernel load description of a validated bearing
+function T.load(b)
+  if b.model == "richards" then
+    assert(b.richards, "bearing model 'richards' needs a 'richards' table")
+    local r = b.richards
+    return { kind = "richards", a = r.a, b = r.b, c = r.c, d = r.d, h_unit = r.h_unit }
+  elseif b.model == "linear" then
+    assert(b.linear, "bearing model 'linear' needs a 'linear' table")
+    return { kind = "linear", f0 = b.linear.f0, k0 = b.linear.k0, hr = b.linear.hr }
+  end
+  assert(b.table, "bearing model 'table' needs a 'table' with h and F")
+  assert(#b.table.h == #b.table.F, "bearing table: h and F must have the same length")
+  return { kind = "table", h = b.table.h, F = b.table.F }
+end
+
+-- air load and stiffness of a load description at gap h
+function T.eval(load, h) return core.load_eval(load, h) end
+
+-- the rated gap: where f_air(h) − f_pre(h) = W on the falling branch, found by
+-- bisection between h_lo and h_hi (m); preload(h) returns f_pre
+function T.rated_gap(load, W, preload, h_lo, h_hi)
+  local function g(h) return (T.eval(load, h)) - preload(h) - W end
+  local a, b = h_lo or 1e-6, h_hi or 40e-6
+  if g(a) < 0 or g(b) > 0 then
+    error(("no gap between %.3g and %.3g um carries %.4g N (with preload): the bearing is too weak or too strong")
+      :format(a * 1e6, b * 1e6, W), 0)
+  end
+  for _ = 1, 200 do
+    local mid = 0.5 * (a + b)
+    if g(mid) > 0 then a = mid else b = mid end
+    if b - a < 1e-15 then break end
+  end
+  return 0.5 * (a + b)
+end
+
+-- the constant-stiffness equivalent at gap hr: same force and stiffness
+function T.equivalent(load, hr)
+  local f, k = T.eval(load, hr)
+  return { kind = "linear", f0 = f, k0 = k, hr = hr }
+end
+
+return T
