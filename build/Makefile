@@ -556,6 +556,30 @@ kernel/src/model.c.s:
 	$(MAKE) $(MAKESILENT) -f CMakeFiles/ns_kernel.dir/build.make CMakeFiles/ns_kernel.dir/kernel/src/model.c.s
 .PHONY : kernel/src/model.c.s
 
+kernel/src/orifice.o: kernel/src/orifice.c.o
+.PHONY : kernel/src/orifice.o
+
+# target to build an object file
+kernel/src/orifice.c.o:
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/ns_kernel.dir/build.make CMakeFiles/ns_kernel.dir/kernel/src/orifice.c.o
+.PHONY : kernel/src/orifice.c.o
+
+kernel/src/orifice.i: kernel/src/orifice.c.i
+.PHONY : kernel/src/orifice.i
+
+# target to preprocess a source file
+kernel/src/orifice.c.i:
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/ns_kernel.dir/build.make CMakeFiles/ns_kernel.dir/kernel/src/orifice.c.i
+.PHONY : kernel/src/orifice.c.i
+
+kernel/src/orifice.s: kernel/src/orifice.c.s
+.PHONY : kernel/src/orifice.s
+
+# target to generate assembly for a file
+kernel/src/orifice.c.s:
+	$(MAKE) $(MAKESILENT) -f CMakeFiles/ns_kernel.dir/build.make CMakeFiles/ns_kernel.dir/kernel/src/orifice.c.s
+.PHONY : kernel/src/orifice.c.s
+
 kernel/src/pad.o: kernel/src/pad.c.o
 .PHONY : kernel/src/pad.o
 
@@ -829,6 +853,9 @@ help:
 	@echo "... kernel/src/model.o"
 	@echo "... kernel/src/model.i"
 	@echo "... kernel/src/model.s"
+	@echo "... kernel/src/orifice.o"
+	@echo "... kernel/src/orifice.i"
+	@echo "... kernel/src/orifice.s"
 	@echo "... kernel/src/pad.o"
 	@echo "... kernel/src/pad.i"
 	@echo "... kernel/src/pad.s"

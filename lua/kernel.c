@@ -354,7 +354,7 @@ static void read_trajectory(lua_State* L, ns_model* m)
     luaL_error(L, "model description: trajectory: %s", err.msg);
 }
 
-static const char* const integrators[] = {"bdf_dense", "bdf_klu", "adams", "erk", "erk6", NULL};
+static const char* const integrators[] = {"bdf_dense", "bdf_klu", "adams", "erk", NULL};
 
 static void read_settings(lua_State* L, ns_model* m)
 {

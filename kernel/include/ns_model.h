@@ -62,7 +62,6 @@ typedef enum ns_integrator {
   NS_BDF_KLU,       /* CVODE BDF + Newton, SuiteSparse KLU on the sparse Jacobian */
   NS_ADAMS,         /* CVODE Adams–Moulton + fixed-point iteration */
   NS_ERK,           /* ARKODE explicit Runge–Kutta, Dormand–Prince 5(4) */
-  NS_ERK6,          /* ARKODE explicit Runge–Kutta, Verner 6(5) */
   NS_INTEGRATOR_COUNT
 } ns_integrator;
 

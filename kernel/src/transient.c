@@ -171,8 +171,6 @@ static void record(const ns_model* m, ns_data* d, ns_recording* r, double t, con
 
 /* ---- the integrators behind one interface ---------------------------------- */
 
-#define IS_ERK(k) ((k) == NS_ERK || (k) == NS_ERK6)
-
 typedef struct integ {
   ns_integrator kind;
   void* mem;
@@ -183,7 +181,7 @@ typedef struct integ {
 
 static const char* flag_name(const integ* g, int flag, char* buf, size_t len)
 {
-  char* s = IS_ERK(g->kind) ? ERKStepGetReturnFlagName(flag) : CVodeGetReturnFlagName(flag);
+  char* s = g->kind == NS_ERK ? ERKStepGetReturnFlagName(flag) : CVodeGetReturnFlagName(flag);
   snprintf(buf, len, "%s", s ? s : "unknown flag");
   free(s);
   return buf;
@@ -195,12 +193,11 @@ static int integ_init(integ* g, run_ctx* c, SUNContext ctx, N_Vector y, N_Vector
   const ns_settings* s = &m->settings;
   int flag = 0;
   g->kind = s->integrator;
-  if (IS_ERK(g->kind)) {
+  if (g->kind == NS_ERK) {
     *call = "ERKStepCreate";
     if (!(g->mem = ERKStepCreate(rhs_cb, 0.0, y, ctx))) return -1;
     *call = "ERKStepSetTableNum";
-    if ((flag = ERKStepSetTableNum(g->mem, g->kind == NS_ERK6 ? ARKODE_VERNER_8_5_6 : ARKODE_DORMAND_PRINCE_7_4_5)))
-      return flag;
+    if ((flag = ERKStepSetTableNum(g->mem, ARKODE_DORMAND_PRINCE_7_4_5))) return flag;
     *call = "ERKStepSVtolerances";
     if ((flag = ERKStepSVtolerances(g->mem, s->rtol, atol))) return flag;
     if ((flag = ERKStepSetUserData(g->mem, c))) return flag;
@@ -260,23 +257,23 @@ static int integ_init(integ* g, run_ctx* c, SUNContext ctx, N_Vector y, N_Vector
 
 static int integ_stop(integ* g, double tstop)
 {
-  return IS_ERK(g->kind) ? ERKStepSetStopTime(g->mem, tstop) : CVodeSetStopTime(g->mem, tstop);
+  return g->kind == NS_ERK ? ERKStepSetStopTime(g->mem, tstop) : CVodeSetStopTime(g->mem, tstop);
 }
 
 static int integ_advance(integ* g, double tout, N_Vector y, double* t)
 {
-  int flag = IS_ERK(g->kind) ? ERKStepEvolve(g->mem, tout, y, t, ARK_NORMAL) : CVode(g->mem, tout, y, t, CV_NORMAL);
+  int flag = g->kind == NS_ERK ? ERKStepEvolve(g->mem, tout, y, t, ARK_NORMAL) : CVode(g->mem, tout, y, t, CV_NORMAL);
   return flag;
 }
 
 static int integ_reinit(integ* g, double t, N_Vector y)
 {
-  return IS_ERK(g->kind) ? ERKStepReset(g->mem, t, y) : CVodeReInit(g->mem, t, y);
+  return g->kind == NS_ERK ? ERKStepReset(g->mem, t, y) : CVodeReInit(g->mem, t, y);
 }
 
 static void integ_roots(integ* g, int* info)
 {
-  if (IS_ERK(g->kind)) ERKStepGetRootInfo(g->mem, info);
+  if (g->kind == NS_ERK) ERKStepGetRootInfo(g->mem, info);
   else CVodeGetRootInfo(g->mem, info);
 }
 
@@ -284,7 +281,7 @@ static void integ_roots(integ* g, int* info)
 static void integ_counters(const integ* g, ns_run_stats* st, int nroot)
 {
   memset(st, 0, sizeof *st);
-  if (IS_ERK(g->kind)) {
+  if (g->kind == NS_ERK) {
     ERKStepGetNumSteps(g->mem, &st->steps);
     ERKStepGetNumRhsEvals(g->mem, &st->rhs_evals);
     ERKStepGetNumErrTestFails(g->mem, &st->err_test_fails);
@@ -323,7 +320,7 @@ static void integ_stats(const integ* g, const ns_run_stats* base, ns_run_stats* 
 
 static void integ_free(integ* g)
 {
-  if (IS_ERK(g->kind)) ERKStepFree(&g->mem);
+  if (g->kind == NS_ERK) ERKStepFree(&g->mem);
   else CVodeFree(&g->mem);
   SUNLinSolFree(g->LS);
   SUNMatDestroy(g->J);
@@ -419,7 +416,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   }
   if ((flag = integ_init(&g, &c, ctx, y, atol, &call))) goto sunfail;
   if (c.nroot) {
-    if (IS_ERK(g.kind)) ERKStepSetNoInactiveRootWarn(g.mem);
+    if (g.kind == NS_ERK) ERKStepSetNoInactiveRootWarn(g.mem);
     else CVodeSetNoInactiveRootWarn(g.mem);
   }
 
@@ -455,9 +452,9 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
       call = "advance";
       /* ARKODE's Hermite interpolant is of lower order than its steps: land on
        * every sample instead */
-      if (IS_ERK(g.kind) && (flag = integ_stop(&g, tk))) { call = "SetStopTime"; goto sunfail; }
+      if (g.kind == NS_ERK && (flag = integ_stop(&g, tk))) { call = "SetStopTime"; goto sunfail; }
       flag = integ_advance(&g, tk, y, &t);
-      if (IS_ERK(g.kind) && ib < nbp && flag >= 0 && flag != CV_ROOT_RETURN && integ_stop(&g, bp[ib])) {
+      if (g.kind == NS_ERK && ib < nbp && flag >= 0 && flag != CV_ROOT_RETURN && integ_stop(&g, bp[ib])) {
         call = "SetStopTime";
         goto sunfail;
       }

@@ -1,20 +1,190 @@
--- The nanostage command line: `nanostage run SCRIPT [-o DIR] [ARGS...]` and friends.
+-- The nanostage command line; `nanostage --help` lists the commands.
 local M = {}
 
-function M.main(argv)
-  local cmd = argv[1]
-  if cmd == "run" and argv[2] then
-    local script = argv[2]
-    local chunk, err = loadfile(script)
-    if not chunk then io.stderr:write("nanostage: ", err, "\n") return 1 end
-    local args = table.move(argv, 3, #argv, 1, {})
-    arg = args
-    arg[0] = script
-    chunk(table.unpack(args))
-    return 0
+local USAGE = [[
+usage: nanostage COMMAND [ARGS]
+
+  run SCRIPT [-o DIR] [ARGS...]   run a Lua design script (ns.output() gives DIR)
+  simulate STAGE|DUMP.json [-o DIR] [--integrator NAME]
+                                  simulate a library stage instance (or a model
+                                  dump) on its default trajectory; writes
+                                  DIR/timeseries.csv and DIR/summary.json
+  dump STAGE [-o FILE]            the compiled model as JSON (docs/DUMP.md)
+  check PATH...                   validate library YAML files or directories
+  describe TEMPLATE               the parameters of a template
+  list [KIND]                     the library's components (or templates)
+  --help, --version
+]]
+
+local function say(...) io.stdout:write(...) end
+local function err(...) io.stderr:write("nanostage: ", ...) io.stderr:write("\n") end
+
+-- splits argv into positional arguments and options (-o X, --name X)
+local function parse(argv, first, flags)
+  local pos, opt = {}, {}
+  local i = first
+  while i <= #argv do
+    local a = argv[i]
+    local name = a:match "^%-%-([%w_-]+)$" or (a == "-o" and "output") or nil
+    if name and flags[name] then
+      if argv[i + 1] == nil then error(("option %s needs a value"):format(a), 0) end
+      opt[name] = argv[i + 1]
+      i = i + 2
+    elseif name and a:sub(1, 1) == "-" and flags.rest then
+      pos[#pos + 1] = a
+      i = i + 1
+    else
+      pos[#pos + 1] = a
+      i = i + 1
+    end
   end
-  io.stderr:write("usage: nanostage run SCRIPT [ARGS...]\n")
-  return 2
+  return pos, opt
 end
 
+local commands = {}
+
+function commands.run(argv)
+  local ns = require "nanostage"
+  local script = argv[2]
+  if not script then error("run: which script? (nanostage run SCRIPT)", 0) end
+  local rest, i = {}, 3
+  while i <= #argv do
+    if argv[i] == "-o" and argv[i + 1] then ns.options.output = argv[i + 1]; i = i + 2
+    else rest[#rest + 1] = argv[i]; i = i + 1 end
+  end
+  local chunk, msg = loadfile(script, "t")
+  if not chunk then error(msg, 0) end
+  _G.arg = rest
+  rest[0] = script
+  chunk(table.unpack(rest))
+  return 0
+end
+
+-- loads a stage name or a dump into a run
+local function simulate_target(target, opt)
+  local ns = require "nanostage"
+  local run = require "nanostage.run"
+  if target:match "%.json$" then
+    local f, e = io.open(target, "r")
+    if not f then error(e, 0) end
+    local desc, derr = ns.json.decode(f:read "a")
+    f:close()
+    if not desc then error(("%s: not a model dump: %s"):format(target, derr), 0) end
+    if opt.integrator then desc.settings = desc.settings or {}; desc.settings.integrator = opt.integrator end
+    return run.from_model(ns.core.model(desc), desc.stage or target, desc.template)
+  end
+  return ns.stage(target):simulate { integrator = opt.integrator }
+end
+
+function commands.simulate(argv)
+  local pos, opt = parse(argv, 2, { output = true, integrator = true })
+  if not pos[1] then error("simulate: which stage? (nanostage simulate STAGE [-o DIR])", 0) end
+  local r = simulate_target(pos[1], opt)
+  local dir = opt.output or ("out/" .. (pos[1]:match "([^/]-)%.json$" or pos[1]))
+  r:write(dir)
+  say(r:table(), "\n")
+  local st = r:stats()
+  say(("%s: %d samples, %d steps, %d RHS evaluations, %.3f s (%s); wrote %s/\n"):format(
+    r.name, st.samples, st.steps, st.rhs_evals + st.jac_rhs_evals, st.wall_s, st.integrator, dir))
+  return 0
+end
+
+function commands.dump(argv)
+  local ns = require "nanostage"
+  local pos, opt = parse(argv, 2, { output = true })
+  if not pos[1] then error("dump: which stage? (nanostage dump STAGE [-o FILE])", 0) end
+  local text = ns.json.encode(ns.stage(pos[1]):description(), true) .. "\n"
+  if opt.output then
+    local ok, e = ns.core.fs_write_atomic(opt.output, text)
+    if not ok then error(e, 0) end
+  else
+    say(text)
+  end
+  return 0
+end
+
+function commands.check(argv)
+  local template = require "nanostage.template"
+  local library = require "nanostage.library"
+  local paths = table.move(argv, 2, #argv, 1, {})
+  if #paths == 0 then paths = { template.root() .. "/library" } end
+  template.register_kinds()
+  local problems = library.check(paths)
+  for _, p in ipairs(problems) do io.stderr:write(p, "\n") end
+  if #problems > 0 then
+    err(("%d problem%s"):format(#problems, #problems == 1 and "" or "s"))
+    return 1
+  end
+  say("ok: ", table.concat(paths, " "), "\n")
+  return 0
+end
+
+function commands.describe(argv)
+  local template = require "nanostage.template"
+  local schema = require "nanostage.schema"
+  if not argv[2] then error("describe: which template? (nanostage describe TEMPLATE)", 0) end
+  local t = template.load(argv[2])
+  say(t.name, ": ", t.doc, "\n  (", t.file, ")\n\n")
+  for _, r in ipairs(schema.describe(t.params)) do
+    local def = r.default
+    if type(def) == "table" then
+      local parts = {}
+      for _, v in ipairs(def) do parts[#parts + 1] = tostring(v) end
+      def = next(def) and ("[" .. table.concat(parts, ", ") .. "]") or nil
+    end
+    say(("  %-28s %-14s %-22s %s\n"):format(r.path, r.type .. (r.unit and (" [" .. r.unit .. "]") or ""),
+      def ~= nil and tostring(def) or (r.required and "(required)" or ""), r.doc or ""))
+  end
+  return 0
+end
+
+function commands.list(argv)
+  local template = require "nanostage.template"
+  local library = require "nanostage.library"
+  if argv[2] == "templates" then
+    for _, n in ipairs(template.list()) do say(n, "\n") end
+    return 0
+  end
+  local idx = library.index()
+  local kinds = {}
+  for k in pairs(idx) do if not argv[2] or argv[2] == k then kinds[#kinds + 1] = k end end
+  table.sort(kinds)
+  for _, k in ipairs(kinds) do
+    local names = {}
+    for n in pairs(idx[k]) do names[#names + 1] = n end
+    table.sort(names)
+    say(k, ": ", table.concat(names, ", "), "\n")
+  end
+  return 0
+end
+
+-- main(argv) -> exit status; every error is one message on stderr
+function M.main(argv)
+  local cmd = argv[1]
+  if cmd == nil or cmd == "--help" or cmd == "-h" or cmd == "help" then
+    say(USAGE)
+    return cmd == nil and 2 or 0
+  end
+  if cmd == "--version" then
+    local v = require("nanostage.core").versions()
+    say(("nanostage %s (Lua %s, SUNDIALS %s, libyaml %s)\n"):format(v.nanostage, v.lua, v.sundials, v.libyaml))
+    return 0
+  end
+  local fn = commands[cmd]
+  if not fn then
+    err(("unknown command '%s' (see nanostage --help)"):format(cmd))
+    return 2
+  end
+  local ok, res = xpcall(fn, function(e)
+    if type(e) == "string" and (cmd ~= "run" or os.getenv "NANOSTAGE_NO_TRACEBACK") then return e end
+    return debug.traceback(tostring(e), 2)
+  end, argv)
+  if not ok then
+    err(tostring(res))
+    return 1
+  end
+  return res or 0
+end
+
+M.commands = commands
 return M

@@ -38,13 +38,20 @@ function M.simulate(stage, opts)
       end
     end
   end
-  local model = s:compile()
+  local run = M.from_model(s:compile(), s.name, s.template_name)
+  run.stage = s
+  return run
+end
+
+-- from_model(model, name, template) -> run of a compiled model (e.g. loaded
+-- from a dump): equilibrium, then the transient
+function M.from_model(model, name, template_name)
   local eq, err = model:equilibrium()
-  if not eq then error(("stage '%s': %s"):format(s.name, err), 0) end
+  if not eq then error(("stage '%s': %s"):format(name, err), 0) end
   local r = model:simulate(eq.x)
   local ok, msg = r:ok()
-  if not ok then error(("stage '%s': %s"):format(s.name, msg), 0) end
-  return setmetatable({ stage = s, model = model, eq = eq, core = r }, Run)
+  if not ok then error(("stage '%s': %s"):format(name, msg), 0) end
+  return setmetatable({ name = name, template_name = template_name, model = model, eq = eq, core = r }, Run)
 end
 
 -- run:metrics() -> {signal = {group = {n, min, max, maxabs, p2p, mean, std, rms}}} in SI
@@ -75,8 +82,8 @@ function Run:summary()
   local info = self.model:info()
   return {
     format = "nanostage-summary/1",
-    stage = self.stage.name,
-    template = self.stage.template_name,
+    stage = self.name,
+    template = self.template_name,
     versions = core.versions(),
     model_hash = core.hash(json.encode(desc)),
     units = "SI: m, rad, N, s; pad stiffness N/m",

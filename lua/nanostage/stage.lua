@@ -109,6 +109,7 @@ end
 -- stage:description() -> the compiled-model description (MODEL.md §9)
 function Stage:description()
   local d = self.template.build(deepcopy(self.params), build_ctx())
+  d.format = "nanostage-model/1"
   d.stage = self.name
   d.template = self.template_name
   return d

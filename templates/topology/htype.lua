@@ -111,7 +111,7 @@ local params = {
   } },
   trajectory = { "ref:trajectory", default = "scan_step_scan", doc = "the motion" },
   solver = { "table", default = {}, doc = "integration settings", fields = {
-    integrator = { "enum", values = { "bdf_dense", "bdf_klu", "adams", "erk", "erk6" }, default = "adams",
+    integrator = { "enum", values = { "bdf_dense", "bdf_klu", "adams", "erk" }, default = "adams",
                    doc = "SUNDIALS integrator" },
     rtol = { "dimensionless", default = 1e-8, range = { 0 }, open = true, doc = "relative tolerance" },
     atol_pos = { "length", default = "1e-13 m", range = { 0 }, open = true, doc = "absolute tolerance, positions" },

@@ -1,0 +1,52 @@
+-- Assertions for the Lua tests: each failure raises an error (the test exits
+-- non-zero); counts are printed by check.done().
+local M = { checks = 0, bad = 0 }
+
+function M.ok(cond, what)
+  M.checks = M.checks + 1
+  if not cond then error("check failed: " .. tostring(what), 2) end
+end
+
+-- |got − want| ≤ tol
+function M.near(got, want, tol, what)
+  M.checks = M.checks + 1
+  if not (math.abs(got - want) <= tol) then
+    error(("%s: got %.17g, want %.17g (tol %g)"):format(what, got, want, tol), 2)
+  end
+end
+
+-- fn(...) must raise an error whose message contains every string in subs;
+-- returns the message
+function M.raises(subs, fn, ...)
+  M.checks, M.bad = M.checks + 1, M.bad + 1
+  local ok, msg = pcall(fn, ...)
+  if ok then error("expected an error containing '" .. table.concat(subs, "', '") .. "'", 2) end
+  msg = tostring(msg)
+  for _, s in ipairs(subs) do
+    if not msg:find(s, 1, true) then error(("message %q lacks %q"):format(msg, s), 2) end
+  end
+  return msg
+end
+
+-- a fresh temporary directory (removed by the OS's tmp cleaning; tests
+-- remove what they create)
+function M.tmpdir(tag)
+  local base = os.getenv "NS_TEST_TMP" or "/tmp"
+  local core = require "nanostage.core"
+  local dir = ("%s/%s.%d.%d"):format(base, tag or "t", os.time(), math.random(1, 1e9))
+  assert(core.fs_mkdir_p(dir))
+  return dir
+end
+
+function M.write(path, text)
+  local f = assert(io.open(path, "w"))
+  f:write(text)
+  f:close()
+  return path
+end
+
+function M.done(name)
+  print(("%s: %d checks passed (%d bad-input cases)"):format(name, M.checks, M.bad))
+end
+
+return M
