@@ -7,6 +7,7 @@ set(CMAKE_C_EXTENSIONS OFF)
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE RelWithDebInfo)
 endif()
+string(REPLACE "-O2" "-O3" CMAKE_C_FLAGS_RELWITHDEBINFO "${CMAKE_C_FLAGS_RELWITHDEBINFO}")
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 add_compile_options(-Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
 
@@ -26,6 +27,8 @@ find_library(M_LIBRARY m REQUIRED)
 file(GLOB NS_KERNEL_SOURCES CONFIGURE_DEPENDS kernel/src/*.c)
 add_library(ns_kernel STATIC ${NS_KERNEL_SOURCES})
 target_include_directories(ns_kernel PUBLIC kernel/include PRIVATE ${KLU_INCLUDE_DIR})
+# the right-hand side is the hot path: no errno from libm lets sqrt inline
+target_compile_options(ns_kernel PRIVATE -fno-math-errno)
 target_link_libraries(ns_kernel PUBLIC
   SUNDIALS::cvodes_shared SUNDIALS::arkode_shared SUNDIALS::kinsol_shared
   SUNDIALS::sunlinsolklu_shared SUNDIALS::sunlinsoldense_shared

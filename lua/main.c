@@ -1,6 +1,7 @@
 /* The nanostage host: Lua 5.4 with the nanostage package preloaded; the
  * subcommands themselves live in lua/nanostage/cli.lua. */
 #include <lualib.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -56,8 +57,20 @@ static int pmain(lua_State* L)
   return 1;
 }
 
+static volatile int cancel_flag;
+
+/* Ctrl-C: the running simulation stops between steps and reports it */
+static void on_sigint(int sig)
+{
+  (void)sig;
+  cancel_flag = 1;
+}
+
 int main(int argc, char** argv)
 {
+  signal(SIGINT, on_sigint);
+  signal(SIGXFSZ, SIG_IGN); /* a file-size limit becomes a write error, not a kill */
+  nslua_set_cancel(&cancel_flag);
   lua_State* L = luaL_newstate();
   if (!L) {
     fprintf(stderr, "nanostage: cannot create the Lua state (out of memory)\n");

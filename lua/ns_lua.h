@@ -10,6 +10,10 @@ void nslua_register_yaml(lua_State* L);   /* yaml.c: load_yaml */
 void nslua_register_units(lua_State* L);  /* units.c: units_* */
 void nslua_register_kernel(lua_State* L); /* kernel.c: model, run, ... */
 void nslua_register_fs(lua_State* L);     /* fs.c: fs_* (directories, atomic writes) */
+void nslua_register_bench(lua_State* L);  /* bench.c: bench_rhs */
+
+/* The host's cancel flag (set by SIGINT); runs check it between steps. */
+void nslua_set_cancel(volatile int* flag);
 
 /* luaopen for "nanostage.core" (core.c). */
 int luaopen_nanostage_core(lua_State* L);

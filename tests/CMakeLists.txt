@@ -14,5 +14,6 @@ foreach(src ${NS_LUA_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_test(NAME lua/${name} COMMAND nanostage run ${src}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/lua)
-  set_tests_properties(lua/${name} PROPERTIES ENVIRONMENT "NS_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp")
+  set_tests_properties(lua/${name} PROPERTIES ENVIRONMENT
+    "NS_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;NANOSTAGE_EXE=$<TARGET_FILE:nanostage>")
 endforeach()

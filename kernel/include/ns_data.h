@@ -30,7 +30,7 @@ typedef struct ns_data {
   double* force;      /* 3·nbody: Σ F in W */
   double* moment;     /* 3·nbody: Σ M about the CoM, in W */
   double* act_force;  /* per element (actuators: assigned scalar force, N) */
-  double* magnitude;  /* per element: |force| of its last evaluation */
+  double* magnitude;  /* per element: Σ |f|₁ of the forces it applied, last evaluation (N) */
   int current;        /* element being evaluated (for magnitudes) */
 
   ns_error err;
@@ -66,6 +66,9 @@ void ns_relative_point(const ns_model* m, const ns_data* d, int a, const double 
                        double out[3]);
 
 /* The body's (or ground's) state. */
-const ns_body_state* ns_body_state_of(const ns_data* d, int body);
+static inline const ns_body_state* ns_body_state_of(const ns_data* d, int body)
+{
+  return body == NS_GROUND ? &d->ground : &d->bs[body];
+}
 
 #endif

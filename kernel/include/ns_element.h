@@ -29,7 +29,7 @@ typedef struct ns_element_ops {
 } ns_element_ops;
 
 /* Applies force f (W) at world point x to body `body` (ground: ignored) and
- * accumulates |f| into the element's contribution magnitude. */
+ * adds |f|₁ to the current element's contribution magnitude. */
 void ns_apply_force(const ns_model* m, ns_data* d, int body, const double f[3], const double x[3]);
 
 /* Applies a pure moment mo (W) to body `body`. */

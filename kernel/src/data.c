@@ -101,11 +101,6 @@ void ns_data_set_state(ns_data* d, double t, const double* x)
   }
 }
 
-const ns_body_state* ns_body_state_of(const ns_data* d, int body)
-{
-  return body == NS_GROUND ? &d->ground : &d->bs[body];
-}
-
 void ns_point_state(const ns_data* d, int body, const double c[3], double p[3], double v[3])
 {
   const ns_body_state* s = ns_body_state_of(d, body);
@@ -139,7 +134,7 @@ void ns_relative_point(const ns_model* m, const ns_data* d, int a, const double 
 void ns_apply_force(const ns_model* m, ns_data* d, int body, const double f[3], const double x[3])
 {
   (void)m;
-  d->magnitude[d->current] += ns_v3_norm(f);
+  d->magnitude[d->current] += fabs(f[0]) + fabs(f[1]) + fabs(f[2]);
   if (body == NS_GROUND) return;
   double r[3], mo[3];
   ns_v3_sub(r, x, d->bs[body].T.p);

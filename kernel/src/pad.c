@@ -9,10 +9,11 @@ double ns_load_eval(const ns_load_model* L, double h, double* k)
 {
   switch (L->kind) {
   case NS_LOAD_RICHARDS: {
-    double E = exp(L->b - L->c * h / L->h_unit_m);
-    double base = 1.0 + E;
-    double f = L->a_N * pow(base, -1.0 / L->d);
-    if (k) *k = -f * (L->c / L->d) * E / base / L->h_unit_m;
+    /* a (1 + E)^(−1/d) as a·exp(−log(1 + E)/d): a third of pow's cost; E ≥ 1e-3
+     * over any credible gap range, so log(1 + E) keeps 13 digits */
+    double c = L->c / L->h_unit_m, E = exp(L->b - c * h);
+    double f = L->a_N * exp(-log(1.0 + E) / L->d);
+    if (k) *k = -f * (c / L->d) * E / (1.0 + E);
     return f;
   }
   case NS_LOAD_LINEAR:
@@ -153,11 +154,15 @@ static int pad_force(const ns_model* m, const ns_element* e, ns_data* d)
   return 0;
 }
 
+/* the gap alone, for the touch-down guard */
 static void pad_roots(const ns_model* m, const ns_element* e, const ns_data* d, double* g)
 {
-  pad_kin k;
-  pad_kinematics(m, e, d, &k);
-  g[0] = k.h - ((const ns_pad_params*)e->p)->hmin_m;
+  const ns_pad_params* p = e->p;
+  const ns_surface* s = &m->surface[p->surface];
+  double pB[3];
+  ns_relative_point(m, d, e->a, m->marker[p->marker].T.p, e->b, s->o, pB);
+  double h = ns_v3_dot(s->n, pB) - ns_map_eval(&s->map, ns_v3_dot(s->u, pB), ns_v3_dot(s->v, pB), NULL);
+  g[0] = h - p->hmin_m;
 }
 
 static void pad_report(const ns_model* m, const ns_element* e, const ns_data* d, ns_element_report* r)

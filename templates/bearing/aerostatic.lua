@@ -53,14 +53,15 @@ end
 -- air load and stiffness of a load description at gap h
 function T.eval(load, h) return core.load_eval(load, h) end
 
--- the rated gap: where f_air(h) − f_pre(h) = W on the falling branch, found by
--- bisection between h_lo and h_hi (m); preload(h) returns f_pre
-function T.rated_gap(load, W, preload, h_lo, h_hi)
-  local function g(h) return (T.eval(load, h)) - preload(h) - W end
+-- the rated gap: where f_air(h) = W (load plus preload at the design gap) on
+-- the falling branch, by bisection between h_lo and h_hi (m); `who` names the
+-- pad group in the error message
+function T.rated_gap(load, W, who, h_lo, h_hi)
+  local function g(h) return (T.eval(load, h)) - W end
   local a, b = h_lo or 1e-6, h_hi or 40e-6
   if g(a) < 0 or g(b) > 0 then
-    error(("no gap between %.3g and %.3g um carries %.4g N (with preload): the bearing is too weak or too strong")
-      :format(a * 1e6, b * 1e6, W), 0)
+    error(("%s: no gap between %.3g and %.3g um carries %.4g N per pad (load plus preload): %s"):format(
+      who, a * 1e6, b * 1e6, W, g(a) < 0 and "the bearing is too weak for it" or "the load is too small for it"), 0)
   end
   for _ = 1, 200 do
     local mid = 0.5 * (a + b)

@@ -177,7 +177,7 @@ local function build(p, ctx)
     local g = p.bb_v
     local b = ctx.load("bearing", g.bearing)
     local W = (p.beam.mass + p.carrier.mass) * G / 4
-    local h = aerostatic.rated_gap(aerostatic.load(b), W + g.preload, function() return 0 end)
+    local h = aerostatic.rated_gap(aerostatic.load(b), W + g.preload, "AB_bb_v (" .. g.bearing .. ")")
     rated.bb_v = h
     local sf = surface("base_plane", base, { 0, 0, 0 }, { 1, 0, 0 }, { 0, 0, 1 })
     local load = pad_load(b, h)
@@ -194,7 +194,7 @@ local function build(p, ctx)
   do
     local g = p.bb_h
     local b = ctx.load("bearing", g.bearing)
-    local h = aerostatic.rated_gap(aerostatic.load(b), g.preload, function() return 0 end)
+    local h = aerostatic.rated_gap(aerostatic.load(b), g.preload, "AB_bb_h (" .. g.bearing .. ")")
     rated.bb_h = h
     local sf = surface("x_guide", base, { 0, cy - h, cz }, { 1, 0, 0 }, { 0, 1, 0 })
     local load, k = pad_load(b, h), 0
@@ -213,7 +213,7 @@ local function build(p, ctx)
     local g = p.bs_v
     local b = ctx.load("bearing", g.bearing)
     local W = p.slider.mass * G / 4
-    local h = aerostatic.rated_gap(aerostatic.load(b), W + g.preload, function() return 0 end)
+    local h = aerostatic.rated_gap(aerostatic.load(b), W + g.preload, "AB_bs_v (" .. g.bearing .. ")")
     rated.bs_v = h
     local load = pad_load(b, h)
     for i, px in ipairs { -g.pad_dx, g.pad_dx } do

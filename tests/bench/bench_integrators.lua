@@ -1,0 +1,69 @@
+-- Benchmark: the default H-type run with every integrator at several
+-- tolerance scales — wall time, steps, RHS and Jacobian evaluations, ns per
+-- RHS evaluation — and the accuracy of each against a tightly converged
+-- reference, in one run so the ratios are comparable. Writes a Markdown table.
+--   build/nanostage run tests/bench/bench_integrators.lua [-o FILE.md]
+local ns = require "nanostage"
+local signals = require("nanostage.run").signals
+
+local stage = ns.stage "htype_reference"
+local function cols(run)
+  local c = {}
+  for _, s in ipairs(signals) do c[s] = run:column(s) end
+  return c
+end
+local function maxdiff(a, b)
+  local d = 0
+  for _, s in ipairs(signals) do
+    for i = 1, #a[s] do d = math.max(d, math.abs(a[s][i] - b[s][i])) end
+  end
+  return d
+end
+
+-- the reference: explicit Dormand–Prince at tolerances ×0.01 (converged to 1e-4 nm)
+local ref = cols(stage:simulate { integrator = "erk", tol_scale = 0.01 })
+
+-- cost of one right-hand side at the equilibrium, mid-scan
+local model = stage:compile()
+local eq = model:equilibrium()
+local t_rhs = ns.core.bench_rhs(model, eq.x, 0.3, 200000)
+
+local rows = {}
+local lines = {
+  "| integrator | tolerances | wall s | steps | RHS evals | Jacobians | RHS in Jacobians | µs/step | max error vs reference, nm |",
+  "|---|---|---|---|---|---|---|---|---|",
+}
+for _, integ in ipairs { "adams", "bdf_dense", "bdf_klu", "erk" } do
+  for _, sc in ipairs { 10, 1, 0.1 } do
+    local best = math.huge
+    local run
+    for _ = 1, 3 do -- best of three, the machine is shared
+      run = stage:simulate { integrator = integ, tol_scale = sc }
+      best = math.min(best, run:stats().wall_s)
+    end
+    local st = run:stats()
+    local err = maxdiff(cols(run), ref)
+    rows[#rows + 1] = { integ = integ, sc = sc, wall = best, err = err }
+    lines[#lines + 1] = ("| %s | ×%g | %.3f | %d | %d | %d | %d | %.2f | %.2e |"):format(integ, sc, best, st.steps,
+      st.rhs_evals, st.jac_evals, st.jac_rhs_evals, 1e6 * best / st.steps, err * 1e9)
+  end
+end
+lines[#lines + 1] = ""
+lines[#lines + 1] = ("One right-hand side of the H-type (36 states, 18 pads, flexure, 3 motors, 3 gravity): %.0f ns.")
+  :format(t_rhs * 1e9)
+
+-- the fastest integrator reaching 0.05 nm (0.05 nrad) and 1e-3 nm
+for _, target in ipairs { 5e-11, 1e-12 } do
+  local best
+  for _, r in ipairs(rows) do
+    if r.err <= target and (not best or r.wall < best.wall) then best = r end
+  end
+  if best then
+    lines[#lines + 1] = ("Fastest within %.3g nm of the reference: %s at tolerances ×%g, %.3f s.")
+      :format(target * 1e9, best.integ, best.sc, best.wall)
+  end
+end
+local text = table.concat(lines, "\n") .. "\n"
+io.write(text)
+local out = ns.output(nil)
+if out then assert(ns.core.fs_write_atomic(out, text)) end
