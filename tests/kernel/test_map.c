@@ -119,7 +119,7 @@ int main(void)
       jump = fmax(jump, fmax(fabs(ga[0] - gb[0]), fabs(ga[1] - gb[1])) / 1e-4);
     }
   printf("grid: node error %.2g m, largest jump across a cell edge (2e-10 m apart): value %.2g m, gradient %.2g (relative to 1e-4)\n", node_err, vjump, jump);
-  CHECK(vjump < 1e-15);
+  CHECK(vjump < 2 * d * 2e-4); /* at most 2δ·|∇e|, |∇e| < 2e-4 here */
   CHECK(jump < 1e-4);
   ge = grad_error(&m, -0.01, 0.09, -0.03, 0.06, 1e-7);
   printf("grid gradient (inside and outside): relative error %.2g\n", ge);
