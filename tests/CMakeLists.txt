@@ -17,3 +17,12 @@ foreach(src ${NS_LUA_TESTS})
   set_tests_properties(lua/${name} PROPERTIES ENVIRONMENT
     "NS_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;NANOSTAGE_EXE=$<TARGET_FILE:nanostage>")
 endforeach()
+
+# The package from a stock lua5.4: `require "nanostage"` with the module built here.
+find_program(LUA54 lua5.4)
+if(LUA54)
+  add_test(NAME lua/stock_lua54 COMMAND ${LUA54} -e
+    "local ns = require 'nanostage'; local eq = ns.stage('htype_reference'):equilibrium(); assert(eq.residual < 1e-9, eq.residual); print('stock lua5.4: equilibrium residual', eq.residual)")
+  set_tests_properties(lua/stock_lua54 PROPERTIES ENVIRONMENT
+    "LUA_PATH=${CMAKE_SOURCE_DIR}/lua/?.lua\;${CMAKE_SOURCE_DIR}/lua/?/init.lua\;\;;LUA_CPATH=${CMAKE_BINARY_DIR}/lib/?.so\;\;")
+endif()
