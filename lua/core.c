@@ -7,6 +7,7 @@ int luaopen_nanostage_core(lua_State* L)
   nslua_register_yaml(L);
   nslua_register_units(L);
   nslua_register_kernel(L);
+  nslua_register_linear(L);
   nslua_register_fs(L);
   nslua_register_bench(L);
   lua_pushliteral(L, NS_VERSION);

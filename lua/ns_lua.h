@@ -9,6 +9,7 @@
 void nslua_register_yaml(lua_State* L);   /* yaml.c: load_yaml */
 void nslua_register_units(lua_State* L);  /* units.c: units_* */
 void nslua_register_kernel(lua_State* L); /* kernel.c: model, run, ... */
+void nslua_register_linear(lua_State* L); /* linear.c: model:linearize, model:modes, model:frf */
 void nslua_register_fs(lua_State* L);     /* fs.c: fs_* (directories, atomic writes) */
 void nslua_register_bench(lua_State* L);  /* bench.c: bench_rhs */
 
