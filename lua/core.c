@@ -9,6 +9,7 @@ int luaopen_nanostage_core(lua_State* L)
   nslua_register_kernel(L);
   nslua_register_linear(L);
   nslua_register_fs(L);
+  nslua_register_fit(L);
   nslua_register_bench(L);
   lua_pushliteral(L, NS_VERSION);
   lua_setfield(L, -2, "version");

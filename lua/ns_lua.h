@@ -11,6 +11,7 @@ void nslua_register_units(lua_State* L);  /* units.c: units_* */
 void nslua_register_kernel(lua_State* L); /* kernel.c: model, run, ... */
 void nslua_register_linear(lua_State* L); /* linear.c: model:linearize, model:modes, model:frf */
 void nslua_register_fs(lua_State* L);     /* fs.c: fs_* (directories, atomic writes) */
+void nslua_register_fit(lua_State* L);   /* fit.c: fit_richards, orifice_curve, map, vibration */
 void nslua_register_bench(lua_State* L);  /* bench.c: bench_rhs */
 
 /* The host's cancel flag (set by SIGINT); runs check it between steps. */
