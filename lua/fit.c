@@ -302,7 +302,8 @@ static char* read_file(lua_State* L, const char* path)
 /* Fills *map from a description table at index t (SI numbers):
  *   {kind = "none"}
  *   {kind = "waviness", components = {{amplitude=, wavelength=, angle=0, phase=0}, ...}}
- *   {kind = "random", pv=, lambda_min=, exponent=2, region = {u0, u1, v0, v1}, seed=1}
+ *   {kind = "random", pv=, lambda_min=, lambda_max=0 (0: the region size), exponent=2,
+ *    region = {u0, u1, v0, v1}, seed=1}
  *   {kind = "grid", file = "path.csv", coord_unit = 1, height_unit = 1}
  *   {kind = "grid", u = {...}, v = {...}, z = {{row at v[1]}, ...}}
  *   {kind = "polynomial", a0=0, a_u=0, a_v=0, a_uu=0, a_vv=0, a_uv=0, centre = {0, 0}}
@@ -342,8 +343,9 @@ int nslua_map_from_table(lua_State* L, int t, ns_map* map)
     lua_pop(L, 1);
     rc = ns_map_waviness(map, n, A, W, th, ph, &err);
   } else if (strcmp(kind, "random") == 0) {
-    double pv, lmin, ex, seed, reg[4];
+    double pv, lmin, lmax, ex, seed, reg[4];
     if (get_num(L, t, "map random", "pv", NAN, &pv) || get_num(L, t, "map random", "lambda_min", NAN, &lmin) ||
+        get_num(L, t, "map random", "lambda_max", 0.0, &lmax) ||
         get_num(L, t, "map random", "exponent", 2.0, &ex) || get_num(L, t, "map random", "seed", 1, &seed))
       return -1;
     if (lua_getfield(L, t, "region") != LUA_TTABLE || luaL_len(L, -1) != 4)
@@ -351,7 +353,7 @@ int nslua_map_from_table(lua_State* L, int t, ns_map* map)
     for (int i = 0; i < 4; i++) lua_geti(L, -1 - i, i + 1);
     for (int i = 3; i >= 0; i--) reg[i] = lua_tonumber(L, -1), lua_pop(L, 1);
     lua_pop(L, 1);
-    rc = ns_map_random(map, pv, lmin, ex, reg[0], reg[1], reg[2], reg[3], (uint64_t)seed, &err);
+    rc = ns_map_random_band(map, pv, lmin, lmax, ex, reg[0], reg[1], reg[2], reg[3], (uint64_t)seed, &err);
   } else if (strcmp(kind, "grid") == 0) {
     if (lua_getfield(L, t, "file") == LUA_TSTRING) {
       const char* path = lua_tostring(L, -1);

@@ -40,7 +40,7 @@ typedef struct ns_map {
   int nu, nv;
   double *gu, *gv, *z, *zu, *zv, *zuv;
   /* random: what was asked and realised */
-  double pv_m, lambda_min_m, exponent, region_m[4]; /* u0, u1, v0, v1 */
+  double pv_m, lambda_min_m, lambda_max_m, exponent, region_m[4]; /* u0, u1, v0, v1 */
   uint64_t seed;
   double emin_m, emax_m, argmin_m[2], argmax_m[2]; /* extrema over the region */
 } ns_map;
@@ -78,6 +78,12 @@ int ns_map_waviness(ns_map* map, int n, const double amp_m[], const double wavel
  * 0 < λ_min < L, u0 < u1, v0 < v1. */
 int ns_map_random(ns_map* map, double pv_m, double lambda_min_m, double exponent, double u0,
                   double u1, double v0, double v1, uint64_t seed, ns_error* err);
+
+/* The same with the band [1/λ_max, 1/λ_min] instead of [1/L, 1/λ_min]
+ * (λ_min < λ_max; λ_max ≤ 0 means L): a waviness band such as 20–60 mm. */
+int ns_map_random_band(ns_map* map, double pv_m, double lambda_min_m, double lambda_max_m,
+                       double exponent, double u0, double u1, double v0, double v1, uint64_t seed,
+                       ns_error* err);
 
 /* Grid: heights z[j·nu + i] (m) at (u[i], v[j]), strictly increasing node
  * coordinates, nu, nv ≥ 2. Bicubic Hermite with node slopes from the

@@ -354,6 +354,13 @@ static double power_integral(double a, double b, double beta)
 int ns_map_random(ns_map* map, double pv_m, double lambda_min_m, double exponent, double u0,
                   double u1, double v0, double v1, uint64_t seed, ns_error* err)
 {
+  return ns_map_random_band(map, pv_m, lambda_min_m, 0.0, exponent, u0, u1, v0, v1, seed, err);
+}
+
+int ns_map_random_band(ns_map* map, double pv_m, double lambda_min_m, double lambda_max_m,
+                       double exponent, double u0, double u1, double v0, double v1, uint64_t seed,
+                       ns_error* err)
+{
   ns_map_free(map);
   const char* w = "map";
   if (!(isfinite(pv_m) && pv_m > 0))
@@ -363,10 +370,19 @@ int ns_map_random(ns_map* map, double pv_m, double lambda_min_m, double exponent
   if (!(isfinite(v0) && isfinite(v1) && v1 > v0))
     return ns_error_set(err, NS_EINVAL, w, NAN, "random: region needs v0 < v1 (got %g, %g m)", v0, v1);
   double L = fmax(u1 - u0, v1 - v0);
-  if (!(isfinite(lambda_min_m) && lambda_min_m > 0 && lambda_min_m < L))
+  if (!(isfinite(lambda_min_m) && lambda_min_m > 0 && (lambda_max_m > 0 || lambda_min_m < L)))
     return ns_error_set(err, NS_EINVAL, w, NAN,
                         "random: lambda_min must be > 0 and below the surface size %g m (got %g m)", L,
                         lambda_min_m);
+  if (!isfinite(lambda_max_m))
+    return ns_error_set(err, NS_EINVAL, w, NAN, "random: lambda_max must be finite");
+  if (lambda_max_m > 0) {
+    if (!(lambda_max_m > lambda_min_m))
+      return ns_error_set(err, NS_EINVAL, w, NAN,
+                          "random: lambda_max must exceed lambda_min %g m (got %g m)", lambda_min_m,
+                          lambda_max_m);
+    L = lambda_max_m;
+  }
   if (!isfinite(exponent))
     return ns_error_set(err, NS_EINVAL, w, NAN, "random: exponent must be finite");
 
@@ -388,7 +404,8 @@ int ns_map_random(ns_map* map, double pv_m, double lambda_min_m, double exponent
   map->n = n;
 
   /* scale so max − min over the region is pv */
-  int ng = (int)ceil(8.0 * L / lambda_min_m) + 1;
+  double size = fmax(u1 - u0, v1 - v0);
+  int ng = (int)ceil(8.0 * size / lambda_min_m) + 1;
   ng = ng < 65 ? 65 : (ng > 401 ? 401 : ng);
   double emin, emax;
   int rc = ns_map_extrema(map, u0, u1, v0, v1, ng, &emin, map->argmin_m, &emax, map->argmax_m, err);
@@ -402,6 +419,7 @@ int ns_map_random(ns_map* map, double pv_m, double lambda_min_m, double exponent
   map->emax_m = ns_map_eval(map, map->argmax_m[0], map->argmax_m[1], NULL);
   map->pv_m = pv_m;
   map->lambda_min_m = lambda_min_m;
+  map->lambda_max_m = L;
   map->exponent = exponent;
   map->region_m[0] = u0, map->region_m[1] = u1, map->region_m[2] = v0, map->region_m[3] = v1;
   map->seed = seed;
