@@ -378,6 +378,187 @@ static void read_settings(lua_State* L, ns_model* m)
   lua_pop(L, 1);
 }
 
+/* ---- sensors (MODEL.md §3): interferometers and the displacement solver ---- */
+
+static const char* const dof_names[6] = {"x", "y", "z", "thx", "thy", "thz"};
+static const char* const error_names[6] = {"e_x", "e_y", "e_z", "e_thx", "e_thy", "e_thz"};
+
+/* the pose sub-table `key` ({p = {3}, R = {9}, row-major}) of table t; identity
+ * when absent; R must be a rotation */
+static void read_subpose(lua_State* L, int t, const char* key, ns_pose* T, const dpath* p)
+{
+  ns_pose_identity(T);
+  lua_getfield(L, t, key);
+  if (!lua_isnil(L, -1)) {
+    if (!lua_istable(L, -1)) fail(L, p, key, "expected a pose table {p = {x, y, z}, R = {9 numbers, row-major}}");
+    read_pose(L, lua_gettop(L), T, p);
+    double RtR[9], c[3];
+    const double* R = T->R;
+    ns_m3_tmul(RtR, R, R);
+    ns_v3_cross(c, R, R + 3); /* row 0 × row 1 = row 2 for a rotation */
+    for (int i = 0; i < 9; i++)
+      if (fabs(RtR[i] - (i % 4 == 0 ? 1.0 : 0.0)) > 1e-9 || ns_v3_dot(c, R + 6) < 0)
+        fail(L, p, key, "R is not a rotation matrix (orthonormal, determinant +1)");
+  }
+  lua_pop(L, 1);
+}
+
+/* a channel name must not shadow another run column */
+static int reserved_column(const char* s)
+{
+  return !strcmp(s, "t") || !strcmp(s, "phase") || !strcmp(s, "x") || !strcmp(s, "y") || !strncmp(s, "e_", 2) ||
+         !strncmp(s, "m_", 2) || !strncmp(s, "F_", 2);
+}
+
+/* one channel of the table at index t into ch (optics, sub-frames, mirror extent) */
+static void read_channel(lua_State* L, int t, ns_ifm_channel* ch, double half_x, double half_y, const char* def_name,
+                         const dpath* p)
+{
+  ns_error err;
+  memset(ch, 0, sizeof *ch);
+  const char* name = getstr(L, t, "name", def_name, p);
+  if (strlen(name) >= NS_IFM_NAME_MAX) fail(L, p, "name", lua_pushfstring(L, "at most %d characters", NS_IFM_NAME_MAX - 1));
+  if (reserved_column(name))
+    fail(L, p, "name", "a channel may not be named t, phase, x, y or start with e_, m_ or F_ (run columns)");
+  if (ns_fm_init(&ch->fm, name, getnum(L, t, "L_n", NAN, p), getnum(L, t, "x_A", 0.0, p), getnum(L, t, "y_A", 0.0, p),
+                 &err))
+    fail(L, p, "L_n", err.msg);
+  ch->fm.half_x = getnum(L, t, "half_x", half_x, p);
+  ch->fm.half_y = getnum(L, t, "half_y", half_y, p);
+  if (ch->fm.half_x < 0 || ch->fm.half_y < 0) fail(L, p, "half_x", "mirror half-extents must be >= 0 (0: unbounded)");
+  ch->fm.e0 = getnum(L, t, "e0", 0.0, p);
+  read_subpose(L, t, "sub", &ch->I_Ik, p);
+  read_subpose(L, t, "mirror_sub", &ch->M_Mk, p);
+}
+
+/* sensors.interferometers[i] */
+static void add_interferometer(lua_State* L, ns_model* m, int t, const dpath* p)
+{
+  ns_error err;
+  ns_ifm ifm;
+  const char* name = getstr(L, t, "name", NULL, p);
+  if (strlen(name) >= NS_IFM_NAME_MAX) fail(L, p, "name", lua_pushfstring(L, "at most %d characters", NS_IFM_NAME_MAX - 1));
+  /* the channel names first, so that every later message can name them */
+  lua_getfield(L, t, "channels");
+  if (!lua_istable(L, -1) || luaL_len(L, -1) < 1) fail(L, p, "channels", "expected a list of one or more channels");
+  int ct = lua_gettop(L), nch = (int)luaL_len(L, ct);
+  if (nch > NS_IFM_MAX_CHANNELS) fail(L, p, "channels", lua_pushfstring(L, "at most %d channels", NS_IFM_MAX_CHANNELS));
+  luaL_Buffer b;
+  luaL_buffinit(L, &b);
+  for (int k = 1; k <= nch; k++) {
+    lua_rawgeti(L, ct, k);
+    lua_getfield(L, -1, "name");
+    lua_pushfstring(L, "%s'%s'", k > 1 ? ", " : "", lua_isstring(L, -1) ? lua_tostring(L, -1) : "?");
+    lua_remove(L, -2), lua_remove(L, -2);
+    luaL_addvalue(&b);
+  }
+  luaL_pushresult(&b);
+  const char* chans = lua_tostring(L, -1);
+  dpath pi = {"sensors.interferometers", p->index, name};
+  /* the bodies, by name, with the channels they carry in the message */
+  const char* bn = getstr(L, t, "body", NULL, &pi);
+  int body = ns_model_find_body(m, bn);
+  if (body < NS_GROUND)
+    luaL_error(L, "model description: sensors.interferometers '%s' (channels %s): body: no body named '%s'", name, chans,
+               bn);
+  ns_pose body_I;
+  read_subpose(L, t, "pose", &body_I, &pi);
+  lua_getfield(L, t, "mirror");
+  if (!lua_istable(L, -1)) fail(L, &pi, "mirror", "expected a table {body = ..., pose = {p, R}}");
+  int mt = lua_gettop(L);
+  ns_mirror mir;
+  const char* mbn = getstr(L, mt, "body", NULL, &pi);
+  mir.body = ns_model_find_body(m, mbn);
+  if (mir.body < NS_GROUND)
+    luaL_error(L, "model description: sensors.interferometers '%s' (channels %s): mirror.body: no body named '%s'", name,
+               chans, mbn);
+  read_subpose(L, mt, "pose", &mir.body_M, &pi);
+  double hx = getnum(L, mt, "half_x", 0.0, &pi), hy = getnum(L, mt, "half_y", 0.0, &pi);
+  lua_pop(L, 1);
+  if (ns_ifm_init(&ifm, name, body, &body_I, &mir, &err)) fail(L, &pi, "name", err.msg);
+  for (int k = 1; k <= nch; k++) {
+    lua_rawgeti(L, ct, k);
+    if (!lua_istable(L, -1)) fail(L, &pi, "channels", lua_pushfstring(L, "item %d is not a table", k));
+    lua_getfield(L, -1, "name");
+    const char* cname = lua_tostring(L, -1);
+    lua_pop(L, 1);
+    dpath pc = {lua_pushfstring(L, "sensors.interferometers '%s' channel", name), k, cname};
+    lua_insert(L, -2); /* keep the label below the channel table */
+    ns_ifm_channel ch;
+    read_channel(L, lua_gettop(L), &ch, hx, hy, NULL, &pc);
+    if (ns_ifm_add_channel(&ifm, &ch, NULL, &err)) fail(L, &pc, "name", err.msg);
+    lua_pop(L, 2);
+  }
+  check_rc(L, ns_model_add_interferometer(m, &ifm, &err), &err);
+  lua_pop(L, 2); /* channels, channel list */
+}
+
+/* the description's `sensors` section */
+static void read_sensors(lua_State* L, ns_model* m)
+{
+  lua_getfield(L, 1, "sensors");
+  if (lua_isnil(L, -1)) {
+    lua_pop(L, 1);
+    return;
+  }
+  if (!lua_istable(L, -1)) luaL_error(L, "model description: sensors: expected a table");
+  int st = lua_gettop(L);
+  lua_getfield(L, st, "interferometers");
+  if (!lua_isnil(L, -1)) {
+    if (!lua_istable(L, -1)) luaL_error(L, "model description: sensors.interferometers: expected a list");
+    int it = lua_gettop(L), n = (int)luaL_len(L, it);
+    for (int i = 1; i <= n; i++) {
+      lua_rawgeti(L, it, i);
+      if (!lua_istable(L, -1)) luaL_error(L, "model description: sensors.interferometers[%d]: expected a table", i);
+      dpath p = {"sensors.interferometers", i, NULL};
+      add_interferometer(L, m, lua_gettop(L), &p);
+      lua_pop(L, 1);
+    }
+  }
+  lua_pop(L, 1);
+  lua_getfield(L, st, "solver");
+  if (!lua_isnil(L, -1)) {
+    if (!lua_istable(L, -1)) luaL_error(L, "model description: sensors.solver: expected a table {channels, dofs}");
+    int vt = lua_gettop(L);
+    int ch[NS_DISP_MAX_CHANNELS], n = 0;
+    unsigned mask = 0;
+    lua_getfield(L, vt, "channels");
+    if (!lua_istable(L, -1) || luaL_len(L, -1) < 1)
+      luaL_error(L, "model description: sensors.solver.channels: expected a list of channel names");
+    n = (int)luaL_len(L, -1);
+    if (n > NS_DISP_MAX_CHANNELS)
+      luaL_error(L, "model description: sensors.solver.channels: at most %d channels", NS_DISP_MAX_CHANNELS);
+    for (int j = 0; j < n; j++) {
+      lua_rawgeti(L, -1, j + 1);
+      const char* cn = lua_tostring(L, -1);
+      if (!cn) luaL_error(L, "model description: sensors.solver.channels[%d]: expected a channel name", j + 1);
+      ch[j] = ns_model_find_channel(m, cn);
+      if (ch[j] < 0) luaL_error(L, "model description: sensors.solver.channels[%d]: no channel named '%s'", j + 1, cn);
+      lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    lua_getfield(L, vt, "dofs");
+    if (!lua_istable(L, -1) || luaL_len(L, -1) < 1)
+      luaL_error(L, "model description: sensors.solver.dofs: expected a list of DOF names (x, y, z, thx, thy, thz)");
+    for (int j = 1; j <= (int)luaL_len(L, -1); j++) {
+      lua_rawgeti(L, -1, j);
+      const char* dn = lua_tostring(L, -1);
+      int k = -1;
+      for (int i = 0; dn && i < 6; i++)
+        if (!strcmp(dn, dof_names[i])) k = i;
+      if (k < 0)
+        luaL_error(L, "model description: sensors.solver.dofs[%d]: expected one of x, y, z, thx, thy, thz, got '%s'", j,
+                   dn ? dn : "?");
+      mask |= 1u << k;
+      lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    ns_error err;
+    if (ns_model_set_solver(m, n, ch, mask, &err)) luaL_error(L, "model description: sensors.solver: %s", err.msg);
+  }
+  lua_pop(L, 2);
+}
+
 /* core.model(desc) → model: builds and compiles; raises a Lua error naming
  * the offending entry of the description. */
 static int l_model(lua_State* L)
@@ -393,6 +574,7 @@ static int l_model(lua_State* L)
   each(L, "markers", m, add_marker);
   each(L, "surfaces", m, add_surface);
   each(L, "elements", m, add_element);
+  read_sensors(L, m);
   read_trajectory(L, m);
   read_settings(L, m);
   dpath p = {"model", 0, "top level"};
@@ -400,7 +582,8 @@ static int l_model(lua_State* L)
   if (*op) m->op_marker = marker_ref(L, m, op, "operating_point", &p);
   m->metrology_body = body_ref(L, m, getstr(L, 1, "metrology_body", "ground", &p), "metrology_body", &p);
   ns_error err;
-  if (ns_model_compile(m, &err)) return luaL_error(L, "model description: %s", err.msg);
+  if (ns_model_compile(m, &err))
+    return luaL_error(L, "model description: %s%s", m->nifm && strstr(err.msg, "channel") ? "sensors: " : "", err.msg);
   lua_pushvalue(L, 1);
   lua_setiuservalue(L, -2, 1); /* keep the description with the model */
   return 1;
@@ -495,6 +678,28 @@ static int l_equilibrium(lua_State* L)
   ns_motion_errors(m, d, e);
   push_array(L, e, 6);
   lua_setfield(L, -2, "errors");
+  /* every signal's static-balance value by column name: motion errors, readings,
+   * measured DOFs and measurement errors */
+  lua_createtable(L, 0, 6 + m->nchannel + 6);
+  for (int j = 0; j < 6; j++) lua_pushnumber(L, e[j]), lua_setfield(L, -2, error_names[j]);
+  if (m->nchannel > 0) {
+    double mv[6], em[6];
+    double* ML = malloc((size_t)m->nchannel * sizeof(double));
+    if (ML && ns_sensors_read(m, d, ML, mv, em) == NS_OK) {
+      for (int g = 0; g < m->nchannel; g++) lua_pushnumber(L, ML[g]), lua_setfield(L, -2, ns_model_channel(m, g)->fm.name);
+      for (int j = 0; m->solver.n && j < m->solver.disp.n_dof; j++) {
+        const char* dn = dof_names[m->solver.disp.dof[j]];
+        lua_pushfstring(L, "m_%s", dn);
+        lua_pushnumber(L, mv[j]);
+        lua_rawset(L, -3);
+        lua_pushfstring(L, "e_m%s", dn);
+        lua_pushnumber(L, em[j]);
+        lua_rawset(L, -3);
+      }
+    }
+    free(ML);
+  }
+  lua_setfield(L, -2, "values");
   ns_data_free(d), free(x);
   return 1;
 }
@@ -577,8 +782,6 @@ static int l_run_ok(lua_State* L)
   return 3;
 }
 
-static const char* const error_names[6] = {"e_x", "e_y", "e_z", "e_thx", "e_thy", "e_thz"};
-
 /* the samples of one named column into buf (n values); 0 if unknown */
 static int column(const lrun* r, const char* name, double* buf)
 {
@@ -598,6 +801,21 @@ static int column(const lrun* r, const char* name, double* buf)
       for (int i = 0; i < n; i++) buf[i] = rec->e[6 * i + j];
       return 1;
     }
+  for (int g = 0; g < rec->nchannel; g++)
+    if (strcmp(name, ns_model_channel(r->m, g)->fm.name) == 0) {
+      for (int i = 0; i < n; i++) buf[i] = rec->ML[(size_t)rec->nchannel * i + g];
+      return 1;
+    }
+  for (int j = 0; j < rec->nmeas; j++) {
+    const char* dn = dof_names[r->m->solver.disp.dof[j]];
+    const double* src = NULL;
+    if (strncmp(name, "m_", 2) == 0 && strcmp(name + 2, dn) == 0) src = rec->meas;
+    if (strncmp(name, "e_m", 3) == 0 && strcmp(name + 3, dn) == 0) src = rec->em;
+    if (src) {
+      for (int i = 0; i < n; i++) buf[i] = src[(size_t)rec->nmeas * i + j];
+      return 1;
+    }
+  }
   for (int j = 0; j < rec->nact; j++)
     if (strncmp(name, "F_", 2) == 0 && strcmp(name + 2, r->m->element[rec->act_element[j]].name) == 0) {
       for (int i = 0; i < n; i++) buf[i] = rec->act[(size_t)rec->nact * i + j];
@@ -615,6 +833,11 @@ static int l_run_columns(lua_State* L)
   const char* fixed[] = {"t", "phase", "x", "y"};
   for (int i = 0; i < 4; i++) lua_pushstring(L, fixed[i]), lua_rawseti(L, -2, ++k);
   for (int i = 0; i < 6; i++) lua_pushstring(L, error_names[i]), lua_rawseti(L, -2, ++k);
+  for (int g = 0; g < r->rec->nchannel; g++) lua_pushstring(L, ns_model_channel(r->m, g)->fm.name), lua_rawseti(L, -2, ++k);
+  for (int j = 0; j < r->rec->nmeas; j++)
+    lua_pushfstring(L, "m_%s", dof_names[r->m->solver.disp.dof[j]]), lua_rawseti(L, -2, ++k);
+  for (int j = 0; j < r->rec->nmeas; j++)
+    lua_pushfstring(L, "e_m%s", dof_names[r->m->solver.disp.dof[j]]), lua_rawseti(L, -2, ++k);
   for (int j = 0; j < r->rec->nact; j++)
     lua_pushfstring(L, "F_%s", r->m->element[r->rec->act_element[j]].name), lua_rawseti(L, -2, ++k);
   return 1;
@@ -894,6 +1117,100 @@ static int l_model_info(lua_State* L)
   return 1;
 }
 
+/* model:channels() → {{name, interferometer, index, body, mirror_body, direction,
+ * hit, L0}...}: every interferometer channel in column order; direction (unit)
+ * and hit (m, relative to the operating point) are the nominal layout in the
+ * metrology frame, L0 (m) the nominal path length */
+static int l_model_channels(lua_State* L)
+{
+  const ns_model* m = checkmodel(L, 1)->m;
+  lua_createtable(L, m->nchannel, 0);
+  for (int g = 0; g < m->nchannel; g++) {
+    const ns_channel_ref* c = &m->channel[g];
+    const ns_ifm* ifm = &m->ifm[c->ifm];
+    lua_createtable(L, 0, 8);
+    lua_pushstring(L, ifm->ch[c->k].fm.name), lua_setfield(L, -2, "name");
+    lua_pushstring(L, ifm->name), lua_setfield(L, -2, "interferometer");
+    lua_pushinteger(L, g + 1), lua_setfield(L, -2, "index");
+    lua_pushstring(L, ns_model_body_name(m, ifm->body)), lua_setfield(L, -2, "body");
+    lua_pushstring(L, ns_model_body_name(m, ifm->mirror.body)), lua_setfield(L, -2, "mirror_body");
+    push_array(L, c->d, 3), lua_setfield(L, -2, "direction");
+    push_array(L, c->p, 3), lua_setfield(L, -2, "hit");
+    lua_pushnumber(L, ifm->ch[c->k].L0), lua_setfield(L, -2, "L0");
+    lua_rawseti(L, -2, g + 1);
+  }
+  return 1;
+}
+
+/* model:solver_matrix() → S as rows (one per measured DOF, one column per solver
+ * channel; m/m and rad/m), with fields dofs, channels and cond; nil without a solver */
+static int l_model_solver_matrix(lua_State* L)
+{
+  const ns_model* m = checkmodel(L, 1)->m;
+  const ns_solver* sv = &m->solver;
+  if (sv->n == 0) return lua_pushnil(L), 1;
+  const ns_disp* s = &sv->disp;
+  lua_createtable(L, s->n_dof, 3);
+  for (int j = 0; j < s->n_dof; j++) {
+    lua_createtable(L, s->n_channel, 0);
+    for (int k = 0; k < s->n_channel; k++) lua_pushnumber(L, ns_disp_S(s, j, k)), lua_rawseti(L, -2, k + 1);
+    lua_rawseti(L, -2, j + 1);
+  }
+  lua_createtable(L, s->n_dof, 0);
+  for (int j = 0; j < s->n_dof; j++) lua_pushstring(L, dof_names[s->dof[j]]), lua_rawseti(L, -2, j + 1);
+  lua_setfield(L, -2, "dofs");
+  lua_createtable(L, s->n_channel, 0);
+  for (int k = 0; k < s->n_channel; k++)
+    lua_pushstring(L, ns_model_channel(m, sv->channel[k])->fm.name), lua_rawseti(L, -2, k + 1);
+  lua_setfield(L, -2, "channels");
+  lua_pushnumber(L, s->cond), lua_setfield(L, -2, "cond");
+  return 1;
+}
+
+/* core.interferometer_eval(channel, pose [, nominal]) → {reading, L, L0, A, B,
+ * A1, C, D, E, F, hit_B, hit_E, cos_B, cos_E}: one channel's optics alone
+ * (MODEL.md §3.1). channel: {name, L_n, x_A, y_A, half_x, half_y, e0} as in a
+ * description; pose: the mirror frame M in the channel's frame I ({p, R});
+ * nominal: the pose that defines L0 (default: the aligned mirror at channel.D_0,
+ * or at pose.p[3]). Points in the exit-point frame A (m); raises on a failed trace. */
+static int l_interferometer_eval(lua_State* L)
+{
+  luaL_checktype(L, 1, LUA_TTABLE);
+  luaL_checktype(L, 2, LUA_TTABLE);
+  lua_settop(L, 3);
+  lua_createtable(L, 0, 3); /* index 4: {pose = arg 2, nominal = arg 3} for read_subpose */
+  lua_pushvalue(L, 2), lua_setfield(L, 4, "pose");
+  lua_pushvalue(L, 3), lua_setfield(L, 4, "nominal");
+  dpath p = {"interferometer_eval", 0, "channel"};
+  ns_ifm_channel ch;
+  read_channel(L, 1, &ch, 0.0, 0.0, "channel", &p);
+  ns_pose P, N;
+  read_subpose(L, 4, "pose", &P, &p);
+  if (!lua_isnil(L, 3)) {
+    read_subpose(L, 4, "nominal", &N, &p);
+  } else {
+    ns_pose_identity(&N);
+    N.p[2] = getnum(L, 1, "D_0", P.p[2], &p);
+  }
+  ns_fm_path path, path0;
+  ns_error err;
+  if (ns_fm_trace(&ch.fm, &N, NULL, &path0, &err)) return luaL_error(L, "interferometer_eval: nominal pose: %s", err.msg);
+  if (ns_fm_trace(&ch.fm, &P, NULL, &path, &err)) return luaL_error(L, "interferometer_eval: %s", err.msg);
+  lua_createtable(L, 0, 16);
+  lua_pushnumber(L, 0.25 * (path.L - path0.L)), lua_setfield(L, -2, "reading");
+  lua_pushnumber(L, path.L), lua_setfield(L, -2, "L");
+  lua_pushnumber(L, path0.L), lua_setfield(L, -2, "L0");
+  lua_pushnumber(L, path.L_geom), lua_setfield(L, -2, "L_geom");
+  const char* names[7] = {"A", "B", "A1", "C", "D", "E", "F"};
+  const double* pts[7] = {path.A, path.B, path.A1, path.C, path.D, path.E, path.F};
+  for (int i = 0; i < 7; i++) push_array(L, pts[i], 3), lua_setfield(L, -2, names[i]);
+  push_array(L, path.hit_B, 2), lua_setfield(L, -2, "hit_B");
+  push_array(L, path.hit_E, 2), lua_setfield(L, -2, "hit_E");
+  lua_pushnumber(L, path.cos_B), lua_setfield(L, -2, "cos_B");
+  lua_pushnumber(L, path.cos_E), lua_setfield(L, -2, "cos_E");
+  return 1;
+}
+
 /* model:description() → the table the model was built from */
 static int l_model_description(lua_State* L)
 {
@@ -909,6 +1226,8 @@ void nslua_register_kernel(lua_State* L)
                                            {"trajectory", l_model_trajectory},
                                            {"info", l_model_info},
                                            {"description", l_model_description},
+                                           {"channels", l_model_channels},
+                                           {"solver_matrix", l_model_solver_matrix},
                                            {NULL, NULL}};
   static const luaL_Reg run_methods[] = {{"ok", l_run_ok},           {"columns", l_run_columns},
                                          {"column", l_run_column},   {"metrics", l_run_metrics},
@@ -930,5 +1249,6 @@ void nslua_register_kernel(lua_State* L)
   lua_pushcfunction(L, l_load_eval), lua_setfield(L, -2, "load_eval");
   lua_pushcfunction(L, l_hash), lua_setfield(L, -2, "hash");
   lua_pushcfunction(L, l_solve), lua_setfield(L, -2, "solve");
+  lua_pushcfunction(L, l_interferometer_eval), lua_setfield(L, -2, "interferometer_eval");
   lua_pushcfunction(L, l_versions), lua_setfield(L, -2, "versions");
 }

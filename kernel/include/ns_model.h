@@ -4,7 +4,9 @@
 #ifndef NS_MODEL_H
 #define NS_MODEL_H
 
+#include "ns_displacement.h"
 #include "ns_error.h"
+#include "ns_interferometer.h"
 #include "ns_map.h"
 #include "ns_math.h"
 #include "ns_trajectory.h"
@@ -75,6 +77,25 @@ typedef struct ns_settings {
   double eq_ftol_N;      /* static-equilibrium residual tolerance */
 } ns_settings;
 
+/* Where one interferometer channel sits in the model: channels are numbered
+ * across the interferometers in order (global index g). d and p are its
+ * nominal beam direction and hit point relative to the operating point, in the
+ * metrology frame (ns_disp_layout), filled by ns_model_compile. */
+typedef struct ns_channel_ref {
+  int ifm, k;   /* interferometer index and channel index within it */
+  double d[3];  /* unit beam direction */
+  double p[3];  /* hit point − operating point (m); NaN without an operating point */
+} ns_channel_ref;
+
+/* One displacement solver (MODEL.md §3.3): its input channels, the requested
+ * DOFs, and S, built by ns_model_compile from the nominal layout. */
+typedef struct ns_solver {
+  int n;                                   /* 0: the model has no solver */
+  int channel[NS_DISP_MAX_CHANNELS];       /* global channel index of each column */
+  unsigned mask;                           /* requested NS_DOF_* bits */
+  ns_disp disp;                            /* S (rows = measured DOFs) */
+} ns_solver;
+
 typedef struct ns_model {
   int nbody, nmarker, nsurface, nelement;
   ns_body* body;
@@ -90,6 +111,13 @@ typedef struct ns_model {
   /* MODEL.md §6: the operating point (a marker) and the metrology body */
   int op_marker;
   int metrology_body;
+
+  /* MODEL.md §3: interferometers (owned), their channels, one solver */
+  int nifm, cap_ifm, nchannel;
+  ns_ifm* ifm;
+  ns_channel_ref* channel; /* nchannel, after compile */
+  ns_solver solver;
+  ns_pose op_nominal_G;    /* the operating point in the metrology frame, nominal pose */
 
   ns_ground_fn ground_fn;
   const void* ground_ctx;
@@ -115,13 +143,34 @@ int ns_model_add_surface(ns_model* m, const char* name, int body, const double o
 int ns_model_add_element(ns_model* m, const struct ns_element_ops* ops, const char* name, int a,
                          int b, void* p, ns_error* err);
 
-/* Checks the model and freezes it. Returns NS_OK or NS_EINVAL. */
+/* Adds interferometer *ifm (copied): its mount body ifm->body, its mirror's body
+ * and every channel name (unique across the model) are checked. Returns its
+ * index, or NS_EINVAL with err naming the interferometer and its channels. */
+int ns_model_add_interferometer(ns_model* m, const ns_ifm* ifm, ns_error* err);
+
+/* Sets the model's displacement solver: n channels by global index (see
+ * ns_model_find_channel) and the DOFs to measure (NS_DOF_* mask). S is built
+ * at compile time from the nominal layout. Returns NS_OK or NS_EINVAL. */
+int ns_model_set_solver(ns_model* m, int n, const int* channel, unsigned mask, ns_error* err);
+
+/* Checks the model and freezes it. Sensors: L_0 of every channel is taken at
+ * the nominal pose (every deviation zero, trajectory at its start), the layout
+ * of every channel and the solver's S are built there; a beam that misses its
+ * mirror there or a rank-deficient solver fails with the channel named.
+ * Returns NS_OK or NS_EINVAL. */
 int ns_model_compile(ns_model* m, ns_error* err);
+
+/* The sensor part of ns_model_compile (sensors.c); not called on its own. */
+int ns_model_compile_sensors(ns_model* m, ns_error* err);
 
 /* Index of the named object, or -1. */
 int ns_model_find_body(const ns_model* m, const char* name);
 int ns_model_find_marker(const ns_model* m, const char* name);
 int ns_model_find_element(const ns_model* m, const char* name);
+/* Global index of the named interferometer channel, or -1. */
+int ns_model_find_channel(const ns_model* m, const char* name);
+/* Channel g's data (g < m->nchannel). */
+const ns_ifm_channel* ns_model_channel(const ns_model* m, int g);
 
 /* "ground" for NS_GROUND, else the body's name */
 const char* ns_model_body_name(const ns_model* m, int body);

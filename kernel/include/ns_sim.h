@@ -35,6 +35,10 @@ typedef struct ns_recording {
   double* act;   /* nact per sample: actuator forces, N, in element order */
   double* state; /* nstate per sample */
   int* act_element; /* element index of each actuator column */
+  int nchannel, nmeas; /* interferometer channels; measured DOFs of the solver */
+  double* ML;    /* nchannel per sample: readings (m), channels in global order */
+  double* meas;  /* nmeas per sample: measured DOFs (m, rad), solver row order */
+  double* em;    /* nmeas per sample: measurement-result errors (m, rad) */
 } ns_recording;
 
 /* Allocates a recording for the model's trajectory; NULL when out of memory. */
@@ -51,6 +55,20 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
 /* Motion errors of the operating point in the metrology body's frame at the
  * state in d (MODEL.md §6, §8): e[0..2] position (m), e[3..5] rotation vector (rad). */
 void ns_motion_errors(const ns_model* m, const ns_data* d, double e[6]);
+
+/* The true displacement of the operating point since the nominal pose
+ * (MODEL.md §6, §8): its pose in the current metrology frame relative to its
+ * nominal pose there; out[0..2] translation (m), out[3..5] the rotation vector
+ * of R R_nomᵀ (rad), in the metrology frame. NaN without an operating point. */
+void ns_true_displacement(const ns_model* m, const ns_data* d, double out[6]);
+
+/* Sensor values at the state in d (after ns_data_set_state): ML[nchannel]
+ * readings (m), meas[n_dof] = S · readings and em[n_dof] = measured − true
+ * displacement (MODEL.md §6), for the solver's DOFs; meas and em may be NULL,
+ * and are not written without a solver. Allocates nothing. Returns NS_OK, or
+ * NS_EINVAL with d->err naming the channel and the time when a beam misses its
+ * mirror (or the optics fail otherwise). */
+int ns_sensors_read(const ns_model* m, ns_data* d, double* ML, double* meas, double* em);
 
 /* Evaluates element k's report at the state in d (after ns_data_set_state). */
 void ns_element_report_at(const ns_model* m, ns_data* d, int k, ns_element_report* r);

@@ -39,6 +39,8 @@ void ns_model_free(ns_model* m)
   free(m->marker);
   free(m->surface);
   free(m->element);
+  free(m->ifm);
+  free(m->channel);
   free(m);
 }
 
@@ -211,6 +213,8 @@ int ns_model_compile(ns_model* m, ns_error* err)
     return ns_error_set(err, NS_EINVAL, "settings", NAN, "solver tolerances, sample rate and step limits must be positive");
   if ((unsigned)s->integrator >= NS_INTEGRATOR_COUNT)
     return ns_error_set(err, NS_EINVAL, "settings", NAN, "unknown integrator %d", (int)s->integrator);
+  int rc = ns_model_compile_sensors(m, err);
+  if (rc) return rc;
   m->nstate = NS_BODY_STATES * m->nbody;
   m->compiled = 1;
   return NS_OK;

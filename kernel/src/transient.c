@@ -132,7 +132,13 @@ ns_recording* ns_recording_create(const ns_model* m)
   r->act = malloc((r->nact ? (size_t)r->nact : 1) * N * sizeof(double));
   r->state = malloc((size_t)m->nstate * N * sizeof(double));
   r->act_element = malloc((r->nact ? (size_t)r->nact : 1) * sizeof(int));
-  if (!r->t || !r->phase || !r->s || !r->e || !r->act || !r->state || !r->act_element) {
+  r->nchannel = m->nchannel;
+  r->nmeas = m->solver.n ? m->solver.disp.n_dof : 0;
+  r->ML = malloc((r->nchannel ? (size_t)r->nchannel : 1) * N * sizeof(double));
+  r->meas = malloc((r->nmeas ? (size_t)r->nmeas : 1) * N * sizeof(double));
+  r->em = malloc((r->nmeas ? (size_t)r->nmeas : 1) * N * sizeof(double));
+  if (!r->t || !r->phase || !r->s || !r->e || !r->act || !r->state || !r->act_element || !r->ML || !r->meas ||
+      !r->em) {
     ns_recording_free(r);
     return NULL;
   }
@@ -146,6 +152,7 @@ void ns_recording_free(ns_recording* r)
 {
   if (!r) return;
   free(r->t), free(r->phase), free(r->s), free(r->e), free(r->act), free(r->state), free(r->act_element);
+  free(r->ML), free(r->meas), free(r->em);
   free(r);
 }
 
@@ -154,10 +161,11 @@ static int recording_capacity(const ns_model* m)
   return (int)floor(ns_trajectory_duration(&m->traj) * m->settings.sample_rate_hz + 1e-9) + 1;
 }
 
-/* stores the sample at time t, state x */
-static void record(const ns_model* m, ns_data* d, ns_recording* r, double t, const double* x)
+/* stores the sample at time t, state x; fails (d->err filled, the sample not
+ * counted) when an interferometer cannot read */
+static int record(const ns_model* m, ns_data* d, ns_recording* r, double t, const double* x)
 {
-  int i = r->n++;
+  int i = r->n;
   ns_data_set_state(d, t, x);
   ns_assign_forces(m, d);
   r->t[i] = t;
@@ -167,6 +175,11 @@ static void record(const ns_model* m, ns_data* d, ns_recording* r, double t, con
   ns_motion_errors(m, d, r->e + 6 * i);
   for (int j = 0; j < r->nact; j++) r->act[(size_t)r->nact * i + j] = d->act_force[r->act_element[j]];
   memcpy(r->state + (size_t)m->nstate * i, x, (size_t)m->nstate * sizeof(double));
+  int rc = ns_sensors_read(m, d, r->ML + (size_t)r->nchannel * i, r->meas + (size_t)r->nmeas * i,
+                           r->em + (size_t)r->nmeas * i);
+  if (rc) return rc;
+  r->n++;
+  return NS_OK;
 }
 
 /* ---- the integrators behind one interface ---------------------------------- */
@@ -424,7 +437,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   int nbp = ns_trajectory_breakpoints(&m->traj, &bp), ib = 0;
   while (ib < nbp && bp[ib] <= 0.0) ib++;
   double t = 0.0;
-  record(m, d, rec, 0.0, x0);
+  if ((rc = record(m, d, rec, 0.0, x0))) goto done;
   if (ib < nbp && (flag = integ_stop(&g, bp[ib]))) { call = "SetStopTime"; goto sunfail; }
   for (int k = 1; k < ncap; k++) {
     double tk = k / fs;
@@ -461,7 +474,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
       if (flag == CV_ROOT_RETURN) goto root;
       if (flag < 0) goto sunfail;
     }
-    record(m, d, rec, tk, N_VGetArrayPointer(y));
+    if ((rc = record(m, d, rec, tk, N_VGetArrayPointer(y)))) goto done;
   }
   goto done;
 

@@ -7,17 +7,19 @@ local M = {}
 local Run = {}
 Run.__index = Run
 
+-- the motion errors every model has; a run's signals() adds its sensors'
+-- columns: readings (channel names), measured DOFs m_*, measurement errors e_m*
 M.signals = { "e_x", "e_y", "e_z", "e_thx", "e_thy", "e_thz" }
 M.groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" }
 
 -- unit of a column in files, and its display scale/unit in tables
 local function file_unit(c)
   if c == "t" then return "s" elseif c == "phase" then return nil
-  elseif c:match "^F_" then return "N" elseif c:match "^e_th" then return "rad" end
+  elseif c:match "^F_" then return "N" elseif c:match "^e_m?th" or c:match "^m_th" then return "rad" end
   return "m"
 end
 local function display(c)
-  if c:match "^e_th" then return 1e9, "nrad" end
+  if c:match "^e_m?th" or c:match "^m_th" then return 1e9, "nrad" end
   return 1e9, "nm"
 end
 M.display = display
@@ -54,9 +56,32 @@ function M.from_model(model, name, template_name)
   return setmetatable({ name = name, template_name = template_name, model = model, eq = eq, core = r }, Run)
 end
 
+-- run:signals() -> the motion errors, then the sensor columns of the run (the
+-- channels' readings, the measured DOFs m_* and the measurement errors e_m*)
+function Run:signals()
+  if not self._signals then
+    local sig, fixed = {}, { t = true, phase = true, x = true, y = true }
+    for _, n in ipairs(M.signals) do sig[#sig + 1], fixed[n] = n, true end
+    for _, c in ipairs(self.core:columns()) do
+      if not fixed[c] and not c:match "^F_" then sig[#sig + 1] = c end
+    end
+    self._signals = sig
+  end
+  return self._signals
+end
+
+-- run:measurement_errors() -> the e_m* signals (empty without a solver)
+function Run:measurement_errors()
+  local out = {}
+  for _, n in ipairs(self:signals()) do
+    if n:match "^e_m" then out[#out + 1] = n end
+  end
+  return out
+end
+
 -- run:metrics() -> {signal = {group = {n, min, max, maxabs, p2p, mean, std, rms}}} in SI
 function Run:metrics()
-  if not self._metrics then self._metrics = self.core:metrics(M.signals) end
+  if not self._metrics then self._metrics = self.core:metrics(self:signals()) end
   return self._metrics
 end
 
@@ -72,6 +97,9 @@ function Run:equilibrium_report()
   end
   local sb = {}
   for i, n in ipairs(M.signals) do sb[n] = self.eq.errors[i] end
+  for _, n in ipairs(self:signals()) do
+    if self.eq.values and self.eq.values[n] ~= nil then sb[n] = self.eq.values[n] end
+  end
   return { residual = self.eq.residual, iterations = self.eq.iterations, hold_x = self.eq.hold_x,
            hold_y = self.eq.hold_y, pads = pads, sb = sb }
 end
@@ -95,8 +123,9 @@ function Run:summary()
   }
 end
 
--- run:table([groups]) -> a text table of the phase metrics in nm / nrad
-function Run:table(cols)
+-- run:table([cols[, signals]]) -> a text table of the phase metrics in nm /
+-- nrad: the motion errors, then (with a solver) the measurement errors
+function Run:table(cols, signals)
   cols = cols or { { "SB", "mean" }, { "Sca", "maxabs" }, { "Scw", "maxabs" }, { "St", "maxabs" },
                    { "PE", "mean" }, { "PE", "std" }, { "AL", "maxabs" } }
   local m = self:metrics()
@@ -106,7 +135,11 @@ function Run:table(cols)
     out[#out + 1] = string.format("%12s", label)
   end
   local lines = { table.concat(out) }
-  for _, sname in ipairs(M.signals) do
+  if not signals then
+    signals = table.move(M.signals, 1, #M.signals, 1, {})
+    for _, n in ipairs(self:measurement_errors()) do signals[#signals + 1] = n end
+  end
+  for _, sname in ipairs(signals) do
     local scale, unit = display(sname)
     local row = { string.format("%-12s", sname .. " [" .. unit .. "]") }
     for _, c in ipairs(cols) do

@@ -4,6 +4,7 @@
 -- flexure), AB_bs_v and the opposed AB_bs_h; builds the compiled-model
 -- description (MODEL.md §1-2, §4.2, §9).
 local aerostatic = require "nanostage.templates.aerostatic"
+local plane_mirror = require "nanostage.templates.plane_mirror"
 local trajectory = require "nanostage.templates.trajectory"
 
 local G = 9.80665
@@ -102,6 +103,35 @@ local params = {
   } },
   operating_point = { "table", default = {}, doc = "operating point O_t on the slider", fields = {
     dz = { "length", default = "70 mm", doc = "height above the slider's CoM" },
+  } },
+  metrology = { "table", default = {},
+    doc = "the paper's 2 + 1 layout: interferometers on the base (the ground when clamped), long mirrors on the slider",
+    fields = {
+    x = { "table", default = {}, doc = "channel X: beam along +x onto a mirror on the slider's -x side", fields = {
+      interferometer = { "ref:interferometer", default = "plane_mirror_1axis", doc = "one-axis product" },
+      distance = { "length", default = "250 mm", range = { 0 }, open = true,
+                   doc = "D_0: aperture to mirror at the nominal pose" },
+      mirror_offset = { "length", default = "150 mm", range = { 0 }, open = true,
+                        doc = "mirror surface at x = x_O - mirror_offset" },
+      mirror_length = { "length", default = "300 mm", range = { 0 }, open = true, doc = "mirror length along y" },
+      mirror_height = { "length", default = "30 mm", range = { 0 }, open = true, doc = "mirror height along z" },
+      dy = offset "beam's y relative to the operating point (an Abbe offset for yaw)",
+      dz = offset "beam height relative to the operating point (an Abbe offset for pitch)",
+    } },
+    y = { "table", default = {}, doc = "channels Y1 (+x side), Y2: beams along +y onto a mirror on the slider's -y side",
+      fields = {
+      interferometer = { "ref:interferometer", default = "plane_mirror_2axis", doc = "two-axis product" },
+      beam_spacing = { "length", optional = true, range = { 0 }, open = true,
+                       doc = "D_b (default: the product's beam spacing)" },
+      distance = { "length", default = "650 mm", range = { 0 }, open = true,
+                   doc = "D_0: aperture (beyond the beam's -y end) to mirror at the nominal pose" },
+      mirror_offset = { "length", default = "150 mm", range = { 0 }, open = true,
+                        doc = "mirror surface at y = y_O - mirror_offset" },
+      mirror_length = { "length", default = "300 mm", range = { 0 }, open = true, doc = "mirror length along x" },
+      mirror_height = { "length", default = "30 mm", range = { 0 }, open = true, doc = "mirror height along z" },
+      dx = offset "x of the beams' midpoint relative to the operating point (an Abbe offset for yaw)",
+      dz = offset "beam height relative to the operating point (an Abbe offset for roll)",
+    } },
   } },
   pads = { "table", default = {}, doc = "options of every pad", fields = {
     direction = { "enum", values = { "nominal", "surface" }, default = "nominal",
@@ -322,6 +352,35 @@ local function build(p, ctx)
   end
 
   d.operating_point = marker("O_t", "slider", { sx, 0, zs + p.operating_point.dz })
+
+  -- metrology (MODEL.md §3, §8): X on a one-axis, Y1/Y2 on a two-axis
+  -- interferometer on the base, long mirrors on the slider; measured = the
+  -- least-squares solver on (x, y, θz), which is eq. 17 for this layout
+  do
+    local mt, o = p.metrology, { sx, 0, zs + p.operating_point.dz }
+    local place = { body = base, body_origin = r0[base], mirror_body = "slider", mirror_origin = r0.slider }
+    local function ifm(name, g, beam, names, at, half, D_b)
+      local spec = { name = name, names = names, beam = beam, distance = g.distance, at = at, mirror_half = half,
+                     D_b = D_b }
+      for k, v in pairs(place) do spec[k] = v end
+      return plane_mirror.interferometer(ctx.load("interferometer", g.interferometer), spec)
+    end
+    local gx, gy = mt.x, mt.y
+    local px = ctx.load("interferometer", gx.interferometer)
+    local py = ctx.load("interferometer", gy.interferometer)
+    if px.axes ~= 1 then error("metrology.x.interferometer: expected a one-axis product, got " .. px.axes .. " axes", 0) end
+    if py.axes ~= 2 then error("metrology.y.interferometer: expected a two-axis product, got " .. py.axes .. " axes", 0) end
+    local xm, ym = o[1] - gx.mirror_offset, o[2] - gy.mirror_offset
+    d.sensors = {
+      interferometers = {
+        ifm("ifm_x", gx, "+x", { "X" }, { xm - gx.distance, o[2] + gx.dy, o[3] + gx.dz },
+            { gx.mirror_length / 2, gx.mirror_height / 2 }),
+        ifm("ifm_y", gy, "+y", { "Y1", "Y2" }, { o[1] + gy.dx, ym - gy.distance, o[3] + gy.dz },
+            { gy.mirror_length / 2, gy.mirror_height / 2 }, gy.beam_spacing),
+      },
+      solver = { channels = { "X", "Y1", "Y2" }, dofs = { "x", "y", "thz" } },
+    }
+  end
   d.metrology_body = base
   d.trajectory = trajectory.describe(ctx.load("trajectory", p.trajectory))
   d.settings = p.solver
