@@ -758,6 +758,11 @@ static lrun* checkrun(lua_State* L, int i)
 {
   lrun* r = luaL_checkudata(L, i, RUN_MT);
   if (!r->rec) luaL_argerror(L, i, "run is closed");
+  /* the model is referenced, but its __gc can still be called by hand */
+  lua_rawgeti(L, LUA_REGISTRYINDEX, r->model_ref);
+  const lmodel* lm = lua_touserdata(L, -1);
+  lua_pop(L, 1);
+  if (!lm || !lm->m) luaL_argerror(L, i, "the run's model is closed");
   return r;
 }
 

@@ -1,11 +1,138 @@
-/* The nanostage host: Lua 5.4 with the nanostage package preloaded; the
- * subcommands themselves live in lua/nanostage/cli.lua. */
+/* The nanostage host: Lua 5.4 with the nanostage package preloaded, run with
+ * a memory cap, a time limit and Ctrl-C handling; the subcommands themselves
+ * live in lua/nanostage/cli.lua. */
+#define _POSIX_C_SOURCE 200809L
+#include <errno.h>
 #include <lualib.h>
 #include <signal.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
+#include <sys/time.h>
+#include <unistd.h>
 
 #include "ns_lua.h"
+
+static const char USAGE_OPTIONS[] =
+  "host options (before COMMAND):\n"
+  "  --max-memory SIZE   cap on the Lua heap, e.g. 512M, 4G (default 4G; env NANOSTAGE_MAX_MEMORY)\n"
+  "  --timeout SECONDS   stop the script after this wall time (default: none; env NANOSTAGE_TIMEOUT)\n";
+
+/* --- the allocator: a cap on the bytes Lua holds ---------------------------- */
+
+typedef struct {
+  size_t used;  /* bytes currently allocated through this allocator */
+  size_t limit; /* refuse a request that would take used beyond this */
+  int hit;      /* set when a request was refused because of the cap */
+} mem_cap;
+
+/* lua_Alloc: realloc/free with accounting; returns NULL (Lua raises "not
+ * enough memory", after an emergency collection) beyond the cap */
+static void* cap_alloc(void* ud, void* ptr, size_t osize, size_t nsize)
+{
+  mem_cap* c = (mem_cap*)ud;
+  size_t old = ptr ? osize : 0;
+  if (nsize == 0) {
+    free(ptr);
+    c->used -= old;
+    return NULL;
+  }
+  if (nsize > old && nsize - old > c->limit - c->used) {
+    c->hit = 1;
+    return NULL;
+  }
+  void* p = realloc(ptr, nsize);
+  if (!p) return NULL;
+  c->used = c->used - old + nsize;
+  return p;
+}
+
+/* "4G", "512M", "64MiB", "1e9", "100000 k" -> bytes; 0 on a bad size */
+static size_t parse_size(const char* s)
+{
+  char* end;
+  errno = 0;
+  double v = strtod(s, &end);
+  if (end == s || errno || !(v > 0)) return 0;
+  while (*end == ' ') end++;
+  double mult = 1;
+  switch (*end) {
+  case 'k': case 'K': mult = 1024.0, end++; break;
+  case 'm': case 'M': mult = 1024.0 * 1024, end++; break;
+  case 'g': case 'G': mult = 1024.0 * 1024 * 1024, end++; break;
+  case 't': case 'T': mult = 1024.0 * 1024 * 1024 * 1024, end++; break;
+  default: break;
+  }
+  if (mult > 1 && end[0] == 'i' && end[1] == 'B') end += 2;
+  else if (*end == 'B') end++;
+  if (*end) return 0;
+  v *= mult;
+  if (v < 1024 * 1024 || v > (double)SIZE_MAX / 2) return 0; /* at least 1 MiB */
+  return (size_t)v;
+}
+
+/* a positive number of seconds; 0 on bad input */
+static double parse_seconds(const char* s)
+{
+  char* end;
+  errno = 0;
+  double v = strtod(s, &end);
+  if (end == s || *end || errno || !(v > 0) || v > 1e7) return 0;
+  return v;
+}
+
+/* --- signals: Ctrl-C and the time limit ------------------------------------- */
+
+static volatile int cancel_flag;                /* the kernel stops between steps */
+static volatile sig_atomic_t interrupt_pending; /* the count hook raises "interrupted" */
+static volatile sig_atomic_t timeout_pending;   /* the count hook raises "time limit" */
+static volatile sig_atomic_t sigint_count;
+static double timeout_s;
+
+/* Ctrl-C: the running simulation stops between steps, Lua code stops at the
+ * next count hook; a third Ctrl-C (a hung C call) ends the process at once */
+static void on_sigint(int sig)
+{
+  (void)sig;
+  cancel_flag = 1;
+  interrupt_pending = 1;
+  if (++sigint_count >= 3) {
+    static const char msg[] = "nanostage: interrupted (third Ctrl-C)\n";
+    ssize_t w = write(2, msg, sizeof msg - 1);
+    (void)w;
+    _exit(130);
+  }
+}
+
+/* the time limit: like Ctrl-C, but reported as a timeout */
+static void on_sigalrm(int sig)
+{
+  (void)sig;
+  cancel_flag = 1;
+  timeout_pending = 1;
+}
+
+/* runs every HOOK_COUNT VM instructions (coroutines inherit it); raises once
+ * per event, so a message handler running afterwards is not interrupted */
+enum { HOOK_COUNT = 1000 };
+static void count_hook(lua_State* L, lua_Debug* ar)
+{
+  (void)ar;
+  if (!timeout_pending && !interrupt_pending) return;
+  luaL_where(L, 0); /* the running function's file:line */
+  if (timeout_pending) {
+    timeout_pending = 0;
+    lua_pushfstring(L, "time limit of %f s exceeded (--timeout / NANOSTAGE_TIMEOUT)", timeout_s);
+  } else {
+    interrupt_pending = 0;
+    lua_pushliteral(L, "interrupted");
+  }
+  lua_concat(L, 2);
+  lua_error(L);
+}
+
+/* --- the Lua state --------------------------------------------------------- */
 
 /* message handler: append a traceback to string errors */
 static int traceback(lua_State* L)
@@ -37,6 +164,35 @@ static void set_paths(lua_State* L)
   lua_setglobal(L, "NANOSTAGE_ROOT");
 }
 
+/* load, loadfile, dofile and require's Lua-file searcher accept text only:
+ * precompiled chunks (string.dump, luac) can crash the VM, so none is loaded */
+static const char TEXT_ONLY[] =
+  "local rawload, rawloadfile, pack, unpack, select = load, loadfile, table.pack, table.unpack, select\n"
+  "function load(...)\n"
+  "  local a, n = pack(...), select('#', ...)\n"
+  "  a[3] = 't'\n"
+  "  return rawload(unpack(a, 1, n < 3 and 3 or n))\n"
+  "end\n"
+  "function loadfile(...)\n"
+  "  local a, n = pack(...), select('#', ...)\n"
+  "  a[2] = 't'\n"
+  "  return rawloadfile(unpack(a, 1, n < 2 and 2 or n))\n"
+  "end\n"
+  "function dofile(name)\n"
+  "  local f, e = rawloadfile(name, 't')\n"
+  "  if not f then error(e, 2) end\n"
+  "  return f()\n"
+  "end\n"
+  "package.searchers[2] = function(name)\n"
+  "  local path, err = package.searchpath(name, package.path)\n"
+  "  if not path then return err end\n"
+  "  local f, e = rawloadfile(path, 't')\n"
+  "  if not f then\n"
+  "    error((\"error loading module '%s' from file '%s':\\n\\t%s\"):format(name, path, e), 2)\n"
+  "  end\n"
+  "  return f, path\n"
+  "end\n";
+
 /* runs require("nanostage.cli").main(argv) and returns its exit status */
 static int pmain(lua_State* L)
 {
@@ -44,6 +200,8 @@ static int pmain(lua_State* L)
   char** argv = (char**)lua_touserdata(L, 2);
   luaL_openlibs(L);
   set_paths(L);
+  if (luaL_loadbufferx(L, TEXT_ONLY, sizeof TEXT_ONLY - 1, "=(host)", "t") != LUA_OK) lua_error(L);
+  lua_call(L, 0, 0);
   lua_getglobal(L, "require");
   lua_pushliteral(L, "nanostage.cli");
   lua_call(L, 1, 1);
@@ -57,25 +215,71 @@ static int pmain(lua_State* L)
   return 1;
 }
 
-static volatile int cancel_flag;
-
-/* Ctrl-C: the running simulation stops between steps and reports it */
-static void on_sigint(int sig)
-{
-  (void)sig;
-  cancel_flag = 1;
-}
-
 int main(int argc, char** argv)
 {
-  signal(SIGINT, on_sigint);
+  mem_cap cap = {0, (size_t)4 << 30, 0};
+  const char* env = getenv("NANOSTAGE_MAX_MEMORY");
+  if (env && *env && !(cap.limit = parse_size(env))) {
+    fprintf(stderr, "nanostage: NANOSTAGE_MAX_MEMORY: invalid size '%s' (e.g. 512M, 4G; at least 1M)\n", env);
+    return 2;
+  }
+  env = getenv("NANOSTAGE_TIMEOUT");
+  if (env && *env && !(timeout_s = parse_seconds(env))) {
+    fprintf(stderr, "nanostage: NANOSTAGE_TIMEOUT: invalid number of seconds '%s'\n", env);
+    return 2;
+  }
+
+  /* host options come before the command; the rest goes to the CLI */
+  int first = 1;
+  while (first < argc && (!strcmp(argv[first], "--max-memory") || !strcmp(argv[first], "--timeout"))) {
+    const char* opt = argv[first];
+    const char* val = first + 1 < argc ? argv[first + 1] : NULL;
+    if (!val) {
+      fprintf(stderr, "nanostage: option %s needs a value\n%s", opt, USAGE_OPTIONS);
+      return 2;
+    }
+    if (opt[2] == 'm' && !(cap.limit = parse_size(val))) {
+      fprintf(stderr, "nanostage: --max-memory: invalid size '%s' (e.g. 512M, 4G; at least 1M)\n", val);
+      return 2;
+    }
+    if (opt[2] == 't' && !(timeout_s = parse_seconds(val))) {
+      fprintf(stderr, "nanostage: --timeout: invalid number of seconds '%s'\n", val);
+      return 2;
+    }
+    first += 2;
+  }
+  if (first < argc && (!strcmp(argv[first], "--help") || !strcmp(argv[first], "-h")))
+    fputs(USAGE_OPTIONS, stdout); /* the CLI prints the commands after this */
+  argv[first - 1] = argv[0];
+  argc -= first - 1;
+  argv += first - 1;
+
+  struct sigaction sa;
+  memset(&sa, 0, sizeof sa);
+  sigemptyset(&sa.sa_mask);
+  sa.sa_handler = on_sigint;
+  sigaction(SIGINT, &sa, NULL);
+  sa.sa_handler = on_sigalrm;
+  sigaction(SIGALRM, &sa, NULL);
   signal(SIGXFSZ, SIG_IGN); /* a file-size limit becomes a write error, not a kill */
   nslua_set_cancel(&cancel_flag);
-  lua_State* L = luaL_newstate();
+
+  lua_State* L = lua_newstate(cap_alloc, &cap);
   if (!L) {
     fprintf(stderr, "nanostage: cannot create the Lua state (out of memory)\n");
     return 1;
   }
+  lua_sethook(L, count_hook, LUA_MASKCOUNT, HOOK_COUNT);
+  lua_setwarnf(L, NULL, NULL);
+  if (timeout_s > 0) {
+    struct itimerval it;
+    memset(&it, 0, sizeof it);
+    it.it_value.tv_sec = (time_t)timeout_s;
+    it.it_value.tv_usec = (suseconds_t)((timeout_s - (double)(time_t)timeout_s) * 1e6);
+    if (it.it_value.tv_sec == 0 && it.it_value.tv_usec == 0) it.it_value.tv_usec = 1;
+    setitimer(ITIMER_REAL, &it, NULL);
+  }
+
   lua_pushcfunction(L, traceback);
   lua_pushcfunction(L, pmain);
   lua_pushinteger(L, argc);
@@ -83,11 +287,16 @@ int main(int argc, char** argv)
   int status = lua_pcall(L, 2, 1, 1);
   int code = 0;
   if (status != LUA_OK) {
-    fprintf(stderr, "nanostage: %s\n", lua_tostring(L, -1));
+    const char* msg = lua_tostring(L, -1);
+    fprintf(stderr, "nanostage: %s\n", msg ? msg : "(error object is not a string)");
     code = 1;
   } else {
     code = lua_isinteger(L, -1) ? (int)lua_tointeger(L, -1) : 0;
   }
+  if (cap.hit && code != 0)
+    fprintf(stderr, "nanostage: the Lua heap reached its cap of %.0f MiB (raise it with --max-memory SIZE "
+                    "or NANOSTAGE_MAX_MEMORY)\n", (double)cap.limit / (1024.0 * 1024.0));
   lua_close(L);
+  if (code != 0 && sigint_count > 0) code = 130; /* the shell's convention for SIGINT */
   return code;
 }
