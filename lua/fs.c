@@ -173,6 +173,14 @@ static int l_fs_write_atomic(lua_State* L)
   size_t n;
   const char* path = luaL_checkstring(L, 1);
   const char* data = luaL_checklstring(L, 2, &n);
+  struct stat st;
+
+  /* a rename would replace a device, FIFO or directory: write regular files only */
+  if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
+    luaL_pushfail(L);
+    lua_pushfstring(L, "cannot write '%s': not a regular file", path);
+    return 2;
+  }
   const char* tmp = lua_pushfstring(L, "%s.tmp.%d", path, (int)getpid());
 
   int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sundials/sundials_version.h>
+#include <sys/stat.h>
 #include <unistd.h>
 #include <yaml.h>
 
@@ -953,6 +954,12 @@ static int l_run_write_csv(lua_State* L)
   lrun* r = checkrun(L, 1);
   const char* path = luaL_checkstring(L, 2);
   luaL_checktype(L, 3, LUA_TTABLE); /* header names with units, one per column */
+  struct stat st; /* the rename would replace a device or FIFO: regular files only */
+  if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
+    lua_pushnil(L);
+    lua_pushfstring(L, "cannot write '%s': not a regular file", path);
+    return 2;
+  }
   lua_pushcfunction(L, l_run_columns);
   lua_pushvalue(L, 1);
   lua_call(L, 1, 1);
