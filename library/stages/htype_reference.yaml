@@ -13,6 +13,7 @@ sources:
   bearings: "40 mm orifice pads at 5 bar, Richards fit of PARAMETERS.md [D]"
   preloads: "magnet and vacuum preloads chosen so the pads run near their maximum stiffness (7-9 um) [E]"
   flexure: "rotational hinge ~1e4 N.m/rad about z, stiff elsewhere; structural damping 1-2 % (STUDIES.md) [E]"
+  metrology: "the paper's 2 + 1 layout (Fig. 1, eq. 17): 10706B/10721A-class plane-mirror interferometers on the base (PARAMETERS.md [S]); beams at the operating point's height and through its x and y, so the nominal layout has no Abbe arm [D]; 300 mm mirrors on the slider (its size) [D]; the y interferometer beyond the beam's -y end [D]"
 params:
   base:
     mount: clamped
@@ -39,4 +40,9 @@ params:
   bb_h: {bearing: orifice_40mm_5bar, preload: 120 N, magnet_gap: 1 mm}
   bs_v: {bearing: orifice_40mm_5bar, preload: 120 N}
   bs_h: {bearing: orifice_40mm_5bar, gap: 8 um}
+  metrology:
+    x: {interferometer: plane_mirror_1axis, distance: 250 mm, mirror_offset: 150 mm, mirror_length: 300 mm,
+        mirror_height: 30 mm, dy: 0 mm, dz: 0 mm}
+    y: {interferometer: plane_mirror_2axis, distance: 650 mm, mirror_offset: 150 mm, mirror_length: 300 mm,
+        mirror_height: 30 mm, dx: 0 mm, dz: 0 mm}
   trajectory: scan_step_scan
