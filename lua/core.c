@@ -11,6 +11,9 @@ int luaopen_nanostage_core(lua_State* L)
   nslua_register_fs(L);
   nslua_register_fit(L);
   nslua_register_bench(L);
+  nslua_register_metrics(L);
+  nslua_register_proc(L);
+  nslua_register_plot(L);
   lua_pushliteral(L, NS_VERSION);
   lua_setfield(L, -2, "version");
   return 1;

@@ -13,6 +13,9 @@ void nslua_register_linear(lua_State* L); /* linear.c: model:linearize, model:mo
 void nslua_register_fs(lua_State* L);     /* fs.c: fs_* (directories, atomic writes) */
 void nslua_register_fit(lua_State* L);   /* fit.c: fit_richards, orifice_curve, map, vibration */
 void nslua_register_bench(lua_State* L);  /* bench.c: bench_rhs */
+void nslua_register_metrics(lua_State* L); /* metrics.c: metrics_* (phase metrics on Lua arrays) */
+void nslua_register_proc(lua_State* L);    /* proc.c: proc_* (worker processes, lock files) */
+void nslua_register_plot(lua_State* L);    /* plot.c: plot (PLplot figures) */
 
 /* The host's cancel flag (set by SIGINT); runs check it between steps. */
 void nslua_set_cancel(volatile int* flag);
