@@ -61,6 +61,7 @@ typedef struct panel {
 typedef struct figure {
   const char *file, *device, *title;
   int width, height, rows, cols, np;
+  int legend_band; /* 1: panel 1's legend in one row at the bottom of the figure */
   double font;
   panel* p;
 } figure;
@@ -426,6 +427,7 @@ static void draw_series(const series* s)
     int j = i;
     while (j < s->n && isfinite(s->x[j]) && isfinite(s->y[j])) j++;
     if (j > i) {
+      plssym(0, font_scale * 1.2);
       if (s->symbol) plpoin(j - i, s->x + i, s->y + i, s->symbol);
       else if (j - i > 1) plline(j - i, s->x + i, s->y + i);
       else plpoin(1, s->x + i, s->y + i, 1);
@@ -457,14 +459,15 @@ static void draw_bars(const bars* b, double y0)
   }
 }
 
-static void draw_legend(const panel* p)
+/* the legend of p's labelled items: inside its viewport, or (band) in one row centred in the current viewport */
+static void draw_legend(const panel* p, int in_band)
 {
   int n = 0;
   for (int k = 0; k < p->ns; k++) n += p->s[k].label != NULL;
   for (int k = 0; k < p->nb; k++) n += p->b[k].label != NULL;
   for (int k = 0; k < p->nm; k++) n += p->m[k].label != NULL;
   for (int k = 0; k < p->bar.nser; k++) n += p->bar.labels[k] != NULL;
-  if (n == 0 || p->legend == 4) return;
+  if (n == 0 || (p->legend == 4 && !in_band)) return;
   PLINT* ibuf = malloc((size_t)n * 8 * sizeof(PLINT));
   PLFLT* fbuf = malloc((size_t)n * 4 * sizeof(PLFLT));
   const char** sbuf = malloc((size_t)n * 2 * sizeof(char*));
@@ -501,7 +504,7 @@ static void draw_legend(const panel* p)
     }
   for (int k = 0; k < p->nm; k++)
     if (p->m[k].label) {
-      opt[i] = PL_LEGEND_SYMBOL, scol[i] = lcol[i] = slot(p->m[k].c), sym[i] = "\xe2\x97\x8f", ssc[i] = 1.3, snum[i] = 1;
+      opt[i] = PL_LEGEND_SYMBOL, scol[i] = lcol[i] = slot(p->m[k].c), sym[i] = "\xe2\x97\x8f", ssc[i] = 0.7, snum[i] = 1;
       lsty[i] = 1, lw[i] = 1, bcol[i] = 0, bpat[i] = 0, bsc[i] = 0, blw[i] = 0;
       text[i++] = p->m[k].label;
     }
@@ -511,6 +514,12 @@ static void draw_legend(const panel* p)
   rgba bg = {255, 255, 255, 0.85};
   PLFLT lw_out, lh_out;
   plschr(0, 1.0); /* pllegend measures its text at the unscaled height */
+  if (in_band)
+    pllegend(&lw_out, &lh_out, PL_LEGEND_ROW_MAJOR, PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 0.0, 0.0, 0.03, 0, 1,
+             1, n > 5 ? 2 : 1, n > 5 ? (n + 1) / 2 : n, n,
+             opt, 0.6, 0.85 * font_scale, 1.3, 0.0, tcol, text, bcol, bpat, bsc, blw, lcol, lsty, lw, scol, ssc, snum,
+             sym);
+  else
   pllegend(&lw_out, &lh_out, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
            pos[p->legend] | PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 0.01, 0.01, 0.06, slot(bg), 1, 1, 0, 0, n,
            opt, 0.6, 0.85 * font_scale, 1.3, 0.0, tcol, text, bcol, bpat, bsc, blw, lcol, lsty, lw, scol, ssc, snum, sym);
@@ -518,7 +527,7 @@ static void draw_legend(const panel* p)
   free(ibuf), free(fbuf), free(sbuf);
 }
 
-static void draw_panel(const panel* p, double vx0, double vx1, double vy0, double vy1, double fs)
+static void draw_panel(const panel* p, double vx0, double vx1, double vy0, double vy1, double fs, int no_legend)
 {
   double xl[2], yl[2];
   data_limits(p, xl, yl);
@@ -542,7 +551,7 @@ static void draw_panel(const panel* p, double vx0, double vx1, double vy0, doubl
   plbox(p->bar.ncat ? "" : "g", 0, 0, "g", 0, 0);
   plwidth(1.0);
   plcol0(1);
-  plbox(p->bar.ncat ? "bc" : "bcnst", 0, 0, "bcnst", 0, 0);
+  plbox(p->bar.ncat ? "bc" : "bcnst", 0, 0, "bcnstv", 0, 0);
 
   if (p->bar.ncat) {
     draw_bars(&p->bar, fmax(yl[0], fmin(0, yl[1])));
@@ -563,8 +572,8 @@ static void draw_panel(const panel* p, double vx0, double vx1, double vy0, doubl
   plcol0(1);
   if (p->title) plmtex("t", 0.9, 0.5, 0.5, p->title);
   if (p->xlabel) plmtex("b", p->bar.ncat ? 2.6 : 2.9, 0.5, 0.5, p->xlabel);
-  if (p->ylabel) plmtex("l", 3.6, 0.5, 0.5, p->ylabel);
-  draw_legend(p);
+  if (p->ylabel) plmtex("l", 4.4, 0.5, 0.5, p->ylabel);
+  if (!no_legend) draw_legend(p, 0);
 }
 
 static void render(const figure* f)
@@ -576,6 +585,8 @@ static void render(const figure* f)
   plscmap0n(256);
   plinit();
   plscol0a(1, 0, 0, 0, 1.0);
+  plsxax(5, 0); /* plain numbers up to 5 digits before an exponent label */
+  plsyax(5, 0);
   next_slot = 16;
   font_scale = f->font;
   pladv(0);
@@ -586,12 +597,19 @@ static void render(const figure* f)
   plgspa(&px0, &px1, &py0, &py1);
   double W = px1 - px0, H = py1 - py0; /* mm */
   double top = f->title ? 3.0 * ht / H : 0.6 * ht / H;
-  double ml = 5.2 * ht / W, mr = 1.4 * ht / W, mb = 4.0 * ht / H, mt = 2.2 * ht / H;
+  double bottom = f->legend_band ? 4.0 * ht / H : 0;
+  double ml = 6.0 * ht / W, mr = 1.4 * ht / W, mb = 4.0 * ht / H, mt = 2.2 * ht / H;
   for (int k = 0; k < f->np; k++) {
     int r = k / f->cols, c = k % f->cols;
     double cx0 = (double)c / f->cols, cx1 = (double)(c + 1) / f->cols;
-    double cy1 = (1 - top) * (1 - (double)r / f->rows), cy0 = (1 - top) * (1 - (double)(r + 1) / f->rows);
-    draw_panel(&f->p[k], cx0 + ml, cx1 - mr, cy0 + mb, cy1 - mt, f->font);
+    double span = 1 - top - bottom;
+    double cy1 = bottom + span * (1 - (double)r / f->rows), cy0 = bottom + span * (1 - (double)(r + 1) / f->rows);
+    draw_panel(&f->p[k], cx0 + ml, cx1 - mr, cy0 + mb, cy1 - mt, f->font, f->legend_band && k == 0);
+  }
+  if (f->legend_band) {
+    plvpor(0.02, 0.98, 0.2 * ht / H, bottom);
+    plwind(0, 1, 0, 1);
+    draw_legend(&f->p[0], 1);
   }
   if (f->title) {
     plvpor(0, 1, 0, 1);
@@ -604,8 +622,9 @@ static void render(const figure* f)
 }
 
 /* core.plot(spec) -> true | nil, message. spec = {file = "x.png" | ".svg" |
- * ".pdf", width = 1600, height = 1000 (pixels), title, font = 1 (character
- * scale), rows = 1, cols = 1, panels = {{title, xlabel, ylabel, xlim = {lo,
+ * ".pdf", width = 1600, height = 1000 (pixels), title, font = 0.6 (character
+ * scale), rows = 1, cols = 1, legend = "bottom" (panel 1's legend in a row
+ * below the grid), panels = {{title, xlabel, ylabel, xlim = {lo,
  * hi}, ylim, legend = "top right" | ... | "none", lines = {{x, y, label,
  * color, width, style (1-8), symbol (plpoin code; 0 = line)}}, shade =
  * {{x0, x1, color, label}}, marks = {{x, y, label, color}}, bars =
@@ -635,6 +654,13 @@ static int l_plot(lua_State* L)
   f.rows = (int)num_field(L, 1, "rows", 1, 1, 12, "spec");
   f.cols = (int)num_field(L, 1, "cols", 1, 1, 12, "spec");
   f.font = num_field(L, 1, "font", 0.6, 0.1, 5.0, "spec");
+  lua_getfield(L, 1, "legend");
+  if (!lua_isnil(L, -1)) {
+    if (lua_type(L, -1) != LUA_TSTRING || strcmp(lua_tostring(L, -1), "bottom") != 0)
+      perr(L, "spec", "'legend' must be \"bottom\" (panel 1's legend in a row below the panels) or absent");
+    f.legend_band = 1;
+  }
+  lua_pop(L, 1);
   int np = each_item(L, 1, "panels", "spec");
   if (np <= 0) perr(L, "spec", "'panels' must be a non-empty array of panel tables");
   if (np > f.rows * f.cols)

@@ -1,0 +1,178 @@
+-- Trend tables (MODEL.md §6; the paper's Tables 1-4): for a parameter swept
+-- in a stated direction, whether each error signal's phase metric rises (↑),
+-- falls (↓) or has no substantial effect (—).
+--
+-- Rules, for the metric values y_1 … y_n in the stated direction:
+--   scale = max |y_i|; range = max y − min y; net = y_n − y_1.
+--   —   range < threshold · scale (default 10 %), or scale below the floor
+--       (numerically zero: 1e-12 m, 1e-12 rad by default).
+--   ↑/↓ monotone: no step against the net direction larger than
+--       threshold · scale, and |net| ≥ threshold · scale.
+--   ↑*/↓* non-monotone with a substantial net change: the sign of the net
+--       change, flagged; the extremum is inside the range.
+--   ↕   non-monotone with no substantial net change (a minimum or maximum
+--       inside the range, e.g. "Sca minimal near Δx_bsv ≈ 10 mm").
+-- Directions: "increasing", "decreasing" (the value), "magnitude decreasing",
+-- "magnitude increasing" (|value|; the metric at ±v is averaged).
+--   local trend = require "nanostage.trend"
+--   local t = trend.table(result, { { name = "Δz_Fx", path = "drive.x.dz", direction = "magnitude decreasing" } })
+--   print(trend.markdown(t))
+local analysis = require "nanostage.study"
+
+local M = {}
+
+M.default_groups = { "Sca", "Scw", "St", "PE", "SB" }
+-- the statistic each group's trend is read from: the error's magnitude
+M.default_stat = { Sca = "maxabs", Scw = "maxabs", St = "maxabs", PE = "maxabs", PE0 = "maxabs", SB = "maxabs",
+                   SS = "maxabs", AL = "maxabs", MA = "maxabs", MSD = "max" }
+
+-- trend.classify(ys, opts) -> symbol, info: ys in the stated direction;
+-- opts.threshold (0.10), opts.floor (absolute, default 0)
+function M.classify(ys, opts)
+  opts = opts or {}
+  local thr, floor = opts.threshold or 0.10, opts.floor or 0
+  local n = #ys
+  if n < 2 then return "—", { reason = "fewer than two values" } end
+  local lo, hi, scale = math.huge, -math.huge, 0
+  for _, y in ipairs(ys) do
+    lo, hi, scale = math.min(lo, y), math.max(hi, y), math.max(scale, math.abs(y))
+  end
+  local net = ys[n] - ys[1]
+  local info = { net = net, range = hi - lo, scale = scale, rel = scale > 0 and net / scale or 0 }
+  if scale <= floor or hi - lo < thr * scale then return "—", info end
+  local tol = thr * scale
+  local sgn = net >= 0 and 1 or -1
+  local against = 0
+  for i = 2, n do against = math.max(against, -sgn * (ys[i] - ys[i - 1])) end
+  info.monotone = against <= tol
+  if math.abs(net) >= tol then
+    if info.monotone then return sgn > 0 and "↑" or "↓", info end
+    return (sgn > 0 and "↑" or "↓") .. "*", info
+  end
+  return "↕", info
+end
+
+-- the metric values of the cases of a sweep ordered in a direction:
+-- returns ys and the parameter values in that order
+-- (the parameter's SI value as the sweep recorded it, or value(case))
+function M.ordered(cases, path, direction, get, value)
+  local pts = {}
+  for _, c in ipairs(cases) do
+    local v
+    if value then v = value(c)
+    else v = (c.si and c.si[path]) or c.values[path] end
+    if type(v) ~= "number" then v = nil end
+    local y = get(c)
+    if v and y then pts[#pts + 1] = { v = v, y = y } end
+  end
+  local mag = direction:match "magnitude"
+  if mag then
+    local by = {}
+    for _, p in ipairs(pts) do
+      local k = math.abs(p.v)
+      by[k] = by[k] or { v = k, sum = 0, n = 0 }
+      by[k].sum, by[k].n = by[k].sum + p.y, by[k].n + 1
+    end
+    pts = {}
+    for _, b in pairs(by) do pts[#pts + 1] = { v = b.v, y = b.sum / b.n } end
+  end
+  local inc = direction:match "increasing"
+  table.sort(pts, function(a, b) if inc then return a.v < b.v end return a.v > b.v end)
+  local ys, vs = {}, {}
+  for i, p in ipairs(pts) do ys[i], vs[i] = p.y, p.v end
+  return ys, vs
+end
+
+-- trend.table(result | {cases = ...}, rows, opts) -> table: rows = {{name =
+-- "Δz_Fx", path = "drive.x.dz", direction = "magnitude decreasing", cases =
+-- (optional subset), value = (optional function(case) -> the number to order
+-- by, e.g. a rated stiffness)}, ...}; opts: signals (default the paper's order, those
+-- present), groups (default Sca Scw St PE SB), stat (per group), threshold,
+-- floor = {length, angle}. Result: {signals, groups, rows = {{name,
+-- direction, cells = {signal = {group = {symbol, info, ys, vs}}}}}}
+function M.table(result, rows, opts)
+  opts = opts or {}
+  local groups = opts.groups or M.default_groups
+  local stat = setmetatable(opts.stat or {}, { __index = M.default_stat })
+  local floor = opts.floor or {}
+  local first = (rows[1] and rows[1].cases or result.cases)[1]
+  if not first then error("trend.table: the sweep has no cases", 2) end
+  local present = {}
+  for _, s in ipairs(first.metrics._info.signals) do present[s] = true end
+  local signals = opts.signals
+  if not signals then
+    signals = {}
+    for _, s in ipairs(analysis.paper_order) do if present[s] then signals[#signals + 1] = s end end
+  end
+  local out = { signals = signals, groups = groups, threshold = opts.threshold or 0.10, rows = {} }
+  for _, r in ipairs(rows) do
+    local cases = r.cases or result.cases
+    local row = { name = r.name or r.path, path = r.path, direction = r.direction or "increasing", cells = {} }
+    for _, s in ipairs(signals) do
+      row.cells[s] = {}
+      local fl = s:match "th" and (floor.angle or 1e-12) or (floor.length or 1e-12)
+      for _, g in ipairs(groups) do
+        local ys, vs = M.ordered(cases, r.path, row.direction, function(c)
+          return analysis.value(c.metrics, s, g, stat[g])
+        end, r.value)
+        local sym, info = M.classify(ys, { threshold = out.threshold, floor = fl })
+        row.cells[s][g] = { symbol = sym, info = info, ys = ys, vs = vs }
+      end
+    end
+    out.rows[#out.rows + 1] = row
+  end
+  return out
+end
+
+-- the text of one cell: "Sca↑ Scw↓" (groups without effect left out)
+function M.cell(t, row, signal)
+  local parts = {}
+  for _, g in ipairs(t.groups) do
+    local c = row.cells[signal][g]
+    if c.symbol ~= "—" then parts[#parts + 1] = g .. c.symbol end
+  end
+  return table.concat(parts, " ")
+end
+
+local function arrow_of(direction)
+  if direction:match "magnitude" then return direction:match "decreasing" and "|·| ↓" or "|·| ↑" end
+  return direction:match "decreasing" and "↓" or "↑"
+end
+
+-- trend.markdown(t, [title]) -> the table like the paper's Tables 1-4
+function M.markdown(t, title)
+  local head = { "| " .. (title or "parameter") .. " |" }
+  local sep = { "|---|" }
+  for _, s in ipairs(t.signals) do
+    head[#head + 1] = " " .. analysis.label(s) .. " |"
+    sep[#sep + 1] = "---|"
+  end
+  local lines = { table.concat(head), table.concat(sep) }
+  for _, row in ipairs(t.rows) do
+    local l = { ("| %s %s |"):format(row.name, arrow_of(row.direction)) }
+    for _, s in ipairs(t.signals) do l[#l + 1] = " " .. M.cell(t, row, s) .. " |" end
+    lines[#lines + 1] = table.concat(l)
+  end
+  return table.concat(lines, "\n")
+end
+
+-- trend.csv(t) -> one line per parameter, signal and group: symbol, net
+-- relative change, and the metric values in the stated direction
+function M.csv(t)
+  local lines = { "parameter,direction,signal,group,symbol,relative_change,values_in_direction,parameter_values" }
+  for _, row in ipairs(t.rows) do
+    for _, s in ipairs(t.signals) do
+      for _, g in ipairs(t.groups) do
+        local c = row.cells[s][g]
+        local ys, vs = {}, {}
+        for i, y in ipairs(c.ys) do ys[i] = ("%.6g"):format(y) end
+        for i, v in ipairs(c.vs) do vs[i] = ("%.6g"):format(v) end
+        lines[#lines + 1] = ('"%s",%s,%s,%s,%s,%.4f,"%s","%s"'):format(row.name, row.direction, s, g, c.symbol,
+          c.info.rel or 0, table.concat(ys, " "), table.concat(vs, " "))
+      end
+    end
+  end
+  return table.concat(lines, "\n") .. "\n"
+end
+
+return M
