@@ -89,6 +89,7 @@ static void push_array_nan_false(lua_State* L, const double* x, int n)
  * the samples x (numbers) by their phase names (MODEL.md §6). */
 static int l_metrics_table(lua_State* L)
 {
+  lua_settop(L, 2); /* scratch buffers go above the arguments */
   int n;
   const double* x = check_samples(L, 1, &n);
   const unsigned char* ph = check_phases(L, 2, n);
@@ -106,6 +107,7 @@ static int l_metrics_table(lua_State* L)
  * NaN entries are skipped). */
 static int l_metrics_stats(lua_State* L)
 {
+  lua_settop(L, 1); /* scratch buffers go above the arguments */
   int n;
   const double* x = check_samples(L, 1, &n);
   ns_stats s;
@@ -119,6 +121,7 @@ static int l_metrics_stats(lua_State* L)
  * false where undefined. Raises on bad arguments. */
 static int l_metrics_moving(lua_State* L)
 {
+  lua_settop(L, 4); /* scratch buffers go above the arguments */
   int n;
   const double* x = check_samples(L, 1, &n);
   const unsigned char* ph = check_phases(L, 2, n);
@@ -138,6 +141,7 @@ static int l_metrics_moving(lua_State* L)
  * sample i_end (inclusive; default the last); nil if it never settles. */
 static int l_metrics_settling(lua_State* L)
 {
+  lua_settop(L, 5); /* scratch buffers go above the arguments */
   int n;
   const double* x = check_samples(L, 1, &n);
   double fs = luaL_checknumber(L, 2);
@@ -158,6 +162,7 @@ static int l_metrics_settling(lua_State* L)
  * phase (1-based first sample, and the first sample after the run). */
 static int l_metrics_runs(lua_State* L)
 {
+  lua_settop(L, 2); /* scratch buffers go above the arguments */
   luaL_checktype(L, 1, LUA_TTABLE);
   int n = (int)luaL_len(L, 1);
   const unsigned char* ph = check_phases(L, 1, n);
