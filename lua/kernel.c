@@ -16,6 +16,7 @@
 #include "ns_lua.h"
 #include "ns_metrics.h"
 #include "ns_sim.h"
+#include "ns_vibration.h"
 
 #define MODEL_MT "nanostage.model"
 #define RUN_MT "nanostage.run"
@@ -217,7 +218,27 @@ static void add_surface(lua_State* L, ns_model* m, int t, const dpath* p)
   getvec(L, t, "u", u, 3, 0, 1, p);
   getvec(L, t, "n", n, 3, 0, 1, p);
   int b = body_ref(L, m, getstr(L, t, "body", NULL, p), "body", p);
-  check_rc(L, ns_model_add_surface(m, getstr(L, t, "name", NULL, p), b, o, u, n, &err), &err);
+  int k = ns_model_add_surface(m, getstr(L, t, "name", NULL, p), b, o, u, n, &err);
+  check_rc(L, k, &err);
+  /* the flatness-error map e(u, v) of the surface (MODEL.md §4.4) */
+  if (lua_getfield(L, t, "map") == LUA_TTABLE && nslua_map_from_table(L, -1, &m->surface[k].map))
+    fail(L, p, "map", lua_tostring(L, -1));
+  lua_pop(L, 1);
+}
+
+/* the foundation vibration of the ground (MODEL.md §4.3), owned by the model */
+static void read_ground(lua_State* L, ns_model* m)
+{
+  if (lua_getfield(L, 1, "ground") == LUA_TTABLE) {
+    ns_vibration* v = calloc(1, sizeof *v);
+    if (!v) luaL_error(L, "out of memory for the ground vibration");
+    m->vibration = v;
+    if (nslua_vibration_from_table(L, -1, v))
+      luaL_error(L, "model description: ground: %s", lua_tostring(L, -1));
+    m->ground_fn = ns_vibration_eval;
+    m->ground_ctx = v;
+  }
+  lua_pop(L, 1);
 }
 
 static void read_load(lua_State* L, int t, ns_load_model* ld, const dpath* p)
@@ -575,6 +596,7 @@ static int l_model(lua_State* L)
   each(L, "markers", m, add_marker);
   each(L, "surfaces", m, add_surface);
   each(L, "elements", m, add_element);
+  read_ground(L, m);
   read_sensors(L, m);
   read_trajectory(L, m);
   read_settings(L, m);
@@ -1223,6 +1245,53 @@ static int l_interferometer_eval(lua_State* L)
   return 1;
 }
 
+/* model:generators() → the realised generators (MODEL.md §9): for every
+ * surface with a spectral map its cosine components {amp, ku, kv, phase} (SI),
+ * and the ground vibration's frequencies, amplitudes, phases per direction */
+static int l_model_generators(lua_State* L)
+{
+  const ns_model* m = checkmodel(L, 1)->m;
+  static const char* const kinds[] = {"none", "waviness", "random", "grid", "polynomial"};
+  lua_createtable(L, 0, 2);
+  lua_newtable(L);
+  for (int i = 0; i < m->nsurface; i++) {
+    const ns_map* mp = &m->surface[i].map;
+    if (mp->kind == NS_MAP_NONE) continue;
+    lua_createtable(L, 0, 3);
+    lua_pushstring(L, kinds[mp->kind]), lua_setfield(L, -2, "kind");
+    if (mp->kind == NS_MAP_WAVINESS || mp->kind == NS_MAP_RANDOM) {
+      lua_createtable(L, mp->n, 0);
+      for (int k = 0; k < mp->n; k++) {
+        const ns_map_component* c = &mp->c[k];
+        double v[4] = {c->amp_m, c->ku_radpm, c->kv_radpm, c->phase_rad};
+        push_array(L, v, 4);
+        lua_rawseti(L, -2, k + 1);
+      }
+      lua_setfield(L, -2, "components");
+    } else if (mp->kind == NS_MAP_POLYNOMIAL) {
+      push_array(L, mp->poly, 6);
+      lua_setfield(L, -2, "poly");
+    }
+    lua_setfield(L, -2, m->surface[i].name);
+  }
+  lua_setfield(L, -2, "surfaces");
+  if (m->vibration) {
+    static const char* const dirs[] = {"x", "y", "z", "rx", "ry", "rz"};
+    const ns_vibration* v = m->vibration;
+    lua_createtable(L, 0, 6);
+    for (int j = 0; j < NS_VIB_DIRS; j++) {
+      if (v->n[j] == 0) continue;
+      lua_createtable(L, 0, 3);
+      push_array(L, v->f_hz[j], v->n[j]), lua_setfield(L, -2, "f_hz");
+      push_array(L, v->A[j], v->n[j]), lua_setfield(L, -2, "amplitude");
+      push_array(L, v->phi_rad[j], v->n[j]), lua_setfield(L, -2, "phase");
+      lua_setfield(L, -2, dirs[j]);
+    }
+    lua_setfield(L, -2, "ground");
+  }
+  return 1;
+}
+
 /* model:description() → the table the model was built from */
 static int l_model_description(lua_State* L)
 {
@@ -1238,6 +1307,7 @@ void nslua_register_kernel(lua_State* L)
                                            {"trajectory", l_model_trajectory},
                                            {"info", l_model_info},
                                            {"description", l_model_description},
+                                           {"generators", l_model_generators},
                                            {"channels", l_model_channels},
                                            {"solver_matrix", l_model_solver_matrix},
                                            {NULL, NULL}};

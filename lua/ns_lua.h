@@ -17,6 +17,13 @@ void nslua_register_metrics(lua_State* L); /* metrics.c: metrics_* (phase metric
 void nslua_register_proc(lua_State* L);    /* proc.c: proc_* (worker processes, lock files) */
 void nslua_register_plot(lua_State* L);    /* plot.c: plot (PLplot figures) */
 
+/* Description readers of the generators (fit.c): fill a map or a vibration
+ * from the table at index idx (SI); 0, or −1 with a message pushed. */
+struct ns_map;
+struct ns_vibration;
+int nslua_map_from_table(lua_State* L, int idx, struct ns_map* map);
+int nslua_vibration_from_table(lua_State* L, int idx, struct ns_vibration* v);
+
 /* The host's cancel flag (set by SIGINT); runs check it between steps. */
 void nslua_set_cancel(volatile int* flag);
 

@@ -26,6 +26,9 @@ typedef struct ns_element_ops {
   /* Optional: fills r (fields that do not apply are NaN). */
   void (*report)(const ns_model* m, const ns_element* e, const ns_data* d, ns_element_report* r);
   void (*free)(void* p);
+  /* Optional: called once by ns_model_compile, when the trajectory and every
+   * body are known (e.g. to tabulate what depends only on them). */
+  int (*prepare)(const ns_model* m, ns_element* e, ns_error* err);
 } ns_element_ops;
 
 /* Applies force f (W) at world point x to body `body` (ground: ignored) and

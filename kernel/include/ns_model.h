@@ -121,6 +121,7 @@ typedef struct ns_model {
 
   ns_ground_fn ground_fn;
   const void* ground_ctx;
+  struct ns_vibration* vibration; /* owned (freed with the model) when it drives the ground */
 
   ns_settings settings;
   int compiled;

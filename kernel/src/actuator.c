@@ -37,7 +37,7 @@ static void actuator_report(const ns_model* m, const ns_element* e, const ns_dat
 
 static void actuator_free(void* p) { free(p); }
 
-const ns_element_ops ns_actuator_ops = {"actuator", actuator_force, 0, NULL, actuator_report, actuator_free};
+const ns_element_ops ns_actuator_ops = {"actuator", actuator_force, 0, NULL, actuator_report, actuator_free, NULL};
 
 int ns_add_actuator(ns_model* m, const char* name, const ns_actuator_params* in, ns_error* err)
 {

@@ -72,7 +72,7 @@ static void bushing_report(const ns_model* m, const ns_element* e, const ns_data
 
 static void bushing_free(void* p) { free(p); }
 
-const ns_element_ops ns_bushing_ops = {"bushing", bushing_force, 0, NULL, bushing_report, bushing_free};
+const ns_element_ops ns_bushing_ops = {"bushing", bushing_force, 0, NULL, bushing_report, bushing_free, NULL};
 
 int ns_add_bushing(ns_model* m, const char* name, const ns_bushing_params* in, ns_error* err)
 {

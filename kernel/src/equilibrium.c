@@ -117,6 +117,8 @@ int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep)
   if ((flag = KINSetScaledStepTol(kin, 1e-14))) goto fail;
   call = "KINSetNumMaxIters";
   if ((flag = KINSetNumMaxIters(kin, 500))) goto fail;
+  call = "KINSetMaxNewtonStep";
+  if ((flag = KINSetMaxNewtonStep(kin, 1e4))) goto fail; /* µm: ten millimetres */
   call = "KINSetMaxSetupCalls";
   if ((flag = KINSetMaxSetupCalls(kin, 1))) goto fail;
   call = "KINSol";

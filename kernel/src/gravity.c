@@ -23,4 +23,4 @@ static void gravity_report(const ns_model* m, const ns_element* e, const ns_data
   r->wrench_A[2] = r->force_N;
 }
 
-const ns_element_ops ns_gravity_ops = {"gravity", gravity_force, 0, NULL, gravity_report, NULL};
+const ns_element_ops ns_gravity_ops = {"gravity", gravity_force, 0, NULL, gravity_report, NULL, NULL};

@@ -35,6 +35,10 @@ void ns_model_free(ns_model* m)
   if (!m) return;
   for (int i = 0; i < m->nelement; i++)
     if (m->element[i].ops->free) m->element[i].ops->free(m->element[i].p);
+  for (int i = 0; i < m->nsurface; i++) ns_map_free(&m->surface[i].map);
+  for (int i = 0; i < m->nifm; i++)
+    for (int k = 0; k < m->ifm[i].n_channel; k++) ns_map_free(&m->ifm[i].ch[k].fm.unflat);
+  free(m->vibration);
   free(m->body);
   free(m->marker);
   free(m->surface);
@@ -215,6 +219,10 @@ int ns_model_compile(ns_model* m, ns_error* err)
     return ns_error_set(err, NS_EINVAL, "settings", NAN, "unknown integrator %d", (int)s->integrator);
   int rc = ns_model_compile_sensors(m, err);
   if (rc) return rc;
+  for (int k = 0; k < m->nelement; k++) {
+    ns_element* e = &m->element[k];
+    if (e->ops->prepare && (rc = e->ops->prepare(m, e, err))) return rc;
+  }
   m->nstate = NS_BODY_STATES * m->nbody;
   m->compiled = 1;
   return NS_OK;

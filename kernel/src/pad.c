@@ -104,6 +104,91 @@ double ns_preload_eval(const ns_pad_params* p, double h, double* dfdh)
   }
 }
 
+/* The flatness map along the pad's nominal path: a spectral map (waviness,
+ * random) costs a few hundred cosines per evaluation, so it is tabulated once
+ * along the path p(t) the pad follows at zero deviation (the trajectory's
+ * offset between the two bodies): E(t) = e(p(t)) and Ė = ∇e·ṗ for a cubic
+ * Hermite in t, and ∇e(p(t)) for the first-order correction ∇e·(p − p(t)).
+ * The neglected ½ δᵀ∇²e δ is below 1e-12 m for µm deviations on mm waves. */
+#define PATH_RATE_HZ 1e4
+
+typedef struct pad_path {
+  int n;          /* nodes at t_i = i/PATH_RATE_HZ; 0: evaluate the map directly */
+  double K0[3];   /* F relative to the surface origin at the nominal pose, in B */
+  double* E;      /* n: e(p(t_i)) */
+  double* Et;     /* n: dE/dt */
+  double* G;      /* 2n: ∇e(p(t_i)) */
+} pad_path;
+
+/* a pad's parameters (first, so e->p is an ns_pad_params*) and its path table */
+typedef struct pad_data {
+  ns_pad_params p;
+  pad_path path;
+} pad_data;
+
+/* the trajectory's offset of F relative to B (W = B's nominal axes) at d's s */
+static void path_offset(const ns_model* m, const ns_element* e, const double s[2], double off[3])
+{
+  int ra = e->a == NS_GROUND ? 0 : m->body[e->a].rides, rb = e->b == NS_GROUND ? 0 : m->body[e->b].rides;
+  off[0] = ((ra & NS_RIDES_X) ? s[0] : 0.0) - ((rb & NS_RIDES_X) ? s[0] : 0.0);
+  off[1] = ((ra & NS_RIDES_Y) ? s[1] : 0.0) - ((rb & NS_RIDES_Y) ? s[1] : 0.0);
+  off[2] = 0.0;
+}
+
+/* e and ∇e at surface coordinates (u, v) of the pad at time t, trajectory s */
+static double pad_map(const ns_model* m, const ns_element* e, const ns_surface* sf, double t, const double s[2],
+                      double u, double v, double grad[2])
+{
+  const pad_path* P = &((const pad_data*)e->p)->path;
+  if (P->n == 0) return ns_map_eval(&sf->map, u, v, grad);
+  double off[3], q[3];
+  path_offset(m, e, s, off);
+  ns_v3_add(q, P->K0, off);
+  double du = u - ns_v3_dot(sf->u, q), dv = v - ns_v3_dot(sf->v, q);
+  double x = t * PATH_RATE_HZ;
+  int i = x <= 0 ? 0 : (int)x;
+  if (i > P->n - 2) i = P->n - 2;
+  double tau = x - i, h = 1.0 / PATH_RATE_HZ;
+  if (tau < 0) tau = 0;
+  if (tau > 1) tau = 1;
+  double h00 = (1 + 2 * tau) * (1 - tau) * (1 - tau), h10 = tau * (1 - tau) * (1 - tau);
+  double h01 = tau * tau * (3 - 2 * tau), h11 = tau * tau * (tau - 1);
+  double E = h00 * P->E[i] + h10 * h * P->Et[i] + h01 * P->E[i + 1] + h11 * h * P->Et[i + 1];
+  double gu = (1 - tau) * P->G[2 * i] + tau * P->G[2 * i + 2], gv = (1 - tau) * P->G[2 * i + 1] + tau * P->G[2 * i + 3];
+  if (grad) grad[0] = gu, grad[1] = gv;
+  return E + gu * du + gv * dv;
+}
+
+static int pad_prepare(const ns_model* m, ns_element* e, ns_error* err)
+{
+  pad_data* pd = e->p;
+  const ns_surface* sf = &m->surface[pd->p.surface];
+  if (sf->map.kind != NS_MAP_WAVINESS && sf->map.kind != NS_MAP_RANDOM) return NS_OK;
+  static const double zero[3] = {0, 0, 0};
+  const double* ra = e->a == NS_GROUND ? zero : m->body[e->a].r0;
+  const double* rb = e->b == NS_GROUND ? zero : m->body[e->b].r0;
+  const double* c = m->marker[pd->p.marker].T.p;
+  pad_path* P = &pd->path;
+  for (int i = 0; i < 3; i++) P->K0[i] = (ra[i] - rb[i]) + (c[i] - sf->o[i]);
+  int n = (int)ceil(ns_trajectory_duration(&m->traj) * PATH_RATE_HZ) + 2;
+  P->E = malloc(4 * (size_t)n * sizeof(double));
+  if (!P->E) return ns_error_set(err, NS_ENOMEM, e->name, NAN, "out of memory tabulating pad '%s'", e->name);
+  P->Et = P->E + n;
+  P->G = P->E + 2 * n;
+  for (int i = 0; i < n; i++) {
+    double t = i / PATH_RATE_HZ, s[2], sd[2], a[2], off[3], offd[3], q[3], g[2];
+    ns_trajectory_eval(&m->traj, t, s, sd, a);
+    path_offset(m, e, s, off);
+    path_offset(m, e, sd, offd);
+    ns_v3_add(q, P->K0, off);
+    P->E[i] = ns_map_eval(&sf->map, ns_v3_dot(sf->u, q), ns_v3_dot(sf->v, q), g);
+    P->Et[i] = g[0] * ns_v3_dot(sf->u, offd) + g[1] * ns_v3_dot(sf->v, offd);
+    P->G[2 * i] = g[0], P->G[2 * i + 1] = g[1];
+  }
+  P->n = n;
+  return NS_OK;
+}
+
 /* gap h, its rate, the world force direction and the acting point */
 typedef struct pad_kin {
   double h, hdot, nW[3], pF[3];
@@ -125,7 +210,7 @@ static void pad_kinematics(const ns_model* m, const ns_element* e, const ns_data
   ns_v3_sub(vrel, vrel, t3);
   ns_m3_mul_tv(vB, B->T.R, vrel);
   double u = ns_v3_dot(s->u, pB), v = ns_v3_dot(s->v, pB), grad[2];
-  double e_s = ns_map_eval(&s->map, u, v, grad);
+  double e_s = pad_map(m, e, s, d->t, d->s, u, v, grad);
   k->h = ns_v3_dot(s->n, pB) - e_s;
   k->hdot = ns_v3_dot(s->n, vB) - grad[0] * ns_v3_dot(s->u, vB) - grad[1] * ns_v3_dot(s->v, vB);
   if (p->direction == NS_DIR_SURFACE)
@@ -161,7 +246,7 @@ static void pad_roots(const ns_model* m, const ns_element* e, const ns_data* d, 
   const ns_surface* s = &m->surface[p->surface];
   double pB[3];
   ns_relative_point(m, d, e->a, m->marker[p->marker].T.p, e->b, s->o, pB);
-  double h = ns_v3_dot(s->n, pB) - ns_map_eval(&s->map, ns_v3_dot(s->u, pB), ns_v3_dot(s->v, pB), NULL);
+  double h = ns_v3_dot(s->n, pB) - pad_map(m, e, s, d->t, d->s, ns_v3_dot(s->u, pB), ns_v3_dot(s->v, pB), NULL);
   g[0] = h - p->hmin_m;
 }
 
@@ -178,9 +263,13 @@ static void pad_report(const ns_model* m, const ns_element* e, const ns_data* d,
   ns_v3_cross(r->wrench_A + 3, arm, r->wrench_A);
 }
 
-static void pad_free(void* p) { free(p); }
+static void pad_free(void* p)
+{
+  if (p) free(((pad_data*)p)->path.E);
+  free(p);
+}
 
-const ns_element_ops ns_pad_ops = {"pad", pad_force, 1, pad_roots, pad_report, pad_free};
+const ns_element_ops ns_pad_ops = {"pad", pad_force, 1, pad_roots, pad_report, pad_free, pad_prepare};
 
 static int check_load(const ns_load_model* L, const char* name, ns_error* err)
 {
@@ -212,15 +301,16 @@ int ns_add_pad(ns_model* m, const char* name, const ns_pad_params* in, ns_error*
                         "pad '%s': design gap must be positive; h_min, damping and preload non-negative and finite", name);
   if (in->preload == NS_PRELOAD_MAGNET && !(in->gm_m > 0))
     return ns_error_set(err, NS_EINVAL, name, NAN, "pad '%s': magnet preload needs a positive magnetic gap", name);
-  ns_pad_params* p = malloc(sizeof *p);
-  if (!p) return ns_error_set(err, NS_ENOMEM, name, NAN, "out of memory adding pad '%s'", name);
-  *p = *in;
+  pad_data* pd = calloc(1, sizeof *pd);
+  if (!pd) return ns_error_set(err, NS_ENOMEM, name, NAN, "out of memory adding pad '%s'", name);
+  pd->p = *in;
+  ns_pad_params* p = &pd->p;
   if (p->load.kind == NS_LOAD_TABLE) {
     int rc = ns_load_table_init(&p->load, err);
     if (rc) {
-      free(p);
+      free(pd);
       return rc;
     }
   }
-  return ns_model_add_element(m, &ns_pad_ops, name, m->marker[p->marker].body, m->surface[p->surface].body, p, err);
+  return ns_model_add_element(m, &ns_pad_ops, name, m->marker[p->marker].body, m->surface[p->surface].body, pd, err);
 }

@@ -447,21 +447,21 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
     }
     /* pass every breakpoint before this sample: stop there and restart */
     while (ib < nbp && bp[ib] <= tk) {
-      if (bp[ib] > t) {
+      if (bp[ib] > t + 1e-12 * fmax(1.0, fabs(t))) {
         call = "advance";
         flag = integ_advance(&g, bp[ib], y, &t);
         if (flag == CV_ROOT_RETURN) goto root;
         if (flag < 0) goto sunfail;
         t = bp[ib];
-        if (ib + 1 < nbp) {
-          integ_stats(&g, &base, &base, c.nroot);
-          if ((flag = integ_reinit(&g, t, y))) { call = "ReInit"; goto sunfail; }
-        }
+      }
+      if (ib + 1 < nbp) {
+        integ_stats(&g, &base, &base, c.nroot);
+        if ((flag = integ_reinit(&g, t, y))) { call = "ReInit"; goto sunfail; }
       }
       ib++;
       if (ib < nbp && (flag = integ_stop(&g, bp[ib]))) { call = "SetStopTime"; goto sunfail; }
     }
-    if (tk > t) {
+    if (tk > t + 1e-12 * fmax(1.0, fabs(t))) { /* a sample on a breakpoint takes the state there */
       call = "advance";
       /* ARKODE's Hermite interpolant is of lower order than its steps: land on
        * every sample instead */

@@ -1,6 +1,6 @@
 # Packaging-lithography stage, original scheme (Liang et al. 2019, Table 5):
-# the acting points and bearing-group centres as first designed. The AB_bs_h
-# bearing swap of the optimized scheme comes with the bearing-variants issue.
+# the acting points and bearing-group centres as first designed, with the
+# original AB_bs_h bearing at 8 um.
 kind: stage
 name: htype_packaging_original
 base: htype_reference

@@ -12,6 +12,9 @@ usage: nanostage COMMAND [ARGS]
   dump STAGE [-o FILE]            the compiled model as JSON (docs/DUMP.md)
   check PATH...                   validate library YAML files or directories
   describe TEMPLATE               the parameters of a template
+  modes STAGE [-o DIR] [-n N] [--fmin HZ] [--fmax HZ] [--no-frf]
+                                  natural frequencies, damping, mode shapes and
+                                  frequency responses at the static equilibrium
   list [KIND]                     the library's components (or templates)
   --help, --version
 ]]
@@ -93,7 +96,10 @@ function commands.dump(argv)
   local ns = require "nanostage"
   local pos, opt = parse(argv, 2, { output = true })
   if not pos[1] then error("dump: which stage? (nanostage dump STAGE [-o FILE])", 0) end
-  local text = ns.json.encode(ns.stage(pos[1]):description(), true) .. "\n"
+  local stage = ns.stage(pos[1])
+  local desc = stage:description()
+  desc.realised = stage:compile():generators()
+  local text = ns.json.encode(desc, true) .. "\n"
   if opt.output then
     local ok, e = ns.core.fs_write_atomic(opt.output, text)
     if not ok then error(e, 0) end
@@ -136,6 +142,10 @@ function commands.describe(argv)
       def ~= nil and tostring(def) or (r.required and "(required)" or ""), r.doc or ""))
   end
   return 0
+end
+
+function commands.modes(argv)
+  return require("nanostage.modes").main(table.move(argv, 2, #argv, 1, {}))
 end
 
 function commands.list(argv)

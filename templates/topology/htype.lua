@@ -6,6 +6,8 @@
 local aerostatic = require "nanostage.templates.aerostatic"
 local plane_mirror = require "nanostage.templates.plane_mirror"
 local trajectory = require "nanostage.templates.trajectory"
+local flatness = require "nanostage.templates.flatness"
+local environment = require "nanostage.templates.environment"
 
 local G = 9.80665
 
@@ -104,6 +106,12 @@ local params = {
   operating_point = { "table", default = {}, doc = "operating point O_t on the slider", fields = {
     dz = { "length", default = "70 mm", doc = "height above the slider's CoM" },
   } },
+  flatness = { "table", default = {}, doc = "flatness errors of the motion planes (MODEL.md §4.4)", fields = {
+    bs_xy = { "ref:flatness", default = "flat", doc = "e_f_bs_xy: the base's x-y plane (AB_bb_v, AB_bs_v)" },
+    bs_x = { "ref:flatness", default = "flat", doc = "e_f_bs_x: the x guide on the base (AB_bb_h)" },
+    bm_y = { "ref:flatness", default = "flat", doc = "e_f_bm_y: the y guide faces of the beam (AB_bs_h)" },
+  } },
+  environment = { "ref:environment", default = "quiet", doc = "floor vibration under the base (MODEL.md §4.3)" },
   metrology = { "table", default = {},
     doc = "the paper's 2 + 1 layout: interferometers on the base (the ground when clamped), long mirrors on the slider",
     fields = {
@@ -169,9 +177,14 @@ local function build(p, ctx)
     d.markers[#d.markers + 1] = { name = name, body = on, p = { w[1] - o[1], w[2] - o[2], w[3] - o[3] } }
     return name
   end
-  local function surface(name, on, w, u, n)
+  -- a guide surface at world point w, with the flatness spec `flat` over the
+  -- region {u0, u1, v0, v1} (m, surface coordinates) the pads travel on
+  local function surface(name, on, w, u, n, flat, region, seed_offset)
     local o = r0[on]
-    d.surfaces[#d.surfaces + 1] = { name = name, body = on, o = { w[1] - o[1], w[2] - o[2], w[3] - o[3] }, u = u, n = n }
+    local spec = ctx.load("flatness", flat)
+    if seed_offset and spec.seed then spec.seed = spec.seed + seed_offset end
+    d.surfaces[#d.surfaces + 1] = { name = name, body = on, o = { w[1] - o[1], w[2] - o[2], w[3] - o[3] }, u = u, n = n,
+                                    map = flatness.describe(spec, region) }
     return name
   end
   local function element(e) d.elements[#d.elements + 1] = e end
@@ -209,7 +222,8 @@ local function build(p, ctx)
     local W = (p.beam.mass + p.carrier.mass) * G / 4
     local h = aerostatic.rated_gap(aerostatic.load(b), W + g.preload, "AB_bb_v (" .. g.bearing .. ")")
     rated.bb_v = h
-    local sf = surface("base_plane", base, { 0, 0, 0 }, { 1, 0, 0 }, { 0, 0, 1 })
+    local sf = surface("base_plane", base, { 0, 0, 0 }, { 1, 0, 0 }, { 0, 0, 1 }, p.flatness.bs_xy,
+                       { -0.5, 0.5, -0.4, 0.4 })
     local load = pad_load(b, h)
     for gi, gy in ipairs { -g.group_y, g.group_y } do
       for pi, px in ipairs { -g.pad_dx, g.pad_dx } do
@@ -226,7 +240,8 @@ local function build(p, ctx)
     local b = ctx.load("bearing", g.bearing)
     local h = aerostatic.rated_gap(aerostatic.load(b), g.preload, "AB_bb_h (" .. g.bearing .. ")")
     rated.bb_h = h
-    local sf = surface("x_guide", base, { 0, cy - h, cz }, { 1, 0, 0 }, { 0, 1, 0 })
+    local sf = surface("x_guide", base, { 0, cy - h, cz }, { 1, 0, 0 }, { 0, 1, 0 }, p.flatness.bs_x,
+                       { -0.5, 0.5, -g.pad_dz - 0.02, g.pad_dz + 0.02 })
     local load, k = pad_load(b, h), 0
     for _, px in ipairs { -g.pad_dx, 0, g.pad_dx } do
       for _, pz in ipairs { -g.pad_dz, g.pad_dz } do
@@ -265,7 +280,7 @@ local function build(p, ctx)
     local load, k = pad_load(b, g.gap), 0
     for _, side in ipairs { 1, -1 } do
       local sf = surface(side > 0 and "y_guide_pos" or "y_guide_neg", "beam", { side * hw, 0, zb }, { 0, 1, 0 },
-                         { side, 0, 0 })
+                         { side, 0, 0 }, p.flatness.bm_y, { -0.45, 0.45, -0.06, 0.06 }, side > 0 and 0 or 1)
       for _, py in ipairs { -g.pad_dy, g.pad_dy } do
         k = k + 1
         local n = ("AB_bs_h_%d"):format(k)
@@ -381,6 +396,7 @@ local function build(p, ctx)
       solver = { channels = { "X", "Y1", "Y2" }, dofs = { "x", "y", "thz" } },
     }
   end
+  d.ground = environment.describe(ctx.load("environment", p.environment))
   d.metrology_body = base
   d.trajectory = trajectory.describe(ctx.load("trajectory", p.trajectory))
   d.settings = p.solver

@@ -1,0 +1,5 @@
+# An ideally flat guide: no flatness error (the studies' default).
+kind: flatness
+name: flat
+source: "ideal reference"
+map: none
