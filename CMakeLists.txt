@@ -10,6 +10,12 @@ endif()
 string(REPLACE "-O2" "-O3" CMAKE_C_FLAGS_RELWITHDEBINFO "${CMAKE_C_FLAGS_RELWITHDEBINFO}")
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 add_compile_options(-Wall -Wextra -Wshadow -Wconversion -Wno-sign-conversion)
+# ASan + UBSan for everything (docs/RELIABILITY.md); NS_FUZZ implies it
+option(NS_SANITIZE "build with ASan + UBSan" OFF)
+if(NS_SANITIZE OR NS_FUZZ)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # --- dependencies, as Debian 12 ships them ----------------------------------
 find_package(SUNDIALS 6.4 REQUIRED CONFIG)
@@ -61,3 +67,20 @@ target_compile_definitions(nanostage PRIVATE NS_SOURCE_ROOT="${CMAKE_CURRENT_SOU
 # --- tests ------------------------------------------------------------------
 enable_testing()
 add_subdirectory(tests)
+
+# --- fuzzing: libFuzzer targets (clang-14 + libclang-rt-14-dev), tests/fuzz/ ---
+option(NS_FUZZ "libFuzzer targets in tests/fuzz (configure with CMAKE_C_COMPILER=clang-14)" OFF)
+if(NS_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "NS_FUZZ needs clang (e.g. -DCMAKE_C_COMPILER=clang-14)")
+  endif()
+  target_compile_options(ns_kernel PRIVATE -fsanitize=fuzzer-no-link)
+  target_compile_options(ns_lua PRIVATE -fsanitize=fuzzer-no-link)
+  foreach(t yaml units dump)
+    add_executable(fuzz_${t} tests/fuzz/fuzz_target.c $<TARGET_OBJECTS:ns_lua>)
+    target_link_libraries(fuzz_${t} PRIVATE ns_lua ${LUA_LIBRARIES})
+    target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(fuzz_${t} PRIVATE NS_SOURCE_ROOT="${CMAKE_CURRENT_SOURCE_DIR}" NS_FUZZ_DRIVER="${t}")
+  endforeach()
+endif()

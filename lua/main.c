@@ -105,16 +105,30 @@ static void on_sigint(int sig)
   }
 }
 
-/* the time limit: like Ctrl-C, but reported as a timeout */
+/* the time limit: like Ctrl-C, but reported as a timeout; a script that
+ * swallows the error (pcall in a loop) is ended GRACE_S seconds later */
+enum { GRACE_S = 2 };
 static void on_sigalrm(int sig)
 {
+  static volatile sig_atomic_t fired;
   (void)sig;
   cancel_flag = 1;
+  if (fired++) {
+    static const char msg[] = "nanostage: time limit exceeded and the script did not stop; ended\n";
+    ssize_t w = write(2, msg, sizeof msg - 1);
+    (void)w;
+    _exit(1);
+  }
   timeout_pending = 1;
+  struct itimerval it;
+  memset(&it, 0, sizeof it);
+  it.it_value.tv_sec = GRACE_S;
+  setitimer(ITIMER_REAL, &it, NULL);
 }
 
 /* runs every HOOK_COUNT VM instructions (coroutines inherit it); raises once
- * per event, so a message handler running afterwards is not interrupted */
+ * per event, so a message handler running afterwards is not interrupted (the
+ * kernel's cancel flag stays set) */
 enum { HOOK_COUNT = 1000 };
 static void count_hook(lua_State* L, lua_Debug* ar)
 {
@@ -224,7 +238,7 @@ int main(int argc, char** argv)
     return 2;
   }
   env = getenv("NANOSTAGE_TIMEOUT");
-  if (env && *env && !(timeout_s = parse_seconds(env))) {
+  if (env && *env && (timeout_s = parse_seconds(env)) <= 0) {
     fprintf(stderr, "nanostage: NANOSTAGE_TIMEOUT: invalid number of seconds '%s'\n", env);
     return 2;
   }
@@ -242,7 +256,7 @@ int main(int argc, char** argv)
       fprintf(stderr, "nanostage: --max-memory: invalid size '%s' (e.g. 512M, 4G; at least 1M)\n", val);
       return 2;
     }
-    if (opt[2] == 't' && !(timeout_s = parse_seconds(val))) {
+    if (opt[2] == 't' && (timeout_s = parse_seconds(val)) <= 0) {
       fprintf(stderr, "nanostage: --timeout: invalid number of seconds '%s'\n", val);
       return 2;
     }

@@ -26,3 +26,23 @@ if(LUA54)
   set_tests_properties(lua/stock_lua54 PROPERTIES ENVIRONMENT
     "LUA_PATH=${CMAKE_SOURCE_DIR}/lua/?.lua\;${CMAKE_SOURCE_DIR}/lua/?/init.lua\;\;;LUA_CPATH=${CMAKE_BINARY_DIR}/lib/?.so\;\;")
 endif()
+
+# Fuzz corpora as regression tests (NS_FUZZ=ON, clang-14): each target runs
+# once over every file of tests/fuzz/corpus/<target>/ (docs/RELIABILITY.md).
+if(NS_FUZZ)
+  foreach(t yaml units dump)
+    add_test(NAME fuzz/${t}_corpus COMMAND $<TARGET_FILE:fuzz_${t}> -runs=0
+             ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${t})
+    set_tests_properties(fuzz/${t}_corpus PROPERTIES ENVIRONMENT
+      "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/lsan.supp")
+  endforeach()
+endif()
+
+# Under NS_SANITIZE, the stock lua5.4 (not instrumented) loads the
+# instrumented core.so: the ASan runtime must be preloaded.
+if((NS_SANITIZE OR NS_FUZZ) AND LUA54)
+  execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE NS_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set_property(TEST lua/stock_lua54 APPEND PROPERTY ENVIRONMENT
+    "LD_PRELOAD=${NS_LIBASAN};ASAN_OPTIONS=detect_leaks=0")
+endif()

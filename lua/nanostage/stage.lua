@@ -117,7 +117,12 @@ end
 
 -- stage:compile() -> the kernel model (cached until a parameter changes)
 function Stage:compile()
-  if not self.model then self.model = core.model(self:description()) end
+  if not self.model then
+    -- through pcall, so the message has no position inside this file
+    local ok, m = pcall(core.model, self:description())
+    if not ok then error(("stage '%s': %s"):format(self.name, tostring(m)), 2) end
+    self.model = m
+  end
   return self.model
 end
 

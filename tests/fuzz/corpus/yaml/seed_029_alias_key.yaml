@@ -1,0 +1,2 @@
+kind: bearing
+*a : 1

@@ -1,0 +1,4 @@
+kind: bearing
+name: a
+mass: 1 kg
+name: b

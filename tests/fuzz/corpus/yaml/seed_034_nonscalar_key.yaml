@@ -1,0 +1,3 @@
+kind: bearing
+? [a, b]
+: 1

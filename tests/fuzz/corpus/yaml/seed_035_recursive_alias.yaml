@@ -1,0 +1,2 @@
+kind: bearing
+loop: &L [1, *L]

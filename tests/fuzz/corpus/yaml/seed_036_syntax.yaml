@@ -1,0 +1,3 @@
+kind: bearing
+pads: [1, 2
+name: x

@@ -1,0 +1,3 @@
+kind: bearing
+---
+kind: motor

@@ -1,0 +1,2 @@
+kind: bearing
+mass: *nowhere

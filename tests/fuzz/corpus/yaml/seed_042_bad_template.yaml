@@ -1,0 +1,3 @@
+kind: stage
+name: tfx_bad_template
+template: doubel_axis

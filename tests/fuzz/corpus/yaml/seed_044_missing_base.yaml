@@ -1,0 +1,3 @@
+kind: bearing
+name: tfx_missing_base
+base: tfx_nope

@@ -1,0 +1,2 @@
+kind: bearing
+stiffness: 1 N/um

@@ -1,0 +1,2 @@
+kind: bearng
+name: tfx_unknown_kind
