@@ -176,6 +176,7 @@ static int l_fs_write_atomic(lua_State* L)
   struct stat st;
 
   /* a rename would replace a device, FIFO or directory: write regular files only */
+  if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) return fail_errno(L, "cannot write", path, EISDIR);
   if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
     luaL_pushfail(L);
     lua_pushfstring(L, "cannot write '%s': not a regular file", path);

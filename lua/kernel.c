@@ -915,7 +915,7 @@ static int l_run_metrics(lua_State* L)
   lua_newtable(L);
   int nn = lua_istable(L, 2) ? (int)luaL_len(L, 2) : 6;
   for (int j = 0; j < nn; j++) {
-    const char* name = error_names[j];
+    const char* name = j < 6 ? error_names[j] : NULL;
     if (lua_istable(L, 2)) {
       lua_rawgeti(L, 2, j + 1);
       name = lua_tostring(L, -1);

@@ -13,9 +13,7 @@ if not exe then
   return
 end
 local tmp = check.tmpdir "host"
-local fixtures = core.fs_isdir "fixtures/reliability" and "fixtures/reliability"
-                 or (ns.template.root() .. "/tests/lua/fixtures/reliability")
-local abs_fixtures = fixtures:sub(1, 1) == "/" and fixtures or (os.getenv "PWD" .. "/" .. fixtures)
+local abs_fixtures = ns.template.root() .. "/tests/lua/fixtures/reliability"
 
 local function q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
 
