@@ -16,6 +16,9 @@ usage: nanostage COMMAND [ARGS]
                                   natural frequencies, damping, mode shapes and
                                   frequency responses at the static equilibrium
   list [KIND]                     the library's components (or templates)
+  study S<N>|all [--quick] [-o DIR] [--workers N]
+                                  run a bundled study (examples/studies/); its
+                                  report goes to DIR (default out/studies/S<N>)
   --help, --version
 ]]
 
@@ -165,6 +168,46 @@ function commands.list(argv)
     table.sort(names)
     say(k, ": ", table.concat(names, ", "), "\n")
   end
+  return 0
+end
+
+function commands.study(argv)
+  local study = require "nanostage.study"
+  local which, opt, i = nil, { quick = false }, 2
+  while i <= #argv do
+    local a = argv[i]
+    if a == "--quick" then opt.quick = true; i = i + 1
+    elseif (a == "-o" or a == "--workers") and argv[i + 1] then
+      opt[a == "-o" and "output" or "workers"] = argv[i + 1]; i = i + 2
+    elseif not which and a:sub(1, 1) ~= "-" then which = a; i = i + 1
+    else error(("study: unexpected argument '%s' (nanostage study S<N>|all [--quick] [-o DIR])"):format(a), 0) end
+  end
+  local all = study.find()
+  if not which then
+    local ids = {}
+    for _, s in ipairs(all) do ids[#ids + 1] = s.id end
+    error("study: which study? (nanostage study S<N>|all; bundled: " .. table.concat(ids, ", ") .. ")", 0)
+  end
+  local workers = opt.workers and tonumber(opt.workers)
+  if opt.workers and not (workers and workers >= 0 and workers % 1 == 0) then
+    error(("study: --workers expects a whole number, got '%s'"):format(opt.workers), 0)
+  end
+  local chosen = {}
+  for _, s in ipairs(all) do
+    if which == "all" or s.id:lower() == which:lower() then chosen[#chosen + 1] = s end
+  end
+  if #chosen == 0 then error(("study: no study '%s' in examples/studies"):format(which), 0) end
+  local t0 = require("nanostage.core").proc_clock()
+  for _, s in ipairs(chosen) do
+    local out = opt.output
+    if out and #chosen > 1 then out = out .. "/" .. s.id end
+    study.options = { quick = opt.quick, output = out or ("out/studies/" .. s.id), workers = workers }
+    local chunk, msg = loadfile(s.file, "t")
+    if not chunk then error(msg, 0) end
+    chunk()
+  end
+  study.options = nil
+  if #chosen > 1 then say(("%d studies in %.1f s\n"):format(#chosen, require("nanostage.core").proc_clock() - t0)) end
   return 0
 end
 

@@ -169,4 +169,190 @@ function M.find(root)
   return out
 end
 
+-- ---- helpers shared by the study scripts ----------------------------------
+
+-- a value with its display unit: "12.3 nm", "45.6 nrad"
+function M.fmt(v, signal)
+  if v == nil or v == false then return "—" end
+  local s, u = M.unit(signal)
+  return ("%.4g %s"):format(v * s, u)
+end
+
+-- the sweep options of a study: its directory under the report, workers, progress
+function M.sweep_opts(ctx, name, extra)
+  local o = { dir = ctx.dir .. "/sweeps/" .. name, workers = ctx.workers, name = ctx.id .. " " .. name }
+  for k, v in pairs(extra or {}) do o[k] = v end
+  return o
+end
+
+-- parses a paper trend-table cell ("Sca↑ Scw↓ (Δx_Fy↓) St↑") into {group = arrow}
+function M.parse_cell(text)
+  local out = {}
+  text = (text or ""):gsub("%b()", " ")
+  for g, a in text:gmatch "(%a+)(\xE2\x86[\x91\x93])" do
+    for _, k in ipairs(M.groups) do
+      if k == g then out[g] = a end
+    end
+  end
+  return out
+end
+
+-- compares a computed trend table with the paper's cells {row name = {signal
+-- = "Sca↑ ..."}}: returns rows for a report table and totals {agree,
+-- opposite, missed, extra}
+function M.compare_trends(t, paper)
+  local rows, tot = {}, { agree = 0, opposite = 0, missed = 0, extra = 0, paper = 0 }
+  for _, row in ipairs(t.rows) do
+    local p = paper[row.name] or {}
+    local per = { agree = 0, opposite = 0, missed = 0, extra = 0, paper = 0 }
+    for _, s in ipairs(t.signals) do
+      local want = M.parse_cell(p[s])
+      for _, g in ipairs(t.groups) do
+        local got = row.cells[s][g].symbol:gsub("%*", "")
+        local w = want[g]
+        if w then
+          per.paper = per.paper + 1
+          if got == w then per.agree = per.agree + 1
+          elseif got == "↑" or got == "↓" then per.opposite = per.opposite + 1
+          else per.missed = per.missed + 1 end
+        elseif got == "↑" or got == "↓" then
+          per.extra = per.extra + 1
+        end
+      end
+    end
+    for k, v in pairs(per) do tot[k] = tot[k] + v end
+    rows[#rows + 1] = { row.name, per.paper, per.agree, per.opposite, per.missed, per.extra }
+  end
+  return rows, tot
+end
+
+-- the trend section of a report: the computed table, the paper's, and their agreement
+function M.trend_section(r, t, title, paper_md, paper)
+  local trend = require "nanostage.trend"
+  r:para("Computed from the sweep (threshold %.0f %%; the metric of each phase is its largest |error|; "
+    .. "↑*/↓* non-monotone with a net change, ↕ non-monotone without one; empty: no substantial effect):",
+    100 * t.threshold)
+  r:raw(trend.markdown(t, title))
+  r:para "The paper's table, as printed in STUDIES.md:"
+  r:raw(paper_md)
+  local rows, tot = M.compare_trends(t, paper)
+  r:para "Agreement, arrow by arrow (for the signals and phases in both tables):"
+  r:table({ "parameter", "paper arrows", "same", "opposite", "no effect here", "arrows only here" }, rows)
+  return tot
+end
+
+-- writes the report, prints where it is, returns the elapsed seconds
+function M.finish(ctx, r)
+  local path = r:write(ctx.dir)
+  local el = core.proc_clock() - ctx.started
+  local counts = {}
+  for _, f in ipairs(r.findings) do counts[f.verdict] = (counts[f.verdict] or 0) + 1 end
+  local parts = {}
+  for _, v in ipairs { "reproduced", "partly", "not reproduced", "not available" } do
+    if counts[v] then parts[#parts + 1] = ("%d %s"):format(counts[v], v) end
+  end
+  print(("%s: %s (%s) in %.1f s"):format(ctx.id, path, table.concat(parts, ", "), el))
+  return el
+end
+
+-- writes text to ctx.dir/name; returns name
+function M.write(ctx, name, text)
+  local ok, err = core.fs_write_atomic(ctx.dir .. "/" .. name, text)
+  if not ok then error(err, 0) end
+  return name
+end
+
+-- a user library directory under the report for generated components
+-- (flatness specs, environments of chosen amplitude): writes name.yaml
+-- files and adds the directory to the library search path
+function M.library(ctx, files)
+  local dir = ctx.dir .. "/library"
+  local ok, err = core.fs_mkdir_p(dir)
+  if not ok then error(err, 0) end
+  for name, text in pairs(files) do
+    ok, err = core.fs_write_atomic(dir .. "/" .. name .. ".yaml", text)
+    if not ok then error(err, 0) end
+  end
+  require("nanostage").add_path(dir)
+  return dir
+end
+
+-- runs one sweep per row {name, path, values, direction, file} on stage and
+-- returns the trend table over all rows, the results by row name, and the
+-- trend CSV written to ctx.dir/trend.csv; opts go to every sweep
+function M.sweep_rows(ctx, stage, rows, opts)
+  local sweep = require "nanostage.sweep"
+  local trend = require "nanostage.trend"
+  local results, trows = {}, {}
+  for _, row in ipairs(rows) do
+    local o = M.sweep_opts(ctx, row.file or row.path, opts)
+    local res = sweep.one(stage, row.path, row.values, o)
+    results[row.name] = res
+    trows[#trows + 1] = { name = row.name, path = row.path, direction = row.direction or "magnitude decreasing",
+                          cases = res.cases, value = row.value }
+  end
+  local t = trend.table({ cases = trows[1].cases }, trows, { threshold = ctx.threshold })
+  M.write(ctx, "trend.csv", trend.csv(t))
+  return t, results
+end
+
+-- the relative change (max − min)/max of a metric across cases, min, max;
+-- 0 when the metric stays below 1e-11 (0.01 nm or nrad: below convergence)
+function M.spread(cases, signal, group, stat)
+  local lo, hi = math.huge, -math.huge
+  for _, c in ipairs(cases) do
+    local v = M.value(c.metrics, signal, group, stat or "maxabs")
+    if v then lo, hi = math.min(lo, v), math.max(hi, v) end
+  end
+  if hi <= 1e-11 or hi == -math.huge then return 0, lo, hi end
+  return (hi - lo) / hi, lo, hi
+end
+
+-- the case of a result whose parameter value (SI) is v
+function M.case_at(result, path, v)
+  for _, c in ipairs(result.cases) do
+    if c.si and c.si[path] and math.abs(c.si[path] - v) < 1e-12 then return c end
+  end
+end
+
+-- how much of signal `target` of a run the signals `regs` explain (least
+-- squares without intercept): {r2 = 1 − residual/total (sums of squares),
+-- coef = {...}, corr = {Pearson r of each}}; nil when a signal is missing
+function M.explain(run, target, regs)
+  local have = {}
+  for _, c in ipairs(run:columns()) do have[c] = true end
+  if not have[target] then return nil end
+  for _, r in ipairs(regs) do if not have[r] then return nil end end
+  local y = run:column(target)
+  local X = {}
+  for i, r in ipairs(regs) do X[i] = run:column(r) end
+  local n, k = #y, #regs
+  -- normal equations A c = b
+  local A, b = {}, {}
+  for i = 1, k do
+    A[i], b[i] = {}, 0
+    for j = 1, k do
+      local sum = 0
+      for t = 1, n do sum = sum + X[i][t] * X[j][t] end
+      A[i][j] = sum
+    end
+    for t = 1, n do b[i] = b[i] + X[i][t] * y[t] end
+  end
+  local ok, c = pcall(core.solve, A, b)
+  if not ok or not c then return nil end
+  local res, tot = 0, 0
+  for t = 1, n do
+    local f = 0
+    for i = 1, k do f = f + c[i] * X[i][t] end
+    res, tot = res + (y[t] - f) ^ 2, tot + y[t] ^ 2
+  end
+  local corr = {}
+  for i = 1, k do
+    local sxy, sxx = 0, 0
+    for t = 1, n do sxy, sxx = sxy + X[i][t] * y[t], sxx + X[i][t] ^ 2 end
+    corr[i] = (sxx > 0 and tot > 0) and sxy / math.sqrt(sxx * tot) or 0
+  end
+  return { r2 = tot > 0 and 1 - res / tot or 0, coef = c, corr = corr }
+end
+
 return M

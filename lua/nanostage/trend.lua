@@ -5,7 +5,7 @@
 -- Rules, for the metric values y_1 … y_n in the stated direction:
 --   scale = max |y_i|; range = max y − min y; net = y_n − y_1.
 --   —   range < threshold · scale (default 10 %), or scale below the floor
---       (numerically zero: 1e-12 m, 1e-12 rad by default).
+--       (default 0.01 nm and 0.01 nrad, the convergence limit of MODEL.md §5).
 --   ↑/↓ monotone: no step against the net direction larger than
 --       threshold · scale, and |net| ≥ threshold · scale.
 --   ↑*/↓* non-monotone with a substantial net change: the sign of the net
@@ -88,7 +88,7 @@ end
 -- (optional subset), value = (optional function(case) -> the number to order
 -- by, e.g. a rated stiffness)}, ...}; opts: signals (default the paper's order, those
 -- present), groups (default Sca Scw St PE SB), stat (per group), threshold,
--- floor = {length, angle}. Result: {signals, groups, rows = {{name,
+-- floor = {length = 1e-11 m, angle = 1e-11 rad}. Result: {signals, groups, rows = {{name,
 -- direction, cells = {signal = {group = {symbol, info, ys, vs}}}}}}
 function M.table(result, rows, opts)
   opts = opts or {}
@@ -110,7 +110,7 @@ function M.table(result, rows, opts)
     local row = { name = r.name or r.path, path = r.path, direction = r.direction or "increasing", cells = {} }
     for _, s in ipairs(signals) do
       row.cells[s] = {}
-      local fl = s:match "th" and (floor.angle or 1e-12) or (floor.length or 1e-12)
+      local fl = s:match "th" and (floor.angle or 1e-11) or (floor.length or 1e-11)
       for _, g in ipairs(groups) do
         local ys, vs = M.ordered(cases, r.path, row.direction, function(c)
           return analysis.value(c.metrics, s, g, stat[g])
@@ -134,14 +134,13 @@ function M.cell(t, row, signal)
   return table.concat(parts, " ")
 end
 
-local function arrow_of(direction)
-  if direction:match "magnitude" then return direction:match "decreasing" and "|·| ↓" or "|·| ↑" end
-  return direction:match "decreasing" and "↓" or "↑"
-end
+local function arrow_of(direction) return direction:match "decreasing" and "↓" or "↑" end
+local function esc(s) return (s:gsub("|", "\\|")) end
 
--- trend.markdown(t, [title]) -> the table like the paper's Tables 1-4
+-- trend.markdown(t, [title]) -> the table like the paper's Tables 1-4 (the
+-- row label carries the direction: "Δz_Fx ↓ (magnitude)")
 function M.markdown(t, title)
-  local head = { "| " .. (title or "parameter") .. " |" }
+  local head = { "| " .. esc(title or "parameter") .. " |" }
   local sep = { "|---|" }
   for _, s in ipairs(t.signals) do
     head[#head + 1] = " " .. analysis.label(s) .. " |"
@@ -149,7 +148,8 @@ function M.markdown(t, title)
   end
   local lines = { table.concat(head), table.concat(sep) }
   for _, row in ipairs(t.rows) do
-    local l = { ("| %s %s |"):format(row.name, arrow_of(row.direction)) }
+    local l = { ("| %s %s%s |"):format(esc(row.name), arrow_of(row.direction),
+                                       row.direction:match "magnitude" and " (magnitude)" or "") }
     for _, s in ipairs(t.signals) do l[#l + 1] = " " .. M.cell(t, row, s) .. " |" end
     lines[#lines + 1] = table.concat(l)
   end

@@ -47,7 +47,7 @@ check.ok(trend.cell(t, r1, "e_x") == "Sca↓", "cell text: " .. trend.cell(t, r1
 check.ok(trend.cell(t, r1, "e_y") == "", "empty cell when nothing changes")
 local md = trend.markdown(t, "offset")
 check.ok(md:find("| offset | e_x | e_y | e_θz |", 1, true), "markdown header:\n" .. md)
-check.ok(md:find("| |Δx| |·| ↓ | Sca↓ |", 1, true), "markdown row:\n" .. md)
+check.ok(md:find("| \\|Δx\\| ↓ (magnitude) | Sca↓ |", 1, true), "markdown row:\n" .. md)
 local csv = trend.csv(t)
 check.ok(csv:find('"Δx",increasing,e_x,St,↓,', 1, true), "CSV row")
 check.ok(select(2, csv:gsub("\n", "")) == 1 + 2 * 3 * 5, "CSV: one line per parameter, signal and group")
