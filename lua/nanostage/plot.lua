@@ -51,17 +51,23 @@ local function shades(phases, label)
   return out
 end
 
--- the cases' series (from sweep results with opts.series) or runs
-local function series_of(item, name)
+-- the cases' series (from sweep results with opts.series) or runs, within xlim if given
+local function series_of(item, name, xlim)
+  local t, v
   if item.series then
     local s = item.series[name]
-    return s and s.t, s and s.v
+    t, v = s and s.t, s and s.v
+  elseif type(item.column) == "function" then
+    t, v = require("nanostage.sweep").envelope(item:column "t", item:column(name), 1500)
   end
-  if type(item.column) == "function" then
-    local t = item:column "t"
-    local tt, vv = require("nanostage.sweep").envelope(t, item:column(name), 1500)
-    return tt, vv
+  if t and xlim then
+    local tt, vv = {}, {}
+    for i = 1, #t do
+      if t[i] >= xlim[1] and t[i] <= xlim[2] then tt[#tt + 1], vv[#vv + 1] = t[i], v[i] end
+    end
+    t, v = tt, vv
   end
+  return t, v
 end
 
 local function phases_of(item)
@@ -99,13 +105,13 @@ function M.time_history(items, file, opts)
   for k, s in ipairs(have) do
     local peak = 0
     for _, it in ipairs(items) do
-      local _, v = series_of(it, s)
+      local _, v = series_of(it, s, opts.xlim)
       for j = 1, #v do peak = math.max(peak, math.abs(v[j])) end
     end
     local scale, unit = M.display_unit(s, peak)
     local lines = {}
     for i, it in ipairs(items) do
-      local t, v = series_of(it, s)
+      local t, v = series_of(it, s, opts.xlim)
       local y = {}
       for j = 1, #v do y[j] = v[j] * scale end
       lines[#lines + 1] = { x = t, y = y, color = opts.colors and opts.colors[i] or i, width = 1.2,

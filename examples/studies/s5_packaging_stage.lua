@@ -1,0 +1,123 @@
+-- S5 (STUDIES.md; paper §4, Tables 5-6, Fig. 21): the packaging-lithography
+-- stage, original and optimized schemes; Table 6 of the positioning error in
+-- the 0.5 s settle window after the step, and the stage specification.
+--   nanostage study S5 [--quick] [-o DIR]
+local ns = require "nanostage"
+local study = require "nanostage.study"
+local report = require "nanostage.report"
+local plot = require "nanostage.plot"
+local sweep = require "nanostage.sweep"
+
+local ctx = study.context "S5"
+local SPEC_MEAN, SPEC_STD = 20e-9, 35e-9
+local schemes = { "htype_packaging_original", "htype_packaging_optimized" }
+local PAPER = { htype_packaging_original = { -11.0, 15.9, -1.1, 5.8 }, htype_packaging_optimized = { -6.4, 11.4, -0.7, 3.5 } }
+
+-- each scheme is its own library stage: run them as a two-case sweep of "which stage"
+local results = {}
+for _, name in ipairs(schemes) do
+  results[name] = sweep.compare(ns.stage(name), { { name, {} } },
+    study.sweep_opts(ctx, name, { series = true })).cases[1]
+end
+
+local r = report.new "S5 Design of a packaging-lithography stage (paper §4, Tables 5-6, Fig. 21)"
+r:section "Setup"
+r:para("The library instances `htype_packaging_original` and `htype_packaging_optimized` (both `base: "
+  .. "htype_reference`), differing as in Table 5: Δz_Fx −17.8 / −5.0 mm, Δx_Fy 10.5 / 5.0 mm, Δx_bsv 10.2 / 5.0 mm, "
+  .. "Δy_bsv −3.8 / −2.0 mm, Δy_bsh −3.8 / −2.0 mm, and AB_bs_h `orifice_40mm_5bar` at 8 µm against the "
+  .. "modified, stiffer `orifice_40mm_5bar_modified` at 6 µm. No flatness error, no floor vibration, base clamped, "
+  .. "open loop, the scan–step–scan. The positioning error is e_x in the settle window (PE, 0.5 s after the step "
+  .. "ends)%s.", ctx.quick and " (quick mode runs the same two cases)" or "")
+
+r:section "Trend table"
+r:para "S5 compares two designs rather than sweeping a parameter, so its table is Table 6 (below the findings' numbers), in nm:"
+local rows = {}
+for _, name in ipairs(schemes) do
+  local m = results[name].metrics
+  local pe, pe0 = m.e_x.PE, m.e_x.PE0
+  local p = PAPER[name]
+  rows[#rows + 1] = { name:gsub("htype_packaging_", ""), ("%.1f"):format(pe.min * 1e9), ("%.1f"):format(pe.max * 1e9),
+    ("%.1f"):format(pe.mean * 1e9), ("%.1f"):format(pe.std * 1e9), ("%.1f"):format(pe0.mean * 1e9),
+    ("%.1f / %.1f / %.1f / %.1f"):format(p[1], p[2], p[3], p[4]) }
+end
+r:table({ "scheme", "min", "max", "mean", "std", "mean − SB", "paper min / max / mean / std" }, rows)
+local srows = {}
+for _, name in ipairs(schemes) do
+  local m = results[name].metrics
+  local sp = { std = 0, mean = 0, mean0 = 0 }
+  for _, s in ipairs { "e_x", "e_y" } do
+    if m[s].PE.std > sp.std then sp.std, sp.std_sig = m[s].PE.std, s end
+    if math.abs(m[s].PE.mean) > sp.mean then sp.mean, sp.mean_sig = math.abs(m[s].PE.mean), s end
+    if math.abs(m[s].PE0.mean) > sp.mean0 then sp.mean0, sp.mean0_sig = math.abs(m[s].PE0.mean), s end
+  end
+  sp.ok = sp.mean < SPEC_MEAN and sp.std < SPEC_STD
+  sp.ok0 = sp.mean0 < SPEC_MEAN and sp.std < SPEC_STD
+  results[name].spec = sp
+  srows[#srows + 1] = { (name:gsub("htype_packaging_", "")), ("%.2f (%s)"):format(sp.mean * 1e9, sp.mean_sig),
+    ("%.2f (%s)"):format(sp.mean0 * 1e9, sp.mean0_sig), ("%.2f (%s)"):format(sp.std * 1e9, sp.std_sig),
+    sp.ok and "meets" or "fails", sp.ok0 and "meets" or "fails" }
+end
+r:para("The specification (mean positioning error < 20 nm and largest standard deviation < 35 nm within 0.5 s "
+  .. "after the step), over the x and y positioning errors, with PE as is and with the static-balance value "
+  .. "removed (STUDIES.md; the interferometers of a real stage are zeroed at rest, which removes SB):")
+r:table({ "scheme", "largest |mean| [nm]", "largest |mean − SB| [nm]", "largest std [nm]", "spec, PE as is",
+  "spec, SB removed" }, srows)
+for _, row in ipairs(srows) do
+  print(("S5 %-10s mean %s nm, mean-SB %s nm, std %s nm: %s the specification as is, %s it with SB removed")
+    :format(row[1], row[2], row[3], row[4], row[5], row[6]))
+end
+
+r:section "Findings"
+local o, z = results.htype_packaging_original.metrics.e_x, results.htype_packaging_optimized.metrics.e_x
+r:finding { claim = "The optimized scheme has the smaller positioning error after the step (paper: std 5.8 → 3.5 nm, max 15.9 → 11.4 nm).",
+  verdict = (z.PE.std < o.PE.std and z.PE.maxabs < o.PE.maxabs) and "reproduced" or "not reproduced",
+  reason = ("Ours: std %.2f → %.2f nm (×%.2f), max|e| %.2f → %.2f nm. The optimized acting points and bearing centres are "
+    .. "closer to the CoMs (smaller moments from the feed-forward, so less yaw ringing of the slider and the beam's "
+    .. "flexure-yaw mode) and the stiffer AB_bs_h raises the slider's yaw stiffness on the beam.")
+    :format(o.PE.std * 1e9, z.PE.std * 1e9, z.PE.std / o.PE.std, o.PE.maxabs * 1e9, z.PE.maxabs * 1e9) }
+local near = o.PE.std < 5 * 5.8e-9 and z.PE.std < 5 * 3.5e-9 and math.abs(o.PE0.mean) < 5e-9
+r:finding { claim = "Both schemes' settle-window errors are of the paper's order (a few nm std, means near zero).",
+  verdict = (near and math.abs(o.PE.mean) < 5e-9) and "reproduced" or (near and "partly" or "not reproduced"),
+  reason = ("Ours: std %.2f and %.2f nm (paper 5.8 and 3.5), means %.2f and %.2f nm (paper −1.1 and −0.7). The means "
+    .. "are the static-balance errors: the off-centre AB_bs_v group (Δx_bsv, Δy_bsv) tilts the slider at rest and "
+    .. "the tilt times the 70 mm height of O_t shifts it in x (SB of e_x %.2f and %.2f nm); with SB removed the "
+    .. "means are %.2f and %.2f nm. Our instance is not the paper's stage (its parameters are not printed), so "
+    .. "only the order and the direction of the dynamic part can be compared.")
+    :format(o.PE.std * 1e9, z.PE.std * 1e9, o.PE.mean * 1e9, z.PE.mean * 1e9, o.SB.mean * 1e9, z.SB.mean * 1e9,
+      o.PE0.mean * 1e9, z.PE0.mean * 1e9) }
+local so, sz = results.htype_packaging_original.spec, results.htype_packaging_optimized.spec
+local function says(sp) return ("as is %s, with SB removed %s"):format(sp.ok and "meets" or "fails", sp.ok0 and "meets" or "fails") end
+r:finding { claim = "The optimized scheme meets the stage specification (mean < 20 nm, largest std < 35 nm within 0.5 s after the step).",
+  verdict = sz.ok and "reproduced" or (sz.ok0 and "partly" or "not reproduced"),
+  reason = ("Optimized: largest |mean| %.2f nm (%s), %.2f nm with SB removed, largest std %.2f nm (%s): %s. "
+    .. "Original: %.2f nm, %.2f nm, %.2f nm: %s. The dynamic part meets the specification in both; the static tilt "
+    .. "decides the as-is mean.")
+    :format(sz.mean * 1e9, sz.mean_sig, sz.mean0 * 1e9, sz.std * 1e9, sz.std_sig, says(sz),
+      so.mean * 1e9, so.mean0 * 1e9, so.std * 1e9, says(so)) }
+r:para "Closed loop (MODEL.md §4.5) waits for the servo (issue 8): not available in this build."
+
+r:section "Figures"
+local items = { results.htype_packaging_original, results.htype_packaging_optimized }
+items[1].label, items[2].label = "original", "optimized"
+r:figure(plot.time_history(items, ctx.dir .. "/fig21_time_history.png", { title = "S5: original vs optimized (Fig. 21)" })
+  :match "[^/]+$", "Error time histories of both schemes, phases shaded.")
+local settle
+for _, p in ipairs(items[1].series.phases) do if p[1] == "settle" then settle = p end end
+r:figure(plot.time_history(items, ctx.dir .. "/fig21_settle.png", { title = "S5: the settle window after the step",
+  signals = { "e_x", "e_y", "e_thz" }, xlim = { settle[2] - 0.02, settle[3] } }):match "[^/]+$",
+  "Zoom on the 0.5 s settle window: the positioning errors of Table 6.")
+r:figure(plot.bars(items, ctx.dir .. "/bars.png", { title = "S5: phase maxima" }):match "[^/]+$",
+  "Largest |error| per phase for both schemes.")
+
+r:section "Data"
+local csv = { "scheme,signal,min_nm,max_nm,mean_nm,std_nm,mean_minus_sb_nm" }
+for _, name in ipairs(schemes) do
+  for _, s in ipairs(results[name].metrics._info.signals) do
+    local pe, pe0 = results[name].metrics[s].PE, results[name].metrics[s].PE0
+    csv[#csv + 1] = ("%s,%s,%.6g,%.6g,%.6g,%.6g,%.6g"):format(name, s, pe.min * 1e9, pe.max * 1e9, pe.mean * 1e9,
+      pe.std * 1e9, pe0 and pe0.mean * 1e9 or 0)
+  end
+end
+r:para("- `%s`: Table 6 for every signal (nm or nrad); `sweeps/<scheme>/results.csv`: every metric of each run.",
+  study.write(ctx, "table6.csv", table.concat(csv, "\n") .. "\n"))
+study.finish(ctx, r)
