@@ -33,6 +33,12 @@ typedef struct ns_data {
   double* magnitude;  /* per element: Σ |f|₁ of the forces it applied, last evaluation (N) */
   int current;        /* element being evaluated (for magnitudes) */
 
+  /* servo (MODEL.md §4.5): the command u (N, N, N·m) the actuators add, the
+   * error e = reference − measured it came from, the sampled controller's
+   * states (∫e dt, derivative filter), and reading scratch (nchannel) */
+  double servo_u[3], servo_e[3], servo_z[3], servo_w[3];
+  double* servo_ML;
+
   ns_error err;
   char sun_msg[256]; /* the last SUNDIALS error message */
   volatile int* cancel; /* optional: non-zero stops a run between steps */

@@ -73,6 +73,7 @@ typedef struct ns_actuator_params {
   int axis;          /* 0 = x, 1 = y: the motion axis it drives */
   ns_act_source source;
   double constant_N; /* NS_ACT_CONSTANT */
+  double limit_N;    /* > 0: the total force saturates at ±limit_N (servo runs); 0 = none */
 } ns_actuator_params;
 
 int ns_add_actuator(ns_model* m, const char* name, const ns_actuator_params* p, ns_error* err);

@@ -9,6 +9,7 @@
 #include "ns_interferometer.h"
 #include "ns_map.h"
 #include "ns_math.h"
+#include "ns_servo.h"
 #include "ns_trajectory.h"
 
 #define NS_GROUND (-1) /* body index of the ground pseudo-body */
@@ -104,7 +105,7 @@ typedef struct ns_model {
   ns_element* element;
   int cap_body, cap_marker, cap_surface, cap_element;
 
-  int nstate; /* NS_BODY_STATES · nbody */
+  int nstate; /* NS_BODY_STATES · nbody, plus the servo's controller states (continuous mode) */
 
   ns_trajectory traj;
 
@@ -124,6 +125,7 @@ typedef struct ns_model {
   struct ns_vibration* vibration; /* owned (freed with the model) when it drives the ground */
 
   ns_settings settings;
+  ns_servo servo; /* MODEL.md §4.5; mode NS_SERVO_NONE (zeroed) = open loop */
   int compiled;
 } ns_model;
 
@@ -163,6 +165,12 @@ int ns_model_compile(ns_model* m, ns_error* err);
 
 /* The sensor part of ns_model_compile (sensors.c); not called on its own. */
 int ns_model_compile_sensors(ns_model* m, ns_error* err);
+
+/* The servo part of ns_model_compile (servo.c): checks the motors of every
+ * controlled axis, the measurement and the rate, fills each axis's plant and
+ * (bandwidth given) its gains, and appends the controller states; not called
+ * on its own. Returns NS_OK or NS_EINVAL. */
+int ns_model_compile_servo(ns_model* m, ns_error* err);
 
 /* Index of the named object, or -1. */
 int ns_model_find_body(const ns_model* m, const char* name);

@@ -39,6 +39,9 @@ typedef struct ns_recording {
   double* ML;    /* nchannel per sample: readings (m), channels in global order */
   double* meas;  /* nmeas per sample: measured DOFs (m, rad), solver row order */
   double* em;    /* nmeas per sample: measurement-result errors (m, rad) */
+  int nservo;    /* 3 with a servo, else 0 */
+  double* u;     /* nservo per sample: servo commands u_x (N), u_y (N), u_θz (N·m) */
+  double* te;    /* nservo per sample: the servo's error e = reference − measured (m, m, rad) */
 } ns_recording;
 
 /* Allocates a recording for the model's trajectory; NULL when out of memory. */
@@ -69,6 +72,33 @@ void ns_true_displacement(const ns_model* m, const ns_data* d, double out[6]);
  * NS_EINVAL with d->err naming the channel and the time when a beam misses its
  * mirror (or the optics fail otherwise). */
 int ns_sensors_read(const ns_model* m, ns_data* d, double* ML, double* meas, double* em);
+
+/* ---- servo (servo.c, MODEL.md §4.5) ---- */
+
+/* The servo's error e = reference − measured for every axis (m, m, rad) at the
+ * state in d (after ns_data_set_state): measured from the displacement solver
+ * (interferometer readings) or the true operating-point pose. Allocates
+ * nothing. Returns NS_OK, or the sensors' error with d->err filled. */
+int ns_servo_error(const ns_model* m, ns_data* d, double e[3]);
+
+/* Continuous controller: from its states xs (NS_SERVO_STATES per axis) and
+ * the error at the state in d, writes the command into d->servo_u and, when
+ * xsdot is not NULL, the states' derivatives. Returns as ns_servo_error. */
+int ns_servo_continuous(const ns_model* m, ns_data* d, const double* xs, double* xsdot);
+
+/* Sampled controller: one update at the state in d (period T_s = 1/rate):
+ * measures e, advances ∫e and the filter (backward Euler) and sets the held
+ * command d->servo_u. Returns as ns_servo_error. */
+int ns_servo_sample(const ns_model* m, ns_data* d);
+
+/* Controller states at the start of a run, at the state in d: integrators
+ * zero, derivative filters at the current error (no derivative kick). Writes
+ * the continuous states into xs (may be NULL) and the sampled ones into d. */
+int ns_servo_start(const ns_model* m, ns_data* d, double* xs);
+
+/* NS_ESOLVER with "servo unstable on axis y at t = …" when |e| of an axis is
+ * beyond its bound (docs/SERVO.md: the divergence criterion), else NS_OK. */
+int ns_servo_check(const ns_model* m, ns_data* d, const double e[3]);
 
 /* Evaluates element k's report at the state in d (after ns_data_set_state). */
 void ns_element_report_at(const ns_model* m, ns_data* d, int k, ns_element_report* r);

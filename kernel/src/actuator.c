@@ -48,8 +48,8 @@ int ns_add_actuator(ns_model* m, const char* name, const ns_actuator_params* in,
   if (in->axis != 0 && in->axis != 1)
     return ns_error_set(err, NS_EINVAL, name, NAN, "actuator '%s': axis must be x (0) or y (1)", name);
   double n = ns_v3_norm(in->dir);
-  if (!(n > 0) || !isfinite(n) || !isfinite(in->constant_N))
-    return ns_error_set(err, NS_EINVAL, name, NAN, "actuator '%s': direction must be finite and non-zero", name);
+  if (!(n > 0) || !isfinite(n) || !isfinite(in->constant_N) || !(in->limit_N >= 0) || !isfinite(in->limit_N))
+    return ns_error_set(err, NS_EINVAL, name, NAN, "actuator '%s': direction must be finite and non-zero, the force limit finite and ≥ 0", name);
   if (in->source == NS_ACT_ASSIGN && fabs(in->dir[in->axis]) < 1e-6 * n)
     return ns_error_set(err, NS_EINVAL, name, NAN,
                         "actuator '%s': direction has no component along its axis %c", name, in->axis ? 'y' : 'x');
@@ -108,15 +108,26 @@ void ns_assign_forces(const ns_model* m, ns_data* d)
       mc += b->mass_kg * c;
     }
     double F = mass * d->sdd[axis], share[2] = {F, 0.0};
+    if (m->servo.mode != NS_SERVO_NONE) F += d->servo_u[axis], share[0] = F; /* feedforward + feedback */
     if (n >= 2) {
       double c1 = acting_coord(m, d, &m->element[idx[0]], across);
       double c2 = acting_coord(m, d, &m->element[idx[1]], across), cg = mass > 0 ? mc / mass : 0.0;
       share[0] = F * (c2 - cg) / (c2 - c1);
       share[1] = F * (cg - c1) / (c2 - c1);
+      /* the servo's yaw moment M_z through the x pair: forces along x at y = c1 < c2 give
+       * M_z = −c1 ΔF1 − c2 ΔF2, so ΔF1 = +M_z/(c2 − c1), ΔF2 = −M_z/(c2 − c1) */
+      if (axis == 0 && m->servo.mode != NS_SERVO_NONE) {
+        double dF = d->servo_u[NS_SERVO_THZ] / (c2 - c1);
+        share[0] += dF;
+        share[1] -= dF;
+      }
     }
     for (int j = 0; j < (n < 2 ? n : 2); j++) {
       const ns_actuator_params* a = m->element[idx[j]].p;
-      d->act_force[idx[j]] = share[j] / a->dir[axis];
+      double f = share[j] / a->dir[axis];
+      /* per-motor force limit: saturation of the total force */
+      if (a->limit_N > 0) f = f > a->limit_N ? a->limit_N : (f < -a->limit_N ? -a->limit_N : f);
+      d->act_force[idx[j]] = f;
     }
   }
 }

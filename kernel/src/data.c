@@ -6,6 +6,7 @@
 
 #include "ns_elements.h"
 #include "ns_element.h"
+#include "ns_sim.h"
 
 ns_data* ns_data_create(const ns_model* m)
 {
@@ -19,7 +20,10 @@ ns_data* ns_data_create(const ns_model* m)
   d->moment = calloc(3 * nb, sizeof(double));
   d->act_force = calloc(ne, sizeof(double));
   d->magnitude = calloc(ne, sizeof(double));
-  if (!d->bs || !d->force || !d->moment || !d->act_force || !d->magnitude) {
+  if (m->servo.mode != NS_SERVO_NONE && m->servo.source == NS_SERVO_MEAS_IFM)
+    d->servo_ML = calloc((size_t)(m->nchannel > 0 ? m->nchannel : 1), sizeof(double));
+  if (!d->bs || !d->force || !d->moment || !d->act_force || !d->magnitude ||
+      (m->servo.mode != NS_SERVO_NONE && m->servo.source == NS_SERVO_MEAS_IFM && !d->servo_ML)) {
     ns_data_free(d);
     return NULL;
   }
@@ -36,6 +40,7 @@ void ns_data_free(ns_data* d)
   free(d->moment);
   free(d->act_force);
   free(d->magnitude);
+  free(d->servo_ML);
   free(d);
 }
 
@@ -172,6 +177,11 @@ int ns_rhs(ns_data* d, double t, const double* x, double* xdot)
 {
   const ns_model* m = d->m;
   ns_data_set_state(d, t, x);
+  if (m->servo.mode == NS_SERVO_CONTINUOUS) {
+    /* the controller's command and its states' rates, before the forces */
+    int sc = ns_servo_continuous(m, d, x + m->servo.state0, xdot + m->servo.state0);
+    if (sc) return sc == NS_ENONFINITE ? 1 : -1;
+  }
   int rc = ns_data_forces(d);
   if (rc == NS_ENONFINITE) return 1;
   if (rc) return -1;
@@ -197,8 +207,9 @@ int ns_rhs(ns_data* d, double t, const double* x, double* xdot)
   }
   for (int j = 0; j < m->nstate; j++)
     if (!isfinite(xdot[j])) {
-      ns_error_set(&d->err, NS_ENONFINITE, ns_model_body_name(m, j / NS_BODY_STATES), t,
-                   "non-finite derivative of body '%s' at t = %.9g s", ns_model_body_name(m, j / NS_BODY_STATES), t);
+      const char* who = j < NS_BODY_STATES * m->nbody ? ns_model_body_name(m, j / NS_BODY_STATES) : "servo";
+      ns_error_set(&d->err, NS_ENONFINITE, who, t, "non-finite derivative of %s '%s' at t = %.9g s",
+                   j < NS_BODY_STATES * m->nbody ? "body" : "controller", who, t);
       return 1;
     }
   return 0;

@@ -82,6 +82,7 @@ int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep)
     for (int k = 0; k < 6; k++)
       if (!held[6 * i + k]) map[n++] = NS_BODY_STATES * i + k;
   memset(x, 0, (size_t)m->nstate * sizeof(double));
+  memset(d->servo_u, 0, sizeof d->servo_u); /* axes held by the motors, no feedback */
   d->equilibrium = 1;
   eq_ctx c = {m, d, n, map, x, xd};
 
@@ -147,6 +148,8 @@ int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep)
       break;
     }
   }
+  /* servo: integrators zero, derivative filters at the error (no kick at t = 0) */
+  if (!rc && m->servo.mode == NS_SERVO_CONTINUOUS) rc = ns_servo_start(m, d, x + m->servo.state0);
   if (!rc && !(rep->residual_N <= 1e3 * m->settings.eq_ftol_N))
     rc = ns_error_set(&d->err, NS_ESOLVER, "equilibrium", 0.0,
                       "static equilibrium did not converge: residual %.3g N after %ld iterations", rep->residual_N,

@@ -224,6 +224,7 @@ int ns_model_compile(ns_model* m, ns_error* err)
     if (e->ops->prepare && (rc = e->ops->prepare(m, e, err))) return rc;
   }
   m->nstate = NS_BODY_STATES * m->nbody;
+  if ((rc = ns_model_compile_servo(m, err))) return rc;
   m->compiled = 1;
   return NS_OK;
 }

@@ -61,9 +61,12 @@ static int root_cb(sunrealtype t, N_Vector y, sunrealtype* g, void* user)
   return 0;
 }
 
-/* typical magnitude of each state kind, for difference increments */
-static double typical(int j)
+/* typical magnitude of each state kind, for difference increments (the
+ * servo's controller states, after the bodies', are nm-scale errors and their
+ * integrals) */
+static double typical(const ns_model* m, int j)
 {
+  if (j >= NS_BODY_STATES * m->nbody) return 1e-9;
   int k = j % NS_BODY_STATES;
   return k < 6 ? 1e-6 : 1e-4;
 }
@@ -72,22 +75,22 @@ static double typical(int j)
  * a column costs one evaluation); calls put(col, f1 - f0 scaled) */
 static int fd_jacobian(run_ctx* c, double t, const double* x, const double* fx, SUNMatrix J, int sparse)
 {
-  const int n = c->n, nb = c->m->nbody;
+  const int n = c->n, nb = c->m->nbody, nbs = NS_BODY_STATES * nb;
   memcpy(c->xp, x, (size_t)n * sizeof(double));
   sunindextype* colptr = sparse ? SUNSparseMatrix_IndexPointers(J) : NULL;
   sunindextype* rowval = sparse ? SUNSparseMatrix_IndexValues(J) : NULL;
   sunrealtype* val = sparse ? SUNSparseMatrix_Data(J) : NULL;
   sunindextype nz = 0;
   for (int j = 0; j < n; j++) {
-    double dx = 1.4901161193847656e-08 * fmax(fabs(x[j]), typical(j));
+    double dx = 1.4901161193847656e-08 * fmax(fabs(x[j]), typical(c->m, j));
     c->xp[j] = x[j] + dx;
     int rc = ns_rhs(c->d, t, c->xp, c->f1);
     c->xp[j] = x[j];
     if (rc) return rc;
-    int bj = j / NS_BODY_STATES;
+    int bj = j < nbs ? j / NS_BODY_STATES : -1; /* -1: a controller state reaches every body */
     if (sparse) colptr[j] = nz;
     for (int bi = 0; bi < nb; bi++) {
-      if (!c->conn[bi * nb + bj]) continue;
+      if (bj >= 0 && !c->conn[bi * nb + bj]) continue;
       for (int k = 0; k < NS_BODY_STATES; k++) {
         int i = NS_BODY_STATES * bi + k;
         double v = (c->f1[i] - fx[i]) / dx;
@@ -97,6 +100,16 @@ static int fd_jacobian(run_ctx* c, double t, const double* x, const double* fx, 
         } else {
           SM_ELEMENT_D(J, i, j) = v;
         }
+      }
+    }
+    /* the controller's rows depend on every state */
+    for (int i = nbs; i < n; i++) {
+      double v = (c->f1[i] - fx[i]) / dx;
+      if (sparse) {
+        rowval[nz] = i;
+        val[nz++] = v;
+      } else {
+        SM_ELEMENT_D(J, i, j) = v;
       }
     }
   }
@@ -137,8 +150,11 @@ ns_recording* ns_recording_create(const ns_model* m)
   r->ML = malloc((r->nchannel ? (size_t)r->nchannel : 1) * N * sizeof(double));
   r->meas = malloc((r->nmeas ? (size_t)r->nmeas : 1) * N * sizeof(double));
   r->em = malloc((r->nmeas ? (size_t)r->nmeas : 1) * N * sizeof(double));
+  r->nservo = m->servo.mode != NS_SERVO_NONE ? NS_SERVO_AXES : 0;
+  r->u = malloc((r->nservo ? (size_t)r->nservo : 1) * N * sizeof(double));
+  r->te = malloc((r->nservo ? (size_t)r->nservo : 1) * N * sizeof(double));
   if (!r->t || !r->phase || !r->s || !r->e || !r->act || !r->state || !r->act_element || !r->ML || !r->meas ||
-      !r->em) {
+      !r->em || !r->u || !r->te) {
     ns_recording_free(r);
     return NULL;
   }
@@ -152,7 +168,7 @@ void ns_recording_free(ns_recording* r)
 {
   if (!r) return;
   free(r->t), free(r->phase), free(r->s), free(r->e), free(r->act), free(r->state), free(r->act_element);
-  free(r->ML), free(r->meas), free(r->em);
+  free(r->ML), free(r->meas), free(r->em), free(r->u), free(r->te);
   free(r);
 }
 
@@ -167,6 +183,15 @@ static int record(const ns_model* m, ns_data* d, ns_recording* r, double t, cons
 {
   int i = r->n;
   ns_data_set_state(d, t, x);
+  if (m->servo.mode != NS_SERVO_NONE) {
+    /* the command in force at t (continuous: from the states; sampled: the
+     * held one), the error measured now, and the divergence check */
+    int rc = m->servo.mode == NS_SERVO_CONTINUOUS ? ns_servo_continuous(m, d, x + m->servo.state0, NULL)
+                                                  : ns_servo_error(m, d, d->servo_e);
+    if (rc || (rc = ns_servo_check(m, d, d->servo_e))) return rc;
+    memcpy(r->u + NS_SERVO_AXES * i, d->servo_u, sizeof d->servo_u);
+    memcpy(r->te + NS_SERVO_AXES * i, d->servo_e, sizeof d->servo_e);
+  }
   ns_assign_forces(m, d);
   r->t[i] = t;
   r->phase[i] = (unsigned char)ns_trajectory_phase(&m->traj, t);
@@ -246,6 +271,8 @@ static int integ_init(integ* g, run_ctx* c, SUNContext ctx, N_Vector y, N_Vector
       long nnz = 0;
       for (int i = 0; i < m->nbody * m->nbody; i++) nnz += c->conn[i];
       nnz *= NS_BODY_STATES * NS_BODY_STATES;
+      int nbs = NS_BODY_STATES * m->nbody;
+      nnz += (long)(n - nbs) * n + (long)nbs * (n - nbs); /* controller columns and rows */
       *call = "SUNSparseMatrix";
       if (!(g->J = SUNSparseMatrix(n, n, nnz, CSC_MAT, ctx))) return -1;
       *call = "SUNLinSol_KLU";
@@ -414,6 +441,8 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
     int a = m->element[k].a, b = m->element[k].b;
     if (a >= 0 && b >= 0) c.conn[a * nb + b] = c.conn[b * nb + a] = 1;
   }
+  /* feedback joins the measured bodies to the driven ones: a dense pattern */
+  if (m->servo.mode == NS_SERVO_CONTINUOUS) memset(c.conn, 1, (size_t)nb * (size_t)nb);
   call = "SUNContext_Create";
   if ((flag = SUNContext_Create(NULL, &ctx))) goto sunfail;
   call = "N_VNew_Serial";
@@ -425,7 +454,16 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
     double* a = N_VGetArrayPointer(atol);
     const ns_settings* s = &m->settings;
     const double kinds[4] = {s->atol_pos_m, s->atol_ang_rad, s->atol_vel_mps, s->atol_omega_radps};
-    for (int j = 0; j < n; j++) a[j] = kinds[(j % NS_BODY_STATES) / 3];
+    for (int j = 0; j < NS_BODY_STATES * nb; j++) a[j] = kinds[(j % NS_BODY_STATES) / 3];
+    /* controller states: the filter state is an error (m or rad), the
+     * integrator's weight in u is ki/kp times the error's */
+    for (int j = NS_BODY_STATES * nb; j < n; j++) {
+      int ax = (j - m->servo.state0) / NS_SERVO_STATES, integ_state = (j - m->servo.state0) % NS_SERVO_STATES == 0;
+      const ns_servo_axis* sa = &m->servo.axis[ax];
+      double scale = ax == NS_SERVO_THZ ? s->atol_ang_rad : s->atol_pos_m;
+      double wi = sa->kp > 0 ? sa->ki / sa->kp : 0.0;
+      a[j] = integ_state && wi > 1.0 ? scale / wi : scale;
+    }
   }
   if ((flag = integ_init(&g, &c, ctx, y, atol, &call))) goto sunfail;
   if (c.nroot) {
@@ -436,30 +474,49 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   const double* bp;
   int nbp = ns_trajectory_breakpoints(&m->traj, &bp), ib = 0;
   while (ib < nbp && bp[ib] <= 0.0) ib++;
+  /* sampled servo: controller updates at js / rate are stop times too */
+  const int sampled = m->servo.mode == NS_SERVO_SAMPLED;
+  const double Tend = ns_trajectory_duration(&m->traj), srate = sampled ? m->servo.rate_hz : 0.0;
+  long js = 1, nsv = sampled ? (long)floor(Tend * srate * (1 + 1e-12)) : 0;
+#define NEXT_EVENT() fmin(ib < nbp ? bp[ib] : INFINITY, js <= nsv ? (double)js / srate : INFINITY)
   double t = 0.0;
+  if (m->servo.mode != NS_SERVO_NONE) {
+    ns_data_set_state(d, 0.0, x0);
+    if ((rc = ns_servo_start(m, d, NULL))) goto done;
+    if (sampled && (rc = ns_servo_sample(m, d))) goto done;
+  }
   if ((rc = record(m, d, rec, 0.0, x0))) goto done;
-  if (ib < nbp && (flag = integ_stop(&g, bp[ib]))) { call = "SetStopTime"; goto sunfail; }
+  if (NEXT_EVENT() < INFINITY && (flag = integ_stop(&g, NEXT_EVENT()))) { call = "SetStopTime"; goto sunfail; }
   for (int k = 1; k < ncap; k++) {
     double tk = k / fs;
     if (d->cancel && *d->cancel) {
       rc = ns_error_set(&d->err, NS_ECANCEL, "transient", t, "run cancelled at t = %.6f s", t);
       goto done;
     }
-    /* pass every breakpoint before this sample: stop there and restart */
-    while (ib < nbp && bp[ib] <= tk) {
-      if (bp[ib] > t + 1e-12 * fmax(1.0, fabs(t))) {
+    /* pass every event (breakpoint, servo sample) before this sample: stop there and restart */
+    for (double ev; (ev = NEXT_EVENT()) <= tk;) {
+      const double eps = 1e-12 * fmax(1.0, fabs(ev));
+      if (ev > t + 1e-12 * fmax(1.0, fabs(t))) {
         call = "advance";
-        flag = integ_advance(&g, bp[ib], y, &t);
+        flag = integ_advance(&g, ev, y, &t);
         if (flag == CV_ROOT_RETURN) goto root;
         if (flag < 0) goto sunfail;
-        t = bp[ib];
+        t = ev;
       }
-      if (ib + 1 < nbp) {
+      int is_b = ib < nbp && bp[ib] <= ev + eps, restart = 0;
+      if (is_b) restart = ib + 1 < nbp, ib++;
+      if (js <= nsv && (double)js / srate <= ev + eps) {
+        /* the controller's update: the command jumps, the integrator restarts */
+        ns_data_set_state(d, t, N_VGetArrayPointer(y));
+        if ((rc = ns_servo_sample(m, d))) goto done;
+        js++;
+        restart = 1;
+      }
+      if (restart) {
         integ_stats(&g, &base, &base, c.nroot);
         if ((flag = integ_reinit(&g, t, y))) { call = "ReInit"; goto sunfail; }
       }
-      ib++;
-      if (ib < nbp && (flag = integ_stop(&g, bp[ib]))) { call = "SetStopTime"; goto sunfail; }
+      if (NEXT_EVENT() < INFINITY && (flag = integ_stop(&g, NEXT_EVENT()))) { call = "SetStopTime"; goto sunfail; }
     }
     if (tk > t + 1e-12 * fmax(1.0, fabs(t))) { /* a sample on a breakpoint takes the state there */
       call = "advance";
@@ -467,7 +524,8 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
        * every sample instead */
       if (g.kind == NS_ERK && (flag = integ_stop(&g, tk))) { call = "SetStopTime"; goto sunfail; }
       flag = integ_advance(&g, tk, y, &t);
-      if (g.kind == NS_ERK && ib < nbp && flag >= 0 && flag != CV_ROOT_RETURN && integ_stop(&g, bp[ib])) {
+      if (g.kind == NS_ERK && NEXT_EVENT() < INFINITY && flag >= 0 && flag != CV_ROOT_RETURN &&
+          integ_stop(&g, NEXT_EVENT())) {
         call = "SetStopTime";
         goto sunfail;
       }
@@ -476,6 +534,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
     }
     if ((rc = record(m, d, rec, tk, N_VGetArrayPointer(y)))) goto done;
   }
+#undef NEXT_EVENT
   goto done;
 
 root:

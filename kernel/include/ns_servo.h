@@ -1,0 +1,61 @@
+/* Servo control (MODEL.md §4.5, docs/SERVO.md): a PID with a filtered
+ * derivative per controlled axis (x, y, θz) on e = reference − measured, its
+ * command added to the ideal-joint feedforward and shared among the motors;
+ * continuous (controller states in the ODE) or sampled (zero-order hold). */
+#ifndef NS_SERVO_H
+#define NS_SERVO_H
+
+#include "ns_error.h"
+
+enum { NS_SERVO_X = 0, NS_SERVO_Y = 1, NS_SERVO_THZ = 2, NS_SERVO_AXES = 3 };
+
+typedef enum {
+  NS_SERVO_NONE = 0,   /* open loop (the default): no controller, no extra states */
+  NS_SERVO_CONTINUOUS, /* controller states appended to the ODE state */
+  NS_SERVO_SAMPLED     /* discrete controller at rate_hz, command held between samples */
+} ns_servo_mode;
+
+typedef enum {
+  NS_SERVO_MEAS_IFM = 0, /* the displacement solver's result from the interferometer readings */
+  NS_SERVO_MEAS_TRUE     /* the true operating-point pose in the metrology frame */
+} ns_servo_source;
+
+#define NS_SERVO_STATES 2 /* per axis, continuous mode: ∫e dt, derivative-filter state */
+
+/* One controlled axis. Units: x, y in m and N; θz in rad and N·m. The control
+ * law is u = kp e + ki ∫e dt + kd ė_f with ė_f = s/(τ s + 1) e. */
+typedef struct ns_servo_axis {
+  int on;
+  double bandwidth_hz;     /* > 0: gains from the rule (ns_servo_design); 0: kp..tau_s as given */
+  double phase_margin_rad; /* rule: phase margin at the crossover */
+  double integrator_ratio; /* rule: crossover / integrator corner frequency (β) */
+  double kp, ki, kd, tau_s; /* the gains (designed at compile time when bandwidth_hz > 0) */
+  double bound;            /* |e| above this stops the run ("servo unstable"); m or rad */
+  double plant;            /* rigid-body mass (kg) or yaw inertia (kg·m²), filled at compile */
+  int meas_row;            /* row of the solver's result used as "measured" (ifm source) */
+} ns_servo_axis;
+
+typedef struct ns_servo {
+  ns_servo_mode mode;
+  ns_servo_source source;
+  double rate_hz;          /* sampled mode: controller rate, ≤ the sample rate */
+  ns_servo_axis axis[NS_SERVO_AXES];
+  int state0;              /* continuous: index of axis 0's first controller state */
+  double s0[2];            /* trajectory at t = 0 (the nominal pose's reference) */
+} ns_servo;
+
+/* Short name of axis i: "x", "y", "θz". */
+const char* ns_servo_axis_name(int i);
+
+/* The gain rule for a rigid body 1/(plant·s²): a lead-lag PID whose crossover
+ * is ω_c = 2π·bandwidth_hz with phase margin pm_rad. In series form
+ * C(s) = K (1 + ω_i/s) (1 + s/ω_z)/(1 + s/ω_p) with ω_i = ω_c/β, ω_z = ω_c/√α,
+ * ω_p = ω_c √α, sin φ = (α − 1)/(α + 1) for φ = pm + atan(1/β) (the lead's
+ * peak phase makes up the margin and the integrator's lag at ω_c), and K such
+ * that |C P|(jω_c) = 1; converted exactly to the parallel gains kp, ki, kd and
+ * the filter time constant τ = 1/ω_p. Pure. Returns NS_OK, or NS_EINVAL with
+ * err filled for a non-positive input or φ ≥ 90°. */
+int ns_servo_design(double plant, double bandwidth_hz, double pm_rad, double beta, double* kp, double* ki,
+                    double* kd, double* tau_s, ns_error* err);
+
+#endif

@@ -1,0 +1,242 @@
+/* Servo control (MODEL.md §4.5, docs/SERVO.md): the gain rule, the compile-time
+ * checks, the measurement, and the continuous and sampled PID laws. */
+#include <stdlib.h>
+#include <string.h>
+
+#include "ns_elements.h"
+#include "ns_sim.h"
+
+const char* ns_servo_axis_name(int i)
+{
+  static const char* const names[NS_SERVO_AXES] = {"x", "y", "θz"};
+  return i >= 0 && i < NS_SERVO_AXES ? names[i] : "?";
+}
+
+int ns_servo_design(double plant, double bandwidth_hz, double pm_rad, double beta, double* kp, double* ki,
+                    double* kd, double* tau_s, ns_error* err)
+{
+  if (!(plant > 0) || !(bandwidth_hz > 0) || !(pm_rad > 0) || !(beta > 0) || !isfinite(plant) ||
+      !isfinite(bandwidth_hz) || !isfinite(beta))
+    return ns_error_set(err, NS_EINVAL, "servo", NAN,
+                        "servo gain rule: plant, bandwidth, phase margin and integrator ratio must be positive");
+  double phi = pm_rad + atan(1.0 / beta);
+  if (!(phi < 0.5 * NS_PI - 1e-3))
+    return ns_error_set(err, NS_EINVAL, "servo", NAN,
+                        "servo gain rule: phase margin %.1f° plus the integrator's lag %.1f° needs a lead of 90° or more",
+                        pm_rad * 180 / NS_PI, atan(1.0 / beta) * 180 / NS_PI);
+  double wc = 2 * NS_PI * bandwidth_hz, sa = sin(phi), alpha = (1 + sa) / (1 - sa);
+  double wi = wc / beta, wz = wc / sqrt(alpha), wp = wc * sqrt(alpha);
+  /* |1 + ω_i/jω_c| = √(1 + 1/β²), |lead(jω_c)| = √α, |P(jω_c)| = 1/(m ω_c²) */
+  double K = plant * wc * wc / (sqrt(alpha) * sqrt(1 + 1 / (beta * beta)));
+  double tau = 1 / wp;
+  /* series → parallel: numerator K (s + ω_i)(1 + s/ω_z) over s (1 + τ s) */
+  *ki = K * wi;
+  *kp = K * (1 + wi / wz - wi / wp);
+  *kd = K / wz - *kp * tau;
+  *tau_s = tau;
+  return NS_OK;
+}
+
+/* assigned actuators along motion axis a (0 = x, 1 = y) */
+static int count_motors(const ns_model* m, int a)
+{
+  int n = 0;
+  for (int k = 0; k < m->nelement; k++) {
+    const ns_element* e = &m->element[k];
+    if (e->ops != &ns_actuator_ops) continue;
+    const ns_actuator_params* p = e->p;
+    if (p->source == NS_ACT_ASSIGN && p->axis == a) n++;
+  }
+  return n;
+}
+
+/* rigid-body mass moved along axis a, or (a = 2) the x group's yaw inertia
+ * about its nominal CoM */
+static double plant_of(const ns_model* m, int a)
+{
+  int mask = a == NS_SERVO_Y ? NS_RIDES_Y : NS_RIDES_X;
+  double mass = 0, c[2] = {0, 0};
+  for (int i = 0; i < m->nbody; i++) {
+    const ns_body* b = &m->body[i];
+    if (!(b->rides & mask)) continue;
+    mass += b->mass_kg;
+    c[0] += b->mass_kg * b->r0[0];
+    c[1] += b->mass_kg * b->r0[1];
+  }
+  if (a != NS_SERVO_THZ || !(mass > 0)) return mass;
+  c[0] /= mass, c[1] /= mass;
+  double J = 0;
+  for (int i = 0; i < m->nbody; i++) {
+    const ns_body* b = &m->body[i];
+    if (!(b->rides & mask)) continue;
+    double dx = b->r0[0] - c[0], dy = b->r0[1] - c[1];
+    J += b->J[8] + b->mass_kg * (dx * dx + dy * dy);
+  }
+  return J;
+}
+
+int ns_model_compile_servo(ns_model* m, ns_error* err)
+{
+  ns_servo* sv = &m->servo;
+  if (sv->mode == NS_SERVO_NONE) return NS_OK;
+  if (sv->mode != NS_SERVO_CONTINUOUS && sv->mode != NS_SERVO_SAMPLED)
+    return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo: unknown mode %d", (int)sv->mode);
+  if (m->op_marker < 0)
+    return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo: the model has no operating point to control");
+  if (sv->mode == NS_SERVO_SAMPLED) {
+    if (!(sv->rate_hz > 0) || !isfinite(sv->rate_hz))
+      return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo: the sampled controller needs a positive rate");
+    if (sv->rate_hz > m->settings.sample_rate_hz * (1 + 1e-12))
+      return ns_error_set(err, NS_EINVAL, "servo", NAN,
+                          "servo: rate %g Hz is above the sample rate %g Hz (the interferometer data rate); "
+                          "lower the servo rate or raise solver.sample_rate",
+                          sv->rate_hz, m->settings.sample_rate_hz);
+  }
+  int non = 0;
+  for (int a = 0; a < NS_SERVO_AXES; a++) {
+    ns_servo_axis* x = &sv->axis[a];
+    if (!x->on) continue;
+    non++;
+    const char* an = ns_servo_axis_name(a);
+    /* motors: x and y need one along their axis, θz the pair of x motors */
+    int nm = count_motors(m, a == NS_SERVO_Y ? 1 : 0);
+    if (a != NS_SERVO_THZ && nm == 0)
+      return ns_error_set(err, NS_EINVAL, "servo", NAN,
+                          "servo on axis %s: the model has no motor along %s (an actuator with source 'assign')", an,
+                          an);
+    if (a == NS_SERVO_THZ && nm != 2)
+      return ns_error_set(err, NS_EINVAL, "servo", NAN,
+                          "servo on axis θz: the yaw moment is the difference of two x motors, the model has %d", nm);
+    /* the measurement */
+    x->meas_row = -1;
+    if (sv->source == NS_SERVO_MEAS_IFM) {
+      int dof = a == NS_SERVO_THZ ? 5 : a;
+      for (int r = 0; m->solver.n && r < m->solver.disp.n_dof; r++)
+        if (m->solver.disp.dof[r] == dof) x->meas_row = r;
+      if (x->meas_row < 0)
+        return ns_error_set(err, NS_EINVAL, "servo", NAN,
+                            "servo on axis %s measured by the interferometers: the displacement solver does not "
+                            "measure %s (use measured = true_pose, or add the channels)",
+                            an, an);
+    }
+    x->plant = plant_of(m, a);
+    if (x->bandwidth_hz > 0) {
+      ns_error e;
+      if (ns_servo_design(x->plant, x->bandwidth_hz, x->phase_margin_rad, x->integrator_ratio, &x->kp, &x->ki,
+                          &x->kd, &x->tau_s, &e))
+        return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo on axis %s: %s", an, e.msg);
+    }
+    if (!isfinite(x->kp) || !isfinite(x->ki) || !isfinite(x->kd) || !isfinite(x->tau_s) || x->tau_s < 0)
+      return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo on axis %s: gains must be finite and τ ≥ 0", an);
+    if (x->kd != 0 && !(x->tau_s > 0))
+      return ns_error_set(err, NS_EINVAL, "servo", NAN,
+                          "servo on axis %s: a derivative gain needs a filter time constant τ > 0", an);
+    if (!(x->bound > 0)) x->bound = a == NS_SERVO_THZ ? 1e-3 : 1e-4;
+  }
+  if (non == 0) return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo: no axis is controlled");
+  double sd[2], sdd[2];
+  ns_trajectory_eval(&m->traj, 0.0, sv->s0, sd, sdd);
+  sv->state0 = m->nstate;
+  if (sv->mode == NS_SERVO_CONTINUOUS) m->nstate += NS_SERVO_STATES * NS_SERVO_AXES;
+  return NS_OK;
+}
+
+int ns_servo_error(const ns_model* m, ns_data* d, double e[3])
+{
+  const ns_servo* sv = &m->servo;
+  if (sv->source == NS_SERVO_MEAS_TRUE) {
+    double me[6];
+    ns_motion_errors(m, d, me);
+    e[0] = -me[0], e[1] = -me[1], e[2] = -me[5];
+    return NS_OK;
+  }
+  double mv[6];
+  int rc = ns_sensors_read(m, d, d->servo_ML, mv, NULL);
+  if (rc) return rc;
+  for (int a = 0; a < NS_SERVO_AXES; a++) {
+    int r = sv->axis[a].meas_row;
+    double ref = a < 2 ? d->s[a] - sv->s0[a] : 0.0;
+    e[a] = r >= 0 ? ref - mv[r] : 0.0;
+  }
+  return NS_OK;
+}
+
+int ns_servo_continuous(const ns_model* m, ns_data* d, const double* xs, double* xsdot)
+{
+  double e[3];
+  int rc = ns_servo_error(m, d, e);
+  if (rc) return rc;
+  for (int a = 0; a < NS_SERVO_AXES; a++) {
+    const ns_servo_axis* x = &m->servo.axis[a];
+    const double z = xs[NS_SERVO_STATES * a], w = xs[NS_SERVO_STATES * a + 1];
+    double de = x->tau_s > 0 ? (e[a] - w) / x->tau_s : 0.0;
+    d->servo_e[a] = e[a];
+    d->servo_u[a] = x->on ? x->kp * e[a] + x->ki * z + x->kd * de : 0.0;
+    if (xsdot) {
+      xsdot[NS_SERVO_STATES * a] = x->on ? e[a] : 0.0;
+      xsdot[NS_SERVO_STATES * a + 1] = x->on ? de : 0.0;
+    }
+  }
+  return NS_OK;
+}
+
+int ns_servo_sample(const ns_model* m, ns_data* d)
+{
+  double e[3];
+  int rc = ns_servo_error(m, d, e);
+  if (rc) return rc;
+  const double T = 1.0 / m->servo.rate_hz;
+  for (int a = 0; a < NS_SERVO_AXES; a++) {
+    const ns_servo_axis* x = &m->servo.axis[a];
+    d->servo_e[a] = e[a];
+    if (!x->on) {
+      d->servo_u[a] = 0.0;
+      continue;
+    }
+    /* backward Euler: ∫e gains T e_k, the filter w_k = (w_{k−1} + (T/τ) e_k)/(1 + T/τ) */
+    d->servo_z[a] += T * e[a];
+    double de = 0.0;
+    if (x->tau_s > 0) {
+      double r = T / x->tau_s;
+      d->servo_w[a] = (d->servo_w[a] + r * e[a]) / (1 + r);
+      de = (e[a] - d->servo_w[a]) / x->tau_s;
+    }
+    d->servo_u[a] = x->kp * e[a] + x->ki * d->servo_z[a] + x->kd * de;
+  }
+  return NS_OK;
+}
+
+int ns_servo_start(const ns_model* m, ns_data* d, double* xs)
+{
+  double e[3];
+  int rc = ns_servo_error(m, d, e);
+  if (rc) return rc;
+  for (int a = 0; a < NS_SERVO_AXES; a++) {
+    d->servo_z[a] = 0.0;
+    d->servo_w[a] = e[a];
+    d->servo_e[a] = e[a];
+    d->servo_u[a] = 0.0;
+    if (xs) {
+      xs[NS_SERVO_STATES * a] = 0.0;
+      xs[NS_SERVO_STATES * a + 1] = m->servo.axis[a].on ? e[a] : 0.0;
+    }
+  }
+  return NS_OK;
+}
+
+int ns_servo_check(const ns_model* m, ns_data* d, const double e[3])
+{
+  for (int a = 0; a < NS_SERVO_AXES; a++) {
+    const ns_servo_axis* x = &m->servo.axis[a];
+    if (!x->on) continue;
+    if (!(fabs(e[a]) <= x->bound)) {
+      int ang = a == NS_SERVO_THZ;
+      return ns_error_set(&d->err, NS_ESOLVER, "servo", d->t,
+                          "servo unstable on axis %s at t = %.6f s: |e| = %.3g %s exceeds the divergence bound %.3g %s "
+                          "(kp %.4g, ki %.4g, kd %.4g, τ %.3g s)",
+                          ns_servo_axis_name(a), d->t, fabs(e[a]) * (ang ? 1e6 : 1e6), ang ? "µrad" : "µm",
+                          x->bound * 1e6, ang ? "µrad" : "µm", x->kp, x->ki, x->kd, x->tau_s);
+    }
+  }
+  return NS_OK;
+}
