@@ -168,7 +168,7 @@ r:figure(plot.bars(cases, ctx.dir .. "/bars_dx_fy.png", { title = "S1: phase max
 r:section "Data"
 r:para "- `trend.csv`: every trend cell with its relative change and the metric values in the stated direction."
 for _, row in ipairs(rows) do
-  r:para("- `sweeps/%s/results.csv`: every metric of every case of the %s sweep (SI units); `cases/*.json` the full results.",
+  r:para("- `sweeps/%s.csv`: every metric of every case of the %s sweep (SI units); `sweeps/cases/*.json` the full results.",
     row.path, row.name)
 end
 study.finish(ctx, r)

@@ -118,6 +118,6 @@ for _, name in ipairs(schemes) do
       pe.std * 1e9, pe0 and pe0.mean * 1e9 or 0)
   end
 end
-r:para("- `%s`: Table 6 for every signal (nm or nrad); `sweeps/<scheme>/results.csv`: every metric of each run.",
+r:para("- `%s`: Table 6 for every signal (nm or nrad); `sweeps/<scheme>.csv`: every metric of each run.",
   study.write(ctx, "table6.csv", table.concat(csv, "\n") .. "\n"))
 study.finish(ctx, r)

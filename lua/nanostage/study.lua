@@ -178,9 +178,10 @@ function M.fmt(v, signal)
   return ("%.4g %s"):format(v * s, u)
 end
 
--- the sweep options of a study: its directory under the report, workers, progress
+-- the sweep options of a study: one case directory under the report (so
+-- identical cases of different sweeps run once), a CSV per sweep, workers
 function M.sweep_opts(ctx, name, extra)
-  local o = { dir = ctx.dir .. "/sweeps/" .. name, workers = ctx.workers, name = ctx.id .. " " .. name }
+  local o = { dir = ctx.dir .. "/sweeps", csv = name .. ".csv", workers = ctx.workers, name = ctx.id .. " " .. name }
   for k, v in pairs(extra or {}) do o[k] = v end
   return o
 end

@@ -114,11 +114,16 @@ local function progress(state, final)
   io.stderr:flush()
 end
 
--- the hash that identifies a case's computation
+-- the hash that identifies a case's computation, and the SI values it sets
 local function case_hash(stage, case, opts)
   local s = stage:copy()
-  for _, kv in ipairs(case.set) do s:set(kv[1], kv[2]) end
-  return core.hash(json.encode {
+  local si = {}
+  for _, kv in ipairs(case.set) do
+    s:set(kv[1], kv[2])
+    local v = s:get(kv[1])
+    if type(v) == "number" then si[kv[1]] = v end
+  end
+  return si, core.hash(json.encode {
     model = s:description(), simulate = opts.simulate or {}, metrics = opts.metrics or {},
     series = opts.series or false, points = opts.series_points or 1500, tag = opts.tag or "",
   })
@@ -143,6 +148,8 @@ end
 --   progress   show the progress line (default: stderr is a terminal)
 --   stop_after stop (as if interrupted) after this many newly computed cases
 --   name       the label of the progress line
+--   csv        the CSV's file name in dir (default results.csv); sweeps that
+--              share a directory share its finished cases
 -- result = {dir, csv, cases = {case results in the order given}, failed =
 -- {{label, message}}, computed = n, reused = n, interrupted = bool}. Cases
 -- with identical models run once. Raises when a case fails (after the other
@@ -156,10 +163,10 @@ function M.run(stage, cases, opts)
   if not lock then fail(("sweep directory '%s' is in use by another sweep: %s"):format(dir, lerr)) end
 
   -- case ids from their computation's hash; identical cases share one
-  local order, jobs, by_hash = {}, {}, {}
+  local order, jobs, by_hash, sis = {}, {}, {}, {}
   for i, c in ipairs(cases) do
-    local h = case_hash(stage, c, opts)
-    order[i] = h
+    local si, h = case_hash(stage, c, opts)
+    order[i], sis[i] = h, si
     if not by_hash[h] then
       by_hash[h] = { id = h, label = c.label, set = c.set, values = c.values }
       jobs[#jobs + 1] = by_hash[h]
@@ -254,7 +261,7 @@ function M.run(stage, cases, opts)
 
   -- the table, always read back from the case files (so a resumed sweep gives the same one)
   local result = { dir = dir, cases = {}, failed = failed, computed = state.computed, reused = reused,
-                   interrupted = interrupted, csv = dir .. "/results.csv" }
+                   interrupted = interrupted, csv = dir .. "/" .. (opts.csv or "results.csv") }
   local loaded = {}
   for i, c in ipairs(cases) do
     local h = order[i]
@@ -265,7 +272,7 @@ function M.run(stage, cases, opts)
     if loaded[h] then
       local r = {}
       for k, v in pairs(loaded[h]) do r[k] = v end
-      r.label, r.values = c.label, c.values
+      r.label, r.values, r.si = c.label, c.values, sis[i]
       result.cases[#result.cases + 1] = r
     end
   end

@@ -1,0 +1,350 @@
+-- S2 (STUDIES.md; paper §3.2, Figs. 10-16, Tables 2-3): aerostatic bearing
+-- group configurations — a) group centres relative to the CoMs (Table 2),
+-- b) group stiffness (Table 3), c) constant versus nonlinear bearing models,
+-- with preload and film-thickness errors and three nonlinear models of equal
+-- rated stiffness.
+--   nanostage study S2 [--quick] [-o DIR]
+local ns = require "nanostage"
+local study = require "nanostage.study"
+local report = require "nanostage.report"
+local plot = require "nanostage.plot"
+local sweep = require "nanostage.sweep"
+local trend = require "nanostage.trend"
+
+local ctx = study.context "S2"
+local stage = ns.stage "htype_reference"
+local function mmv(list)
+  local out = {}
+  for i, v in ipairs(list) do out[i] = ("%g mm"):format(v) end
+  return out
+end
+local offs = ctx.quick and { 0, 10 } or { -10, -5, 0, 5, 10 }
+
+-- a) the group centres
+local A_ROWS = {}
+for _, p in ipairs { { "|Δx_bbv|", "bb_v.dx" }, { "|Δy_bbv|", "bb_v.dy" }, { "|Δx_bbh|", "bb_h.dx" },
+                     { "|Δz_bbh|", "bb_h.dz" }, { "|Δx_bsv|", "bs_v.dx" }, { "|Δy_bsv|", "bs_v.dy" },
+                     { "|Δx_bsh|", "bs_h.dx" }, { "|Δy_bsh|", "bs_h.dy" }, { "|Δz_bsh|", "bs_h.dz" } } do
+  A_ROWS[#A_ROWS + 1] = { name = p[1], path = p[2], values = mmv(offs) }
+end
+local PAPER2_MD = [[
+| offset ↓ | e_x | e_y | e_θz | e_z | e_θx | e_θy | e_mx | e_my | e_mθz |
+|---|---|---|---|---|---|---|---|---|---|
+| \|Δx_bsv\| | SB↓ | | | SB↓ Scw↓ Sca↓ (Sca minimal near Δx_bsv ≈ 10 mm) | | SB↓ | SB↓ | | SB↓ St↓ |
+| \|Δy_bsv\| | | SB↓ | | SB↓ St↓ | SB↓ | | | SB↓ | SB↓ Sca↓ Scw↓ |
+| \|Δy_bsh\| | | PE↓ | Sca↓ Scw↓ | | | | (Δy_bsh↓) Sca↑ | Sca↓ | |
+| \|Δz_bsh\| | | | | Sca↓ Scw↓ | | Sca↓ | Sca↓ | St↑ | Sca↓ |]]
+local PAPER2 = {
+  ["|Δx_bsv|"] = { e_x = "SB↓", e_z = "SB↓ Scw↓ Sca↓", e_thy = "SB↓", e_mx = "SB↓", e_mthz = "SB↓ St↓" },
+  ["|Δy_bsv|"] = { e_y = "SB↓", e_z = "SB↓ St↓", e_thx = "SB↓", e_my = "SB↓", e_mthz = "SB↓ Sca↓ Scw↓" },
+  ["|Δy_bsh|"] = { e_y = "PE↓", e_thz = "Sca↓ Scw↓", e_mx = "Sca↑", e_my = "Sca↓" },
+  ["|Δz_bsh|"] = { e_z = "Sca↓ Scw↓", e_thy = "Sca↓", e_mx = "Sca↓", e_my = "St↑", e_mthz = "Sca↓" },
+}
+local tA, resA = study.sweep_rows(ctx, stage, A_ROWS, {})
+
+-- b) stiffness: the bearing product of one group (4, 5, 6 bar), ordered by the group's rated pad stiffness
+local bearings = ctx.quick and { "orifice_40mm_5bar", "orifice_40mm_6bar" }
+  or { "orifice_40mm_4bar", "orifice_40mm_5bar", "orifice_40mm_6bar" }
+local function group_k(prefix)
+  return function(case)
+    local s, n = 0, 0
+    for _, p in ipairs(case.equilibrium.pads) do
+      if p.name:sub(1, #prefix) == prefix then s, n = s + p.stiffness, n + 1 end
+    end
+    return n > 0 and s / n or nil
+  end
+end
+local B_ROWS = {
+  { name = "K_bbv", path = "bb_v.bearing", values = bearings, direction = "increasing", value = group_k "AB_bb_v" },
+  { name = "K_bbh", path = "bb_h.bearing", values = bearings, direction = "increasing", value = group_k "AB_bb_h" },
+  { name = "K_bsv", path = "bs_v.bearing", values = bearings, direction = "increasing", value = group_k "AB_bs_v" },
+  { name = "K_bsh", path = "bs_h.bearing", values = bearings, direction = "increasing", value = group_k "AB_bs_h" },
+}
+local PAPER3_MD = [[
+| stiffness ↑ | e_x | e_y | e_θz | e_z | e_θx | e_θy | e_mx | e_my | e_mθz |
+|---|---|---|---|---|---|---|---|---|---|
+| K_bsv | AL↓ | St↓ SB↓ | Scw↓ | St↓ | St↓ SB↓ | Sca↓ Scw↓ SB↓ | Sca↓ Scw↓ SB↓ | St↓ SB↓ | SS↓ SB↓ |
+| K_bsh | AL↓ | PE↓ | SS↓ SB↓ | | | Scw↓ | Scw↓ St↓ | Scw↓ St↓ | |]]
+local PAPER3 = {
+  K_bsv = { e_x = "AL↓", e_y = "St↓ SB↓", e_thz = "Scw↓", e_z = "St↓", e_thx = "St↓ SB↓", e_thy = "Sca↓ Scw↓ SB↓",
+            e_mx = "Sca↓ Scw↓ SB↓", e_my = "St↓ SB↓", e_mthz = "SS↓ SB↓" },
+  K_bsh = { e_x = "AL↓", e_y = "PE↓", e_thz = "SS↓ SB↓", e_thy = "Scw↓", e_mx = "Scw↓ St↓", e_my = "Scw↓ St↓" },
+}
+local resB = {}
+for _, row in ipairs(B_ROWS) do
+  resB[row.name] = sweep.one(stage, row.path, row.values, study.sweep_opts(ctx, row.path))
+  row.cases = resB[row.name].cases
+end
+local tB = trend.table({ cases = B_ROWS[1].cases }, B_ROWS,
+  { groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" } })
+
+-- c) constant vs nonlinear, with preload and film-thickness errors, and the equal-stiffness trio on AB_bs_v
+-- the trio on AB_bs_h, each at its rated gap (library comments: equal rated stiffness 19.05 N/µm)
+local TRIO = {
+  { "A: 4 bar at its stiffness peak", "s2c_orifice_4bar_peak", "8.2593 um" },
+  { "B: 6 bar, falling branch", "s2c_orifice_6bar", "10.8715 um" },
+  { "C: porous 5 bar, falling branch", "s2c_porous_5bar", "8.2407 um" },
+}
+local variants = {
+  { "nonlinear", {} }, { "constant", { ["pads.model"] = "constant" } },
+  { "nonlinear, preload errors", { ["bb_v.preload_error"] = "15 N", ["bs_v.preload_error"] = "15 N" } },
+  { "constant, preload errors", { ["pads.model"] = "constant", ["bb_v.preload_error"] = "15 N", ["bs_v.preload_error"] = "15 N" } },
+  { "nonlinear, AB_bs_h film error", { ["bs_h.gap_error"] = "2 um" } },
+  { "constant, AB_bs_h film error", { ["pads.model"] = "constant", ["bs_h.gap_error"] = "2 um" } },
+}
+for _, tr in ipairs(TRIO) do
+  local set = { ["bs_h.bearing"] = tr[2], ["bs_h.gap"] = tr[3] }
+  variants[#variants + 1] = { tr[1], set }
+  local cset = { ["pads.model"] = "constant" }
+  for k, v in pairs(set) do cset[k] = v end
+  variants[#variants + 1] = { tr[1] .. ", constant", cset }
+end
+local resC = sweep.compare(stage, variants, study.sweep_opts(ctx, "models", { series = true }))
+local C = {}
+for _, c in ipairs(resC.cases) do C[c.label] = c end
+
+-- ---- the report ------------------------------------------------------------
+local r = report.new "S2 Aerostatic bearing group configurations (paper §3.2, Figs. 10-16, Tables 2-3)"
+r:section "Setup"
+r:para("Stage `htype_reference`, scan–step–scan, open loop, base clamped, no flatness error or floor vibration. "
+  .. "a) Each group centre swept alone over %s mm. b) Each group's bearing product over %s (its rated pad "
+  .. "stiffness, from the static equilibrium, orders the sweep). c) `pads.model = nonlinear` against `constant` "
+  .. "(each pad's constant-stiffness equivalent at its rated gap), then with magnet and vacuum preload errors of "
+  .. "+15 N per pad (AB_bb_v, AB_bs_v), with a +2 µm error of the AB_bs_h clearance, and with three nonlinear "
+  .. "AB_bs_h pads of equal rated stiffness 19.05 N/µm (the library's S2c trio, each at its rated film thickness "
+  .. "bs_h.gap = h_r; AB_bs_h is the group our stage's errors run through, see b).%s",
+  table.concat(offs, ", "), table.concat(bearings, ", "), ctx.quick and " Quick mode: two values per sweep." or "")
+r:para "The closed-loop variant waits for the servo (issue 8): not available in this build."
+
+r:section "Trend table"
+r:subsection "Table 2: group centres (a)"
+local totA = study.trend_section(r, tA, "offset", PAPER2_MD, PAPER2)
+r:subsection "Table 3: group stiffness (b)"
+local kr = {}
+for _, row in ipairs(B_ROWS) do
+  local ks = {}
+  for _, c in ipairs(row.cases) do ks[#ks + 1] = ("%s %.1f N/µm"):format(c.values[row.path], row.value(c) * 1e-6) end
+  kr[#kr + 1] = { row.name, table.concat(ks, "; ") }
+end
+r:table({ "group", "rated pad stiffness by bearing" }, kr)
+local totB = study.trend_section(r, tB, "stiffness", PAPER3_MD, PAPER3)
+r:subsection "Constant versus nonlinear models (c)"
+local sig = tA.signals
+local crow = {}
+for _, g in ipairs { "Sca", "Scw", "St", "PE" } do
+  for _, s in ipairs(sig) do
+    local a, b = study.value(C.nonlinear.metrics, s, g, "maxabs"), study.value(C.constant.metrics, s, g, "maxabs")
+    if a and b and math.max(a, b) > 1e-11 then
+      crow[#crow + 1] = { g, study.label(s), study.fmt(a, s), study.fmt(b, s), study.fmt(a - b, s) }
+    end
+  end
+end
+r:table({ "phase", "signal", "nonlinear max|e|", "constant max|e|", "difference" }, crow)
+
+r:section "Findings"
+local function arrows(t, name)
+  for _, row in ipairs(t.rows) do
+    if row.name == name then
+      local n, groups = 0, {}
+      for _, s in ipairs(t.signals) do
+        for _, g in ipairs(t.groups) do
+          local sym = row.cells[s][g].symbol
+          if sym ~= "—" then n = n + 1; groups[g] = (groups[g] or 0) + 1 end
+        end
+      end
+      return n, groups
+    end
+  end
+  return 0, {}
+end
+do
+  local parts, quiet = {}, 0
+  for _, n in ipairs { "|Δx_bbv|", "|Δy_bbv|", "|Δx_bbh|", "|Δz_bbh|", "|Δx_bsh|" } do
+    local k = arrows(tA, n)
+    if k == 0 then quiet = quiet + 1 end
+    parts[#parts + 1] = ("%s %d"):format(n, k)
+  end
+  local why = {}
+  if arrows(tA, "|Δx_bsh|") > 0 then
+    why[#why + 1] = "Δx_bsh moves the slider's CoM off the AB_bs_h group centre and the beam's centre line, so the y "
+      .. "motor's force on the slider and its reaction on the beam (the stator) form a yaw moment F_y·Δx_bsh in every "
+      .. "step, which rings the beam's flexure-yaw mode and the slider's yaw (θz, and x through the Abbe arm)"
+  end
+  if arrows(tA, "|Δx_bbh|") > 0 then
+    why[#why + 1] = "Δx_bbh moves the carrier, and with it the flexure, off the beam's CoM in x, so the flexure's "
+      .. "y reaction during the beam's yaw ringing acts with a lever arm; the beam-carrier yaw mode then couples to x"
+  end
+  r:finding { claim = "Δx_bbv, Δy_bbv, Δx_bbh, Δz_bbh and Δx_bsh have no substantial effect.",
+    verdict = quiet == 5 and "reproduced" or (quiet >= 3 and "partly" or "not reproduced"),
+    reason = ("Substantial trend cells per offset: %s. %s"):format(table.concat(parts, ", "),
+      #why > 0 and ("Where our model disagrees: " .. table.concat(why, "; ") .. ". The paper's stage evidently "
+        .. "does not have these paths (its motor reaction and flexure arrangement are not printed).")
+        or "The beam's groups reach O_t only through AB_bs_h.") }
+end
+do
+  local nx, gx = arrows(tA, "|Δx_bsv|")
+  local ny, gy = arrows(tA, "|Δy_bsv|")
+  local sb = (gx.SB or 0) + (gy.SB or 0)
+  local c0 = study.case_at(resA["|Δx_bsv|"], "bs_v.dx", 0.01)
+  r:finding { claim = "Δx_bsv and Δy_bsv mainly change the static-balance errors and the static measurement errors.",
+    verdict = sb >= 2 and ((sb >= (nx + ny) / 3) and "reproduced" or "partly") or "not reproduced",
+    reason = ("SB cells: %d of %d substantial cells of the two rows. With Δx_bsv = 10 mm the slider's weight sits off "
+      .. "the vacuum-preloaded pad group's centre and tilts it at rest: SB of e_θy %s, e_x %s (the tilt times the "
+      .. "70 mm height of O_t).")
+      :format(sb, nx + ny, c0 and study.fmt(c0.metrics.e_thy.SB.mean, "e_thy") or "—",
+        c0 and study.fmt(c0.metrics.e_x.SB.mean, "e_x") or "—") }
+end
+do
+  local _, gy = arrows(tA, "|Δy_bsh|")
+  local _, gz = arrows(tA, "|Δz_bsh|")
+  local sca = (gy.Sca or 0) + (gz.Sca or 0)
+  r:finding { claim = "Δy_bsh and Δz_bsh change the errors in the scan acceleration phases.",
+    verdict = sca >= 2 and "reproduced" or (sca == 1 and "partly" or "not reproduced"),
+    reason = ("Sca cells with a substantial change: Δy_bsh %d, Δz_bsh %d. The x inertia force of the slider acts at its "
+      .. "CoM and is reacted by the AB_bs_h pads: a group centre off the CoM in y or z turns it into a yaw or pitch "
+      .. "moment during every scan acceleration."):format(gy.Sca or 0, gz.Sca or 0) }
+  local pe = nil
+  for _, row in ipairs(tA.rows) do if row.name == "|Δy_bsh|" then pe = row.cells.e_y.PE end end
+  local ey = 0
+  for _, c in ipairs(resA["|Δy_bsh|"].cases) do ey = math.max(ey, c.metrics.e_y.AL.maxabs) end
+  r:finding { claim = "Δy_bsh ≠ 0 is a main cause of the growing y positioning error.",
+    verdict = (pe and pe.symbol == "↓") and "reproduced" or "not reproduced",
+    reason = ("e_y in the settle window as |Δy_bsh| decreases: %s; the largest |e_y| anywhere in the sweep is %s. %s")
+      :format(pe and pe.symbol or "—", study.fmt(ey, "e_y"), ey < 1e-11
+        and "In our instance nothing moves the slider along y relative to its ideal position: the y motor pushes "
+          .. "the slider through its CoM and the y errors stay numerically zero whatever the AB_bs_h centre; the "
+          .. "paper's y positioning error needs a compliant y path (e.g. a y-motor stiffness or an off-axis y "
+          .. "reaction) that the reference stage does not have."
+        or "The off-centre AB_bs_h group turns the slider's yaw into a y motion at O_t.") }
+end
+do
+  local nv = arrows(tB, "K_bbv")
+  local nh = arrows(tB, "K_bbh")
+  local _, gs = arrows(tB, "K_bsv")
+  local _, gh = arrows(tB, "K_bsh")
+  r:finding { claim = "K_bbv and K_bbh have minimal influence.",
+    verdict = (nv + nh <= 0.1 * 2 * #tB.signals * #tB.groups) and "reproduced" or "not reproduced",
+    reason = ("Substantial cells: K_bbv %d, K_bbh %d (of %d each). The beam's bearings set the beam's modes, which "
+      .. "reach the slider only through the AB_bs_h pads (fewer than 10 %% of the cells change)."):format(nv, nh,
+        #tB.signals * #tB.groups) }
+  local down = { K_bsv = 0, K_bsh = 0 }
+  for _, name in ipairs { "K_bsv", "K_bsh" } do
+    for _, row in ipairs(tB.rows) do
+      if row.name == name then
+        for _, s in ipairs(tB.signals) do
+          for _, g in ipairs { "Sca", "Scw", "St" } do
+            if row.cells[s][g].symbol:match "↓" then down[name] = down[name] + 1 end
+          end
+        end
+      end
+    end
+  end
+  local ez = 0
+  for _, c in ipairs(resB.K_bsv.cases) do ez = math.max(ez, c.metrics.e_z.AL.maxabs, c.metrics.e_thx.AL.maxabs, c.metrics.e_thy.AL.maxabs) end
+  r:finding { claim = "Raising K_bsv and K_bsh lowers the errors in stepping and in the scan acceleration phases and the vibrations in the working phases.",
+    verdict = (down.K_bsv >= 2 and down.K_bsh >= 2) and "reproduced" or ((down.K_bsv + down.K_bsh >= 2) and "partly" or "not reproduced"),
+    reason = ("Sca/Scw/St cells falling as the stiffness rises: K_bsv %d, K_bsh %d. K_bsh stiffens the slider's yaw "
+      .. "and x support on the beam, so the same inertia forces give smaller deflections. %s")
+      :format(down.K_bsv, down.K_bsh, down.K_bsv < 2 and ("AB_bs_v carries the slider in z, θx and θy, which "
+        .. "the symmetric reference stage does not excite (largest |e_z|, |e_θx|, |e_θy| in the K_bsv sweep: "
+        .. study.fmt(ez, "e_z") .. "); in the paper's stage, with its offsets, they are excited. With the "
+        .. "offsets of S5 this changes (see S5).") or "") }
+end
+do
+  -- nonlinear vs constant
+  local smaller, larger, n1, n2 = 0, 0, 0, 0
+  local diffs, vdiffs = {}, {}
+  for _, s in ipairs(sig) do
+    for _, g in ipairs { "Sca", "St" } do
+      local a, b = study.value(C.nonlinear.metrics, s, g, "maxabs"), study.value(C.constant.metrics, s, g, "maxabs")
+      if a and b and math.max(a, b) > 1e-11 then
+        n1 = n1 + 1
+        if a < b then smaller = smaller + 1 end
+        diffs[#diffs + 1] = math.abs(a - b)
+      end
+    end
+    local a, b = study.value(C.nonlinear.metrics, s, "Scw", "std"), study.value(C.constant.metrics, s, "Scw", "std")
+    if a and b and math.max(a, b) > 1e-11 then
+      n2 = n2 + 1
+      if a > b then larger = larger + 1 end
+      vdiffs[#vdiffs + 1] = math.abs(a - b)
+    end
+  end
+  local function range(v)
+    table.sort(v)
+    return #v > 0 and ("%.3g–%.3g nm or nrad"):format(v[1] * 1e9, v[#v] * 1e9) or "—"
+  end
+  r:finding { claim = "In stepping and scan acceleration the nonlinear model's maximum errors are slightly smaller (paper: by 5–200 nm or nrad).",
+    verdict = (smaller > n1 / 2) and "reproduced" or (smaller > 0 and "partly" or "not reproduced"),
+    reason = ("Nonlinear smaller in %d of %d Sca/St peaks; differences %s. At the rated gap the two models have the "
+      .. "same force and stiffness; they part only as the gap moves, where the Richards curve stiffens on one side "
+      .. "and softens on the other.%s"):format(smaller, n1, range(diffs),
+        smaller <= n1 / 2 and " In our instance the pads run near their stiffness peak (7–9 µm), where the curve is "
+          .. "flattest, so the nonlinear model is softer on both sides and its peaks are not smaller." or "") }
+  r:finding { claim = "In the working phases the nonlinear model's vibrations are larger (paper: 3–110 nm or nrad) and decay more slowly.",
+    verdict = (larger > n2 / 2) and "reproduced" or (larger > 0 and "partly" or "not reproduced"),
+    reason = ("Nonlinear Scw std larger in %d of %d signals; differences %s."):format(larger, n2, range(vdiffs)) }
+  -- errors make the models differ more
+  local function gap(a, b)
+    local d = 0
+    for _, s in ipairs(sig) do
+      for _, g in ipairs { "Sca", "Scw", "St", "PE", "SB" } do
+        local x, y = study.value(a.metrics, s, g, "maxabs"), study.value(b.metrics, s, g, "maxabs")
+        if x and y then d = math.max(d, math.abs(x - y)) end
+      end
+    end
+    return d
+  end
+  local d0 = gap(C.nonlinear, C.constant)
+  local dp = gap(C["nonlinear, preload errors"], C["constant, preload errors"])
+  local dg = gap(C["nonlinear, AB_bs_h film error"], C["constant, AB_bs_h film error"])
+  r:finding { claim = "With preload-force errors and with initial film-thickness errors of AB_bs_h the two models differ more.",
+    verdict = (dp > 1.1 * d0 and dg > 1.1 * d0) and "reproduced" or ((dp > 1.1 * d0 or dg > 1.1 * d0) and "partly" or "not reproduced"),
+    reason = ("Largest |nonlinear − constant| of any phase metric: %.3g nm/nrad without errors, %.3g with +15 N "
+      .. "preload errors, %.3g with a +2 µm AB_bs_h clearance error. An error moves the pads away from the gap where "
+      .. "the constant equivalent was taken, so the constant model keeps the rated stiffness while the nonlinear "
+      .. "one follows its curve (a change below 10 %% counts as none: the AB_bb_v/AB_bs_v preloads hardly matter "
+    .. "here, as in b)."):format(d0 * 1e9, dp * 1e9, dg * 1e9) }
+  -- the trio
+  local parts, best, bestd = {}, nil, math.huge
+  for _, tr in ipairs(TRIO) do
+    local d = gap(C[tr[1]], C[TRIO[1][1] .. ", constant"])
+    parts[#parts + 1] = ("%s %.3g"):format(tr[1], d * 1e9)
+    if d < bestd then best, bestd = tr[1], d end
+  end
+  local spread = gap(C[TRIO[1][1]], C[TRIO[2][1]])
+  r:finding { claim = "Three nonlinear models of equal rated stiffness give different errors; the one rated near its maximum stiffness is closest to the constant model.",
+    verdict = (best == TRIO[1][1] and spread > 0.1 * bestd) and "reproduced" or (spread > 0.1 * bestd and "partly" or "not reproduced"),
+    reason = ("Largest |nonlinear − the constant equivalent| (nm/nrad; the three constant equivalents on AB_bs_h are the same spring): %s; A and B differ from each other by up to "
+      .. "%.3g. Closest to the constant model: %s. %s"):format(table.concat(parts, "; "), spread * 1e9, best,
+        best == TRIO[1][1] and "At the stiffness peak dk/dh = 0, so the first correction to the constant model vanishes."
+        or "The paper's argument (dk/dh = 0 at the peak) holds for a single pad; AB_bs_h is an opposed pair whose "
+          .. "gaps move in opposite directions, so the first-order terms cancel in the pair and the second-order "
+          .. "one, k''(h)·δ², decides — and it is largest (most negative: the pair softens either way) at the peak. "
+          .. "The pad rated at its peak is therefore the farthest from the constant model here.") }
+end
+r:para("Tables 2 and 3 overall: %d of the paper's %d arrows reproduced with the same direction, %d opposite, %d with "
+  .. "no substantial effect here, %d arrows only here.", totA.agree + totB.agree, totA.paper + totB.paper,
+  totA.opposite + totB.opposite, totA.missed + totB.missed, totA.extra + totB.extra)
+
+r:section "Figures"
+r:figure(plot.time_history({ C.nonlinear, C.constant }, ctx.dir .. "/fig13_models.png",
+  { title = "S2c: nonlinear vs constant bearing models (Fig. 13)" }):match "[^/]+$",
+  "Nonlinear against constant-stiffness bearing models, same rated operating point.")
+r:figure(plot.time_history({ C["nonlinear, AB_bs_h film error"], C["constant, AB_bs_h film error"] },
+  ctx.dir .. "/fig15_film_error.png", { title = "S2c: +2 µm AB_bs_h clearance error (Fig. 15)" }):match "[^/]+$",
+  "With an initial film-thickness error of the opposed AB_bs_h.")
+local trio = {}
+for _, tr in ipairs(TRIO) do trio[#trio + 1] = C[tr[1]] end
+r:figure(plot.bars(trio, ctx.dir .. "/fig16_trio.png", { title = "S2c: three nonlinear AB_bs_v models of equal rated stiffness (Fig. 16)" })
+  :match "[^/]+$", "Phase maxima of the three equal-stiffness nonlinear models.")
+local bsv = {}
+for _, c in ipairs(resA["|Δx_bsv|"].cases) do if c.si["bs_v.dx"] >= 0 then bsv[#bsv + 1] = c end end
+r:figure(plot.bars(bsv, ctx.dir .. "/bars_dx_bsv.png", { title = "S2a: phase maxima across Δx_bsv" }):match "[^/]+$",
+  "Largest |error| per phase across Δx_bsv (SB: static balance).")
+
+r:section "Data"
+r:para "- `trend.csv`: Table 2 cells; `sweeps/<path>.csv`: every metric of every case; `sweeps/models.csv`: the model comparisons."
+study.write(ctx, "trend_stiffness.csv", trend.csv(tB))
+r:para "- `trend_stiffness.csv`: Table 3 cells."
+study.finish(ctx, r)
