@@ -1,0 +1,138 @@
+-- S3 (STUDIES.md; paper §3.3, Fig. 17, Table 4): flatness errors of the
+-- motion planes e_f_bs_xy, e_f_bs_x and e_f_bm_y, each alone, and the
+-- nonlinear against the constant bearing model with all three.
+--   nanostage study S3 [--quick] [-o DIR]
+local ns = require "nanostage"
+local study = require "nanostage.study"
+local report = require "nanostage.report"
+local plot = require "nanostage.plot"
+local sweep = require "nanostage.sweep"
+local trend = require "nanostage.trend"
+
+local ctx = study.context "S3"
+local stage = ns.stage "htype_reference"
+local r = report.new "S3 Flatness errors of the motion planes (paper §3.3, Fig. 17, Table 4)"
+local PAPER_MD = [[
+| flatness ↓ | e_x | e_y | e_θz | e_z | e_θx | e_θy | e_mx | e_my | e_mθz |
+|---|---|---|---|---|---|---|---|---|---|
+| e_f_bs_xy | SS↓ | SS↓ | | SS↓ | SS↓ | SS↓ | SS↓ | SS↓ | SS↓ |
+| e_f_bm_y | St↓ SB↓ PE↓ | SS↓ | SS↓ | | | | SS↓ | SS↓ | |]]
+local PAPER = {
+  e_f_bs_xy = { e_x = "SS↓", e_y = "SS↓", e_z = "SS↓", e_thx = "SS↓", e_thy = "SS↓", e_mx = "SS↓", e_my = "SS↓", e_mthz = "SS↓" },
+  e_f_bm_y = { e_x = "St↓ SB↓ PE↓", e_y = "SS↓", e_thz = "SS↓", e_mx = "SS↓", e_my = "SS↓" },
+}
+local have = pcall(stage.get, stage, "flatness.bs_xy")
+if not have then
+  r:section "Setup"
+  r:para "The H-type template of this build has no flatness parameters (flatness maps, issue 4)."
+  r:section "Trend table"
+  r:raw(PAPER_MD)
+  r:section "Findings"
+  r:finding { claim = "e_f_bs_x has little effect; e_f_bs_xy and e_f_bm_y matter much more.", verdict = "not available",
+    reason = "This build cannot put flatness errors on the motion planes (templates/topology/htype.lua has no `flatness` parameter)." }
+  r:section "Figures"
+  r:para "None: nothing to simulate."
+  r:section "Data"
+  r:para "None."
+  return study.finish(ctx, r)
+end
+
+-- random maps of chosen peak-to-valley, generated into the study's library (same shape and seed for each size)
+local tols = ctx.quick and { 0, 1.0 } or { 0, 0.25, 0.5, 1.0 }
+local files, names, tol_of = {}, {}, { flat = 0 }
+for _, t in ipairs(tols) do
+  if t > 0 then
+    local n = ("s3_random_%gum"):format(t):gsub("%.", "p")
+    files[n] = ("kind: flatness\nname: %s\nsource: \"S3 study: random map, PV %g um [E]\"\nmap: random\n"
+      .. "tolerance: %g um\nlambda_min: 10 mm\nexponent: 2\nseed: 1\n"):format(n, t, t)
+    names[#names + 1], tol_of[n] = n, t
+  else
+    names[#names + 1] = "flat"
+  end
+end
+study.library(ctx, files)
+local PLANES = { { "e_f_bs_xy", "flatness.bs_xy" }, { "e_f_bs_x", "flatness.bs_x" }, { "e_f_bm_y", "flatness.bm_y" } }
+local rows, res = {}, {}
+for _, p in ipairs(PLANES) do
+  res[p[1]] = sweep.one(stage, p[2], names, study.sweep_opts(ctx, p[2], { series = true }))
+  rows[#rows + 1] = { name = p[1], path = p[2], direction = "decreasing", cases = res[p[1]].cases,
+                      value = function(c) return tol_of[c.values[p[2]]] end }
+end
+local t = trend.table({ cases = rows[1].cases }, rows, { groups = { "Sca", "Scw", "St", "PE", "SB", "SS" } })
+study.write(ctx, "trend.csv", trend.csv(t))
+local top = names[#names]
+local set = {}
+for _, p in ipairs(PLANES) do set[p[2]] = top end
+local cset = { ["pads.model"] = "constant" }
+for k, v in pairs(set) do cset[k] = v end
+local cmp = sweep.compare(stage, { { "nonlinear, all planes", set }, { "constant, all planes", cset } },
+  study.sweep_opts(ctx, "models", { series = true }))
+
+r:section "Setup"
+r:para("Stage `htype_reference` (base clamped, open loop, no floor vibration), scan–step–scan. Each plane alone gets a "
+  .. "random flatness map (isotropic, PSD ∝ f⁻², 10 mm shortest wavelength, seed 1) scaled to a peak-to-valley of %s µm "
+  .. "over its surface; the maps are the library kind `flatness`, generated into `library/` of this report. Then all "
+  .. "three planes at %g µm with the nonlinear and the constant bearing model.%s",
+  table.concat(tols, ", "), tol_of[top], ctx.quick and " Quick mode: flat and one amplitude." or "")
+r:section "Trend table"
+local tot = study.trend_section(r, t, "flatness", PAPER_MD, PAPER)
+
+r:section "Findings"
+local function growth(name)
+  local w, ws = 0, "—"
+  for _, s in ipairs(t.signals) do
+    local a = study.value(res[name].cases[1].metrics, s, "SS", "maxabs") or 0
+    local b = study.value(res[name].cases[#res[name].cases].metrics, s, "SS", "maxabs") or 0
+    if b - a > w then w, ws = b - a, s end
+  end
+  return w, ws
+end
+local gxy, sxy = growth "e_f_bs_xy"
+local gx, sx = growth "e_f_bs_x"
+local gy, sy = growth "e_f_bm_y"
+r:finding { claim = "e_f_bs_x has little effect (the flexure hinges and AB_bs_h isolate it); e_f_bs_xy and e_f_bm_y act directly on the slider and matter much more.",
+  verdict = (gx < 0.3 * math.max(gxy, gy)) and "reproduced" or "not reproduced",
+  reason = ("Largest rise of an SS peak from flat to %g µm PV: e_f_bs_xy %s (%s), e_f_bs_x %s (%s), e_f_bm_y %s (%s). "
+    .. "%s")
+    :format(tol_of[top], study.fmt(gxy, sxy), study.label(sxy), study.fmt(gx, sx), study.label(sx), study.fmt(gy, sy),
+      study.label(sy), gx < 0.3 * math.max(gxy, gy) and "The x guide carries only the carrier's AB_bb_h pads; the "
+        .. "flexure hinge frees the yaw, and the beam reaches the slider only through AB_bs_h." or "Where our model "
+        .. "disagrees: in the reference instance the AB_bb_h carrier is the beam's only guide in y, and the flexure "
+        .. "frees the yaw hinge but passes y translation (1e8 N/m). The x guide's waviness therefore moves the beam's "
+        .. "end in y as the beam scans, yawing the whole beam (open loop, nothing else holds its yaw), and the "
+        .. "slider follows the beam's yaw through AB_bs_h: the θz and the measurement errors grow. The paper's "
+        .. "isolation needs a beam whose yaw is held by its drive (closed loop, issue 8) or by a second guide.") }
+local dmax, dsig = 0, "e_x"
+for _, s in ipairs(t.signals) do
+  for _, g in ipairs { "Sca", "Scw", "St", "PE", "SS" } do
+    local a = study.value(cmp.cases[1].metrics, s, g, "maxabs")
+    local b = study.value(cmp.cases[2].metrics, s, g, "maxabs")
+    if a and b and math.abs(a - b) > dmax then dmax, dsig = math.abs(a - b), s end
+  end
+end
+r:finding { claim = "With flat-error planes the nonlinear and constant models differ by about 0.01–1.1 µm or µrad.",
+  verdict = (dmax >= 1e-8 and dmax <= 2e-6) and "reproduced" or "not reproduced",
+  reason = ("Largest |nonlinear − constant| of a phase peak with all three planes at %g µm PV: %s (%s). The maps move "
+    .. "every gap away from its rated value, where the two models part.")
+    :format(tol_of[top], study.fmt(dmax, dsig), study.label(dsig)) }
+r:para("Table 4 overall: %d of the paper's %d arrows reproduced, %d opposite, %d without substantial effect here, %d only here.",
+  tot.agree, tot.paper, tot.opposite, tot.missed, tot.extra)
+r:para "The closed-loop variant waits for the servo (issue 8): not available in this build."
+
+r:section "Figures"
+local items = {}
+for _, p in ipairs(PLANES) do
+  local c = res[p[1]].cases[#res[p[1]].cases]
+  c.label = p[1] .. (" %g µm"):format(tol_of[top])
+  items[#items + 1] = c
+end
+table.insert(items, 1, res.e_f_bs_xy.cases[1])
+items[1].label = "flat"
+r:figure(plot.time_history(items, ctx.dir .. "/fig17_planes.png", { title = "S3: flatness error on each plane (Fig. 17)" })
+  :match "[^/]+$", "Error time histories with each plane's flatness error alone.")
+r:figure(plot.time_history(cmp.cases, ctx.dir .. "/fig17_models.png", { title = "S3: nonlinear vs constant, all planes" })
+  :match "[^/]+$", "Nonlinear against constant bearing models with all three planes flat-errored.")
+
+r:section "Data"
+r:para "- `trend.csv`; `sweeps/flatness.*.csv` and `sweeps/models.csv`: every metric of every case; `library/`: the maps used."
+study.finish(ctx, r)
