@@ -1,0 +1,3 @@
+kind:g_ t beattempt to  tfx_missine
+bax_ne
+nope
