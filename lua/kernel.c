@@ -331,6 +331,7 @@ static void add_element(lua_State* L, ns_model* m, int t, const dpath* p)
     ap.axis = option(L, getstr(L, t, "axis", NULL, p), axes, "axis", p);
     ap.source = (ns_act_source)option(L, getstr(L, t, "source", "assign", p), src, "source", p);
     ap.constant_N = getnum(L, t, "force", 0.0, p);
+    ap.limit_N = getnum(L, t, "limit", 0.0, p);
     rc = ns_add_actuator(m, name, &ap, &err);
   }
   check_rc(L, rc, &err);
@@ -400,6 +401,76 @@ static void read_settings(lua_State* L, ns_model* m)
   lua_pop(L, 1);
 }
 
+/* ---- servo (MODEL.md §4.5, docs/SERVO.md) ---------------------------------- */
+
+static const char* const servo_axis_keys[3] = {"x", "y", "thz"};
+
+/* the description's `servo` section: {mode, rate, measured, axes = {x = {...},
+ * y = {...}, thz = {...}}}, each axis {bandwidth, phase_margin,
+ * integrator_ratio} (the gain rule) or {kp, ki, kd, tau}, and bound */
+static void read_servo(lua_State* L, ns_model* m)
+{
+  static const char* const modes[] = {"none", "continuous", "sampled", NULL};
+  static const char* const sources[] = {"interferometers", "true_pose", NULL};
+  lua_getfield(L, 1, "servo");
+  if (lua_istable(L, -1)) {
+    int t = lua_gettop(L);
+    dpath p = {"servo", 0, "servo"};
+    ns_servo* sv = &m->servo;
+    memset(sv, 0, sizeof *sv);
+    sv->mode = (ns_servo_mode)option(L, getstr(L, t, "mode", "continuous", &p), modes, "mode", &p);
+    sv->source = (ns_servo_source)option(L, getstr(L, t, "measured", "interferometers", &p), sources, "measured", &p);
+    sv->rate_hz = getnum(L, t, "rate", 0.0, &p);
+    lua_getfield(L, t, "axes");
+    if (!lua_istable(L, -1)) fail(L, &p, "axes", "expected a table {x = {...}, y = {...}, thz = {...}}");
+    int at = lua_gettop(L);
+    for (int a = 0; a < 3; a++) {
+      lua_getfield(L, at, servo_axis_keys[a]);
+      if (lua_istable(L, -1)) {
+        int xt = lua_gettop(L);
+        dpath ap = {"servo.axes", 0, servo_axis_keys[a]};
+        ns_servo_axis* x = &sv->axis[a];
+        x->on = 1;
+        x->bandwidth_hz = getnum(L, xt, "bandwidth", 0.0, &ap);
+        x->phase_margin_rad = getnum(L, xt, "phase_margin", 45.0 * NS_PI / 180.0, &ap);
+        x->integrator_ratio = getnum(L, xt, "integrator_ratio", 10.0, &ap);
+        double need = x->bandwidth_hz > 0 ? 0.0 : NAN; /* explicit gains are required without a bandwidth */
+        x->kp = getnum(L, xt, "kp", need, &ap);
+        x->ki = getnum(L, xt, "ki", 0.0, &ap);
+        x->kd = getnum(L, xt, "kd", 0.0, &ap);
+        x->tau_s = getnum(L, xt, "tau", 0.0, &ap);
+        x->bound = getnum(L, xt, "bound", 0.0, &ap);
+        lua_getfield(L, xt, "notches");
+        if (lua_istable(L, -1)) {
+          int nt = lua_gettop(L), nn = (int)luaL_len(L, nt);
+          if (nn > NS_SERVO_NOTCH_MAX) fail(L, &ap, "notches", lua_pushfstring(L, "at most %d notches", NS_SERVO_NOTCH_MAX));
+          for (int i = 0; i < nn; i++) {
+            lua_rawgeti(L, nt, i + 1);
+            if (!lua_istable(L, -1)) fail(L, &ap, "notches", "expected a list of {frequency, zeta_z, zeta_p}");
+            int it = lua_gettop(L);
+            x->notch[i].f_hz = getnum(L, it, "frequency", NAN, &ap);
+            x->notch[i].zeta_z = getnum(L, it, "zeta_z", NAN, &ap);
+            x->notch[i].zeta_p = getnum(L, it, "zeta_p", NAN, &ap);
+            lua_pop(L, 1);
+          }
+          x->nnotch = nn;
+        } else if (!lua_isnil(L, -1)) {
+          fail(L, &ap, "notches", "expected a list of {frequency, zeta_z, zeta_p}");
+        }
+        lua_pop(L, 1);
+      } else if (!lua_isnil(L, -1)) {
+        dpath ap = {"servo.axes", 0, "servo"};
+        fail(L, &ap, servo_axis_keys[a], "expected a table of gains or a bandwidth");
+      }
+      lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+  } else if (!lua_isnil(L, -1)) {
+    luaL_error(L, "model description: servo: expected a table");
+  }
+  lua_pop(L, 1);
+}
+
 /* ---- sensors (MODEL.md §3): interferometers and the displacement solver ---- */
 
 static const char* const dof_names[6] = {"x", "y", "z", "thx", "thy", "thz"};
@@ -429,7 +500,8 @@ static void read_subpose(lua_State* L, int t, const char* key, ns_pose* T, const
 static int reserved_column(const char* s)
 {
   return !strcmp(s, "t") || !strcmp(s, "phase") || !strcmp(s, "x") || !strcmp(s, "y") || !strncmp(s, "e_", 2) ||
-         !strncmp(s, "m_", 2) || !strncmp(s, "F_", 2);
+         !strncmp(s, "m_", 2) || !strncmp(s, "F_", 2) || !strncmp(s, "u_", 2) ||
+         !strncmp(s, "te_", 3);
 }
 
 /* one channel of the table at index t into ch (optics, sub-frames, mirror extent) */
@@ -600,13 +672,15 @@ static int l_model(lua_State* L)
   read_sensors(L, m);
   read_trajectory(L, m);
   read_settings(L, m);
+  read_servo(L, m);
   dpath p = {"model", 0, "top level"};
   const char* op = getstr(L, 1, "operating_point", "", &p);
   if (*op) m->op_marker = marker_ref(L, m, op, "operating_point", &p);
   m->metrology_body = body_ref(L, m, getstr(L, 1, "metrology_body", "ground", &p), "metrology_body", &p);
   ns_error err;
   if (ns_model_compile(m, &err))
-    return luaL_error(L, "model description: %s%s", m->nifm && strstr(err.msg, "channel") ? "sensors: " : "", err.msg);
+    return luaL_error(L, "model description: %s%s",
+                      m->nifm && strstr(err.msg, "channel") && strncmp(err.msg, "servo", 5) ? "sensors: " : "", err.msg);
   lua_pushvalue(L, 1);
   lua_setiuservalue(L, -2, 1); /* keep the description with the model */
   return 1;
@@ -849,6 +923,16 @@ static int column(const lrun* r, const char* name, double* buf)
       for (int i = 0; i < n; i++) buf[i] = rec->act[(size_t)rec->nact * i + j];
       return 1;
     }
+  for (int a = 0; rec->nservo && a < 3; a++) {
+    if (!r->m->servo.axis[a].on) continue;
+    const double* src = NULL;
+    if (strncmp(name, "u_", 2) == 0 && strcmp(name + 2, servo_axis_keys[a]) == 0) src = rec->u;
+    if (strncmp(name, "te_", 3) == 0 && strcmp(name + 3, servo_axis_keys[a]) == 0) src = rec->te;
+    if (src) {
+      for (int i = 0; i < n; i++) buf[i] = src[(size_t)rec->nservo * i + (size_t)a];
+      return 1;
+    }
+  }
   return 0;
 }
 
@@ -868,6 +952,11 @@ static int l_run_columns(lua_State* L)
     lua_pushfstring(L, "e_m%s", dof_names[r->m->solver.disp.dof[j]]), lua_rawseti(L, -2, ++k);
   for (int j = 0; j < r->rec->nact; j++)
     lua_pushfstring(L, "F_%s", r->m->element[r->rec->act_element[j]].name), lua_rawseti(L, -2, ++k);
+  /* with a servo: its commands u_*, then its errors te_* (reference − measured) */
+  for (int pass = 0; r->rec->nservo && pass < 2; pass++)
+    for (int a = 0; a < 3; a++)
+      if (r->m->servo.axis[a].on)
+        lua_pushfstring(L, "%s%s", pass ? "te_" : "u_", servo_axis_keys[a]), lua_rawseti(L, -2, ++k);
   return 1;
 }
 
@@ -1134,6 +1223,47 @@ static int l_model_trajectory(lua_State* L)
   return 7;
 }
 
+/* model:servo() → nil (open loop) or {mode, measured, rate, state0, axes =
+ * {x = {kp, ki, kd, tau, plant, bandwidth, phase_margin, integrator_ratio,
+ * bound}, ...}} with the gains as compiled (designed from the bandwidth) */
+static int l_model_servo(lua_State* L)
+{
+  const ns_model* m = checkmodel(L, 1)->m;
+  const ns_servo* sv = &m->servo;
+  if (sv->mode == NS_SERVO_NONE) return lua_pushnil(L), 1;
+  lua_createtable(L, 0, 5);
+  lua_pushstring(L, sv->mode == NS_SERVO_SAMPLED ? "sampled" : "continuous"), lua_setfield(L, -2, "mode");
+  lua_pushstring(L, sv->source == NS_SERVO_MEAS_TRUE ? "true_pose" : "interferometers"), lua_setfield(L, -2, "measured");
+  if (sv->mode == NS_SERVO_SAMPLED) lua_pushnumber(L, sv->rate_hz), lua_setfield(L, -2, "rate");
+  lua_pushinteger(L, sv->state0), lua_setfield(L, -2, "state0");
+  lua_newtable(L);
+  for (int a = 0; a < 3; a++) {
+    const ns_servo_axis* x = &sv->axis[a];
+    if (!x->on) continue;
+    lua_createtable(L, 0, 9);
+    const char* k[] = {"kp", "ki", "kd", "tau", "plant", "bound"};
+    const double v[] = {x->kp, x->ki, x->kd, x->tau_s, x->plant, x->bound};
+    for (int i = 0; i < 6; i++) lua_pushnumber(L, v[i]), lua_setfield(L, -2, k[i]);
+    lua_createtable(L, x->nnotch, 0);
+    for (int i = 0; i < x->nnotch; i++) {
+      lua_createtable(L, 0, 3);
+      lua_pushnumber(L, x->notch[i].f_hz), lua_setfield(L, -2, "frequency");
+      lua_pushnumber(L, x->notch[i].zeta_z), lua_setfield(L, -2, "zeta_z");
+      lua_pushnumber(L, x->notch[i].zeta_p), lua_setfield(L, -2, "zeta_p");
+      lua_rawseti(L, -2, i + 1);
+    }
+    lua_setfield(L, -2, "notches");
+    if (x->bandwidth_hz > 0) {
+      lua_pushnumber(L, x->bandwidth_hz), lua_setfield(L, -2, "bandwidth");
+      lua_pushnumber(L, x->phase_margin_rad), lua_setfield(L, -2, "phase_margin");
+      lua_pushnumber(L, x->integrator_ratio), lua_setfield(L, -2, "integrator_ratio");
+    }
+    lua_setfield(L, -2, servo_axis_keys[a]);
+  }
+  lua_setfield(L, -2, "axes");
+  return 1;
+}
+
 /* model:info() → {nstate, duration, breakpoints, bodies = {names}} */
 static int l_model_info(lua_State* L)
 {
@@ -1306,6 +1436,7 @@ void nslua_register_kernel(lua_State* L)
                                            {"simulate", l_simulate},
                                            {"trajectory", l_model_trajectory},
                                            {"info", l_model_info},
+                                           {"servo", l_model_servo},
                                            {"description", l_model_description},
                                            {"generators", l_model_generators},
                                            {"channels", l_model_channels},

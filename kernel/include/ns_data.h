@@ -37,6 +37,7 @@ typedef struct ns_data {
    * error e = reference − measured it came from, the sampled controller's
    * states (∫e dt, derivative filter), and reading scratch (nchannel) */
   double servo_u[3], servo_e[3], servo_z[3], servo_w[3];
+  double servo_nf[3][2][2]; /* sampled notches: direct-form-II-transposed states */
   double* servo_ML;
 
   ns_error err;

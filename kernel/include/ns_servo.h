@@ -20,7 +20,17 @@ typedef enum {
   NS_SERVO_MEAS_TRUE     /* the true operating-point pose in the metrology frame */
 } ns_servo_source;
 
-#define NS_SERVO_STATES 2 /* per axis, continuous mode: ∫e dt, derivative-filter state */
+#define NS_SERVO_NOTCH_MAX 2 /* notch filters per axis, in series with the PID */
+/* per axis, continuous mode: ∫e dt, the derivative filter's state, and (q, q̇)
+ * of each notch (unused ones stay zero) */
+#define NS_SERVO_STATES (2 + 2 * NS_SERVO_NOTCH_MAX)
+
+/* A notch N(s) = (s² + 2ζ_z ω_n s + ω_n²)/(s² + 2ζ_p ω_n s + ω_n²), unit gain
+ * far from ω_n = 2π f_hz, depth ζ_z/ζ_p at ω_n: against a lightly damped
+ * structural mode inside the loop (docs/SERVO.md). */
+typedef struct ns_notch {
+  double f_hz, zeta_z, zeta_p;
+} ns_notch;
 
 /* One controlled axis. Units: x, y in m and N; θz in rad and N·m. The control
  * law is u = kp e + ki ∫e dt + kd ė_f with ė_f = s/(τ s + 1) e. */
@@ -30,6 +40,8 @@ typedef struct ns_servo_axis {
   double phase_margin_rad; /* rule: phase margin at the crossover */
   double integrator_ratio; /* rule: crossover / integrator corner frequency (β) */
   double kp, ki, kd, tau_s; /* the gains (designed at compile time when bandwidth_hz > 0) */
+  int nnotch;
+  ns_notch notch[NS_SERVO_NOTCH_MAX];
   double bound;            /* |e| above this stops the run ("servo unstable"); m or rad */
   double plant;            /* rigid-body mass (kg) or yaw inertia (kg·m²), filled at compile */
   int meas_row;            /* row of the solver's result used as "measured" (ifm source) */
@@ -52,10 +64,12 @@ const char* ns_servo_axis_name(int i);
  * C(s) = K (1 + ω_i/s) (1 + s/ω_z)/(1 + s/ω_p) with ω_i = ω_c/β, ω_z = ω_c/√α,
  * ω_p = ω_c √α, sin φ = (α − 1)/(α + 1) for φ = pm + atan(1/β) (the lead's
  * peak phase makes up the margin and the integrator's lag at ω_c), and K such
- * that |C P|(jω_c) = 1; converted exactly to the parallel gains kp, ki, kd and
- * the filter time constant τ = 1/ω_p. Pure. Returns NS_OK, or NS_EINVAL with
- * err filled for a non-positive input or φ ≥ 90°. */
-int ns_servo_design(double plant, double bandwidth_hz, double pm_rad, double beta, double* kp, double* ki,
-                    double* kd, double* tau_s, ns_error* err);
+ * that |C N P|(jω_c) = 1; converted exactly to the parallel gains kp, ki, kd
+ * and the filter time constant τ = 1/ω_p. The notches N (nnotch, may be 0)
+ * are part of the loop: the lead also makes up their phase lag at ω_c. Pure.
+ * Returns NS_OK, or NS_EINVAL with err filled for a non-positive input or a
+ * lead φ ≥ 90°. */
+int ns_servo_design(double plant, double bandwidth_hz, double pm_rad, double beta, int nnotch, const ns_notch* notch,
+                    double* kp, double* ki, double* kd, double* tau_s, ns_error* err);
 
 #endif

@@ -12,22 +12,38 @@ const char* ns_servo_axis_name(int i)
   return i >= 0 && i < NS_SERVO_AXES ? names[i] : "?";
 }
 
-int ns_servo_design(double plant, double bandwidth_hz, double pm_rad, double beta, double* kp, double* ki,
-                    double* kd, double* tau_s, ns_error* err)
+/* N(jω) of a notch: magnitude and phase (rad) */
+static void notch_response(const ns_notch* n, double w, double* mag, double* ph)
+{
+  double wn = 2 * NS_PI * n->f_hz, re = wn * wn - w * w;
+  double iz = 2 * n->zeta_z * wn * w, ip = 2 * n->zeta_p * wn * w;
+  *mag = sqrt((re * re + iz * iz) / (re * re + ip * ip));
+  *ph = atan2(iz, re) - atan2(ip, re);
+}
+
+int ns_servo_design(double plant, double bandwidth_hz, double pm_rad, double beta, int nnotch, const ns_notch* notch,
+                    double* kp, double* ki, double* kd, double* tau_s, ns_error* err)
 {
   if (!(plant > 0) || !(bandwidth_hz > 0) || !(pm_rad > 0) || !(beta > 0) || !isfinite(plant) ||
       !isfinite(bandwidth_hz) || !isfinite(beta))
     return ns_error_set(err, NS_EINVAL, "servo", NAN,
                         "servo gain rule: plant, bandwidth, phase margin and integrator ratio must be positive");
-  double phi = pm_rad + atan(1.0 / beta);
+  double wc = 2 * NS_PI * bandwidth_hz, nmag = 1.0, nph = 0.0;
+  for (int i = 0; i < nnotch; i++) {
+    double mg, ph;
+    notch_response(&notch[i], wc, &mg, &ph);
+    nmag *= mg, nph += ph;
+  }
+  double phi = pm_rad + atan(1.0 / beta) - nph;
   if (!(phi < 0.5 * NS_PI - 1e-3))
     return ns_error_set(err, NS_EINVAL, "servo", NAN,
-                        "servo gain rule: phase margin %.1f° plus the integrator's lag %.1f° needs a lead of 90° or more",
-                        pm_rad * 180 / NS_PI, atan(1.0 / beta) * 180 / NS_PI);
-  double wc = 2 * NS_PI * bandwidth_hz, sa = sin(phi), alpha = (1 + sa) / (1 - sa);
+                        "servo gain rule: phase margin %.1f° plus the integrator's lag %.1f° and the notches' %.1f° "
+                        "needs a lead of 90° or more",
+                        pm_rad * 180 / NS_PI, atan(1.0 / beta) * 180 / NS_PI, -nph * 180 / NS_PI);
+  double sa = sin(phi), alpha = (1 + sa) / (1 - sa);
   double wi = wc / beta, wz = wc / sqrt(alpha), wp = wc * sqrt(alpha);
   /* |1 + ω_i/jω_c| = √(1 + 1/β²), |lead(jω_c)| = √α, |P(jω_c)| = 1/(m ω_c²) */
-  double K = plant * wc * wc / (sqrt(alpha) * sqrt(1 + 1 / (beta * beta)));
+  double K = plant * wc * wc / (sqrt(alpha) * sqrt(1 + 1 / (beta * beta)) * nmag);
   double tau = 1 / wp;
   /* series → parallel: numerator K (s + ω_i)(1 + s/ω_z) over s (1 + τ s) */
   *ki = K * wi;
@@ -120,10 +136,24 @@ int ns_model_compile_servo(ns_model* m, ns_error* err)
                             an, an);
     }
     x->plant = plant_of(m, a);
+    if (x->nnotch < 0 || x->nnotch > NS_SERVO_NOTCH_MAX)
+      return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo on axis %s: at most %d notches", an,
+                          NS_SERVO_NOTCH_MAX);
+    for (int i = 0; i < x->nnotch; i++) {
+      const ns_notch* n = &x->notch[i];
+      if (!(n->f_hz > 0) || !(n->zeta_z >= 0) || !(n->zeta_p > 0) || !isfinite(n->f_hz) || !isfinite(n->zeta_z) ||
+          !isfinite(n->zeta_p))
+        return ns_error_set(err, NS_EINVAL, "servo", NAN,
+                            "servo on axis %s: notch %d needs a frequency > 0, ζ_z ≥ 0 and ζ_p > 0", an, i + 1);
+      if (sv->mode == NS_SERVO_SAMPLED && !(n->f_hz < 0.5 * sv->rate_hz))
+        return ns_error_set(err, NS_EINVAL, "servo", NAN,
+                            "servo on axis %s: notch at %g Hz is not below the Nyquist frequency %g Hz of the servo rate",
+                            an, n->f_hz, 0.5 * sv->rate_hz);
+    }
     if (x->bandwidth_hz > 0) {
       ns_error e;
-      if (ns_servo_design(x->plant, x->bandwidth_hz, x->phase_margin_rad, x->integrator_ratio, &x->kp, &x->ki,
-                          &x->kd, &x->tau_s, &e))
+      if (ns_servo_design(x->plant, x->bandwidth_hz, x->phase_margin_rad, x->integrator_ratio, x->nnotch, x->notch,
+                          &x->kp, &x->ki, &x->kd, &x->tau_s, &e))
         return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo on axis %s: %s", an, e.msg);
     }
     if (!isfinite(x->kp) || !isfinite(x->ki) || !isfinite(x->kd) || !isfinite(x->tau_s) || x->tau_s < 0)
@@ -170,12 +200,27 @@ int ns_servo_continuous(const ns_model* m, ns_data* d, const double* xs, double*
     const ns_servo_axis* x = &m->servo.axis[a];
     const double z = xs[NS_SERVO_STATES * a], w = xs[NS_SERVO_STATES * a + 1];
     double de = x->tau_s > 0 ? (e[a] - w) / x->tau_s : 0.0;
+    double v = x->on ? x->kp * e[a] + x->ki * z + x->kd * de : 0.0;
     d->servo_e[a] = e[a];
-    d->servo_u[a] = x->on ? x->kp * e[a] + x->ki * z + x->kd * de : 0.0;
     if (xsdot) {
-      xsdot[NS_SERVO_STATES * a] = x->on ? e[a] : 0.0;
-      xsdot[NS_SERVO_STATES * a + 1] = x->on ? de : 0.0;
+      double* f = xsdot + NS_SERVO_STATES * a;
+      for (int j = 0; j < NS_SERVO_STATES; j++) f[j] = 0.0;
+      f[0] = x->on ? e[a] : 0.0;
+      f[1] = x->on ? de : 0.0;
     }
+    /* notches in series: q̈ + a1 q̇ + ω² q = v, output v + (b1 − a1) q̇ */
+    for (int i = 0; x->on && i < x->nnotch; i++) {
+      const ns_notch* n = &x->notch[i];
+      const double* q = xs + NS_SERVO_STATES * a + 2 + 2 * i;
+      double wn = 2 * NS_PI * n->f_hz, a1 = 2 * n->zeta_p * wn, b1 = 2 * n->zeta_z * wn;
+      if (xsdot) {
+        double* f = xsdot + NS_SERVO_STATES * a + 2 + 2 * i;
+        f[0] = q[1];
+        f[1] = v - a1 * q[1] - wn * wn * q[0];
+      }
+      v += (b1 - a1) * q[1];
+    }
+    d->servo_u[a] = v;
   }
   return NS_OK;
 }
@@ -201,7 +246,21 @@ int ns_servo_sample(const ns_model* m, ns_data* d)
       d->servo_w[a] = (d->servo_w[a] + r * e[a]) / (1 + r);
       de = (e[a] - d->servo_w[a]) / x->tau_s;
     }
-    d->servo_u[a] = x->kp * e[a] + x->ki * d->servo_z[a] + x->kd * de;
+    double v = x->kp * e[a] + x->ki * d->servo_z[a] + x->kd * de;
+    /* notches: Tustin with the frequency prewarped, direct form II transposed */
+    for (int i = 0; i < x->nnotch; i++) {
+      const ns_notch* n = &x->notch[i];
+      double wn = 2 * NS_PI * n->f_hz, c = wn / tan(0.5 * wn * T), w2 = wn * wn;
+      double bz = 2 * n->zeta_z * wn * c, bp = 2 * n->zeta_p * wn * c, c2 = c * c;
+      double a0 = c2 + bp + w2, n0 = (c2 + bz + w2) / a0, n1 = (2 * w2 - 2 * c2) / a0, n2 = (c2 - bz + w2) / a0;
+      double d1 = (2 * w2 - 2 * c2) / a0, d2 = (c2 - bp + w2) / a0;
+      double* st = d->servo_nf[a][i];
+      double y = n0 * v + st[0];
+      st[0] = n1 * v - d1 * y + st[1];
+      st[1] = n2 * v - d2 * y;
+      v = y;
+    }
+    d->servo_u[a] = v;
   }
   return NS_OK;
 }
@@ -216,8 +275,9 @@ int ns_servo_start(const ns_model* m, ns_data* d, double* xs)
     d->servo_w[a] = e[a];
     d->servo_e[a] = e[a];
     d->servo_u[a] = 0.0;
+    memset(d->servo_nf[a], 0, sizeof d->servo_nf[a]);
     if (xs) {
-      xs[NS_SERVO_STATES * a] = 0.0;
+      for (int j = 0; j < NS_SERVO_STATES; j++) xs[NS_SERVO_STATES * a + j] = 0.0;
       xs[NS_SERVO_STATES * a + 1] = m->servo.axis[a].on ? e[a] : 0.0;
     }
   }

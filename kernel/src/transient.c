@@ -458,11 +458,18 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
     /* controller states: the filter state is an error (m or rad), the
      * integrator's weight in u is ki/kp times the error's */
     for (int j = NS_BODY_STATES * nb; j < n; j++) {
-      int ax = (j - m->servo.state0) / NS_SERVO_STATES, integ_state = (j - m->servo.state0) % NS_SERVO_STATES == 0;
+      int ax = (j - m->servo.state0) / NS_SERVO_STATES, k = (j - m->servo.state0) % NS_SERVO_STATES;
       const ns_servo_axis* sa = &m->servo.axis[ax];
       double scale = ax == NS_SERVO_THZ ? s->atol_ang_rad : s->atol_pos_m;
       double wi = sa->kp > 0 ? sa->ki / sa->kp : 0.0;
-      a[j] = integ_state && wi > 1.0 ? scale / wi : scale;
+      a[j] = k == 0 && wi > 1.0 ? scale / wi : scale;
+      if (k >= 2) {
+        /* a notch's (q, q̇): its output error (b1 − a1) δq̇ weighs like kp·atol */
+        const ns_notch* nt = &sa->notch[(k - 2) / 2];
+        double wn = 2 * NS_PI * fmax(nt->f_hz, 1e-3), gap = 2 * fabs(nt->zeta_p - nt->zeta_z) * wn;
+        double aqd = fmax(sa->kp, 1.0) * scale / fmax(gap, 1e-12);
+        a[j] = (k - 2) % 2 ? aqd : aqd / wn;
+      }
     }
   }
   if ((flag = integ_init(&g, &c, ctx, y, atol, &call))) goto sunfail;

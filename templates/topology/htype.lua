@@ -8,6 +8,7 @@ local plane_mirror = require "nanostage.templates.plane_mirror"
 local trajectory = require "nanostage.templates.trajectory"
 local flatness = require "nanostage.templates.flatness"
 local environment = require "nanostage.templates.environment"
+local servo = require "nanostage.templates.servo"
 
 local G = 9.80665
 
@@ -148,6 +149,9 @@ local params = {
               doc = "bearing model, or its constant-stiffness equivalent at the rated gap" },
   } },
   trajectory = { "ref:trajectory", default = "scan_step_scan", doc = "the motion" },
+  servo = { "ref:servo", optional = true,
+            doc = "closed-loop control of x, y, θz (MODEL.md §4.5, docs/SERVO.md); absent: open loop" },
+  servo_options = servo.options,
   solver = { "table", default = {}, doc = "integration settings", fields = {
     integrator = { "enum", values = { "bdf_dense", "bdf_klu", "adams", "erk" }, default = "adams",
                    doc = "SUNDIALS integrator" },
@@ -355,15 +359,24 @@ local function build(p, ctx)
     zx = zx / mx
     local x = p.drive.x
     local xs = x.stator == "base" and base or "ground"
+    -- closed loop: each motor saturates at its product's peak force
+    local lim_x, lim_y
+    if p.servo then
+      local sv = servo.merge(ctx.load("servo", p.servo), p.servo_options)
+      d.servo = servo.describe(sv, { x = true, y = true, thz = true })
+      if sv.force_limits then
+        lim_x, lim_y = ctx.load("motor", x.motor).peak_force, ctx.load("motor", p.drive.y.motor).peak_force
+      end
+    end
     for i, y in ipairs { -x.y_half, x.y_half } do
       local n = ("motor_x%d"):format(i)
       element { kind = "actuator", name = n, marker = marker(n, "beam", { 0, y, zx + x.dz }), stator = xs,
-                dir = { 1, 0, 0 }, axis = "x" }
+                dir = { 1, 0, 0 }, axis = "x", limit = lim_x }
     end
     local y = p.drive.y
     local ys = y.stator == "base" and base or y.stator
     element { kind = "actuator", name = "motor_y", marker = marker("motor_y", "slider", { sx + y.dx, 0, zs + y.dz }),
-              stator = ys, dir = { 0, 1, 0 }, axis = "y" }
+              stator = ys, dir = { 0, 1, 0 }, axis = "y", limit = lim_y }
   end
 
   d.operating_point = marker("O_t", "slider", { sx, 0, zs + p.operating_point.dz })
