@@ -28,14 +28,25 @@ function M.raises(subs, fn, ...)
   return msg
 end
 
--- a fresh temporary directory (removed by the OS's tmp cleaning; tests
--- remove what they create)
+local made = {}
+
+-- a fresh temporary directory, removed with everything in it by check.done()
 function M.tmpdir(tag)
   local base = os.getenv "NS_TEST_TMP" or "/tmp"
   local core = require "nanostage.core"
   local dir = ("%s/%s.%d.%d"):format(base, tag or "t", os.time(), math.random(1, 1e9))
   assert(core.fs_mkdir_p(dir))
+  made[#made + 1] = dir
   return dir
+end
+
+-- removes path and, for a directory, everything below it
+function M.rmtree(path)
+  local core = require "nanostage.core"
+  if core.fs_isdir(path) then
+    for _, name in ipairs(core.fs_list(path) or {}) do M.rmtree(path .. "/" .. name) end
+  end
+  core.fs_remove(path)
 end
 
 function M.write(path, text)
@@ -46,6 +57,7 @@ function M.write(path, text)
 end
 
 function M.done(name)
+  for _, dir in ipairs(made) do M.rmtree(dir) end
   print(("%s: %d checks passed (%d bad-input cases)"):format(name, M.checks, M.bad))
 end
 
