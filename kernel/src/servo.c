@@ -1,5 +1,6 @@
 /* Servo control (MODEL.md §4.5, docs/SERVO.md): the gain rule, the compile-time
  * checks, the measurement, and the continuous and sampled PID laws. */
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -291,11 +292,22 @@ int ns_servo_check(const ns_model* m, ns_data* d, const double e[3])
     if (!x->on) continue;
     if (!(fabs(e[a]) <= x->bound)) {
       int ang = a == NS_SERVO_THZ;
+      /* a motor at its limit explains the growth better than the gains */
+      char sat[160] = "";
+      for (int k = 0; k < m->nelement; k++) {
+        const ns_element* el = &m->element[k];
+        if (el->ops != &ns_actuator_ops) continue;
+        const ns_actuator_params* p = el->p;
+        if (p->limit_N > 0 && fabs(d->act_force[k]) >= p->limit_N * (1 - 1e-9)) {
+          snprintf(sat, sizeof sat, "; motor '%s' is saturated at its %.4g N limit", el->name, p->limit_N);
+          break;
+        }
+      }
       return ns_error_set(&d->err, NS_ESOLVER, "servo", d->t,
                           "servo unstable on axis %s at t = %.6f s: |e| = %.3g %s exceeds the divergence bound %.3g %s "
-                          "(kp %.4g, ki %.4g, kd %.4g, τ %.3g s)",
-                          ns_servo_axis_name(a), d->t, fabs(e[a]) * (ang ? 1e6 : 1e6), ang ? "µrad" : "µm",
-                          x->bound * 1e6, ang ? "µrad" : "µm", x->kp, x->ki, x->kd, x->tau_s);
+                          "(kp %.4g, ki %.4g, kd %.4g, τ %.3g s)%s",
+                          ns_servo_axis_name(a), d->t, fabs(e[a]) * 1e6, ang ? "µrad" : "µm", x->bound * 1e6,
+                          ang ? "µrad" : "µm", x->kp, x->ki, x->kd, x->tau_s, sat);
     }
   }
   return NS_OK;

@@ -15,11 +15,12 @@ M.groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" }
 -- unit of a column in files, and its display scale/unit in tables
 local function file_unit(c)
   if c == "t" then return "s" elseif c == "phase" then return nil
-  elseif c:match "^F_" then return "N" elseif c:match "^e_m?th" or c:match "^m_th" then return "rad" end
+  elseif c:match "^F_" then return "N" elseif c == "u_thz" then return "N.m" elseif c:match "^u_" then return "N"
+  elseif c:match "^e_m?th" or c:match "^m_th" or c:match "^te_th" then return "rad" end
   return "m"
 end
 local function display(c)
-  if c:match "^e_m?th" or c:match "^m_th" then return 1e9, "nrad" end
+  if c:match "^e_m?th" or c:match "^m_th" or c:match "^te_th" then return 1e9, "nrad" end
   return 1e9, "nm"
 end
 M.display = display
@@ -63,7 +64,7 @@ function Run:signals()
     local sig, fixed = {}, { t = true, phase = true, x = true, y = true }
     for _, n in ipairs(M.signals) do sig[#sig + 1], fixed[n] = n, true end
     for _, c in ipairs(self.core:columns()) do
-      if not fixed[c] and not c:match "^F_" then sig[#sig + 1] = c end
+      if not fixed[c] and not c:match "^F_" and not c:match "^u_" then sig[#sig + 1] = c end
     end
     self._signals = sig
   end
@@ -104,6 +105,73 @@ function Run:equilibrium_report()
            hold_y = self.eq.hold_y, pads = pads, sb = sb }
 end
 
+-- run:settling([windows]) -> {window = {x, thz}, steps = {{t_end, e_x, e_y,
+-- e_thz, te_*...}}}: for each step move, the time after its end at which the
+-- signal enters its window (m for x, y; rad for θz) and stays there until the
+-- next move (or the end); false when it never settles in that interval. The
+-- windows come from the servo (settle_window, settle_window_angle), default
+-- 10 nm and 10 nrad.
+function Run:settling(win)
+  if self._settling and not win then return self._settling end
+  local sv = self.model:description().servo or {}
+  win = win or { x = sv.settle_window or 1e-8, thz = sv.settle_window_angle or 1e-8 }
+  local t, ph = self:column "t", self:column "phase"
+  local names = { "e_x", "e_y", "e_thz" }
+  local have = {}
+  for _, c in ipairs(self:columns()) do have[c] = true end
+  for _, c in ipairs { "te_x", "te_y", "te_thz" } do if have[c] then names[#names + 1] = c end end
+  local cols = {}
+  for _, n in ipairs(names) do cols[n] = self:column(n) end
+  local moving = { step = true, scan_accel = true, scan_work = true, scan_decel = true }
+  local steps, i, n = {}, 1, #t
+  while i <= n do
+    if ph[i] == "step" then
+      local j = i
+      while j <= n and ph[j] == "step" do j = j + 1 end
+      if j > n then break end
+      local k = j -- the window: from the step's end to the next move
+      while k <= n and not moving[ph[k]] do k = k + 1 end
+      local st = { t_end = t[j], t_window = t[k - 1] - t[j] }
+      for _, nm in ipairs(names) do
+        local W, c, last = nm:match "thz$" and win.thz or win.x, cols[nm], nil
+        for q = j, k - 1 do if math.abs(c[q]) > W then last = q end end
+        if not last then st[nm] = 0.0
+        elseif last >= k - 1 then st[nm] = false
+        else st[nm] = t[last + 1] - t[j] end
+      end
+      steps[#steps + 1] = st
+      i = k
+    else
+      i = i + 1
+    end
+  end
+  local out = { window = win, steps = steps }
+  self._settling = out
+  return out
+end
+
+-- run:servo_report() -> nil (open loop) or the servo's gains as compiled and,
+-- per motor with a force limit, the limit, the largest |F| and the fraction
+-- of samples at the limit
+function Run:servo_report()
+  local sv = self.model:servo()
+  if not sv then return nil end
+  local sat = {}
+  for _, e in ipairs(self.model:description().elements) do
+    if e.kind == "actuator" then
+      local F = self:column("F_" .. e.name)
+      local mx, at = 0, 0
+      for _, f in ipairs(F) do
+        mx = math.max(mx, math.abs(f))
+        if e.limit and e.limit > 0 and math.abs(f) >= e.limit * (1 - 1e-9) then at = at + 1 end
+      end
+      sat[e.name] = { limit = e.limit, max_abs = mx, saturated_fraction = at / #F }
+    end
+  end
+  sv.motors = sat
+  return sv
+end
+
 -- run:summary() -> the content of summary.json
 function Run:summary()
   local desc = self.model:description()
@@ -119,6 +187,8 @@ function Run:summary()
     equilibrium = self:equilibrium_report(),
     rated_gaps = desc.rated_gaps,
     metrics = self:metrics(),
+    settling = self:settling(),
+    servo = self:servo_report(),
     solver = self:stats(),
   }
 end

@@ -7,6 +7,7 @@
 -- §1-2, §4.2, §9) with the conventions of htype.lua.
 local aerostatic = require "nanostage.templates.aerostatic"
 local trajectory = require "nanostage.templates.trajectory"
+local servo = require "nanostage.templates.servo"
 
 local G = 9.80665
 
@@ -92,6 +93,10 @@ local params = {
               doc = "bearing model, or its constant-stiffness equivalent at the rated gap" },
   } },
   trajectory = { "ref:trajectory", default = "scan_step_scan", doc = "the motion" },
+  servo = { "ref:servo", optional = true,
+            doc = "closed-loop control (MODEL.md §4.5, docs/SERVO.md); this stage has no interferometers, so the "
+               .. "servo reads the true pose unless servo_options.measured says otherwise; absent: open loop" },
+  servo_options = servo.options,
   solver = { "table", default = {}, doc = "integration settings", fields = {
     integrator = { "enum", values = { "bdf_dense", "bdf_klu", "adams", "erk", "erk6" }, default = "adams",
                    doc = "SUNDIALS integrator" },
@@ -242,6 +247,17 @@ local function build(p, ctx)
   element { kind = "actuator", name = "motor_y", marker = marker("motor_y", "y_carriage", { y.dx, 0, zy + y.dz }),
             stator = ys, dir = { 0, 1, 0 }, axis = "y" }
 
+  -- closed loop: no interferometers here, so the true pose unless asked otherwise
+  if p.servo then
+    local sv = servo.merge(ctx.load("servo", p.servo), p.servo_options)
+    if not (p.servo_options and p.servo_options.measured) then sv.measured = "true_pose" end
+    d.servo = servo.describe(sv, { x = true, y = true })
+    if sv.force_limits then
+      for _, e in ipairs(d.elements) do
+        if e.kind == "actuator" then e.limit = ctx.load("motor", e.axis == "x" and x.motor or y.motor).peak_force end
+      end
+    end
+  end
   d.operating_point = marker("O_t", "y_carriage", { 0, 0, zy + p.operating_point.dz })
   d.metrology_body = base
   d.trajectory = trajectory.describe(ctx.load("trajectory", p.trajectory))
