@@ -202,6 +202,7 @@ function commands.study(argv)
     local out = opt.output
     if out and #chosen > 1 then out = out .. "/" .. s.id end
     study.options = { quick = opt.quick, output = out or ("out/studies/" .. s.id), workers = workers }
+    require("nanostage").options.output = study.options.output -- for scripts that use ns.output()
     local chunk, msg = loadfile(s.file, "t")
     if not chunk then error(msg, 0) end
     chunk()
