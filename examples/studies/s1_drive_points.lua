@@ -50,7 +50,7 @@ r:para("Stage `htype_reference` (base clamped, open loop, no flatness error, no 
   table.concat(vals, ", "), ctx.quick and " (quick mode: two values)" or "",
   table.concat(res["Δz_Fx"].cases[1].metrics._info.signals, ", "),
   1e3 * res["Δz_Fx"].cases[1].metrics._info.window_s)
-r:para "The paper's stage runs open loop; the closed-loop variant of STUDIES.md waits for the servo (issue 8): not available in this build."
+r:para(pcall(stage.get, stage, "servo") and "The paper's stage runs open loop, and so does this study; the servo exists in this build (issue 8, `servo_150hz`) and S5 reports closed loop beside open loop." or "The paper's stage runs open loop; the closed-loop variant of STUDIES.md waits for the servo (issue 8): not available in this build.")
 
 r:section "Trend table"
 local tot = study.trend_section(r, t, "offset", PAPER_MD, PAPER)

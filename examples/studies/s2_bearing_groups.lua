@@ -114,7 +114,7 @@ r:para("Stage `htype_reference`, scan–step–scan, open loop, base clamped, no
   .. "AB_bs_h pads of equal rated stiffness 19.05 N/µm (the library's S2c trio, each at its rated film thickness "
   .. "bs_h.gap = h_r; AB_bs_h is the group our stage's errors run through, see b).%s",
   table.concat(offs, ", "), table.concat(bearings, ", "), ctx.quick and " Quick mode: two values per sweep." or "")
-r:para "The closed-loop variant waits for the servo (issue 8): not available in this build."
+r:para(pcall(stage.get, stage, "servo") and "Closed loop: the servo exists in this build (issue 8, `servo_150hz`), but this study runs open loop as the paper does; S5 reports both." or "The closed-loop variant waits for the servo (issue 8): not available in this build.")
 
 r:section "Trend table"
 r:subsection "Table 2: group centres (a)"

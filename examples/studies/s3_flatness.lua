@@ -117,7 +117,7 @@ r:finding { claim = "With flat-error planes the nonlinear and constant models di
     :format(tol_of[top], study.fmt(dmax, dsig), study.label(dsig)) }
 r:para("Table 4 overall: %d of the paper's %d arrows reproduced, %d opposite, %d without substantial effect here, %d only here.",
   tot.agree, tot.paper, tot.opposite, tot.missed, tot.extra)
-r:para "The closed-loop variant waits for the servo (issue 8): not available in this build."
+r:para(pcall(stage.get, stage, "servo") and "Closed loop: the servo exists in this build (issue 8, `servo_150hz`), but this study runs open loop as the paper does; S5 reports both." or "The closed-loop variant waits for the servo (issue 8): not available in this build.")
 
 r:section "Figures"
 local items = {}

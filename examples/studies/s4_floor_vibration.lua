@@ -139,7 +139,7 @@ if iso then
     study.fmt(q.e_x.PE.std, "e_x"), study.fmt(v.e_x.PE.std, "e_x"), amps[#amps], study.fmt(q.e_x.SS.maxabs, "e_x"),
     study.fmt(v.e_x.SS.maxabs, "e_x"))
 end
-r:para "The closed-loop variant waits for the servo (issue 8): not available in this build."
+r:para(pcall(stage.get, stage, "servo") and "Closed loop: the servo exists in this build (issue 8, `servo_150hz`), but this study runs open loop as the paper does; S5 reports both." or "The closed-loop variant waits for the servo (issue 8): not available in this build.")
 
 r:section "Figures"
 local items = {}

@@ -14,10 +14,13 @@ local schemes = { "htype_packaging_original", "htype_packaging_optimized" }
 local PAPER = { htype_packaging_original = { -11.0, 15.9, -1.1, 5.8 }, htype_packaging_optimized = { -6.4, 11.4, -0.7, 3.5 } }
 
 -- each scheme is its own library stage: run them as a two-case sweep of "which stage"
-local results = {}
+local results, closed = {}, {}
+local has_servo = pcall(ns.stage("htype_reference").get, ns.stage "htype_reference", "servo")
 for _, name in ipairs(schemes) do
-  results[name] = sweep.compare(ns.stage(name), { { name, {} } },
-    study.sweep_opts(ctx, name, { series = true })).cases[1]
+  local variants = { { name, {} } }
+  if has_servo then variants[2] = { name .. ", closed loop", { servo = "servo_150hz" } } end
+  local res = sweep.compare(ns.stage(name), variants, study.sweep_opts(ctx, name, { series = true }))
+  results[name], closed[name] = res.cases[1], res.cases[2]
 end
 
 local r = report.new "S5 Design of a packaging-lithography stage (paper §4, Tables 5-6, Fig. 21)"
@@ -94,7 +97,36 @@ r:finding { claim = "The optimized scheme meets the stage specification (mean < 
     .. "decides the as-is mean.")
     :format(sz.mean * 1e9, sz.mean_sig, sz.mean0 * 1e9, sz.std * 1e9, sz.std_sig, says(sz),
       so.mean * 1e9, so.mean0 * 1e9, so.std * 1e9, says(so)) }
-r:para "Closed loop (MODEL.md §4.5) waits for the servo (issue 8): not available in this build."
+if has_servo then
+  r:subsection "Closed loop"
+  local crows = {}
+  for _, name in ipairs(schemes) do
+    local m = closed[name].metrics
+    local mean = math.max(math.abs(m.e_x.PE.mean), math.abs(m.e_y.PE.mean))
+    local std = math.max(m.e_x.PE.std, m.e_y.PE.std)
+    crows[#crows + 1] = { (name:gsub("htype_packaging_", "")), ("%.1f"):format(m.e_x.PE.min * 1e9),
+      ("%.1f"):format(m.e_x.PE.max * 1e9), ("%.1f"):format(m.e_x.PE.mean * 1e9), ("%.1f"):format(m.e_x.PE.std * 1e9),
+      ("%.1f"):format(m.e_y.PE.std * 1e9), (mean < SPEC_MEAN and std < SPEC_STD) and "meets" or "fails" }
+    print(("S5 %-10s closed loop: e_x PE mean %.2f nm, std %.2f nm, e_y std %.2f nm: %s the specification"):format(
+      crows[#crows][1], m.e_x.PE.mean * 1e9, m.e_x.PE.std * 1e9, m.e_y.PE.std * 1e9, crows[#crows][7]))
+  end
+  r:para("The same schemes with the library's `servo_150hz` (MODEL.md §4.5: PID on the interferometer-measured x, y, "
+    .. "θz; 150 Hz crossover on x and y, 50 Hz on yaw, notches at the non-collocated modes), base clamped. Table 6 "
+    .. "in closed loop, nm:")
+  r:table({ "scheme", "min", "max", "mean", "std", "e_y std", "specification" }, crows)
+  local oc, zc = closed.htype_packaging_original.metrics.e_x.PE, closed.htype_packaging_optimized.metrics.e_x.PE
+  r:finding { claim = "In closed loop (beyond the paper) the optimized scheme is still the better one.",
+    verdict = zc.std < oc.std and "reproduced" or "not reproduced",
+    reason = ("Closed-loop e_x std in the settle window %.2f (original) against %.2f nm (optimized); the servo "
+      .. "removes the static tilt from the mean (%.2f, %.2f nm) because it holds the measured position. %s")
+      :format(oc.std * 1e9, zc.std * 1e9, oc.mean * 1e9, zc.mean * 1e9, zc.std < oc.std and ""
+        or "In closed loop the residual is no longer set by the offsets but by the loop against the structure; a likely "
+          .. "cause (not isolated here) is the stiffer AB_bs_h of the optimized scheme, which moves the slider-yaw mode "
+          .. "away from the 240 Hz the servo's yaw notch is tuned for on the reference stage. The same servo tuned for "
+          .. "each scheme would be the fair comparison.") }
+else
+  r:para "Closed loop (MODEL.md §4.5) waits for the servo (issue 8): not available in this build."
+end
 
 r:section "Figures"
 local items = { results.htype_packaging_original, results.htype_packaging_optimized }
