@@ -179,9 +179,32 @@ static int recording_capacity(const ns_model* m)
 
 /* stores the sample at time t, state x; fails (d->err filled, the sample not
  * counted) when an interferometer cannot read */
+/* Physical bounds on the deviations: a body 0.1 m from its reference has
+ * diverged, whatever the integrator says; 1.2 rad is where the Cardan angles
+ * approach their singularity (|β| = 90°). */
+#define DIVERGED_M 0.1
+#define DIVERGED_RAD 1.2
+
+static double maxabs3(const double* v) { return fmax(fabs(v[0]), fmax(fabs(v[1]), fabs(v[2]))); }
+
+static int check_bounds(const ns_model* m, ns_data* d, double t, const double* x)
+{
+  for (int i = 0; i < m->nbody; i++) {
+    const double* xi = x + NS_BODY_STATES * i;
+    double dr = maxabs3(xi), th = maxabs3(xi + 3);
+    if (!(dr < DIVERGED_M) || !(th < DIVERGED_RAD))
+      return ns_error_set(&d->err, NS_ESOLVER, m->body[i].name, t,
+                          "divergence: body '%s' is %.3g m and %.3g rad from its reference at t = %.6f s "
+                          "(bounds %g m, %g rad)", m->body[i].name, dr, th, t, DIVERGED_M, DIVERGED_RAD);
+  }
+  return NS_OK;
+}
+
 static int record(const ns_model* m, ns_data* d, ns_recording* r, double t, const double* x)
 {
   int i = r->n;
+  int bound = check_bounds(m, d, t, x);
+  if (bound) return bound;
   ns_data_set_state(d, t, x);
   if (m->servo.mode != NS_SERVO_NONE) {
     /* the command in force at t (continuous: from the states; sampled: the

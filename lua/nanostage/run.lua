@@ -187,10 +187,22 @@ function Run:summary()
     equilibrium = self:equilibrium_report(),
     rated_gaps = desc.rated_gaps,
     metrics = self:metrics(),
+    slit = self:slit_metrics(),
     settling = self:settling(),
     servo = self:servo_report(),
     solver = self:stats(),
   }
+end
+
+-- run:slit_metrics([opts]) -> {signal = {PE0, MA, MSD}, window_s, speed}: the
+-- settle-window statistics with the static value removed, and the moving
+-- average and moving std over one exposure-slit time during scan_work (slit
+-- 8 mm at the measured scan speed unless opts say otherwise; study.metrics)
+function Run:slit_metrics(opts)
+  local m = require("nanostage.study").metrics(self, opts)
+  local out = { window_s = m._info.window_s, speed = m._info.speed }
+  for _, name in ipairs(m._info.signals) do out[name] = { PE0 = m[name].PE0, MA = m[name].MA, MSD = m[name].MSD } end
+  return out
 end
 
 -- run:table([cols[, signals]]) -> a text table of the phase metrics in nm /
