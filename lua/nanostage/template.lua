@@ -74,6 +74,27 @@ local function check_template(t, file)
   if t.build ~= nil and type(t.build) ~= "function" then error(file .. ": template field 'build' must be a function", 0) end
 end
 
+-- the schema of a template must be well-formed: a malformed entry is reported
+-- with the template file and the line that defines the offending key
+local function check_schema(t, file)
+  local schema = require "nanostage.schema"
+  local ok, err = pcall(schema.describe, t.params)
+  if ok then ok, err = pcall(schema.validate, {}, t.params, { source = "lua" }) end
+  if ok then return end
+  err = tostring(err)
+  local key = err:match "schema error at '([^']+)'"
+  local line
+  if key then
+    local last = key:match "([%w_]+)$"
+    local n = 0
+    for text in io.lines(file) do
+      n = n + 1
+      if text:match("^%s*" .. last .. "%s*=") then line = n break end
+    end
+  end
+  error(("%s:%s %s"):format(file, line and (line .. ":") or "", err), 0)
+end
+
 -- template.load(name) -> the template table (cached); raises an error naming
 -- the file and line when the template does not load or is malformed
 function M.load(name)
@@ -88,6 +109,7 @@ function M.load(name)
   local ok, t = pcall(chunk)
   if not ok then error(tostring(t), 0) end
   check_template(t, file)
+  check_schema(t, file)
   t.file = file
   loaded[name] = t
   return t

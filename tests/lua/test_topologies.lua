@@ -112,8 +112,8 @@ end, "stage 'bad_build' (template ", "bad_build.lua", "bad_build.lua:12:")
 -- a template whose schema does not validate
 local msg = raises("template with a bad schema", function() ns.stage { template = "bad_schema" } end,
   "gap", "unknown type 'lenght'")
-if not msg:find("bad_schema.lua", 1, true) then
-  print("NOTE: the schema error does not name the template file yet (template.lua/stage.lua): " .. msg)
+if not msg:find("bad_schema.lua:8:", 1, true) then
+  error("the schema error names the template file and line: " .. msg)
 end
 
 -- parameters that do not validate against a (user) template's schema
