@@ -172,8 +172,9 @@ int ns_model_compile_sensors(ns_model* m, ns_error* err);
  * on its own. Returns NS_OK or NS_EINVAL. */
 int ns_model_compile_servo(ns_model* m, ns_error* err);
 
-/* Index of the named object, or -1. */
+/* Index of the named body, NS_GROUND for "ground", or -2 when there is none. */
 int ns_model_find_body(const ns_model* m, const char* name);
+/* Index of the named marker or element, or -1. */
 int ns_model_find_marker(const ns_model* m, const char* name);
 int ns_model_find_element(const ns_model* m, const char* name);
 /* Global index of the named interferometer channel, or -1. */
