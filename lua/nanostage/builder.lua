@@ -1,0 +1,421 @@
+-- The description builder of the topology templates (docs/USER_TEMPLATES.md):
+-- the schema fragments every topology shares, and a builder that assembles
+-- the compiled-model description (docs/DUMP.md, MODEL.md §1-2) with the
+-- conventions of docs/DESIGN_NOTES.md. The bundled topologies use it; so can
+-- a template of your own:
+--
+--   local B = require "nanostage.builder"
+--   local d = B.new(ctx, p.pads)                  -- in build(p, ctx)
+--   d:body("carriage", p.carriage, { 0, 0, zc }, "x")
+--   d:gravity()
+--   local v = d:pad_group("vertical", p.vertical, { preload = "vacuum", carries = p.carriage.mass, pads = 4 })
+--   ...
+--   return d:finish { operating_point = ..., trajectory = d:trajectory(p.trajectory), settings = p.solver }
+--
+-- Every position given to the builder is a world point of the nominal pose;
+-- the builder stores markers and surfaces in their body's frame (each body's
+-- frame at its CoM, axes parallel to W).
+local template = require "nanostage.template"
+
+local B = {}
+
+B.G = 9.80665
+
+-- bundled templates, looked up when used (a user's template of the same name
+-- overrides them, as for `require "nanostage.templates.<name>"`)
+local function T(name) return template.load(name) end
+
+-- ---- schema fragments ------------------------------------------------------
+
+-- a rigid body's parameters (mass, principal inertia) and `extra` fields
+function B.body(mass, inertia, extra, doc)
+  local f = {
+    mass = { "mass", default = mass, range = { 0 }, open = true, doc = "mass of the " .. doc },
+    inertia = { "inertia", n = 3, default = inertia, doc = "principal inertia about the CoM (x, y, z) of the " .. doc },
+  }
+  for k, v in pairs(extra or {}) do f[k] = v end
+  return { "table", default = {}, doc = doc, fields = f }
+end
+
+-- a length defaulting to zero: the offsets a study varies
+function B.offset(doc) return { "length", default = "0 mm", doc = doc } end
+
+-- the granite base: clamped, or on four isolators at (±x, ±y, z); d = the
+-- defaults {mass, inertia, com_z, isolator_x, isolator_y, isolator_z}
+function B.base(d)
+  return B.body(d.mass, d.inertia, {
+    mount = { "enum", values = { "clamped", "isolated" }, default = "clamped",
+              doc = "clamped to the ground, or on its isolators" },
+    com_z = { "length", default = d.com_z, doc = "CoM height (the guide plane is z = 0)" },
+    isolator = { "ref:isolator", default = "pneumatic_1p5hz", doc = "isolator product" },
+    isolator_x = { "length", default = d.isolator_x, range = { 0 }, open = true, doc = "isolators at x = ±isolator_x" },
+    isolator_y = { "length", default = d.isolator_y, range = { 0 }, open = true, doc = "isolators at y = ±isolator_y" },
+    isolator_z = { "length", default = d.isolator_z, doc = "height of the isolators' acting points" },
+  }, "granite base")
+end
+
+-- a pad group's parameters: the bearing product, the fields of its preload
+-- kind (B.vacuum, B.magnet, B.opposed) and the template's own `fields`
+function B.group(doc, preload, fields)
+  local f = { bearing = { "ref:bearing", default = "orifice_40mm_5bar", doc = "bearing product" } }
+  for k, v in pairs(preload) do f[k] = v end
+  for k, v in pairs(fields or {}) do f[k] = v end
+  return { "table", default = {}, doc = doc, fields = f }
+end
+
+-- vacuum preload (constant force) per pad, and its error
+function B.vacuum(preload)
+  return {
+    preload = { "force", default = preload, range = { 0 }, doc = "vacuum preload per pad" },
+    preload_error = { "force", default = "0 N", doc = "error of the vacuum preload per pad" },
+  }
+end
+
+-- magnet preload per pad (at the design gap), its error, the magnetic gap
+function B.magnet(preload, doc)
+  return {
+    preload = { "force", default = preload, range = { 0 }, doc = doc or "magnet preload per pad" },
+    preload_error = { "force", default = "0 N", doc = "error of the magnet preload per pad" },
+    magnet_gap = { "length", default = "1 mm", range = { 0 }, open = true, doc = "magnetic gap beyond the film" },
+  }
+end
+
+-- opposed pairs: the design film of each side and the clearance error
+function B.opposed()
+  return {
+    gap = { "length", default = "8 um", range = { 0 }, open = true, doc = "design film thickness of each side" },
+    gap_error = { "length", default = "0 um", doc = "error of the total clearance (initial film thickness)" },
+  }
+end
+
+-- options of every pad (the `pads` argument of B.new)
+function B.pad_options()
+  return { "table", default = {}, doc = "options of every pad", fields = {
+    direction = { "enum", values = { "nominal", "surface" }, default = "nominal",
+                  doc = "force along the guide's nominal normal (the paper) or its current one" },
+    model = { "enum", values = { "nonlinear", "constant" }, default = "nonlinear",
+              doc = "bearing model, or its constant-stiffness equivalent at the rated gap" },
+  } }
+end
+
+-- integration settings (the description's `settings`); `integrators` the
+-- names the enum accepts (default: the kernel's four)
+function B.solver(integrators)
+  return { "table", default = {}, doc = "integration settings", fields = {
+    integrator = { "enum", values = integrators or { "bdf_dense", "bdf_klu", "adams", "erk" }, default = "adams",
+                   doc = "SUNDIALS integrator" },
+    rtol = { "dimensionless", default = 1e-8, range = { 0 }, open = true, doc = "relative tolerance" },
+    atol_pos = { "length", default = "1e-13 m", range = { 0 }, open = true, doc = "absolute tolerance, positions" },
+    atol_ang = { "angle", default = "1e-13 rad", range = { 0 }, open = true, doc = "absolute tolerance, angles" },
+    atol_vel = { "velocity", default = "1e-10 m/s", range = { 0 }, open = true, doc = "absolute tolerance, velocities" },
+    atol_omega = { "dimensionless", default = 1e-10, range = { 0 }, open = true,
+                   doc = "absolute tolerance, angular velocities (rad/s)" },
+    sample_rate = { "frequency", default = "10 kHz", range = { 0 }, open = true, doc = "output sample rate" },
+  } }
+end
+
+function B.trajectory(default, doc) return { "ref:trajectory", default = default, doc = doc or "the motion" } end
+function B.environment(default, doc) return { "ref:environment", default = default, doc = doc } end
+
+-- the optional servo reference, and its per-stage overrides (servo_options)
+function B.servo(doc) return { "ref:servo", optional = true, doc = doc } end
+function B.servo_options() return T("servo").options end
+
+-- ---- the description builder ----------------------------------------------
+
+local D = {}
+D.__index = D
+
+-- B.new(ctx, pads) -> a builder; ctx the build context, pads the validated
+-- B.pad_options() (nil: nonlinear pads, the kernel's default direction)
+function B.new(ctx, pads)
+  return setmetatable({
+    ctx = ctx,
+    pads = pads or {},
+    desc = { bodies = {}, markers = {}, surfaces = {}, elements = {} },
+    r0 = { ground = { 0, 0, 0 } }, -- nominal CoM of each body
+    base_name = "ground",
+    rated = {},                    -- rated gap of each pad group
+    products = {},                 -- actuator element -> motor product name
+  }, D)
+end
+
+-- a body at its nominal CoM `pos` (world); `rides` the axes it moves on ("",
+-- "x", "y", "xy")
+function D:body(name, b, pos, rides)
+  local list = self.desc.bodies
+  list[#list + 1] = { name = name, mass = b.mass, inertia = b.inertia, r0 = pos, rides = rides }
+  self.r0[name] = pos
+  return name
+end
+
+-- the base: a body at (0, 0, com_z) when p.mount is "isolated", else the
+-- ground; returns the name of what the guides are fixed to
+function D:base(p)
+  self.base_params = p
+  if p.mount == "isolated" then
+    self:body("base", p, { 0, 0, p.com_z }, "")
+    self.base_name = "base"
+  end
+  return self.base_name
+end
+
+-- the nominal CoM (world) of a body
+function D:origin(name) return self.r0[name] end
+
+-- total mass and centre of mass {x, y, z} of the named bodies (all of them
+-- without names), at the nominal pose
+function D:centre_of_mass(names)
+  local bodies = self.desc.bodies
+  if names then
+    bodies = {}
+    for _, n in ipairs(names) do
+      for _, bd in ipairs(self.desc.bodies) do
+        if bd.name == n then bodies[#bodies + 1] = bd end
+      end
+    end
+  end
+  local m, cx, cy, cz = 0, 0, 0, 0
+  for _, bd in ipairs(bodies) do
+    m, cx, cy, cz = m + bd.mass, cx + bd.mass * bd.r0[1], cy + bd.mass * bd.r0[2], cz + bd.mass * bd.r0[3]
+  end
+  return m, { cx / m, cy / m, cz / m }
+end
+
+function D:element(e)
+  local list = self.desc.elements
+  list[#list + 1] = e
+  return e
+end
+
+-- gravity on every body added so far (one element per body)
+function D:gravity()
+  for _, b in ipairs(self.desc.bodies) do
+    self:element { kind = "gravity", name = "gravity_" .. b.name, body = b.name }
+  end
+end
+
+-- a marker at world point w on body `on`; returns its name
+function D:marker(name, on, w)
+  local o = self.r0[on]
+  local list = self.desc.markers
+  list[#list + 1] = { name = name, body = on, p = { w[1] - o[1], w[2] - o[2], w[3] - o[3] } }
+  return name
+end
+
+-- a guide surface of body `on` through world point w, tangent u, normal n;
+-- flat (optional) = {spec = flatness product, region = {u0, u1, v0, v1} (m,
+-- surface coordinates the pads travel on), seed_offset = added to its seed}
+function D:surface(name, on, w, u, n, flat)
+  local o = self.r0[on]
+  local s = { name = name, body = on, o = { w[1] - o[1], w[2] - o[2], w[3] - o[3] }, u = u, n = n }
+  if flat then
+    local spec = self.ctx.load("flatness", flat.spec)
+    if flat.seed_offset and spec.seed then spec.seed = spec.seed + flat.seed_offset end
+    s.map = T("flatness").describe(spec, flat.region)
+  end
+  local list = self.desc.surfaces
+  list[#list + 1] = s
+  return name
+end
+
+-- ---- pad groups --------------------------------------------------------------
+
+local G_ = {}
+G_.__index = G_
+
+-- d:pad_group(tag, g, spec) -> a group of pads of one bearing product
+-- g.bearing; spec.preload is
+--   "vacuum" or "magnet": the pads carry spec.carries (kg) over spec.pads
+--     pads (none: only the preload) plus the preload g.preload; the group's
+--     design gap is the rated gap where f_air(h) = that load
+--     (g.preload_error, g.magnet_gap: the error and the magnet's gap);
+--   "opposed": opposed pairs with the design film g.gap on each side; a
+--     clearance error g.gap_error adds half of itself to each side.
+-- The group has `h` (each pad's initial gap: put its marker there), `rated`
+-- (the design gap, in the description's rated_gaps[tag]), `bearing` and
+-- `load` (the kernel load, the constant equivalent at `rated` when
+-- pads.model = "constant"). spec.who names the group in errors (default tag).
+function D:pad_group(tag, g, spec)
+  local A = T("aerostatic")
+  local b = self.ctx.load("bearing", g.bearing)
+  local grp = setmetatable({ builder = self, bearing = b, kind = spec.preload, g = g }, G_)
+  if spec.preload == "opposed" then
+    grp.rated, grp.h = g.gap, g.gap + g.gap_error / 2
+  else
+    local F = g.preload
+    if spec.carries then F = spec.carries * B.G / spec.pads + g.preload end
+    grp.rated = A.rated_gap(A.load(b), F, ("%s (%s)"):format(spec.who or tag, g.bearing))
+    grp.h = grp.rated
+  end
+  self.rated[tag] = grp.rated
+  grp.load = A.load(b)
+  if self.pads.model == "constant" then grp.load = A.equivalent(grp.load, grp.rated) end
+  return grp
+end
+
+-- the preload description of one pad
+function G_:preload()
+  local g = self.g
+  if self.kind == "magnet" then
+    return { kind = "magnet", P0 = g.preload + (g.preload_error or 0), gm = g.magnet_gap }
+  elseif self.kind == "vacuum" then
+    return { kind = "constant", P0 = g.preload + (g.preload_error or 0) }
+  end
+  return { kind = "none" }
+end
+
+-- a pad of the group on body `on`, its marker at world point w, against
+-- `surface`
+function G_:pad(name, on, w, surface)
+  local d, b = self.builder, self.bearing
+  return d:element { kind = "pad", name = name, marker = d:marker(name, on, w), surface = surface, load = self.load,
+                     h0 = self.h, preload = self:preload(), c = b.damping, hmin = b.h_min,
+                     direction = d.pads.direction }
+end
+
+-- four pads of body `on` at the corners (x[i], y[j], z) against `surface`,
+-- named name:format(k), k = 1..4 (x outer)
+function G_:corners(name, on, surface, x, y, z)
+  local k = 0
+  for _, px in ipairs(x) do
+    for _, py in ipairs(y) do
+      k = k + 1
+      self:pad(name:format(k), on, { px, py, z }, surface)
+    end
+  end
+end
+
+-- opposed pairs of body `on` straddling a rail of body r.guide: its faces at
+-- world coordinate r.across (1: faces ±x, a rail along y; 2: faces ±y, a rail
+-- along x) = ±r.half_width, surfaces r.surface .. "_pos" / "_neg" through
+-- height r.face_z (default r.z), with flatness r.flatness (optional: the
+-- flatness product, r.region; the _neg face's seed + 1); on each face (+
+-- first) pads at the positions r.along, height r.z, named r.pads:format(k)
+function G_:rail(on, r)
+  local d, hw, h, a = self.builder, r.half_width, self.h, r.across
+  local k = 0
+  for _, s in ipairs { 1, -1 } do
+    local o, n = { 0, 0, r.face_z or r.z }, { 0, 0, 0 }
+    o[a], n[a] = s * hw, s
+    local flat = r.flatness and { spec = r.flatness, region = r.region, seed_offset = s > 0 and 0 or 1 }
+    local sf = d:surface(r.surface .. (s > 0 and "_pos" or "_neg"), r.guide, o, a == 2 and { 1, 0, 0 } or { 0, 1, 0 },
+                         n, flat)
+    for _, at in ipairs(r.along) do
+      k = k + 1
+      local w = { 0, 0, r.z }
+      w[a], w[3 - a] = s * (hw + h), at
+      self:pad(r.pads:format(k), on, w, sf)
+    end
+  end
+end
+
+-- ---- mounts, motors, control -------------------------------------------------
+
+-- the base's isolators, when d:base made it a body: four at (±isolator_x,
+-- ±isolator_y, isolator_z), stiffness from each one's share of the total mass
+-- and the product's frequencies, static forces the minimum-norm vertical
+-- forces balancing force and moment of the nominal pose
+function D:isolators()
+  local p = self.base_params
+  if self.base_name ~= "base" then return end
+  local iso = self.ctx.load("isolator", p.isolator)
+  local mtot, cm = self:centre_of_mass()
+  local cmx, cmy = cm[1], cm[2]
+  local pts = {}
+  for _, sx in ipairs { -1, 1 } do
+    for _, sy in ipairs { -1, 1 } do
+      pts[#pts + 1] = { sx * p.isolator_x, sy * p.isolator_y, p.isolator_z }
+    end
+  end
+  -- rows: Σ F = m g, Σ F (y − y_c) = 0, Σ F (x − x_c) = 0; F = Aᵀ (A Aᵀ)⁻¹ b
+  local A = { {}, {}, {} }
+  for i, q in ipairs(pts) do A[1][i], A[2][i], A[3][i] = 1, q[2] - cmy, q[1] - cmx end
+  local N = {}
+  for r = 1, 3 do
+    N[r] = {}
+    for c = 1, 3 do
+      local s = 0
+      for i = 1, #pts do s = s + A[r][i] * A[c][i] end
+      N[r][c] = s
+    end
+  end
+  local lam = self.ctx.solve3(N, { mtot * B.G, 0, 0 })
+  local share = mtot / #pts
+  local kz = share * (2 * math.pi * iso.frequency_z) ^ 2
+  local kxy = share * (2 * math.pi * iso.frequency_xy) ^ 2
+  local function c(k) return 2 * iso.damping_ratio * math.sqrt(k * share) end
+  for i, q in ipairs(pts) do
+    local F = lam[1] * A[1][i] + lam[2] * A[2][i] + lam[3] * A[3][i]
+    local n = ("isolator_%d"):format(i)
+    self:element { kind = "bushing", name = n, marker_a = self:marker(n .. "_base", "base", q),
+                   marker_b = self:marker(n .. "_ground", "ground", q), K = { kxy, kxy, kz, 0, 0, 0 },
+                   C = { c(kxy), c(kxy), c(kz), 0, 0, 0 }, W0 = { 0, 0, F, 0, 0, 0 } }
+  end
+end
+
+local function direction(axis)
+  if axis == "x" then return { 1, 0, 0 } elseif axis == "y" then return { 0, 1, 0 } end
+end
+
+-- a motor: m.name, on body m.on, acting at world point m.at along its axis
+-- m.axis ("x", "y"; m.dir to override the direction), reacting on m.stator
+-- ("base": the base, i.e. the ground when clamped); m.motor the product
+-- (optional: loaded here, and its peak force the limit under a servo with
+-- force limits)
+function D:motor(m)
+  if m.motor then self.ctx.load("motor", m.motor) end
+  local stator = m.stator == "base" and self.base_name or m.stator
+  local e = self:element { kind = "actuator", name = m.name, marker = self:marker(m.name, m.on, m.at),
+                           stator = stator, dir = m.dir or direction(m.axis), axis = m.axis }
+  self.products[e] = m.motor
+  return e
+end
+
+-- closed loop (after the motors): the library servo `name` merged with the
+-- stage's `options`, on the axes `available` ({x = true, ...}: those the stage
+-- has motors for); `measured` (optional) replaces the servo's feedback unless
+-- the options set it. Force limits: each motor at its product's peak force.
+-- Nothing without a servo (open loop).
+function D:servo(name, options, available, measured)
+  if not name then return end
+  local servo = T("servo")
+  local sv = servo.merge(self.ctx.load("servo", name), options)
+  if measured and not (options and options.measured) then sv.measured = measured end
+  self.desc.servo = servo.describe(sv, available)
+  if sv.force_limits then
+    for _, e in ipairs(self.desc.elements) do
+      if self.products[e] then e.limit = self.ctx.load("motor", self.products[e]).peak_force end
+    end
+  end
+  return sv
+end
+
+-- the description of trajectory `name`; `only` (optional) = {axis = true,
+-- ...} the axes its moves may use, `why` the reason given when one does not
+function D:trajectory(name, only, why)
+  local tr = self.ctx.load("trajectory", name)
+  if only then
+    for i, s in ipairs(tr.segments) do
+      if s.kind == "move" and not only[s.axis] then
+        error(("trajectory '%s' segment %d moves %s: %s"):format(name, i, s.axis, why), 0)
+      end
+    end
+  end
+  return T("trajectory").describe(tr)
+end
+
+-- the description of the floor vibration `name` (the description's `ground`)
+function D:environment(name) return T("environment").describe(self.ctx.load("environment", name)) end
+
+-- the description: `fields` (operating_point, metrology_body, trajectory,
+-- settings, sensors, ground, ...) added to the bodies, markers, surfaces and
+-- elements, and the rated gaps of the pad groups
+function D:finish(fields)
+  local d = self.desc
+  for k, v in pairs(fields or {}) do d[k] = v end
+  if next(self.rated) then d.rated_gaps = self.rated end
+  return d
+end
+
+return B
