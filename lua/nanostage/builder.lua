@@ -100,9 +100,9 @@ end
 
 -- integration settings (the description's `settings`); `integrators` the
 -- names the enum accepts (default: the kernel's four)
-function B.solver(integrators)
+function B.solver()
   return { "table", default = {}, doc = "integration settings", fields = {
-    integrator = { "enum", values = integrators or { "bdf_dense", "bdf_klu", "adams", "erk" }, default = "adams",
+    integrator = { "enum", values = { "bdf_dense", "bdf_klu", "adams", "erk" }, default = "adams",
                    doc = "SUNDIALS integrator" },
     rtol = { "dimensionless", default = 1e-8, range = { 0 }, open = true, doc = "relative tolerance" },
     atol_pos = { "length", default = "1e-13 m", range = { 0 }, open = true, doc = "absolute tolerance, positions" },

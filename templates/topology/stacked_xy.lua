@@ -65,8 +65,7 @@ local params = {
   servo = B.servo("closed-loop control (MODEL.md §4.5, docs/SERVO.md); this stage has no interferometers, so the "
                   .. "servo reads the true pose unless servo_options.measured says otherwise; absent: open loop"),
   servo_options = B.servo_options(),
-  -- (erk6 is accepted here but not by the kernel, which knows the other four)
-  solver = B.solver { "bdf_dense", "bdf_klu", "adams", "erk", "erk6" },
+  solver = B.solver(),
 }
 
 local function build(p, ctx)
