@@ -98,8 +98,7 @@ function B.pad_options()
   } }
 end
 
--- integration settings (the description's `settings`); `integrators` the
--- names the enum accepts (default: the kernel's four)
+-- integration settings (the description's `settings`)
 function B.solver()
   return { "table", default = {}, doc = "integration settings", fields = {
     integrator = { "enum", values = { "bdf_dense", "bdf_klu", "adams", "erk" }, default = "adams",
