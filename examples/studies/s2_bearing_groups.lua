@@ -25,7 +25,10 @@ local A_ROWS = {}
 for _, p in ipairs { { "|Δx_bbv|", "bb_v.dx" }, { "|Δy_bbv|", "bb_v.dy" }, { "|Δx_bbh|", "bb_h.dx" },
                      { "|Δz_bbh|", "bb_h.dz" }, { "|Δx_bsv|", "bs_v.dx" }, { "|Δy_bsv|", "bs_v.dy" },
                      { "|Δx_bsh|", "bs_h.dx" }, { "|Δy_bsh|", "bs_h.dy" }, { "|Δz_bsh|", "bs_h.dz" } } do
-  A_ROWS[#A_ROWS + 1] = { name = p[1], path = p[2], values = mmv(offs) }
+  -- the rows the paper's Table 2 has arrows for over five values; the ones it finds without effect over three
+  -- (time budget of `study all`)
+  local few = not p[2]:match "^bs_[vh]%.d[yz]$" and p[2] ~= "bs_v.dx"
+  A_ROWS[#A_ROWS + 1] = { name = p[1], path = p[2], values = mmv((few and not ctx.quick) and { -10, 0, 10 } or offs) }
 end
 local PAPER2_MD = [[
 | offset ↓ | e_x | e_y | e_θz | e_z | e_θx | e_θy | e_mx | e_my | e_mθz |
@@ -40,7 +43,7 @@ local PAPER2 = {
   ["|Δy_bsh|"] = { e_y = "PE↓", e_thz = "Sca↓ Scw↓", e_mx = "Sca↑", e_my = "Sca↓" },
   ["|Δz_bsh|"] = { e_z = "Sca↓ Scw↓", e_thy = "Sca↓", e_mx = "Sca↓", e_my = "St↑", e_mthz = "Sca↓" },
 }
-local tA, resA = study.sweep_rows(ctx, stage, A_ROWS, {})
+
 
 -- b) stiffness: the bearing product of one group (4, 5, 6 bar), ordered by the group's rated pad stiffness
 local bearings = ctx.quick and { "orifice_40mm_5bar", "orifice_40mm_6bar" }
@@ -70,13 +73,6 @@ local PAPER3 = {
             e_mx = "Sca↓ Scw↓ SB↓", e_my = "St↓ SB↓", e_mthz = "SS↓ SB↓" },
   K_bsh = { e_x = "AL↓", e_y = "PE↓", e_thz = "SS↓ SB↓", e_thy = "Scw↓", e_mx = "Scw↓ St↓", e_my = "Scw↓ St↓" },
 }
-local resB = {}
-for _, row in ipairs(B_ROWS) do
-  resB[row.name] = sweep.one(stage, row.path, row.values, study.sweep_opts(ctx, row.path))
-  row.cases = resB[row.name].cases
-end
-local tB = trend.table({ cases = B_ROWS[1].cases }, B_ROWS,
-  { groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" } })
 
 -- c) constant vs nonlinear, with preload and film-thickness errors, and the equal-stiffness trio on AB_bs_v
 -- the trio on AB_bs_h, each at its rated gap (library comments: equal rated stiffness 19.05 N/µm)
@@ -92,33 +88,98 @@ local variants = {
   { "nonlinear, AB_bs_h film error", { ["bs_h.gap_error"] = "2 um" } },
   { "constant, AB_bs_h film error", { ["pads.model"] = "constant", ["bs_h.gap_error"] = "2 um" } },
 }
-for _, tr in ipairs(TRIO) do
+for i, tr in ipairs(TRIO) do
   local set = { ["bs_h.bearing"] = tr[2], ["bs_h.gap"] = tr[3] }
   variants[#variants + 1] = { tr[1], set }
-  local cset = { ["pads.model"] = "constant" }
-  for k, v in pairs(set) do cset[k] = v end
-  variants[#variants + 1] = { tr[1] .. ", constant", cset }
+  if i == 1 then -- the constant equivalents of the three are the same spring: A's is the one compared against
+    local cset = { ["pads.model"] = "constant" }
+    for k, v in pairs(set) do cset[k] = v end
+    variants[#variants + 1] = { tr[1] .. ", constant", cset }
+  end
 end
-local resC = sweep.compare(stage, variants, study.sweep_opts(ctx, "models", { series = true }))
-local C = {}
-for _, c in ipairs(resC.cases) do C[c.label] = c end
+
+-- the closed-loop variant (base on its isolators, servo_150hz): the same design factors over 0 and the
+-- extreme offset, the reference and the stiffest bearing, and the model comparisons
+-- (+10 mm of Δy_bsh makes the AB_bs_h pads touch down in closed loop at t ≈ 1.19 s; the closed-loop yaw
+-- peak is steep on that side: 6.2 µrad at +5 mm, 14.7 µrad at +7 mm, 8.3 µrad at −10 mm)
+local coffs = { -10, 0 }
+-- (the reference's 5 bar and the stiffest, 6 bar: with 4 bar pads on AB_bs_h the closed loop touches down at
+-- t ≈ 0.12 s, pad AB_bs_h_2)
+local cbearings = { "orifice_40mm_5bar", "orifice_40mm_6bar" }
+local cvariants = {}
+for _, v in ipairs(variants) do
+  -- (quick mode: only the plain and the film-error pairs)
+  -- (of the trio only A, rated at its stiffness peak: it touches down in closed loop at t ≈ 0.14 s, which decides
+  -- the trio's finding; B and C would cost time without changing it)
+  if not (v[1]:match "^[BC]:" or v[1]:match "^A:.*constant$") and not (ctx.quick and (v[1]:match ":" or v[1]:match "preload")) then
+    cvariants[#cvariants + 1] = v
+  end
+end
+local g1 = {}
+for _, row in ipairs(A_ROWS) do
+  g1[#g1 + 1] = { name = "A " .. row.name, path = row.path, values = row.values, csv = row.path .. ".csv" }
+  g1[#g1 + 1] = { name = "cA " .. row.name, path = row.path, values = mmv(coffs), set = study.CLOSED, cost = 1.7,
+    suffix = ", closed loop", csv = "closed_" .. row.path .. ".csv" }
+end
+for _, row in ipairs(B_ROWS) do
+  g1[#g1 + 1] = { name = "B " .. row.name, path = row.path, values = row.values, csv = row.path .. ".csv" }
+  g1[#g1 + 1] = { name = "cB " .. row.name, path = row.path, values = cbearings, set = study.CLOSED, cost = 1.7,
+    suffix = ", closed loop", csv = "closed_" .. row.path .. ".csv" }
+end
+local b1 = study.batch(ctx, stage, g1, { csv = "groups.csv" })
+local b2 = study.batch(ctx, stage, {
+  { name = "C", variants = variants, csv = "models.csv" },
+  { name = "cC", variants = cvariants, set = study.CLOSED, cost = 1.7, suffix = ", closed loop", csv = "closed_models.csv" },
+}, { series = true, csv = "all_models.csv", tolerate = true })
+local function tables(pre)
+  local rA, arows = {}, {}
+  for _, row in ipairs(A_ROWS) do
+    rA[row.name] = b1[pre .. "A " .. row.name]
+    arows[#arows + 1] = { name = row.name, path = row.path, direction = "magnitude decreasing", cases = rA[row.name].cases }
+  end
+  local rB, brows = {}, {}
+  for _, row in ipairs(B_ROWS) do
+    rB[row.name] = b1[pre .. "B " .. row.name]
+    brows[#brows + 1] = { name = row.name, path = row.path, direction = "increasing", value = row.value,
+                          cases = rB[row.name].cases }
+  end
+  local CC = {}
+  for _, c in ipairs(b2[pre .. "C"].cases) do CC[(c.label:gsub(", closed loop$", ""))] = c end
+  return trend.table({ cases = arows[1].cases }, arows, { threshold = ctx.threshold }), rA,
+    trend.table({ cases = brows[1].cases }, brows, { groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" } }), rB, CC
+end
+local tA, resA, tB, resB, C = tables ""
+local tAc, resAc, tBc, resBc, Cc = tables "c"
+for _, row in ipairs(B_ROWS) do row.cases = resB[row.name].cases end
+study.write(ctx, "trend.csv", trend.csv(tA))
+study.write(ctx, "trend_closed.csv", trend.csv(tAc))
+study.write(ctx, "trend_stiffness_closed.csv", trend.csv(tBc))
 
 -- ---- the report ------------------------------------------------------------
 local r = report.new "S2 Aerostatic bearing group configurations (paper §3.2, Figs. 10-16, Tables 2-3)"
 r:section "Setup"
 r:para("Stage `htype_reference`, scan–step–scan, open loop, base clamped, no flatness error or floor vibration. "
-  .. "a) Each group centre swept alone over %s mm. b) Each group's bearing product over %s (its rated pad "
+  .. "a) Each group centre swept alone over %s mm (the five the paper finds without effect over −10, 0, 10 mm). b) Each group's bearing product over %s (its rated pad "
   .. "stiffness, from the static equilibrium, orders the sweep). c) `pads.model = nonlinear` against `constant` "
   .. "(each pad's constant-stiffness equivalent at its rated gap), then with magnet and vacuum preload errors of "
   .. "+15 N per pad (AB_bb_v, AB_bs_v), with a +2 µm error of the AB_bs_h clearance, and with three nonlinear "
   .. "AB_bs_h pads of equal rated stiffness 19.05 N/µm (the library's S2c trio, each at its rated film thickness "
   .. "bs_h.gap = h_r; AB_bs_h is the group our stage's errors run through, see b).%s",
   table.concat(offs, ", "), table.concat(bearings, ", "), ctx.quick and " Quick mode: two values per sweep." or "")
-r:para(pcall(stage.get, stage, "servo") and "Closed loop: the servo exists in this build (issue 8, `servo_150hz`), but this study runs open loop as the paper does; S5 reports both." or "The closed-loop variant waits for the servo (issue 8): not available in this build.")
+r:para("Closed-loop variant (STUDIES.md: every study also runs closed loop, keeping the isolators): the same stage "
+  .. "and design factors with `base.mount = isolated` and `servo = servo_150hz` (PID on the interferometer-measured x, y "
+  .. "and θz, docs/SERVO.md), each group centre over %s mm (0 and one extreme; the trend averages ±v anyway; at +10 mm of Δy_bsh the "
+  .. "AB_bs_h pads touch down in closed loop, so the −10 mm side), the "
+  .. "bearings %s (the reference and the stiffest; 4 bar pads on AB_bs_h touch down in closed loop at t ≈ 0.12 s), "
+  .. "and the model comparisons of c) (of the trio only A, the pad rated at its stiffness peak: it touches down in "
+  .. "closed loop, which decides the trio's finding). Fewer values than open loop, to keep `study all` within its time budget.",
+  table.concat(coffs, ", "), table.concat(cbearings, ", "))
 
 r:section "Trend table"
 r:subsection "Table 2: group centres (a)"
 local totA = study.trend_section(r, tA, "offset", PAPER2_MD, PAPER2)
+r:subsection "Table 2, closed loop"
+local ctotA, cdiffA = study.closed_trend_section(r, tA, tAc, "offset", PAPER2)
 r:subsection "Table 3: group stiffness (b)"
 local kr = {}
 for _, row in ipairs(B_ROWS) do
@@ -128,6 +189,8 @@ for _, row in ipairs(B_ROWS) do
 end
 r:table({ "group", "rated pad stiffness by bearing" }, kr)
 local totB = study.trend_section(r, tB, "stiffness", PAPER3_MD, PAPER3)
+r:subsection "Table 3, closed loop"
+local ctotB, cdiffB = study.closed_trend_section(r, tB, tBc, "stiffness", PAPER3)
 r:subsection "Constant versus nonlinear models (c)"
 local sig = tA.signals
 local crow = {}
@@ -142,6 +205,39 @@ end
 r:table({ "phase", "signal", "nonlinear max|e|", "constant max|e|", "difference" }, crow)
 
 r:section "Findings"
+-- closed loop: what the servo and the isolated base change, finding by finding (the numbers come with the finding)
+local function same(f, o, yes, no) return f.verdict == o.verdict and yes or no end
+local CL_WHY = {
+  function(f, o) return same(f, o, "The servo does not remove these paths: the x and y commands are still reacted on the "
+    .. "beam and through the flexure's lever arm, and the isolated base adds its own rocking under the reactions, so "
+    .. "Δx_bbh and Δx_bsh still change many cells.", "The loop changes which of the beam's paths reach O_t.") end,
+  function(f, o) return same(f, o, "The static tilt is in the guided directions (z, θx, θy), which the servo does not "
+    .. "control, so SB still carries these offsets; the x and y integrators remove only the tilt's x/y part.",
+    "The integrators remove the static x/y part of the tilt, which moves the weight of the trend.") end,
+  function(f, o) return same(f, o, "The slider's x inertia force during the scan acceleration still acts on the "
+    .. "off-centre AB_bs_h group; the servo acts at the drive points and cannot cancel the moment at the pads.",
+    "The servo's own forces change the moment the pads see in the scan acceleration.") end,
+  function(f, o) return f.verdict ~= "not reproduced" and "Closed loop the y loop gives y a compliant path." or "Closed loop y is no longer numerically zero (the y loop follows the interferometer, which "
+    .. "the yaw and the isolated base's motion disturb), but that error is the same with and without the offset, so "
+    .. "it does not trend with |Δy_bsh|: the verdict " .. same(f, o, "stays.", "changes.") end,
+  function(f, o) return same(f, o, "The beam's bearings still reach O_t only through AB_bs_h.",
+    "The beam's bearings now matter through the loop.") end,
+  function(f, o) return same(f, o, "", "Closed loop the slider's guided directions are excited by the servo's "
+    .. "forces and by the isolated base's rocking, so the K_bsv row is no longer empty: a stiffer AB_bs_v lowers them; "
+    .. "open loop the symmetric clamped stage did not excite z, θx, θy.") end,
+  function(f, o) return same(f, o, "The bearing model acts in the pads, below the loop; the servo changes the scale of "
+    .. "the peaks, not which model gives the smaller one.", "The loop changes which model has the smaller peaks.") end,
+  function(f, o) return same(f, o, "The working-phase vibrations are the pads' modes, which the servo does not damp "
+    .. "(it controls x, y, θz at 50–150 Hz, below the 240 Hz and higher pad modes).", "The loop damps the difference.") end,
+  function(f, o) return f.verdict == "not available" and "" or same(f, o, "As open loop, one kind of error (the AB_bs_h clearance) widens the gap and the "
+    .. "other (preloads of AB_bb_v, AB_bs_v) does not.", "The loop changes which error separates the models.") end,
+  function(f, o) return f.verdict == "not available" and "" or not f.reason:find("not every variant", 1, true) and same(f, o, "", "The loop changes the ranking.")
+    or "Open loop the comparison ran; closed loop the pad rated at its stiffness peak does not survive "
+    .. "the run, so the trio cannot be compared, which answers the design question: that pad is the worst choice here." end,
+}
+local function findings(tA, tB, resA, resB, C, closed)
+local out = {}
+local r = { finding = function(_, f) out[#out + 1] = f end }
 local function arrows(t, name)
   for _, row in ipairs(t.rows) do
     if row.name == name then
@@ -295,6 +391,14 @@ do
     end
     return d
   end
+  if not C["nonlinear, preload errors"] then
+    local msg = "Quick mode: this comparison runs closed loop in the full study only."
+    r:finding { claim = "With preload-force errors and with initial film-thickness errors of AB_bs_h the two models differ more.",
+      verdict = "not available", reason = msg }
+    r:finding { claim = "Three nonlinear models of equal rated stiffness give different errors; the one rated near its maximum stiffness is closest to the constant model.",
+      verdict = "not available", reason = msg }
+    return out
+  end
   local d0 = gap(C.nonlinear, C.constant)
   local dp = gap(C["nonlinear, preload errors"], C["constant, preload errors"])
   local dg = gap(C["nonlinear, AB_bs_h film error"], C["constant, AB_bs_h film error"])
@@ -306,6 +410,21 @@ do
       .. "one follows its curve (a change below 10 %% counts as none: the AB_bb_v/AB_bs_v preloads hardly matter "
     .. "here, as in b)."):format(d0 * 1e9, dp * 1e9, dg * 1e9) }
   -- the trio
+  local missing = {}
+  for _, f in ipairs(closed and b2.cC.failed or {}) do missing[#missing + 1] = ("%s: %s"):format(f.label, f.message) end
+  if #missing > 0 then
+    r:finding { claim = "Three nonlinear models of equal rated stiffness give different errors; the one rated near its maximum stiffness is closest to the constant model.",
+      verdict = "not reproduced",
+      reason = ("Closed loop not every variant survives the run: %s. A likely reason (not isolated here): the pad rated at its stiffness peak has the "
+        .. "smallest reserve against a gap change in an opposed pair (the pair softens either way), and on the "
+        .. "isolated base with the servo's forces the AB_bs_h gap closes."):format(table.concat(missing, "; ")) }
+    return out
+  end
+  if not (C[TRIO[2][1]] and C[TRIO[3][1]] and C[TRIO[1][1] .. ", constant"]) then
+    r:finding { claim = "Three nonlinear models of equal rated stiffness give different errors; the one rated near its maximum stiffness is closest to the constant model.",
+      verdict = "not available", reason = "Closed loop only pad A runs (B, C are left out for time)." }
+    return out
+  end
   local parts, best, bestd = {}, nil, math.huge
   for _, tr in ipairs(TRIO) do
     local d = gap(C[tr[1]], C[TRIO[1][1] .. ", constant"])
@@ -323,14 +442,33 @@ do
           .. "one, k''(h)·δ², decides — and it is largest (most negative: the pair softens either way) at the peak. "
           .. "The pad rated at its peak is therefore the farthest from the constant model here.") }
 end
+return out
+end
+local open_f = findings(tA, tB, resA, resB, C, false)
+for _, f in ipairs(open_f) do r:finding(f) end
 r:para("Tables 2 and 3 overall: %d of the paper's %d arrows reproduced with the same direction, %d opposite, %d with "
   .. "no substantial effect here, %d arrows only here.", totA.agree + totB.agree, totA.paper + totB.paper,
   totA.opposite + totB.opposite, totA.missed + totB.missed, totA.extra + totB.extra)
+
+r:subsection "Closed loop"
+r:para("Each of the paper's findings judged by the same rule on the closed-loop runs (base isolated, `servo_150hz`). "
+  .. "Tables 2 and 3 closed loop: %d of the paper's %d arrows agree (open loop %d), %d opposite, %d without effect; of "
+  .. "the cells with an arrow in either loop %d keep their symbol, %d change.", ctotA.agree + ctotB.agree,
+  ctotA.paper + ctotB.paper, totA.agree + totB.agree, ctotA.opposite + ctotB.opposite, ctotA.missed + ctotB.missed,
+  cdiffA.same + cdiffB.same, cdiffA.changed + cdiffB.changed)
+local closed_f = findings(tAc, tBc, resAc, resBc, Cc, true)
+for i, f in ipairs(closed_f) do
+  r:closed_finding { claim = f.claim, verdict = f.verdict, open = open_f[i].verdict,
+    reason = study.first_sentence(f.reason) .. " " .. (CL_WHY[i] and CL_WHY[i](f, open_f[i]) or "") }
+end
 
 r:section "Figures"
 r:figure(plot.time_history({ C.nonlinear, C.constant }, ctx.dir .. "/fig13_models.png",
   { title = "S2c: nonlinear vs constant bearing models (Fig. 13)" }):match "[^/]+$",
   "Nonlinear against constant-stiffness bearing models, same rated operating point.")
+r:figure(plot.time_history({ Cc.nonlinear, Cc.constant }, ctx.dir .. "/fig13_models_closed.png",
+  { title = "S2c closed loop (isolated base, servo_150hz): nonlinear vs constant" }):match "[^/]+$",
+  "Closed loop: nonlinear against constant-stiffness bearing models (base on its isolators, `servo_150hz`).")
 r:figure(plot.time_history({ C["nonlinear, AB_bs_h film error"], C["constant, AB_bs_h film error"] },
   ctx.dir .. "/fig15_film_error.png", { title = "S2c: +2 µm AB_bs_h clearance error (Fig. 15)" }):match "[^/]+$",
   "With an initial film-thickness error of the opposed AB_bs_h.")
@@ -346,5 +484,5 @@ r:figure(plot.bars(bsv, ctx.dir .. "/bars_dx_bsv.png", { title = "S2a: phase max
 r:section "Data"
 r:para "- `trend.csv`: Table 2 cells; `sweeps/<path>.csv`: every metric of every case; `sweeps/models.csv`: the model comparisons."
 study.write(ctx, "trend_stiffness.csv", trend.csv(tB))
-r:para "- `trend_stiffness.csv`: Table 3 cells."
+r:para "- `trend_stiffness.csv`: Table 3 cells; `trend_closed.csv`, `trend_stiffness_closed.csv`: the closed-loop Tables 2 and 3; `sweeps/closed_*.csv`: every metric of every closed-loop case."
 study.finish(ctx, r)

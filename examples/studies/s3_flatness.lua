@@ -38,7 +38,7 @@ if not have then
 end
 
 -- random maps of chosen peak-to-valley, generated into the study's library (same shape and seed for each size)
-local tols = ctx.quick and { 0, 1.0 } or { 0, 0.25, 0.5, 1.0 }
+local tols = ctx.quick and { 0, 1.0 } or { 0, 0.5, 1.0 }
 local files, names, tol_of = {}, {}, { flat = 0 }
 for _, t in ipairs(tols) do
   if t > 0 then
@@ -52,21 +52,41 @@ for _, t in ipairs(tols) do
 end
 study.library(ctx, files)
 local PLANES = { { "e_f_bs_xy", "flatness.bs_xy" }, { "e_f_bs_x", "flatness.bs_x" }, { "e_f_bm_y", "flatness.bm_y" } }
-local rows, res = {}, {}
-for _, p in ipairs(PLANES) do
-  res[p[1]] = sweep.one(stage, p[2], names, study.sweep_opts(ctx, p[2], { series = true }))
-  rows[#rows + 1] = { name = p[1], path = p[2], direction = "decreasing", cases = res[p[1]].cases,
-                      value = function(c) return tol_of[c.values[p[2]]] end }
-end
-local t = trend.table({ cases = rows[1].cases }, rows, { groups = { "Sca", "Scw", "St", "PE", "SB", "SS" } })
-study.write(ctx, "trend.csv", trend.csv(t))
+-- open loop, and the closed-loop variant (base on its isolators, servo_150hz) over flat and the largest map
 local top = names[#names]
+local cnames = { names[1], top }
 local set = {}
 for _, p in ipairs(PLANES) do set[p[2]] = top end
 local cset = { ["pads.model"] = "constant" }
 for k, v in pairs(set) do cset[k] = v end
-local cmp = sweep.compare(stage, { { "nonlinear, all planes", set }, { "constant, all planes", cset } },
-  study.sweep_opts(ctx, "models", { series = true }))
+local function COST(v) return v == "flat" and 1 or 3 end -- cost hints: the mapped cases first
+local groups = {}
+for _, p in ipairs(PLANES) do
+  groups[#groups + 1] = { name = p[1], path = p[2], values = names, cost = COST, csv = p[2] .. ".csv" }
+  groups[#groups + 1] = { name = "closed " .. p[1], path = p[2], values = cnames, set = study.CLOSED, cost = COST,
+    suffix = ", closed loop", csv = "closed_" .. p[2] .. ".csv" }
+end
+local mvars = { { "nonlinear, all planes", set }, { "constant, all planes", cset } }
+groups[#groups + 1] = { name = "models", variants = mvars, cost = 4, csv = "models.csv" }
+if not ctx.quick then -- (quick mode: the closed-loop model pair runs in the full study only)
+  groups[#groups + 1] = { name = "closed models", variants = mvars, set = study.CLOSED, cost = 4, suffix = ", closed loop",
+    csv = "closed_models.csv" }
+end
+local all = study.batch(ctx, stage, groups, { series = true })
+local function tables(pre)
+  local rows, res = {}, {}
+  for _, p in ipairs(PLANES) do
+    res[p[1]] = all[pre .. p[1]]
+    rows[#rows + 1] = { name = p[1], path = p[2], direction = "decreasing", cases = res[p[1]].cases,
+                        value = function(c) return tol_of[c.values[p[2]]] end }
+  end
+  return trend.table({ cases = rows[1].cases }, rows, { groups = { "Sca", "Scw", "St", "PE", "SB", "SS" } }), res,
+    all[pre .. "models"]
+end
+local t, res, cmp = tables ""
+local tc, resc, cmpc = tables "closed "
+study.write(ctx, "trend.csv", trend.csv(t))
+study.write(ctx, "trend_closed.csv", trend.csv(tc))
 
 r:section "Setup"
 r:para("Stage `htype_reference` (base clamped, open loop, no floor vibration), scan–step–scan. Each plane alone gets a "
@@ -74,10 +94,18 @@ r:para("Stage `htype_reference` (base clamped, open loop, no floor vibration), s
   .. "over its surface; the maps are the library kind `flatness`, generated into `library/` of this report. Then all "
   .. "three planes at %g µm with the nonlinear and the constant bearing model.%s",
   table.concat(tols, ", "), tol_of[top], ctx.quick and " Quick mode: flat and one amplitude." or "")
+r:para("Closed-loop variant (STUDIES.md: every study also runs closed loop, keeping the isolators): the same maps "
+  .. "with `base.mount = isolated` and `servo = servo_150hz` (PID on the interferometer-measured x, y and θz, "
+  .. "docs/SERVO.md), each plane flat and at %g µm (0 and the extreme, to keep `study all` within its time budget), and "
+  .. "the nonlinear–constant pair with all three planes.", tol_of[top])
 r:section "Trend table"
 local tot = study.trend_section(r, t, "flatness", PAPER_MD, PAPER)
+r:subsection "Closed loop"
+local ctot, cdiff = study.closed_trend_section(r, t, tc, "flatness", PAPER)
 
 r:section "Findings"
+local function findings(t, res, cmp, closed)
+  local out = {}
 local function growth(name)
   local w, ws = 0, "—"
   for _, s in ipairs(t.signals) do
@@ -90,7 +118,7 @@ end
 local gxy, sxy = growth "e_f_bs_xy"
 local gx, sx = growth "e_f_bs_x"
 local gy, sy = growth "e_f_bm_y"
-r:finding { claim = "e_f_bs_x has little effect (the flexure hinges and AB_bs_h isolate it); e_f_bs_xy and e_f_bm_y act directly on the slider and matter much more.",
+out[#out + 1] = { claim = "e_f_bs_x has little effect (the flexure hinges and AB_bs_h isolate it); e_f_bs_xy and e_f_bm_y act directly on the slider and matter much more.",
   verdict = (gx < 0.3 * math.max(gxy, gy)) and "reproduced" or "not reproduced",
   reason = ("Largest rise of an SS peak from flat to %g µm PV: e_f_bs_xy %s (%s), e_f_bs_x %s (%s), e_f_bm_y %s (%s). "
     .. "%s")
@@ -102,6 +130,11 @@ r:finding { claim = "e_f_bs_x has little effect (the flexure hinges and AB_bs_h 
         .. "end in y as the beam scans, yawing the whole beam (open loop, nothing else holds its yaw), and the "
         .. "slider follows the beam's yaw through AB_bs_h: the θz and the measurement errors grow. The paper's "
         .. "isolation needs a beam whose yaw is held by its drive (closed loop, issue 8) or by a second guide.") }
+if not cmp then
+  out[#out + 1] = { claim = "With flat-error planes the nonlinear and constant models differ by about 0.01–1.1 µm or µrad.",
+    verdict = "not available", reason = "Quick mode: this comparison runs closed loop in the full study only." }
+  return out, { gxy = gxy, gx = gx, gy = gy }
+end
 local dmax, dsig = 0, "e_x"
 for _, s in ipairs(t.signals) do
   for _, g in ipairs { "Sca", "Scw", "St", "PE", "SS" } do
@@ -110,14 +143,43 @@ for _, s in ipairs(t.signals) do
     if a and b and math.abs(a - b) > dmax then dmax, dsig = math.abs(a - b), s end
   end
 end
-r:finding { claim = "With flat-error planes the nonlinear and constant models differ by about 0.01–1.1 µm or µrad.",
+out[#out + 1] = { claim = "With flat-error planes the nonlinear and constant models differ by about 0.01–1.1 µm or µrad.",
   verdict = (dmax >= 1e-8 and dmax <= 2e-6) and "reproduced" or "not reproduced",
   reason = ("Largest |nonlinear − constant| of a phase peak with all three planes at %g µm PV: %s (%s). The maps move "
     .. "every gap away from its rated value, where the two models part.")
     :format(tol_of[top], study.fmt(dmax, dsig), study.label(dsig)) }
+  return out, { gxy = gxy, gx = gx, gy = gy, dmax = dmax, dsig = dsig }
+end
+local open_f, on = findings(t, res, cmp, false)
+for _, f in ipairs(open_f) do r:finding(f) end
 r:para("Table 4 overall: %d of the paper's %d arrows reproduced, %d opposite, %d without substantial effect here, %d only here.",
   tot.agree, tot.paper, tot.opposite, tot.missed, tot.extra)
-r:para(pcall(stage.get, stage, "servo") and "Closed loop: the servo exists in this build (issue 8, `servo_150hz`), but this study runs open loop as the paper does; S5 reports both." or "The closed-loop variant waits for the servo (issue 8): not available in this build.")
+r:subsection "Closed loop"
+r:para("Each of the paper's findings judged by the same rule on the closed-loop runs (base isolated, `servo_150hz`). "
+  .. "Table 4 closed loop: %d of the paper's %d arrows agree (open loop %d), %d opposite, %d without effect; of the "
+  .. "cells with an arrow in either loop %d keep their symbol, %d change.", ctot.agree, ctot.paper, tot.agree,
+  ctot.opposite, ctot.missed, cdiff.same, cdiff.changed)
+local closed_f, cn = findings(tc, resc, cmpc, true)
+local CL_WHY = {
+  function(f, o)
+    local r0 = on.gx / math.max(on.gxy, on.gy, 1e-30)
+    local r1 = cn.gx / math.max(cn.gxy, cn.gy, 1e-30)
+    return ("The x guide's rise relative to the larger of the other two: %.2f open loop, %.2f closed loop. %s"):format(r0, r1,
+      r1 < r0 and "The servo holds the beam's yaw (θz loop on the two x motors), which open loop nothing held: the "
+        .. "x guide's waviness, which yawed the whole beam, is now corrected by the drive, and what reaches the slider "
+        .. "is what the 50 Hz yaw loop leaves." or "The yaw loop does not take out the x guide's path here.")
+  end,
+  function(f, o)
+    if not cn.dmax then return "" end
+    return ("Open loop the largest difference was %s, closed loop %s: the bearing model acts in the pads' guided "
+      .. "directions, which the servo does not control."):format(study.fmt(on.dmax, on.dsig) .. " (" .. study.label(on.dsig) .. ")",
+      study.fmt(cn.dmax, cn.dsig) .. " (" .. study.label(cn.dsig) .. ")")
+  end,
+}
+for i, f in ipairs(closed_f) do
+  r:closed_finding { claim = f.claim, verdict = f.verdict, open = open_f[i].verdict,
+    reason = study.first_sentence(f.reason) .. " " .. CL_WHY[i](f, open_f[i]) }
+end
 
 r:section "Figures"
 local items = {}
@@ -133,6 +195,17 @@ r:figure(plot.time_history(items, ctx.dir .. "/fig17_planes.png", { title = "S3:
 r:figure(plot.time_history(cmp.cases, ctx.dir .. "/fig17_models.png", { title = "S3: nonlinear vs constant, all planes" })
   :match "[^/]+$", "Nonlinear against constant bearing models with all three planes flat-errored.")
 
+local citems = { resc.e_f_bs_xy.cases[1] }
+citems[1].label = "flat"
+for _, p in ipairs(PLANES) do
+  local c = resc[p[1]].cases[#resc[p[1]].cases]
+  c.label = p[1] .. (" %g µm"):format(tol_of[top])
+  citems[#citems + 1] = c
+end
+r:figure(plot.time_history(citems, ctx.dir .. "/fig17_planes_closed.png",
+  { title = "S3 closed loop (isolated base, servo_150hz): flatness error on each plane" }):match "[^/]+$",
+  "Closed loop: error time histories with each plane's flatness error alone.")
+
 r:section "Data"
-r:para "- `trend.csv`; `sweeps/flatness.*.csv` and `sweeps/models.csv`: every metric of every case; `library/`: the maps used."
+r:para "- `trend.csv`, `trend_closed.csv`; `sweeps/flatness.*.csv`, `sweeps/closed_flatness.*.csv`, `sweeps/models.csv` and (full mode) `sweeps/closed_models.csv`: every metric of every case, open and closed loop; `library/`: the maps used."
 study.finish(ctx, r)

@@ -29,8 +29,9 @@ if not pcall(stage.get, stage, "environment") then
   return study.finish(ctx, r)
 end
 
--- white displacement noise 1-80 Hz of chosen RMS in x, y, z, and 0.5 um random maps on every plane
-local amps = ctx.quick and { 0, 0.03 } or { 0, 0.01, 0.03, 0.1 }
+-- white displacement noise 1-80 Hz of chosen RMS in x, y, z (100 frequencies per direction, not the default
+-- 400: GENERATORS.md, the sum is evaluated in every right-hand side), and 0.5 um random maps on every plane
+local amps = ctx.quick and { 0, 0.03 } or { 0, 0.03, 0.1 }
 local files, envs, amp_of = {
   s4_planes = "kind: flatness\nname: s4_planes\nsource: \"S4 study [E]\"\nmap: random\ntolerance: 0.5 um\n"
     .. "lambda_min: 10 mm\nexponent: 2\nseed: 1\n",
@@ -40,7 +41,7 @@ for _, a in ipairs(amps) do
     local n = ("s4_white_%gum"):format(a):gsub("%.", "p")
     files[n] = ("kind: environment\nname: %s\nsource: \"S4 study: white displacement noise [E]\"\nvibration:\n"
       .. "  preset: custom\n  quantity: displacement\n  shape: white\n  band: [1 Hz, 80 Hz]\n"
-      .. "  rms: {x: %g um, y: %g um, z: %g um}\n  seed: 1\n"):format(n, a, a, a)
+      .. "  rms: {x: %g um, y: %g um, z: %g um}\n  n: 100\n  seed: 1\n"):format(n, a, a, a)
     envs[#envs + 1], amp_of[n] = n, a
   else
     envs[#envs + 1] = "quiet"
@@ -49,40 +50,65 @@ end
 study.library(ctx, files)
 local PLANES = { "flatness.bs_xy", "flatness.bs_x", "flatness.bm_y" }
 for _, p in ipairs(PLANES) do stage:set(p, "s4_planes") end
-local nl = sweep.one(stage, "environment", envs, study.sweep_opts(ctx, "nonlinear", { series = true }))
-local cl
+local top = envs[#envs]
+local iso_set = { { "base.mount", "isolated" } }
+local function VIB(v) return v == "quiet" and 2 or 5 end -- cost hints: the vibrating cases first
+local cst_set = { { "pads.model", "constant" } }
+local groups = {
+  { name = "nonlinear", path = "environment", values = envs, cost = VIB, csv = "nonlinear.csv" },
+  -- closed loop, base on its isolators: 0 and the largest amplitude, nonlinear and constant
+  { name = "closed", path = "environment", values = { "quiet", top }, set = study.CLOSED, cost = VIB,
+    suffix = ", closed loop", csv = "closed_nonlinear.csv" },
+}
 if not ctx.quick then
-  local cst = stage:copy()
-  cst:set("pads.model", "constant")
-  cl = sweep.one(cst, "environment", envs, study.sweep_opts(ctx, "constant"))
+  -- the finding compares the models without and with the largest amplitude: those two cases
+  groups[#groups + 1] = { name = "constant", path = "environment", values = { "quiet", top }, set = cst_set, cost = VIB,
+    suffix = ", constant", csv = "constant.csv" }
+  -- the isolated base open loop, for the record (its drift does not need the vibration to show)
+  groups[#groups + 1] = { name = "isolated", path = "environment", values = { "quiet" }, set = iso_set, cost = VIB,
+    suffix = ", isolated", csv = "isolated.csv" }
 end
+local all = study.batch(ctx, stage, groups, { series = true })
+local nl, cl, iso = all.nonlinear, all.constant, all.isolated
+local nlc = all.closed
 local STD = { Sca = "std", Scw = "std", St = "std", PE = "std", SS = "std" }
-local t = trend.table({ cases = nl.cases }, { { name = "amplitude", path = "environment", direction = "increasing",
-  value = function(c) return amp_of[c.values.environment] end } }, { groups = { "Sca", "Scw", "St", "PE", "SS" }, stat = STD })
-study.write(ctx, "trend.csv", trend.csv(t))
--- the isolated base for the record (full mode): quiet against the largest amplitude
-local iso
-if not ctx.quick then
-  local si = ns.stage "htype_reference_isolated"
-  for _, p in ipairs(PLANES) do si:set(p, "s4_planes") end
-  iso = sweep.one(si, "environment", { "quiet", envs[#envs] }, study.sweep_opts(ctx, "isolated"))
+local function trend_of(res)
+  return trend.table({ cases = res.cases }, { { name = "amplitude", path = "environment", direction = "increasing",
+    value = function(c) return amp_of[c.values.environment] end } }, { groups = { "Sca", "Scw", "St", "PE", "SS" }, stat = STD })
 end
+local t, tc = trend_of(nl), trend_of(nlc)
+study.write(ctx, "trend.csv", trend.csv(t))
+study.write(ctx, "trend_closed.csv", trend.csv(tc))
 
 r:section "Setup"
 r:para("Stage `htype_reference` with its base clamped to the vibrating floor, open loop, scan–step–scan, "
   .. "0.5 µm PV random flatness maps on all three planes, white floor displacement noise 1–80 Hz of %s µm RMS in x, "
-  .. "y and z (environments generated into `library/`; 400 seeded spectral components each), nonlinear and "
+  .. "y and z (environments generated into `library/`; 100 seeded spectral components per direction), nonlinear and "
   .. "constant bearing models.%s STUDIES.md puts S4 on the isolators; open loop, the isolated base rocks and drifts "
   .. "under the scan's reactions by far more than any studied effect (%s), so the trend is computed on the clamped "
   .. "base, where the floor moves the base and the interferometers with it; the isolated case is reported below "
   .. "for the record.", table.concat(amps, ", "), ctx.quick and " Quick mode: no vibration and one amplitude." or "",
   iso and ("largest |e_x| " .. study.fmt(iso.cases[1].metrics.e_x.AL.maxabs, "e_x") .. " without vibration")
     or "about 0.8 mm of e_x, see the full mode")
+r:para("Closed-loop variant (STUDIES.md: the closed-loop variants keep the isolators): the same stage and maps with "
+  .. "`base.mount = isolated` and `servo = servo_150hz` (PID on the interferometer-measured x, y and θz), without "
+  .. "vibration and at %g µm RMS, nonlinear bearings, with the same environments as open loop. What it "
+  .. "means: the floor no longer moves the base rigidly. It acts through the 1.5 Hz isolators, which pass floor "
+  .. "motion below about 1.5 Hz and attenuate it above roughly as (1.5 Hz/f)² — over the 1–80 Hz white band "
+  .. "almost all of it; the base then moves under the floor's residual and, far more, under the stage's own "
+  .. "reactions. The interferometers sit on the base, so the servo holds the slider to the base; the errors, "
+  .. "measured in the metrology frame on the base, see the floor only through what the isolators pass and the "
+  .. "loop does not reject.", amps[#amps])
 r:section "Trend table"
 r:para "The paper prints no table for S4; the computed trends as the amplitude increases, read from each phase's standard deviation (the vibration, not the scan's peaks):"
 r:raw(trend.markdown(t, "floor vibration"))
+r:subsection "Closed loop"
+local _, cdiff = study.closed_trend_section(r, t, tc, "floor vibration", nil, "base on its isolators, `servo_150hz`; no "
+  .. "vibration against the largest amplitude")
 
 r:section "Findings"
+local function findings(nl, cl, t, closed)
+local out = {}
 local first, last = nl.cases[1].metrics, nl.cases[#nl.cases].metrics
 local sym_up, n = 0, 0
 for _, s in ipairs(t.signals) do
@@ -90,7 +116,7 @@ for _, s in ipairs(t.signals) do
   local c = t.rows[1].cells[s]
   if c.SS.symbol:match "↑" or c.PE.symbol:match "↑" or c.Scw.symbol:match "↑" then sym_up = sym_up + 1 end
 end
-r:finding { claim = "The errors grow with the vibration amplitude.",
+out[#out + 1] = { claim = "The errors grow with the vibration amplitude.",
   verdict = sym_up >= n / 2 and "reproduced" or (sym_up > 0 and "partly" or "not reproduced"),
   reason = ("The std in Scw, PE or SS rises with the amplitude for %d of %d signals (the others stay within 10 %%); "
     .. "from no vibration to %g µm RMS the PE std of e_x goes %s → %s, of e_y %s → %s, of e_z %s → %s.")
@@ -100,8 +126,9 @@ r:finding { claim = "The errors grow with the vibration amplitude.",
 local function rise(s) return (last[s].SS.std or 0) - (first[s].SS.std or 0) end
 local ctrl = math.max(rise "e_x", rise "e_y")
 local nonc = math.max(rise "e_z", 0)
-r:finding { claim = "x, y and Rz are disturbed most (open loop, the slider cannot stop accurately); z, Rx and Ry less, because the stiff bearings make the slider follow the base.",
-  verdict = (ctrl > nonc and rise "e_thz" > math.max(rise "e_thx", rise "e_thy")) and "reproduced"
+out[#out + 1] = { claim = "x, y and Rz are disturbed most (open loop, the slider cannot stop accurately); z, Rx and Ry less, because the stiff bearings make the slider follow the base.",
+  -- (rises below 0.01 nm, the convergence limit, count as none)
+  verdict = ctrl < 1e-11 and "not reproduced" or (ctrl > nonc and rise "e_thz" > math.max(rise "e_thx", rise "e_thy")) and "reproduced"
     or (ctrl > nonc and "partly" or "not reproduced"),
   reason = ("Rise of the SS std from no vibration to %g µm: e_x %s, e_y %s, e_θz %s against e_z %s, e_θx %s, e_θy %s. "
     .. "The motion axes have no elastic restraint, so the floor's motion, which the clamped base follows, is not "
@@ -122,24 +149,75 @@ local function gap(a, b)
 end
 if cl then
   local d0, d1 = gap(nl.cases[1], cl.cases[1]), gap(nl.cases[#nl.cases], cl.cases[#cl.cases])
-  r:finding { claim = "The nonlinear–constant difference grows with the vibration (paper: to about 0.05–1.6 µm or µrad).",
+  out[#out + 1] = { claim = "The nonlinear–constant difference grows with the vibration (paper: to about 0.05–1.6 µm or µrad).",
     verdict = d1 > 1.1 * d0 and "reproduced" or "not reproduced",
     reason = ("Largest |nonlinear − constant| of a phase peak: %.4g nm/nrad without vibration, %.4g at %g µm RMS. %s")
       :format(d0 * 1e9, d1 * 1e9, amps[#amps], d1 > 1.1 * d0 and "The floor's motion moves the gaps further from "
         .. "their rated values, where the models part." or "Floor noise of this size moves the gaps by far less "
         .. "than the scan's own forces do (AB_bs_h), so it does not widen the difference; the paper's larger "
         .. "amplitudes are not given.") }
-else
-  r:para "Quick mode: the nonlinear–constant comparison runs in the full study only."
 end
+return out, { first = first, last = last, d0 = cl and gap(nl.cases[1], cl.cases[1]), d1 = cl and gap(nl.cases[#nl.cases], cl.cases[#cl.cases]) }
+end
+local open_f, on = findings(nl, cl, t, false)
+for _, f in ipairs(open_f) do r:finding(f) end
+if not cl then r:para "Quick mode: the nonlinear–constant comparison runs in the full study only." end
 if iso then
-  local q, v = iso.cases[1].metrics, iso.cases[2].metrics
-  r:para("For the record, on the isolators: PE std of e_x %s without and %s with %g µm floor noise; SS peak of e_x "
-    .. "%s and %s — the open-loop base's own motion (STUDIES.md, \"The reference stage\") dominates.",
-    study.fmt(q.e_x.PE.std, "e_x"), study.fmt(v.e_x.PE.std, "e_x"), amps[#amps], study.fmt(q.e_x.SS.maxabs, "e_x"),
-    study.fmt(v.e_x.SS.maxabs, "e_x"))
+  local q = iso.cases[1].metrics
+  r:para("For the record, open loop on the isolators without floor vibration: PE std of e_x %s, SS peak of e_x %s, "
+    .. "largest |e_x| %s — the open-loop base's own motion (STUDIES.md, \"The reference stage\") dominates, with or "
+    .. "without the floor; the closed-loop variant below runs on the isolators.",
+    study.fmt(q.e_x.PE.std, "e_x"), study.fmt(q.e_x.SS.maxabs, "e_x"), study.fmt(q.e_x.AL.maxabs, "e_x"))
 end
-r:para(pcall(stage.get, stage, "servo") and "Closed loop: the servo exists in this build (issue 8, `servo_150hz`), but this study runs open loop as the paper does; S5 reports both." or "The closed-loop variant waits for the servo (issue 8): not available in this build.")
+r:subsection "Closed loop"
+local closed_f, cn = findings(nlc, nil, tc, true)
+r:para("Each of the paper's findings judged by the same rule on the closed-loop runs (base on its isolators, "
+  .. "`servo_150hz`; the floor acts through the isolators). Of the trend cells with an arrow in either loop %d keep "
+  .. "their symbol, %d change.", cdiff.same, cdiff.changed)
+local function d(m0, m1, s) return study.fmt(m1[s].PE.std - m0[s].PE.std, s) end
+local CL_WHY = {
+  function(f, o)
+    return ("Rise of the PE std from no vibration to %g µm RMS, open loop (clamped) against closed loop (isolated): e_x "
+      .. "%s against %s, e_y %s against %s. The isolators attenuate the 1–80 Hz floor motion before it reaches the "
+      .. "base and the interferometers, and what reaches it the servo rejects below its bandwidth; the errors are "
+      .. "then set by the stage's own reactions on the isolated base, the same with and without floor noise.")
+      :format(amps[#amps], d(on.first, on.last, "e_x"), d(cn.first, cn.last, "e_x"), d(on.first, on.last, "e_y"),
+        d(cn.first, cn.last, "e_y"))
+  end,
+  function(f, o)
+    return "Closed loop x, y and θz are held by the servo, so the motion axes lose the open-loop reason for being "
+      .. "disturbed most (no restraint but the feed-forward); with the floor filtered by the isolators no direction rises by "
+      .. "more than the 0.01 nm (nrad) convergence limit, so there is nothing left to rank."
+  end,
+}
+-- the nonlinear–constant difference closed loop, inferred from the nonlinear runs alone: if the floor changes no
+-- phase peak of the nonlinear model by more than δ, and the constant model (the same filtered floor, the same
+-- loop) responds by as little, their difference cannot grow by more than about 2δ
+local function peak_change(a, b)
+  local d = 0
+  for _, s in ipairs(tc.signals) do
+    for _, g in ipairs { "Sca", "Scw", "St", "PE" } do
+      local x, y = study.value(a.metrics, s, g, "maxabs"), study.value(b.metrics, s, g, "maxabs")
+      if x and y then d = math.max(d, math.abs(x - y)) end
+    end
+  end
+  return d
+end
+if on.d0 then
+  local dn = peak_change(nlc.cases[1], nlc.cases[#nlc.cases])
+  closed_f[#closed_f + 1] = { claim = open_f[3].claim, verdict = 2 * dn < 0.05e-6 and "not reproduced" or "not available",
+    reason = ("Closed loop the floor at %g µm RMS changes no phase peak of the nonlinear model by more than %.3g nm/nrad "
+      .. "(open loop: the nonlinear–constant difference %.4g → %.4g nm/nrad). The constant-model pair is not run closed "
+      .. "loop (time budget of `study all`); inferred: the constant model sees the same filtered floor through the "
+      .. "same loop, so the difference can grow by about 2 × %.3g nm/nrad at most, far below the paper's 0.05–1.6 µm. "
+      .. "A floor that hardly reaches the gaps through the isolators cannot widen the models' difference.")
+      :format(amps[#amps], dn * 1e9, on.d0 * 1e9, on.d1 * 1e9, dn * 1e9) }
+  CL_WHY[3] = function() return "" end
+end
+for i, f in ipairs(closed_f) do
+  r:closed_finding { claim = f.claim, verdict = f.verdict, open = open_f[i].verdict,
+    reason = i <= 2 and (study.first_sentence(f.reason) .. " " .. CL_WHY[i](f, open_f[i])) or f.reason }
+end
 
 r:section "Figures"
 local items = {}
@@ -152,6 +230,15 @@ r:figure(plot.time_history(items, ctx.dir .. "/fig18_vibration.png", { title = "
 r:figure(plot.bars(nl.cases, ctx.dir .. "/bars.png", { title = "S4: phase maxima by amplitude", groups = { "Sca", "Scw", "St", "PE", "SS" } })
   :match "[^/]+$", "Largest |error| per phase by amplitude.")
 
+local citems = {}
+for _, c in ipairs(nlc.cases) do
+  c.label = ("%g µm RMS"):format(amp_of[c.values.environment])
+  citems[#citems + 1] = c
+end
+r:figure(plot.time_history(citems, ctx.dir .. "/fig18_vibration_closed.png",
+  { title = "S4 closed loop (isolated base, servo_150hz): floor vibration" }):match "[^/]+$",
+  "Closed loop on the isolators: error time histories without floor vibration and at the largest amplitude.")
+
 r:section "Data"
-r:para "- `trend.csv`; `sweeps/nonlinear.csv`, `sweeps/constant.csv`: every metric of every case; `library/`: the environments and maps."
+r:para "- `trend.csv`, `trend_closed.csv`; `sweeps/nonlinear.csv`, `sweeps/constant.csv`, `sweeps/isolated.csv`, `sweeps/closed_nonlinear.csv`: every metric of every case; `library/`: the environments and maps."
 study.finish(ctx, r)

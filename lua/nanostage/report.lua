@@ -16,7 +16,8 @@ M.verdicts = { reproduced = "reproduced", partly = "partly reproduced", ["not re
                ["not available"] = "not available in this build" }
 
 function M.new(title)
-  return setmetatable({ title = title, parts = { "# " .. title, "" }, findings = {}, sections = {} }, Report)
+  return setmetatable({ title = title, parts = { "# " .. title, "" }, findings = {}, closed_findings = {},
+                        sections = {} }, Report)
 end
 
 function Report:section(name)
@@ -80,6 +81,19 @@ function Report:finding(f)
   if not v then error(("report: unknown verdict '%s'"):format(tostring(f.verdict)), 2) end
   self.findings[#self.findings + 1] = { claim = f.claim, verdict = f.verdict, reason = f.reason }
   self.parts[#self.parts + 1] = ("- **%s** — %s  \n  %s"):format(v, f.claim, f.reason or "")
+  self.parts[#self.parts + 1] = ""
+  return self
+end
+
+-- the closed-loop verdict of one of the paper's findings beside its open-loop
+-- one: {claim, verdict, open = the open-loop verdict, reason (from the
+-- closed-loop numbers: what changes and why)}
+function Report:closed_finding(f)
+  local v, o = M.verdicts[f.verdict], M.verdicts[f.open]
+  if not v or not o then error(("report: unknown verdict '%s'"):format(tostring(v and f.open or f.verdict)), 2) end
+  self.closed_findings[#self.closed_findings + 1] = { claim = f.claim, verdict = f.verdict, open = f.open, reason = f.reason }
+  self.parts[#self.parts + 1] = ("- closed loop: **%s** (%s) — %s  \n  %s"):format(v,
+    f.verdict == f.open and "unchanged from open loop" or ("open loop: " .. o), f.claim, f.reason or "")
   self.parts[#self.parts + 1] = ""
   return self
 end

@@ -252,7 +252,19 @@ function M.finish(ctx, r)
   for _, v in ipairs { "reproduced", "partly", "not reproduced", "not available" } do
     if counts[v] then parts[#parts + 1] = ("%d %s"):format(counts[v], v) end
   end
-  print(("%s: %s (%s) in %.1f s"):format(ctx.id, path, table.concat(parts, ", "), el))
+  local cparts = {}
+  if #(r.closed_findings or {}) > 0 then
+    local cc, changed = {}, 0
+    for _, f in ipairs(r.closed_findings) do
+      cc[f.verdict] = (cc[f.verdict] or 0) + 1
+      if f.verdict ~= f.open then changed = changed + 1 end
+    end
+    for _, v in ipairs { "reproduced", "partly", "not reproduced", "not available" } do
+      if cc[v] then cparts[#cparts + 1] = ("%d %s"):format(cc[v], v) end
+    end
+    cparts = { ("; closed loop: %s, %d changed"):format(table.concat(cparts, ", "), changed) }
+  end
+  print(("%s: %s (%s%s) in %.1f s"):format(ctx.id, path, table.concat(parts, ", "), cparts[1] or "", el))
   return el
 end
 
@@ -295,6 +307,152 @@ function M.sweep_rows(ctx, stage, rows, opts)
   local t = trend.table({ cases = trows[1].cases }, trows, { threshold = ctx.threshold })
   M.write(ctx, "trend.csv", trend.csv(t))
   return t, results
+end
+
+-- ---- closed-loop variants (STUDIES.md: every study also runs closed loop) --
+
+-- the settings that switch a study's stage to its closed-loop variant: the
+-- base on its isolators and the library servo (docs/SERVO.md §10)
+M.CLOSED = { { "base.mount", "isolated" }, { "servo", "servo_150hz" } }
+
+local function show(v)
+  if type(v) == "number" then return ("%.6g"):format(v) end
+  return tostring(v)
+end
+
+-- study.batch(ctx, stage, groups, opts) -> results by group name, each
+-- {cases = {...}} in the group's order (as sweep.one / sweep.compare return).
+-- Every case of every group runs in one sweep, the costliest first, so both
+-- workers stay busy to the end; identical cases of different groups run once.
+-- A group is {name, path, values, set, cost, csv} (one parameter over values)
+-- or {name, variants = {{label, {path = value}}, ...}, set, cost, csv}; set =
+-- {{path, value}, ...} applied before the group's own value (e.g. M.CLOSED);
+-- cost: a relative cost hint (default 1), or function(value, case) -> hint; csv: the group's CSV in sweeps/;
+-- suffix: appended to the group's case labels (e.g. ", closed loop").
+-- opts go to the sweep (series, extract, ...), opts.csv names the combined CSV;
+-- opts.tolerate: a case that fails (touch-down, divergence) is left out and
+-- listed in its group's failed = {{label, message}} instead of raising.
+function M.batch(ctx, stage, groups, opts)
+  opts = opts or {}
+  local sweep = require "nanostage.sweep"
+  local cases, owner = {}, {}
+  for gi, g in ipairs(groups) do
+    local list = {}
+    local pre = g.set or {}
+    if g.variants then
+      for _, v in ipairs(g.variants) do
+        local set, paths = { table.unpack(pre) }, {}
+        for p in pairs(v[2] or {}) do paths[#paths + 1] = p end
+        table.sort(paths)
+        for _, p in ipairs(paths) do set[#set + 1] = { p, v[2][p] } end
+        list[#list + 1] = { label = v[1] .. (g.suffix or ""), set = set, values = { variant = v[1] } }
+      end
+    else
+      for _, v in ipairs(g.values) do
+        local set = { table.unpack(pre) }
+        set[#set + 1] = { g.path, v }
+        list[#list + 1] = { label = g.path .. " = " .. show(v) .. (g.suffix or ""), set = set, values = { [g.path] = v } }
+      end
+    end
+    for _, c in ipairs(list) do
+      local v = c.set[#c.set] and c.set[#c.set][2]
+      c.cost = type(g.cost) == "function" and g.cost(v, c) or g.cost or 1
+      cases[#cases + 1], owner[#cases + 1] = c, gi
+    end
+  end
+  local idx = {}
+  for i = 1, #cases do idx[i] = i end
+  table.sort(idx, function(a, b)
+    if cases[a].cost ~= cases[b].cost then return cases[a].cost > cases[b].cost end
+    return a < b
+  end)
+  local ordered = {}
+  for k, i in ipairs(idx) do ordered[k] = cases[i] end
+  local o = {}
+  for k, v in pairs(opts) do o[k] = v end
+  local sopts = M.sweep_opts(ctx, o.csv and o.csv:gsub("%.csv$", "") or "all", o)
+  local ok, res = pcall(sweep.run, stage, ordered, sopts)
+  local failed = {}
+  if not ok and opts.tolerate then
+    -- cases that fail (a touch-down, a divergence) are results too: run the rest (finished cases are reused)
+    local msg, keep, kidx = tostring(res), {}, {}
+    for k, c in ipairs(ordered) do
+      local at = msg:find("\n  " .. c.label .. ": ", 1, true)
+      if at then
+        local line = msg:sub(at + 3 + #c.label + 2):match "^[^\n]*"
+        failed[#failed + 1] = { label = c.label, message = line, group = groups[owner[idx[k]]].name }
+      else
+        keep[#keep + 1], kidx[#kidx + 1] = c, idx[k]
+      end
+    end
+    if #failed == 0 then error(res, 0) end
+    ordered, idx = keep, kidx
+    res = sweep.run(stage, ordered, sopts)
+  elseif not ok then
+    error(res, 0)
+  end
+  local by = {}
+  for k, i in ipairs(idx) do by[i] = res.cases[k] end
+  local out = {}
+  for _, g in ipairs(groups) do out[g.name] = { cases = {}, dir = res.dir, failed = {} } end
+  for _, f in ipairs(failed) do table.insert(out[f.group].failed, f) end
+  for i = 1, #cases do
+    local c = by[i]
+    if c then table.insert(out[groups[owner[i]].name].cases, c) end
+  end
+  for _, g in ipairs(groups) do
+    if g.csv then
+      out[g.name].csv = sweep.write_csv(out[g.name], ctx.dir .. "/sweeps/" .. g.csv)
+    end
+  end
+  return out, res
+end
+
+-- the first sentence of a finding's reason (its numbers), for the closed-loop line
+function M.first_sentence(text)
+  local i = (text or ""):find("%. %u")
+  return i and text:sub(1, i) or (text or "")
+end
+
+-- the closed-loop part of a trend section: the closed-loop table (same rows,
+-- servo on, base isolated), its agreement with the paper's table, and the
+-- cells that change from open loop. Returns the totals against the paper and
+-- {same, changed, list} against open loop.
+function M.closed_trend_section(r, t_open, t_closed, title, paper, note)
+  local trend = require "nanostage.trend"
+  r:para("Closed loop (%s), computed the same way:", note or "base on its isolators, `servo_150hz` on the "
+    .. "interferometer-measured x, y and θz")
+  r:raw(trend.markdown(t_closed, title))
+  local tot
+  if paper then
+    local rows
+    rows, tot = M.compare_trends(t_closed, paper)
+    r:para "Agreement of the closed-loop table with the paper's, arrow by arrow:"
+    r:table({ "parameter", "paper arrows", "same", "opposite", "no effect here", "arrows only here" }, rows)
+  end
+  local crow, all = {}, { same = 0, changed = 0 }
+  for i, row in ipairs(t_closed.rows) do
+    local orow = t_open.rows[i]
+    local same, ch, list = 0, 0, {}
+    for _, s in ipairs(t_closed.signals) do
+      for _, g in ipairs(t_closed.groups) do
+        local a = orow and orow.cells[s] and orow.cells[s][g] and orow.cells[s][g].symbol or "—"
+        local b = row.cells[s][g].symbol
+        if a ~= "—" or b ~= "—" then
+          if a == b then same = same + 1
+          else
+            ch = ch + 1
+            list[#list + 1] = ("%s %s %s→%s"):format(M.label(s), g, a == "—" and "·" or a, b == "—" and "·" or b)
+          end
+        end
+      end
+    end
+    all.same, all.changed = all.same + same, all.changed + ch
+    crow[#crow + 1] = { row.name, same, ch, #list > 0 and table.concat(list, ", ") or "none" }
+  end
+  r:para "Open loop against closed loop, cell by cell (· = no substantial effect):"
+  r:table({ "parameter", "same symbol", "changed", "changes (open→closed)" }, crow)
+  return tot, all
 end
 
 -- the relative change (max − min)/max of a metric across cases, min, max;

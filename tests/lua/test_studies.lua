@@ -35,6 +35,21 @@ for _, s in ipairs(all) do
     check.ok(text:find("\n" .. sec .. "\n", 1, true), s.id .. " has " .. sec)
   end
   check.ok(text:find("- **", 1, true), s.id .. ": at least one finding with a verdict")
+  -- S1-S4: the closed-loop variant beside the open-loop one (issue 8): its trend table in the trend section,
+  -- a closed-loop line for every finding, a closed-loop figure
+  if s.n >= 1 and s.n <= 4 then
+    local trend_sec = text:match "\n## Trend table\n(.-)\n## Findings\n"
+    local find_sec = text:match "\n## Findings\n(.-)\n## Figures\n"
+    check.ok(trend_sec and trend_sec:find("\n### .-[Cc]losed loop\n") and trend_sec:find("Closed loop (", 1, true)
+      and trend_sec:find("Open loop against closed loop", 1, true), s.id .. ": closed-loop trend table beside the open-loop one")
+    check.ok(find_sec and find_sec:find("\n### Closed loop\n"), s.id .. ": closed-loop findings")
+    local nopen, nclosed = 0, 0
+    for _ in (find_sec or ""):gmatch "\n%- %*%*" do nopen = nopen + 1 end
+    for _ in (find_sec or ""):gmatch "\n%- closed loop: %*%*[^*]+%*%* %(" do nclosed = nclosed + 1 end
+    check.ok(nopen > 0 and nclosed == nopen, ("%s: a closed-loop line for each of the %d findings (%d)"):format(s.id, nopen, nclosed))
+    check.ok(text:find("_closed.png", 1, true), s.id .. ": a closed-loop figure")
+    check.ok(out:find("closed loop:", 1, true), s.id .. ": the closed-loop verdicts printed: " .. out)
+  end
   for fig in text:gmatch "!%[.-%]%((.-)%)" do
     check.ok(core.fs_exists(dir .. "/" .. fig), s.id .. ": figure " .. fig .. " exists")
   end
