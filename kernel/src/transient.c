@@ -28,6 +28,7 @@ typedef struct run_ctx {
   double* xp;          /* perturbed state */
   unsigned char* conn; /* nbody × nbody: bodies joined by an element */
   int nroot;
+  long nrhs, njac_rhs; /* right-hand sides by the integrator, and inside FD Jacobians */
 } run_ctx;
 
 /* ---- callbacks ------------------------------------------------------------ */
@@ -43,6 +44,7 @@ static void err_cb(int code, const char* module, const char* function, char* msg
 static int rhs_cb(sunrealtype t, N_Vector y, N_Vector ydot, void* user)
 {
   run_ctx* c = user;
+  c->nrhs++;
   return ns_rhs(c->d, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
 }
 
@@ -84,6 +86,7 @@ static int fd_jacobian(run_ctx* c, double t, const double* x, const double* fx, 
   for (int j = 0; j < n; j++) {
     double dx = 1.4901161193847656e-08 * fmax(fabs(x[j]), typical(c->m, j));
     c->xp[j] = x[j] + dx;
+    c->njac_rhs++;
     int rc = ns_rhs(c->d, t, c->xp, c->f1);
     c->xp[j] = x[j];
     if (rc) return rc;
@@ -441,7 +444,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   double wall0 = now_s();
   const int n = m->nstate, nb = m->nbody, ncap = recording_capacity(m);
   const double fs = m->settings.sample_rate_hz;
-  run_ctx c = {m, d, n, NULL, NULL, NULL, NULL, 0};
+  run_ctx c = {m, d, n, NULL, NULL, NULL, NULL, 0, 0, 0};
   for (int k = 0; k < m->nelement; k++) c.nroot += m->element[k].ops->nroot;
   c.f0 = malloc((size_t)n * sizeof(double));
   c.f1 = malloc((size_t)n * sizeof(double));
@@ -588,7 +591,9 @@ sunfail:
   }
 done:
   if (g.mem) integ_stats(&g, &base, st, c.nroot);
-  st->jac_rhs_evals = st->jac_evals * n;
+  /* our own counts: ERKStep's counter includes stages it never evaluates */
+  st->rhs_evals = c.nrhs;
+  st->jac_rhs_evals = c.njac_rhs;
   st->wall_s = now_s() - wall0;
   integ_free(&g);
   N_VDestroy(y), N_VDestroy(atol);

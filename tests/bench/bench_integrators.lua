@@ -30,8 +30,8 @@ local t_rhs = ns.core.bench_rhs(model, eq.x, 0.3, 200000)
 
 local rows = {}
 local lines = {
-  "| integrator | tolerances | wall s | steps | RHS evals | Jacobians | RHS in Jacobians | µs/step | max error vs reference, nm |",
-  "|---|---|---|---|---|---|---|---|---|",
+  "| integrator | tolerances | wall s | steps | RHS evals | Jacobians | RHS in Jacobians | root evals | wall per RHS, µs | max error vs reference, nm |",
+  "|---|---|---|---|---|---|---|---|---|---|",
 }
 for _, integ in ipairs { "adams", "bdf_dense", "bdf_klu", "erk" } do
   for _, sc in ipairs { 10, 1, 0.1 } do
@@ -44,8 +44,8 @@ for _, integ in ipairs { "adams", "bdf_dense", "bdf_klu", "erk" } do
     local st = run:stats()
     local err = maxdiff(cols(run), ref)
     rows[#rows + 1] = { integ = integ, sc = sc, wall = best, err = err }
-    lines[#lines + 1] = ("| %s | ×%g | %.3f | %d | %d | %d | %d | %.2f | %.2e |"):format(integ, sc, best, st.steps,
-      st.rhs_evals, st.jac_evals, st.jac_rhs_evals, 1e6 * best / st.steps, err * 1e9)
+    lines[#lines + 1] = ("| %s | ×%g | %.3f | %d | %d | %d | %d | %d | %.2f | %.2e |"):format(integ, sc, best, st.steps,
+      st.rhs_evals, st.jac_evals, st.jac_rhs_evals, st.root_evals, 1e6 * best / (st.rhs_evals + st.jac_rhs_evals), err * 1e9)
   end
 end
 lines[#lines + 1] = ""
