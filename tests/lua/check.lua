@@ -28,6 +28,55 @@ function M.raises(subs, fn, ...)
   return msg
 end
 
+-- got == want
+function M.eq(got, want, what)
+  M.checks = M.checks + 1
+  if got ~= want then error(("%s: expected %s, got %s"):format(what, tostring(want), tostring(got)), 2) end
+end
+
+-- got is a number with |got − want| ≤ rel·|want|
+function M.rel(got, want, rel, what)
+  M.checks = M.checks + 1
+  if type(got) ~= "number" or not (math.abs(got - want) <= rel * math.abs(want)) then
+    error(("%s: got %s, want %.17g (rel %g)"):format(what, tostring(got), want, rel), 2)
+  end
+end
+
+-- s is a string containing every string in subs
+function M.contains(s, subs, what)
+  M.checks = M.checks + 1
+  for _, sub in ipairs(subs) do
+    if type(s) ~= "string" or not s:find(sub, 1, true) then
+      error(("%s: %q lacks %q"):format(what, tostring(s), sub), 2)
+    end
+  end
+end
+
+-- fn(...) must return nil and a string message containing every string in subs (a bad-input case); returns the message
+function M.rejects(subs, fn, ...)
+  M.checks, M.bad = M.checks + 1, M.bad + 1
+  local got, msg = fn(...)
+  if got ~= nil then error(("expected nil and a message containing '%s', got %s"):format(table.concat(subs, "', '"), tostring(got)), 2) end
+  if type(msg) ~= "string" then error("rejected without a message", 2) end
+  for _, s in ipairs(subs) do
+    if not msg:find(s, 1, true) then error(("message %q lacks %q"):format(msg, s), 2) end
+  end
+  return msg
+end
+
+-- some string in the list problems contains every string in subs (a bad-input case); returns it
+function M.has_problem(problems, subs)
+  M.checks, M.bad = M.checks + 1, M.bad + 1
+  for _, p in ipairs(problems) do
+    local all = true
+    for _, s in ipairs(subs) do
+      if not p:find(s, 1, true) then all = false break end
+    end
+    if all then return p end
+  end
+  error(("no problem contains '%s'; problems:\n%s"):format(table.concat(subs, "' and '"), table.concat(problems, "\n")), 2)
+end
+
 local made = {}
 
 -- a fresh temporary directory, removed with everything in it by check.done()
