@@ -1,25 +1,12 @@
 -- Tests of core.load_yaml: scalar resolution, marks, aliases, and every class of bad input.
 local core = require "nanostage.core"
 
-local checks, bad_cases = 0, 0
+local check = require "check"
 
-local function fail(msg) error(msg, 2) end
-
-local function eq(got, want, what)
-  checks = checks + 1
-  if got ~= want then fail(("%s: expected %s, got %s"):format(what, tostring(want), tostring(got))) end
-end
-
--- load_yaml(path) must fail with a one-line message containing every substring
+-- load_yaml(path) must fail (nil, message) with a one-line message containing every substring
 local function rejects(path, ...)
-  checks, bad_cases = checks + 1, bad_cases + 1
-  local doc, msg = core.load_yaml(path)
-  if doc ~= nil then fail(("%s: expected an error, got a document"):format(path)) end
-  if type(msg) ~= "string" then fail(path .. ": no message") end
-  if msg:find("\n", 1, true) then fail(path .. ": message is not one line: " .. msg) end
-  for _, s in ipairs { ... } do
-    if not msg:find(s, 1, true) then fail(("%s: message %q lacks %q"):format(path, msg, s)) end
-  end
+  local msg = check.rejects({ ... }, core.load_yaml, path)
+  if msg:find("\n", 1, true) then error(path .. ": message is not one line: " .. msg, 2) end
   return msg
 end
 
@@ -42,48 +29,48 @@ end
 -- scalars and structure
 local doc, marks = core.load_yaml "fixtures/yaml/good.yaml"
 assert(doc, marks)
-eq(doc.name, "tfx_good", "plain string")
-eq(doc.gap, "5 um", "quantity stays a string")
-eq(math.type(doc.count), "integer", "integer type")
-eq(doc.count, 12, "integer")
-eq(doc.neg, -3.5, "negative float")
-eq(doc.small, 1e-6, "exponent")
-eq(doc.big, math.huge, ".inf")
-eq(doc.nbig, -math.huge, "-.inf")
-eq(doc.nan ~= doc.nan, true, ".nan")
-eq(doc.yes, true, "true")
-eq(doc.no, false, "false")
-eq(doc.nothing, core.null, "null")
-eq(doc.tilde, core.null, "~")
-eq(doc.empty, core.null, "empty value")
-eq(doc.quoted, "12", "quoted number stays a string")
-eq(doc.single, "true", "quoted boolean stays a string")
-eq(doc.hex, 31, "hex integer")
-eq(#doc.list, 3, "flow sequence length")
-eq(doc.list[2], 2.5, "flow sequence element")
-eq(doc.list[3].a, "b", "mapping in a sequence")
-eq(doc.alias, doc.anchor, "alias is a shared reference")
-eq(doc.block[2], "two", "block sequence")
-eq(doc.nested.deeper.deepest, "3 bar", "nested mapping")
-eq(type(core.null), "userdata", "null sentinel type")
+check.eq(doc.name, "tfx_good", "plain string")
+check.eq(doc.gap, "5 um", "quantity stays a string")
+check.eq(math.type(doc.count), "integer", "integer type")
+check.eq(doc.count, 12, "integer")
+check.eq(doc.neg, -3.5, "negative float")
+check.eq(doc.small, 1e-6, "exponent")
+check.eq(doc.big, math.huge, ".inf")
+check.eq(doc.nbig, -math.huge, "-.inf")
+check.eq(doc.nan ~= doc.nan, true, ".nan")
+check.eq(doc.yes, true, "true")
+check.eq(doc.no, false, "false")
+check.eq(doc.nothing, core.null, "null")
+check.eq(doc.tilde, core.null, "~")
+check.eq(doc.empty, core.null, "empty value")
+check.eq(doc.quoted, "12", "quoted number stays a string")
+check.eq(doc.single, "true", "quoted boolean stays a string")
+check.eq(doc.hex, 31, "hex integer")
+check.eq(#doc.list, 3, "flow sequence length")
+check.eq(doc.list[2], 2.5, "flow sequence element")
+check.eq(doc.list[3].a, "b", "mapping in a sequence")
+check.eq(doc.alias, doc.anchor, "alias is a shared reference")
+check.eq(doc.block[2], "two", "block sequence")
+check.eq(doc.nested.deeper.deepest, "3 bar", "nested mapping")
+check.eq(type(core.null), "userdata", "null sentinel type")
 
 -- marks: keys, values, tables, sequence elements
-eq(marks.file, "fixtures/yaml/good.yaml", "marks.file")
-eq(getmetatable(marks).__mode, "k", "marks are weak-keyed")
+check.eq(marks.file, "fixtures/yaml/good.yaml", "marks.file")
+check.eq(getmetatable(marks).__mode, "k", "marks are weak-keyed")
 local m = marks[doc].gap
-eq(m.line, 4, "key line")
-eq(m.col, 1, "key col")
-eq(m.vline, 4, "value line")
-eq(m.vcol, 6, "value col")
-eq(marks[doc][0].line, 2, "root table line")
-eq(marks[doc.list][3].vcol, 16, "sequence element col")
-eq(marks[doc.nested.deeper].deepest.line, 27, "nested key line")
-eq(marks[doc.nested.deeper].deepest.col, 5, "nested key col")
-eq(marks[doc.nested][0].line, 26, "nested table line")
+check.eq(m.line, 4, "key line")
+check.eq(m.col, 1, "key col")
+check.eq(m.vline, 4, "value line")
+check.eq(m.vcol, 6, "value col")
+check.eq(marks[doc][0].line, 2, "root table line")
+check.eq(marks[doc.list][3].vcol, 16, "sequence element col")
+check.eq(marks[doc.nested.deeper].deepest.line, 27, "nested key line")
+check.eq(marks[doc.nested.deeper].deepest.col, 5, "nested key col")
+check.eq(marks[doc.nested][0].line, 26, "nested table line")
 
 -- a scalar document and a document marker
 local p = temp "--- 42\n"
-eq(core.load_yaml(p), 42, "scalar document")
+check.eq(core.load_yaml(p), 42, "scalar document")
 
 -- bad input: syntax
 rejects("fixtures/yaml/syntax.yaml", "fixtures/yaml/syntax.yaml:3:5:", "did not find expected ',' or ']'",
@@ -129,8 +116,7 @@ do
 end
 
 -- wrong arguments are Lua errors, not crashes
-checks = checks + 1
-assert(not pcall(core.load_yaml), "load_yaml() without a path must raise")
+check.ok(not pcall(core.load_yaml), "load_yaml() without a path must raise")
 assert(not pcall(core.load_yaml, {}), "load_yaml({}) must raise")
 
 -- the process is still fine after all that: a good load still works
@@ -138,6 +124,6 @@ assert(core.load_yaml "fixtures/yaml/good.yaml")
 
 for _, n in ipairs(temps) do os.remove(n) end
 for _, n in ipairs(temps) do
-  if io.open(n) then fail("temporary file left behind: " .. n) end
+  if io.open(n) then error("temporary file left behind: " .. n) end
 end
-print(("test_yaml: %d checks, %d bad-input cases, ok"):format(checks, bad_cases))
+check.done "test_yaml"
