@@ -1,28 +1,12 @@
 -- Tests of core.units_to_si and core.units_check: conversions to SI and the messages for bad quantities.
 local core = require "nanostage.core"
 
-local checks, bad_cases = 0, 0
-
-local function fail(msg) error(msg, 2) end
+local check = require "check"
 
 -- text in target converts to want (relative tolerance 1e-12)
 local function si(text, target, want)
-  checks = checks + 1
   local got, err = core.units_to_si(text, target)
-  if not got then fail(("'%s' -> %s: %s"):format(text, target, err)) end
-  if math.abs(got - want) > 1e-12 * math.abs(want) then
-    fail(("'%s' -> %s: expected %.17g, got %.17g"):format(text, target, want, got))
-  end
-end
-
--- text in target is rejected with a message containing every substring
-local function rejects(text, target, ...)
-  checks, bad_cases = checks + 1, bad_cases + 1
-  local got, err = core.units_to_si(text, target)
-  if got ~= nil then fail(("'%s' -> %s: expected an error, got %s"):format(text, target, tostring(got))) end
-  for _, s in ipairs { ... } do
-    if not err:find(s, 1, true) then fail(("'%s' -> %s: message %q lacks %q"):format(text, target, err, s)) end
-  end
+  check.rel(got, want, 1e-12, ("'%s' -> %s (%s)"):format(text, target, tostring(err)))
 end
 
 -- conversions (references: SI prefixes and definitions; 1 bar = 1e5 Pa, 1 in = 25.4 mm)
@@ -50,38 +34,35 @@ si("10 ppm", "1", 1e-5)
 si("12", "1", 12)
 si("-.5 mm", "m", -5e-4)
 si("0 mm", "m", 0)
-checks = checks + 1
-assert(math.type(core.units_to_si("12", "1")) == "float", "results are floats")
+check.ok(math.type(core.units_to_si("12", "1")) == "float", "results are floats")
 
 -- bad quantities
-rejects("5 mmm", "m", "unknown unit 'mmm' in '5 mmm'")
-rejects("5 kg", "m", "cannot convert '5 kg' to m", "incompatible dimensions", "'kg' is a mass", "'m' is a length")
-rejects("5 bar", "N/m", "'bar' is a pressure", "is a stiffness")
-rejects("abc", "m", "'abc' is not a quantity (expected a number with a unit, e.g. '5 mm')")
-rejects("", "m", "is not a quantity")
-rejects("mm 5", "m", "is not a quantity")
-rejects("12", "m", "'12' has no unit; expected a quantity in m")
-rejects("12", "rad", "has no unit")
-rejects("nan m", "m", "not a finite number")
-rejects("-inf mm", "m", "not a finite number")
-rejects("1e999 m", "m", "not a finite number")
-rejects("5 m", "zorg", "unknown unit 'zorg' (target unit)")
-rejects("5 m\0x", "m", "contains NUL")
-rejects(("1"):rep(300) .. " m", "m", "too long")
+check.rejects({ "unknown unit 'mmm' in '5 mmm'" }, core.units_to_si, "5 mmm", "m")
+check.rejects({ "cannot convert '5 kg' to m", "incompatible dimensions", "'kg' is a mass", "'m' is a length" }, core.units_to_si, "5 kg", "m")
+check.rejects({ "'bar' is a pressure", "is a stiffness" }, core.units_to_si, "5 bar", "N/m")
+check.rejects({ "'abc' is not a quantity (expected a number with a unit, e.g. '5 mm')" }, core.units_to_si, "abc", "m")
+check.rejects({ "is not a quantity" }, core.units_to_si, "", "m")
+check.rejects({ "is not a quantity" }, core.units_to_si, "mm 5", "m")
+check.rejects({ "'12' has no unit; expected a quantity in m" }, core.units_to_si, "12", "m")
+check.rejects({ "has no unit" }, core.units_to_si, "12", "rad")
+check.rejects({ "not a finite number" }, core.units_to_si, "nan m", "m")
+check.rejects({ "not a finite number" }, core.units_to_si, "-inf mm", "m")
+check.rejects({ "not a finite number" }, core.units_to_si, "1e999 m", "m")
+check.rejects({ "unknown unit 'zorg' (target unit)" }, core.units_to_si, "5 m", "zorg")
+check.rejects({ "contains NUL" }, core.units_to_si, "5 m\0x", "m")
+check.rejects({ "too long" }, core.units_to_si, ("1"):rep(300) .. " m", "m")
 
 -- units_check
-checks = checks + 1
-assert(core.units_check "N.m.s/rad" == true)
-local ok, err = core.units_check "furlongz"
-checks, bad_cases = checks + 1, bad_cases + 1
-assert(ok == nil and err == "unknown unit 'furlongz'", err)
+check.ok(core.units_check "N.m.s/rad" == true, "units_check of a good unit")
+local err = check.rejects({ "unknown unit 'furlongz'" }, core.units_check, "furlongz")
+assert(err == "unknown unit 'furlongz'", err)
+local ok
 ok, err = core.units_check ""
 assert(ok == nil and err:find "invalid unit", err)
 
 -- wrong arguments raise Lua errors
-checks = checks + 1
-assert(not pcall(core.units_to_si, "5 mm"), "missing target must raise")
+check.ok(not pcall(core.units_to_si, "5 mm"), "missing target must raise")
 assert(not pcall(core.units_to_si, {}, "m"), "a table must raise")
 assert(not pcall(core.units_check), "units_check() must raise")
 
-print(("test_units: %d checks, %d bad-input cases, ok"):format(checks, bad_cases))
+check.done "test_units"
