@@ -1,60 +1,44 @@
 -- Tests of core.fs_*: listing, mkdir -p, atomic writes and their cleanup on failure.
 local core = require "nanostage.core"
 
-local checks = 0
-local function fail(msg) error(msg, 2) end
-local function ok(cond, what)
-  checks = checks + 1
-  if not cond then fail(what) end
-end
-local function has(s, sub, what)
-  checks = checks + 1
-  if type(s) ~= "string" or not s:find(sub, 1, true) then fail(("%s: %q lacks %q"):format(what, tostring(s), sub)) end
-end
+local check = require "check"
 
 -- a fresh directory under the test tmp dir (NS_TEST_TMP from CTest) or /tmp
-local base = os.tmpname()
-os.remove(base)
-local tmpdir = os.getenv "NS_TEST_TMP"
-if tmpdir and tmpdir ~= "" then
-  assert(core.fs_mkdir_p(tmpdir))
-  base = tmpdir .. "/" .. base:match "[^/]+$"
-end
-local root = base .. ".fs"
+local root = check.tmpdir "test_fs" .. "/fs"
 
-ok(core.fs_mkdir_p(root .. "/a/b/c") == true, "mkdir_p")
-ok(core.fs_mkdir_p(root .. "/a/b/c") == true, "mkdir_p of an existing directory")
-ok(core.fs_isdir(root .. "/a/b"), "isdir")
-ok(not core.fs_isdir(root .. "/nope"), "isdir of nothing")
-ok(not core.fs_exists(root .. "/nope"), "exists of nothing")
+check.ok(core.fs_mkdir_p(root .. "/a/b/c") == true, "mkdir_p")
+check.ok(core.fs_mkdir_p(root .. "/a/b/c") == true, "mkdir_p of an existing directory")
+check.ok(core.fs_isdir(root .. "/a/b"), "isdir")
+check.ok(not core.fs_isdir(root .. "/nope"), "isdir of nothing")
+check.ok(not core.fs_exists(root .. "/nope"), "exists of nothing")
 
 -- atomic writes: content replaced whole, no temporary left
-ok(core.fs_write_atomic(root .. "/a/f.txt", "first") == true, "write")
-ok(core.fs_write_atomic(root .. "/a/f.txt", "second\0binary") == true, "overwrite")
+check.ok(core.fs_write_atomic(root .. "/a/f.txt", "first") == true, "write")
+check.ok(core.fs_write_atomic(root .. "/a/f.txt", "second\0binary") == true, "overwrite")
 local f = assert(io.open(root .. "/a/f.txt", "rb"))
-ok(f:read "a" == "second\0binary", "content after overwrite")
+check.ok(f:read "a" == "second\0binary", "content after overwrite")
 f:close()
-ok(core.fs_exists(root .. "/a/f.txt"), "exists")
+check.ok(core.fs_exists(root .. "/a/f.txt"), "exists")
 local names = core.fs_list(root .. "/a")
-ok(#names == 2 and names[1] == "b" and names[2] == "f.txt", "list sorted, without . and ..")
+check.ok(#names == 2 and names[1] == "b" and names[2] == "f.txt", "list sorted, without . and ..")
 
 -- failures: nil, message with strerror; the temporary is removed
 local r, err = core.fs_write_atomic(root .. "/a/b", "x")   -- rename over a directory
-ok(r == nil, "write over a directory fails")
-has(err, "cannot write '" .. root .. "/a/b': Is a directory", "write over a directory")
+check.ok(r == nil, "write over a directory fails")
+check.contains(err, { "cannot write '" .. root .. "/a/b': Is a directory" }, "write over a directory")
 r, err = core.fs_write_atomic(root .. "/missing/f.txt", "x")
-has(err, "No such file or directory", "write into a missing directory")
+check.contains(err, { "No such file or directory" }, "write into a missing directory")
 r, err = core.fs_list(root .. "/missing")
-ok(r == nil, "list of a missing directory")
-has(err, "cannot list", "list of a missing directory")
+check.ok(r == nil, "list of a missing directory")
+check.contains(err, { "cannot list" }, "list of a missing directory")
 r, err = core.fs_mkdir_p(root .. "/a/f.txt/sub")
-has(err, "cannot create directory '" .. root .. "/a/f.txt'", "mkdir_p through a file")
+check.contains(err, { "cannot create directory '" .. root .. "/a/f.txt'" }, "mkdir_p through a file")
 r, err = core.fs_remove(root .. "/nope")
-has(err, "cannot remove", "remove of nothing")
+check.contains(err, { "cannot remove" }, "remove of nothing")
 r, err = core.fs_rename(root .. "/nope", root .. "/nope2")
-has(err, "cannot rename", "rename of nothing")
+check.contains(err, { "cannot rename" }, "rename of nothing")
 for _, n in ipairs(core.fs_list(root .. "/a")) do
-  ok(not n:find(".tmp.", 1, true), "temporary file left behind: " .. n)
+  check.ok(not n:find(".tmp.", 1, true), "temporary file left behind: " .. n)
 end
 
 -- disk full, via ulimit -f in a child process: the nanostage host running this
@@ -80,10 +64,10 @@ io.write(tostring(r), "|", tostring(e))
   local p = assert(io.popen(("sh -c 'ulimit -f 8; trap \"\" XFSZ; exec %s' 2>&1"):format(cmd)))
   local out = p:read "a"
   p:close()
-  has(out, "nil|cannot write '" .. root .. "/big.bin': File too large", "write past ulimit -f")
-  ok(not core.fs_exists(root .. "/big.bin"), "no partial file after a failed write")
+  check.contains(out, { "nil|cannot write '" .. root .. "/big.bin': File too large" }, "write past ulimit -f")
+  check.ok(not core.fs_exists(root .. "/big.bin"), "no partial file after a failed write")
   for _, n in ipairs(core.fs_list(root)) do
-    ok(not n:find(".tmp.", 1, true), "temporary file left behind: " .. n)
+    check.ok(not n:find(".tmp.", 1, true), "temporary file left behind: " .. n)
   end
   assert(core.fs_remove(script_file))
 else
@@ -91,8 +75,8 @@ else
 end
 
 -- wrong arguments raise
-ok(not pcall(core.fs_write_atomic, root .. "/x"), "write_atomic without data raises")
-ok(not pcall(core.fs_list), "fs_list() raises")
+check.ok(not pcall(core.fs_write_atomic, root .. "/x"), "write_atomic without data raises")
+check.ok(not pcall(core.fs_list), "fs_list() raises")
 
 -- clean up
 assert(core.fs_remove(root .. "/a/f.txt"))
@@ -100,5 +84,5 @@ assert(core.fs_remove(root .. "/a/b/c"))
 assert(core.fs_remove(root .. "/a/b"))
 assert(core.fs_remove(root .. "/a"))
 assert(core.fs_remove(root))
-ok(not core.fs_exists(root), "temporary directory removed")
-print(("test_fs: %d checks, ok"):format(checks))
+check.ok(not core.fs_exists(root), "temporary directory removed")
+check.done "test_fs"
