@@ -120,6 +120,42 @@ function B.environment(default, doc) return { "ref:environment", default = defau
 function B.servo(doc) return { "ref:servo", optional = true, doc = doc } end
 function B.servo_options() return T("servo").options end
 
+-- one interferometer of a metrology layout (d:metrology): its beam along a
+-- world axis ("+x", "-x", "+y", "-y") onto a plane mirror on the moving body.
+-- a = {interferometer = default product, distance, mirror_offset,
+-- mirror_length, mirror_height (defaults), spacing = true to offer
+-- beam_spacing (a multi-axis product's D_b), doc, and optional docs
+-- distance_doc, cross_doc = {dx|dy = ..., dz = ...} for the beam's offsets
+-- from the operating point across it}
+function B.interferometer(beam, a)
+  local ax = beam:sub(2, 2)
+  local other = ax == "x" and "y" or "x"
+  local sgn = beam:sub(1, 1) == "+" and "-" or "+"
+  local f = {
+    interferometer = { "ref:interferometer", default = a.interferometer, doc = a.product_doc or "interferometer product" },
+    distance = { "length", default = a.distance, range = { 0 }, open = true,
+                 doc = a.distance_doc or "D_0: aperture to mirror at the nominal pose" },
+    mirror_offset = { "length", default = a.mirror_offset, range = { 0 }, open = true,
+                      doc = ("mirror surface at %s = %s_O %s mirror_offset"):format(ax, ax, sgn) },
+    mirror_length = { "length", default = a.mirror_length, range = { 0 }, open = true,
+                      doc = "mirror length along " .. other },
+    mirror_height = { "length", default = a.mirror_height, range = { 0 }, open = true, doc = "mirror height along z" },
+  }
+  local cross = a.cross_doc or {}
+  f["d" .. other] = B.offset(cross["d" .. other]
+                             or ("beam's %s relative to the operating point (an Abbe offset)"):format(other))
+  f.dz = B.offset(cross.dz or "beam height relative to the operating point (an Abbe offset)")
+  if a.spacing then
+    f.beam_spacing = { "length", optional = true, range = { 0 }, open = true,
+                       doc = "D_b (default: the product's beam spacing)" }
+  end
+  return { "table", default = {}, doc = a.doc, fields = f }
+end
+
+-- a metrology layout's parameters: `fields` the interferometers
+-- (B.interferometer), keyed as d:metrology's spec.interferometers
+function B.metrology(doc, fields) return { "table", default = {}, doc = doc, fields = fields } end
+
 -- ---- the description builder ----------------------------------------------
 
 local D = {}
@@ -406,6 +442,55 @@ end
 
 -- the description of the floor vibration `name` (the description's `ground`)
 function D:environment(name) return T("environment").describe(self.ctx.load("environment", name)) end
+
+-- ---- metrology ---------------------------------------------------------------
+
+local AXES_WORDS = { "one-axis", "two-axis", "three-axis" }
+
+-- the description's `sensors` (MODEL.md §3, §8, docs/INTERFEROMETERS.md):
+-- interferometers on spec.body (default the base: the ground when clamped),
+-- mirrors on spec.mirror_body; every beam through the operating point's world
+-- position spec.op offset by its group's dx/dy, dz. m = the validated
+-- B.metrology parameters; spec.interferometers = a list of {key (the field
+-- of m), name (the interferometer's), beam ("+x", ...), channels (names, one
+-- per axis of the product)}; spec.solver = {channels, dofs} (default: every
+-- channel; dofs required). Each product must have as many axes as its
+-- channels (error "metrology.<key>.interferometer: expected a one-axis
+-- product, got N axes"). The mirror's surface is mirror_offset before O
+-- along the beam, the aperture `distance` before the mirror.
+function D:metrology(m, spec)
+  local body = spec.body or self.base_name
+  local o = spec.op
+  local products = {}
+  for i, s in ipairs(spec.interferometers) do
+    local pr = self.ctx.load("interferometer", m[s.key].interferometer)
+    if pr.axes ~= #s.channels then
+      error(("metrology.%s.interferometer: expected a %s product, got %d axes"):format(s.key,
+        AXES_WORDS[#s.channels] or (#s.channels .. "-axis"), pr.axes), 0)
+    end
+    products[i] = pr
+  end
+  local ifms, all = {}, {}
+  for i, s in ipairs(spec.interferometers) do
+    local g = m[s.key]
+    local a = s.beam:sub(2, 2) == "x" and 1 or 2
+    local sg = s.beam:sub(1, 1) == "+" and 1 or -1
+    local at = { o[1] + (g.dx or 0), o[2] + (g.dy or 0), o[3] + g.dz }
+    if sg > 0 then
+      at[a] = o[a] - g.mirror_offset - g.distance
+    else
+      at[a] = o[a] + g.mirror_offset + g.distance
+    end
+    ifms[i] = T("plane_mirror").interferometer(products[i], {
+      name = s.name, names = s.channels, beam = s.beam, distance = g.distance, at = at,
+      mirror_half = { g.mirror_length / 2, g.mirror_height / 2 }, D_b = g.beam_spacing,
+      body = body, body_origin = self:origin(body), mirror_body = spec.mirror_body,
+      mirror_origin = self:origin(spec.mirror_body) })
+    for _, c in ipairs(s.channels) do all[#all + 1] = c end
+  end
+  local sv = spec.solver or {}
+  return { interferometers = ifms, solver = { channels = sv.channels or all, dofs = sv.dofs } }
+end
 
 -- the description: `fields` (operating_point, metrology_body, trajectory,
 -- settings, sensors, ground, ...) added to the bodies, markers, surfaces and

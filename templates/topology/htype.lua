@@ -4,7 +4,6 @@
 -- flexure), AB_bs_v and the opposed AB_bs_h; builds the compiled-model
 -- description (MODEL.md §1-2, §4.2, §9) through nanostage.builder.
 local B = require "nanostage.builder"
-local plane_mirror = require "nanostage.templates.plane_mirror"
 
 local body, offset = B.body, B.offset
 
@@ -77,35 +76,22 @@ local params = {
     bm_y = { "ref:flatness", default = "flat", doc = "e_f_bm_y: the y guide faces of the beam (AB_bs_h)" },
   } },
   environment = B.environment("quiet", "floor vibration under the base (MODEL.md §4.3)"),
-  metrology = { "table", default = {},
-    doc = "the paper's 2 + 1 layout: interferometers on the base (the ground when clamped), long mirrors on the slider",
-    fields = {
-    x = { "table", default = {}, doc = "channel X: beam along +x onto a mirror on the slider's -x side", fields = {
-      interferometer = { "ref:interferometer", default = "plane_mirror_1axis", doc = "one-axis product" },
-      distance = { "length", default = "250 mm", range = { 0 }, open = true,
-                   doc = "D_0: aperture to mirror at the nominal pose" },
-      mirror_offset = { "length", default = "150 mm", range = { 0 }, open = true,
-                        doc = "mirror surface at x = x_O - mirror_offset" },
-      mirror_length = { "length", default = "300 mm", range = { 0 }, open = true, doc = "mirror length along y" },
-      mirror_height = { "length", default = "30 mm", range = { 0 }, open = true, doc = "mirror height along z" },
-      dy = offset "beam's y relative to the operating point (an Abbe offset for yaw)",
-      dz = offset "beam height relative to the operating point (an Abbe offset for pitch)",
-    } },
-    y = { "table", default = {}, doc = "channels Y1 (+x side), Y2: beams along +y onto a mirror on the slider's -y side",
-      fields = {
-      interferometer = { "ref:interferometer", default = "plane_mirror_2axis", doc = "two-axis product" },
-      beam_spacing = { "length", optional = true, range = { 0 }, open = true,
-                       doc = "D_b (default: the product's beam spacing)" },
-      distance = { "length", default = "650 mm", range = { 0 }, open = true,
-                   doc = "D_0: aperture (beyond the beam's -y end) to mirror at the nominal pose" },
-      mirror_offset = { "length", default = "150 mm", range = { 0 }, open = true,
-                        doc = "mirror surface at y = y_O - mirror_offset" },
-      mirror_length = { "length", default = "300 mm", range = { 0 }, open = true, doc = "mirror length along x" },
-      mirror_height = { "length", default = "30 mm", range = { 0 }, open = true, doc = "mirror height along z" },
-      dx = offset "x of the beams' midpoint relative to the operating point (an Abbe offset for yaw)",
-      dz = offset "beam height relative to the operating point (an Abbe offset for roll)",
-    } },
-  } },
+  metrology = B.metrology(
+    "the paper's 2 + 1 layout: interferometers on the base (the ground when clamped), long mirrors on the slider", {
+    x = B.interferometer("+x", {
+      doc = "channel X: beam along +x onto a mirror on the slider's -x side", interferometer = "plane_mirror_1axis",
+      product_doc = "one-axis product", distance = "250 mm", mirror_offset = "150 mm", mirror_length = "300 mm",
+      mirror_height = "30 mm",
+      cross_doc = { dy = "beam's y relative to the operating point (an Abbe offset for yaw)",
+                    dz = "beam height relative to the operating point (an Abbe offset for pitch)" } }),
+    y = B.interferometer("+y", {
+      doc = "channels Y1 (+x side), Y2: beams along +y onto a mirror on the slider's -y side",
+      interferometer = "plane_mirror_2axis", product_doc = "two-axis product", spacing = true,
+      distance = "650 mm", mirror_offset = "150 mm", mirror_length = "300 mm", mirror_height = "30 mm",
+      distance_doc = "D_0: aperture (beyond the beam's -y end) to mirror at the nominal pose",
+      cross_doc = { dx = "x of the beams' midpoint relative to the operating point (an Abbe offset for yaw)",
+                    dz = "beam height relative to the operating point (an Abbe offset for roll)" } }),
+  }),
   pads = B.pad_options(),
   trajectory = B.trajectory "scan_step_scan",
   servo = B.servo "closed-loop control of x, y, θz (MODEL.md §4.5, docs/SERVO.md); absent: open loop",
@@ -200,26 +186,12 @@ local function build(p, ctx)
   -- metrology (MODEL.md §3, §8): X on a one-axis, Y1/Y2 on a two-axis
   -- interferometer on the base, long mirrors on the slider; measured = the
   -- least-squares solver on (x, y, θz), which is eq. 17 for this layout
-  local gx, gy = p.metrology.x, p.metrology.y
-  local px = ctx.load("interferometer", gx.interferometer)
-  local py = ctx.load("interferometer", gy.interferometer)
-  if px.axes ~= 1 then error("metrology.x.interferometer: expected a one-axis product, got " .. px.axes .. " axes", 0) end
-  if py.axes ~= 2 then error("metrology.y.interferometer: expected a two-axis product, got " .. py.axes .. " axes", 0) end
-  local function ifm(name, m, beam, names, at, half, D_b)
-    return plane_mirror.interferometer(ctx.load("interferometer", m.interferometer), {
-      name = name, names = names, beam = beam, distance = m.distance, at = at, mirror_half = half, D_b = D_b,
-      body = base, body_origin = d:origin(base), mirror_body = "slider", mirror_origin = d:origin "slider" })
-  end
-  local xm, ym = o[1] - gx.mirror_offset, o[2] - gy.mirror_offset
-  local sensors = {
-    interferometers = {
-      ifm("ifm_x", gx, "+x", { "X" }, { xm - gx.distance, o[2] + gx.dy, o[3] + gx.dz },
-          { gx.mirror_length / 2, gx.mirror_height / 2 }),
-      ifm("ifm_y", gy, "+y", { "Y1", "Y2" }, { o[1] + gy.dx, ym - gy.distance, o[3] + gy.dz },
-          { gy.mirror_length / 2, gy.mirror_height / 2 }, gy.beam_spacing),
-    },
-    solver = { channels = { "X", "Y1", "Y2" }, dofs = { "x", "y", "thz" } },
-  }
+  local sensors = d:metrology(p.metrology, {
+    op = o, mirror_body = "slider",
+    interferometers = { { key = "x", name = "ifm_x", beam = "+x", channels = { "X" } },
+                        { key = "y", name = "ifm_y", beam = "+y", channels = { "Y1", "Y2" } } },
+    solver = { dofs = { "x", "y", "thz" } },
+  })
 
   return d:finish {
     operating_point = op,
