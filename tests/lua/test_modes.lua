@@ -6,26 +6,8 @@ local ns = require "nanostage"
 local core = require "nanostage.core"
 local modes = require "nanostage.modes"
 
-local checks = 0
-local function fail(msg) error(msg, 2) end
-local function ok(cond, what)
-  checks = checks + 1
-  if not cond then fail(what) end
-end
-local function near(got, want, tol, what)
-  checks = checks + 1
-  if not (math.abs(got - want) <= tol) then fail(("%s: got %.10g, want %.10g (tol %.3g)"):format(what, got, want, tol)) end
-end
-local function raises(what, fn, ...)
-  local good, err = pcall(fn)
-  checks = checks + 1
-  if good then fail(what .. ": expected an error") end
-  for _, sub in ipairs { ... } do
-    if not tostring(err):find(sub, 1, true) then fail(("%s: %q lacks %q"):format(what, tostring(err), sub)) end
-  end
-end
-
-local tmp = (os.getenv "NS_TEST_TMP" or "/tmp") .. "/test_modes"
+local check = require "check"
+local tmp = check.tmpdir "test_modes"
 ns.add_path "fixtures/user_lib" -- the 50 ms dwell of the free decay
 
 -- ---- the H-type reference ---------------------------------------------------
@@ -35,25 +17,25 @@ ns.add_path "fixtures/user_lib" -- the 50 ms dwell of the free decay
 local htype = ns.stage "htype_reference"
 local model = htype:compile()
 local md, info = model:modes()
-ok(#md == 18 and info.nrigid == 2, "H-type: 18 modes, 2 rigid")
-ok(md[1].kind == "rigid" and md[1].axis == "x", "H-type: mode 1 is the x axis")
-ok(md[2].kind == "rigid" and md[2].axis == "y", "H-type: mode 2 is the y axis")
+check.ok(#md == 18 and info.nrigid == 2, "H-type: 18 modes, 2 rigid")
+check.ok(md[1].kind == "rigid" and md[1].axis == "x", "H-type: mode 1 is the x axis")
+check.ok(md[2].kind == "rigid" and md[2].axis == "y", "H-type: mode 2 is the y axis")
 -- the x rigid mode moves the x group together, the y mode the slider alone
-near(md[1].shape.beam.x, md[1].shape.slider.x, 1e-6, "x rigid mode: beam and slider move together")
-near(md[1].shape.carrier.x, md[1].shape.slider.x, 1e-6, "x rigid mode: carrier with them")
-near(md[2].participation.slider.y, 1, 1e-6, "y rigid mode: the slider along y")
-near(md[1].participation.beam.x, 20 / 34, 1e-6, "x rigid mode: the beam's share of the kinetic energy is m_beam/m_X")
+check.near(md[1].shape.beam.x, md[1].shape.slider.x, 1e-6, "x rigid mode: beam and slider move together")
+check.near(md[1].shape.carrier.x, md[1].shape.slider.x, 1e-6, "x rigid mode: carrier with them")
+check.near(md[2].participation.slider.y, 1, 1e-6, "y rigid mode: the slider along y")
+check.near(md[1].participation.beam.x, 20 / 34, 1e-6, "x rigid mode: the beam's share of the kinetic energy is m_beam/m_X")
 for i = 3, #md do
   local m = md[i]
-  ok(m.kind == "elastic" and m.frequency_hz > 1, ("H-type mode %d elastic"):format(i))
-  ok(m.mac > 0.99, ("H-type mode %d: damped and undamped shapes match (MAC %.4f)"):format(i, m.mac))
-  ok(m.damping_ratio > 0 and m.damping_ratio < 0.5, ("H-type mode %d: damping ratio"):format(i))
+  check.ok(m.kind == "elastic" and m.frequency_hz > 1, ("H-type mode %d elastic"):format(i))
+  check.ok(m.mac > 0.99, ("H-type mode %d: damped and undamped shapes match (MAC %.4f)"):format(i, m.mac))
+  check.ok(m.damping_ratio > 0 and m.damping_ratio < 0.5, ("H-type mode %d: damping ratio"):format(i))
   local sum = 0
   for _, p in pairs(m.participation) do sum = sum + p.total end
-  near(sum, 1, 1e-9, ("H-type mode %d: kinetic-energy fractions sum to 1"):format(i))
-  ok(md[i].undamped_hz >= md[i - 1].undamped_hz, "elastic modes sorted by frequency")
+  check.near(sum, 1, 1e-9, ("H-type mode %d: kinetic-energy fractions sum to 1"):format(i))
+  check.ok(md[i].undamped_hz >= md[i - 1].undamped_hz, "elastic modes sorted by frequency")
 end
-ok(info.asymmetry < 1e-3, "H-type: K nearly symmetric")
+check.ok(info.asymmetry < 1e-3, "H-type: K nearly symmetric")
 print("H-type reference, first 12 modes (open loop):")
 print(modes.table(md, 12))
 
@@ -98,7 +80,7 @@ do
       prev = y
     end
     local f = 0.5 * (n - 1) / (last - first)
-    near(f, md[pick].frequency_hz, 5e-3 * md[pick].frequency_hz, ("free decay of H-type mode %d"):format(pick))
+    check.near(f, md[pick].frequency_hz, 5e-3 * md[pick].frequency_hz, ("free decay of H-type mode %d"):format(pick))
     print(("free decay of H-type mode %d (%s): %.3f Hz simulated, %.3f Hz modal (%.1e relative)"):format(pick,
       md[pick].label, f, md[pick].frequency_hz, math.abs(f / md[pick].frequency_hz - 1)))
   end
@@ -133,12 +115,12 @@ do
   local big = 0
   for i = 1, 6 do big = math.max(big, math.abs(e1[i] - e0[i])) end
   for i, o in ipairs(r.outputs) do
-    near(r[o].re[1], e1[i] - e0[i], 1e-5 * big, "static compliance " .. o)
-    near(r[o].re[2], e1[i] - e0[i], 1e-5 * big, "compliance at 1 mHz " .. o)
-    near(r[o].magnitude[1], math.abs(e1[i] - e0[i]), 1e-5 * big, "magnitude " .. o)
+    check.near(r[o].re[1], e1[i] - e0[i], 1e-5 * big, "static compliance " .. o)
+    check.near(r[o].re[2], e1[i] - e0[i], 1e-5 * big, "compliance at 1 mHz " .. o)
+    check.near(r[o].magnitude[1], math.abs(e1[i] - e0[i]), 1e-5 * big, "magnitude " .. o)
   end
-  ok(r.e_x.magnitude[3] < r.e_x.magnitude[1], "above resonance the response falls")
-  ok(r.units[1] == "m/N" and r.units[4] == "rad/N", "units")
+  check.ok(r.e_x.magnitude[3] < r.e_x.magnitude[1], "above resonance the response falls")
+  check.ok(r.units[1] == "m/N" and r.units[4] == "rad/N", "units")
   print(("static compliance of the bushing model: e_x %.6e m/N (FRF at 0 Hz), %.6e m/N (equilibria)"):format(
     r.e_x.re[1], e1[1] - e0[1]))
 end
@@ -146,32 +128,30 @@ end
 -- on the H-type a y force drives a rigid body: |H_yy| = 1/(m_slider ω²)
 do
   local r = model:frf("motor_y", { 0.1, 1 })
-  near(r.e_y.magnitude[1], 1 / (12 * (2 * math.pi * 0.1) ^ 2), 1e-6 * r.e_y.magnitude[1], "H-type y mass line")
-  near(math.abs(r.e_y.phase[1]), 180, 1e-3, "mass line phase")
-  raises("frf at 0 Hz with rigid-body modes", function() model:frf("motor_y", { 0 }) end, "singular",
-         "no static compliance")
-  raises("frf of an unknown actuator", function() model:frf("motor_z", { 1 }) end, "no actuator named 'motor_z'",
-         "motor_x1, motor_x2, motor_y")
-  raises("frf with a bad frequency", function() model:frf("motor_y", { -1 }) end, "frequency 1")
+  check.near(r.e_y.magnitude[1], 1 / (12 * (2 * math.pi * 0.1) ^ 2), 1e-6 * r.e_y.magnitude[1], "H-type y mass line")
+  check.near(math.abs(r.e_y.phase[1]), 180, 1e-3, "mass line phase")
+  check.raises({ "singular", "no static compliance" }, function() model:frf("motor_y", { 0 }) end)
+  check.raises({ "no actuator named 'motor_z'", "motor_x1, motor_x2, motor_y" }, function() model:frf("motor_z", { 1 }) end)
+  check.raises({ "frequency 1" }, function() model:frf("motor_y", { -1 }) end)
 end
 
 -- ---- nanostage modes STAGE --------------------------------------------------
 do
   local dir = tmp .. "/htype"
-  ok(modes.main { "htype_reference", "-o", dir, "-n", "4", "--fmin", "10", "--fmax", "1000" } == 0, "modes.main runs")
+  check.ok(modes.main { "htype_reference", "-o", dir, "-n", "4", "--fmin", "10", "--fmax", "1000" } == 0, "modes.main runs")
   local f = assert(io.open(dir .. "/modes.json"))
   local j = ns.json.decode(f:read "a")
   f:close()
-  ok(j.format == "nanostage-modes/1" and #j.modes == 18 and j.nrigid == 2, "modes.json")
+  check.ok(j.format == "nanostage-modes/1" and #j.modes == 18 and j.nrigid == 2, "modes.json")
   local n = 0
   for _ in io.lines(dir .. "/modes.csv") do n = n + 1 end
-  ok(n == 19, "modes.csv: a header and 18 rows")
+  check.ok(n == 19, "modes.csv: a header and 18 rows")
   for _, a in ipairs { "motor_x1", "motor_x2", "motor_y" } do
-    ok(io.open(dir .. "/frf_" .. a .. ".csv") ~= nil and io.open(dir .. "/bode_" .. a .. ".svg") ~= nil, "FRF files of " .. a)
+    check.ok(io.open(dir .. "/frf_" .. a .. ".csv") ~= nil and io.open(dir .. "/bode_" .. a .. ".svg") ~= nil, "FRF files of " .. a)
   end
-  ok(modes.main {} == 2, "modes.main without a stage: usage")
-  ok(modes.main { "htype_reference", "--bogus" } == 2, "modes.main with an unknown option")
-  ok(modes.main { "no_such_stage", "-o", dir .. "-bad" } == 1, "modes.main with an unknown stage")
+  check.ok(modes.main {} == 2, "modes.main without a stage: usage")
+  check.ok(modes.main { "htype_reference", "--bogus" } == 2, "modes.main with an unknown option")
+  check.ok(modes.main { "no_such_stage", "-o", dir .. "-bad" } == 1, "modes.main with an unknown stage")
 end
 
-print(("test_modes: %d checks passed"):format(checks))
+check.done "test_modes"
