@@ -4,53 +4,35 @@
 local ns = require "nanostage"
 local modes = require "nanostage.modes"
 
-local checks = 0
-local function fail(msg) error(msg, 2) end
-local function ok(cond, what)
-  checks = checks + 1
-  if not cond then fail(what) end
-end
-local function contains(s, subs, what)
-  checks = checks + 1
-  for _, sub in ipairs(subs) do
-    if not s:find(sub, 1, true) then fail(("%s: %q lacks %q"):format(what, s, sub)) end
-  end
-end
-local function raises(what, fn, ...)
-  local good, err = pcall(fn)
-  checks = checks + 1
-  if good then fail(what .. ": expected an error") end
-  contains(tostring(err), { ... }, what)
-  return tostring(err)
-end
+local check = require "check"
 local function exists(path)
   local f = io.open(path, "r")
   if f then f:close() end
   return f ~= nil
 end
 
-local tmp = (os.getenv "NS_TEST_TMP" or "/tmp") .. "/test_topologies"
+local tmp = check.tmpdir "test_topologies"
 
 -- each topology builds, balances, simulates its trajectory and writes a run
 -- directory; its modes have one rigid mode per motion axis (open loop)
 local function topology(name, axes, nelastic)
   local stage = ns.stage(name)
   local eq = stage:equilibrium()
-  ok(eq.residual < 1e-6, name .. ": equilibrium residual")
+  check.ok(eq.residual < 1e-6, name .. ": equilibrium residual")
   local run = stage:simulate {}
   local dir = run:write(tmp .. "/" .. name)
-  ok(exists(dir .. "/timeseries.csv") and exists(dir .. "/summary.json"), name .. ": run directory")
+  check.ok(exists(dir .. "/timeseries.csv") and exists(dir .. "/summary.json"), name .. ": run directory")
   local m = run:metrics()
-  ok(m.e_z.AL.maxabs ~= nil and m.e_z.AL.maxabs < 1e-6, name .. ": e_z stays below 1 um")
+  check.ok(m.e_z.AL.maxabs ~= nil and m.e_z.AL.maxabs < 1e-6, name .. ": e_z stays below 1 um")
   local r = modes.analyze(stage, { frf = false })
   local rigid = {}
   for _, md in ipairs(r.modes) do
     if md.kind == "rigid" then rigid[#rigid + 1] = md.axis or "?" end
   end
-  ok(table.concat(rigid, ",") == table.concat(axes, ","), ("%s: rigid modes %s, expected %s"):format(name,
+  check.ok(table.concat(rigid, ",") == table.concat(axes, ","), ("%s: rigid modes %s, expected %s"):format(name,
     table.concat(rigid, ","), table.concat(axes, ",")))
-  ok(#r.modes - #rigid == nelastic, name .. ": elastic mode count")
-  ok(r.modes[#rigid + 1].frequency_hz > 50, name .. ": first elastic mode above 50 Hz")
+  check.ok(#r.modes - #rigid == nelastic, name .. ": elastic mode count")
+  check.ok(r.modes[#rigid + 1].frequency_hz > 50, name .. ": first elastic mode above 50 Hz")
   print(("%s: %d samples; rigid %s; first elastic %.2f Hz; AL max|e_x| %.3f nm"):format(name,
     #run:column "t", table.concat(rigid, ","), r.modes[#rigid + 1].frequency_hz, m.e_x.AL.maxabs * 1e9))
   return stage
@@ -65,30 +47,29 @@ do
   local s = single:copy()
   s:set("base.mount", "isolated")
   local r = modes.analyze(s, { frf = false })
-  ok(r.info.nrigid == 1 and r.modes[1].axis == "x", "isolated single axis: one rigid mode along x")
-  ok(#r.modes == 12, "isolated single axis: 12 modes")
-  ok(r.modes[2].frequency_hz > 0.5 and r.modes[2].frequency_hz < 5, "isolated single axis: isolator modes near 1.5 Hz")
+  check.ok(r.info.nrigid == 1 and r.modes[1].axis == "x", "isolated single axis: one rigid mode along x")
+  check.ok(#r.modes == 12, "isolated single axis: 12 modes")
+  check.ok(r.modes[2].frequency_hz > 0.5 and r.modes[2].frequency_hz < 5, "isolated single axis: isolator modes near 1.5 Hz")
 end
 
 -- a single-axis slide refuses a trajectory that moves y
-raises("single axis with a y move", function()
+check.raises({ "single-axis slide moves only x" }, function()
   local s = single:copy()
   s:set("trajectory", "scan_step_scan")
   s:compile()
-end, "single-axis slide moves only x")
+end)
 
 -- ---- a user template from a user library directory ------------------------
 ns.add_path "fixtures/user_lib"
 
 do
   local stage = ns.stage "tripod_slide_demo" -- fixtures/user_lib/stages/, template in .../templates/topology/
-  ok(stage.template.file:find("fixtures/user_lib/templates/topology/tripod_slide.lua", 1, true) ~= nil,
-     "the user template is found in the user directory")
+  check.ok(stage.template.file:find("fixtures/user_lib/templates/topology/tripod_slide.lua", 1, true) ~= nil, "the user template is found in the user directory")
   local run = stage:simulate {}
   run:write(tmp .. "/tripod_slide_demo")
-  ok(exists(tmp .. "/tripod_slide_demo/summary.json"), "user template: run directory")
+  check.ok(exists(tmp .. "/tripod_slide_demo/summary.json"), "user template: run directory")
   local r = modes.analyze(stage, { frf = { "motor_x" }, freqs = { 10, 100 } })
-  ok(r.info.nrigid == 1 and #r.modes == 6, "user template: 1 rigid + 5 elastic modes")
+  check.ok(r.info.nrigid == 1 and #r.modes == 6, "user template: 1 rigid + 5 elastic modes")
   print(("tripod_slide_demo (user template): %d samples, modes %s Hz"):format(#run:column "t",
     table.concat((function()
       local f = {}
@@ -97,35 +78,32 @@ do
     end)(), ", ")))
   -- the same template built from a script's table, with a changed parameter
   local s2 = ns.stage { template = "tripod_slide", params = { tripod = { radius = "70 mm" } } }
-  ok(#s2:compile():modes() == 6, "user template from a table")
+  check.ok(#s2:compile():modes() == 6, "user template from a table")
 end
 
 -- ---- bad input --------------------------------------------------------------
 
 -- a template that errors while building: the message names the file and line
-raises("template error while building", function() ns.stage({ template = "bad_build" }):compile() end,
-  "fixtures/user_lib/templates/topology/bad_build.lua:12:", "attempt to index a nil value")
-raises("template error while building, through nanostage.modes", function()
+check.raises({ "fixtures/user_lib/templates/topology/bad_build.lua:12:", "attempt to index a nil value" }, function() ns.stage({ template = "bad_build" }):compile() end)
+check.raises({ "stage 'bad_build' (template ", "bad_build.lua", "bad_build.lua:12:" }, function()
   modes.analyze(ns.stage { template = "bad_build" })
-end, "stage 'bad_build' (template ", "bad_build.lua", "bad_build.lua:12:")
+end)
 
 -- a template whose schema does not validate
-local msg = raises("template with a bad schema", function() ns.stage { template = "bad_schema" } end,
-  "gap", "unknown type 'lenght'")
+local msg = check.raises({ "gap", "unknown type 'lenght'" }, function() ns.stage { template = "bad_schema" } end)
 if not msg:find("bad_schema.lua:8:", 1, true) then
   error("the schema error names the template file and line: " .. msg)
 end
 
 -- parameters that do not validate against a (user) template's schema
-raises("parameters against a user template's schema", function()
+check.raises({ "carriage.mass", "expected a mass" }, function()
   ns.stage { template = "tripod_slide", params = { carriage = { mass = "5 m" } } }
-end, "carriage.mass", "expected a mass")
+end)
 
 -- modes of a model without a static equilibrium: names the template file
-raises("modes without an equilibrium", function() modes.analyze(ns.stage { template = "no_equilibrium" }) end,
-  "no_equilibrium.lua", "no static equilibrium")
-raises("modes without an equilibrium, on the model", function()
+check.raises({ "no_equilibrium.lua", "no static equilibrium" }, function() modes.analyze(ns.stage { template = "no_equilibrium" }) end)
+check.raises({ "modes: the model has no static equilibrium" }, function()
   ns.stage({ template = "no_equilibrium" }):compile():modes()
-end, "modes: the model has no static equilibrium")
+end)
 
-print(("test_topologies: %d checks passed"):format(checks))
+check.done "test_topologies"
