@@ -16,6 +16,17 @@ static int check_failures;
     }                                                                                \
   } while (0)
 
+/* like CHECK, with a printf-style message after the condition */
+#define CHECK_MSG(cond, ...)                                                         \
+  do {                                                                               \
+    if (!(cond)) {                                                                   \
+      fprintf(stderr, "%s:%d: CHECK failed: %s: ", __FILE__, __LINE__, #cond);       \
+      fprintf(stderr, __VA_ARGS__);                                                  \
+      fputc('\n', stderr);                                                           \
+      check_failures++;                                                              \
+    }                                                                                \
+  } while (0)
+
 /* |x − y| ≤ tol */
 #define CHECK_NEAR(x, y, tol)                                                        \
   do {                                                                               \
@@ -30,6 +41,11 @@ static int check_failures;
 /* |x − y| ≤ rel·|y| */
 #define CHECK_REL(x, y, rel) CHECK_NEAR(x, y, (rel) * fabs((double)(y)))
 
-#define CHECK_DONE() return check_failures ? 1 : 0
+/* reports the number of failed checks on stderr and returns the exit status */
+#define CHECK_DONE()                                                                 \
+  do {                                                                               \
+    if (check_failures) fprintf(stderr, "%d check(s) failed\n", check_failures);     \
+    return check_failures ? 1 : 0;                                                   \
+  } while (0)
 
 #endif

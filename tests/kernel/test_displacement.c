@@ -1,20 +1,10 @@
 /* Validation of the displacement solvers: eq. 17, the general layout solver, Abbe arms, rank checks. */
+#include "check.h"
 #include "ns_displacement.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-static int failures = 0;
-#define CHECK(cond, ...)                                                \
-  do {                                                                  \
-    if (!(cond)) {                                                      \
-      fprintf(stderr, "FAIL %s:%d: ", __FILE__, __LINE__);              \
-      fprintf(stderr, __VA_ARGS__);                                     \
-      fputc('\n', stderr);                                              \
-      failures++;                                                       \
-    }                                                                   \
-  } while (0)
 
 static double urand(double lo, double hi) { return lo + (hi - lo) * (rand() / (double)RAND_MAX); }
 
@@ -88,7 +78,7 @@ static void add_ch(ns_ifm* ifm, const char* name, double a, double b)
   ch.I_Ik = trans(a, b, 0);
   ch.M_Mk = trans(a, b, 0);
   ns_error err;
-  CHECK(ns_ifm_add_channel(ifm, &ch, NULL, &err) == NS_OK, "add %s: %s", name, err.msg);
+  CHECK_MSG(ns_ifm_add_channel(ifm, &ch, NULL, &err) == NS_OK, "add %s: %s", name, err.msg);
 }
 
 /* a stage: interferometers on the base (world poses = their mount), mirrors on the
@@ -110,9 +100,9 @@ static void stage_finish(stage* st)
   ns_error err;
   st->n = 0;
   for (int i = 0; i < st->n_ifm; i++) {
-    CHECK(ns_ifm_set_nominal(&st->ifm[i], &st->W_I[i], &st->W_M0[i], &err) == NS_OK, "nominal: %s",
+    CHECK_MSG(ns_ifm_set_nominal(&st->ifm[i], &st->W_I[i], &st->W_M0[i], &err) == NS_OK, "nominal: %s",
           err.msg);
-    CHECK(ns_disp_layout(&st->ifm[i], &st->W_I[i], &st->W_M0[i], &G, o, st->d + st->n,
+    CHECK_MSG(ns_disp_layout(&st->ifm[i], &st->W_I[i], &st->W_M0[i], &G, o, st->d + st->n,
                          st->p + st->n, &err) == NS_OK, "layout: %s", err.msg);
     for (int k = 0; k < st->ifm[i].n_channel; k++) st->names[st->n + k] = st->ifm[i].ch[k].fm.name;
     st->n += st->ifm[i].n_channel;
@@ -128,7 +118,7 @@ static void stage_read(const stage* st, const double* phi, const double* c, cons
     ns_pose W_M;
     ns_error err;
     move(&W_M, &st->W_M0[i], phi, c, del);
-    CHECK(ns_ifm_read(&st->ifm[i], &st->W_I[i], &W_M, ML + n, &err) == NS_OK, "read: %s", err.msg);
+    CHECK_MSG(ns_ifm_read(&st->ifm[i], &st->W_I[i], &W_M, ML + n, &err) == NS_OK, "read: %s", err.msg);
     n += st->ifm[i].n_channel;
   }
 }
@@ -159,16 +149,16 @@ static void test_2p1(void)
   for (int t = 0; t < 1000; t++) {
     double r[3] = {urand(-1e-3, 1e-3), urand(-1e-3, 1e-3), urand(-1e-3, 1e-3)}, o[3];
     const double S17[3][3] = {{1, 0, 0}, {0, 0.5, 0.5}, {0, 1 / Db, -1 / Db}};
-    CHECK(ns_disp_2p1(r, Db, o, NULL) == NS_OK, "2+1");
+    CHECK_MSG(ns_disp_2p1(r, Db, o, NULL) == NS_OK, "2+1");
     for (int i = 0; i < 3; i++) {
       double ref = S17[i][0] * r[0] + S17[i][1] * r[1] + S17[i][2] * r[2];
       double e = fabs(o[i] - ref);
       if (e > worst) worst = e;
-      CHECK(e <= 1e-15, "eq. 17 row %d: %.17g vs %.17g", i, o[i], ref);
+      CHECK_MSG(e <= 1e-15, "eq. 17 row %d: %.17g vs %.17g", i, o[i], ref);
     }
   }
   double r[3] = {0, 0, 0}, o[3];
-  CHECK(ns_disp_2p1(r, 0.0, o, NULL) == NS_EINVAL, "D_b = 0 accepted");
+  CHECK_MSG(ns_disp_2p1(r, 0.0, o, NULL) == NS_EINVAL, "D_b = 0 accepted");
   printf("2+1: eq. 17 worst |error| %.3g over 1000 random readings\n", worst);
 }
 
@@ -181,7 +171,7 @@ static void test_general_equals_2p1(void)
   stage_2p1(&st, Db, 0.0, 0.02);
   ns_disp s;
   ns_error err;
-  CHECK(ns_disp_build(&s, st.n, (const double(*)[3])st.d, (const double(*)[3])st.p,
+  CHECK_MSG(ns_disp_build(&s, st.n, (const double(*)[3])st.d, (const double(*)[3])st.p,
                       NS_DOF_X | NS_DOF_Y | NS_DOF_RZ, st.names, &err) == NS_OK, "build: %s", err.msg);
   const double S17[3][3] = {{1, 0, 0}, {0, 0.5, 0.5}, {0, 1 / Db, -1 / Db}};
   double worstS = 0, worstA = 0;
@@ -189,7 +179,7 @@ static void test_general_equals_2p1(void)
     for (int k = 0; k < 3; k++) {
       double e = fabs(ns_disp_S(&s, i, k) - S17[i][k]);
       if (e > worstS) worstS = e;
-      CHECK(e < 1e-12, "S[%d][%d] = %.17g, eq. 17 %.17g", i, k, ns_disp_S(&s, i, k), S17[i][k]);
+      CHECK_MSG(e < 1e-12, "S[%d][%d] = %.17g, eq. 17 %.17g", i, k, ns_disp_S(&s, i, k), S17[i][k]);
     }
   for (int t = 0; t < 100; t++) {
     double r[3] = {urand(-1e-4, 1e-4), urand(-1e-4, 1e-4), urand(-1e-4, 1e-4)}, a[3], b[3];
@@ -198,7 +188,7 @@ static void test_general_equals_2p1(void)
     for (int i = 0; i < 3; i++)
       if (fabs(a[i] - b[i]) > worstA) worstA = fabs(a[i] - b[i]);
   }
-  CHECK(worstA < 1e-12, "general vs 2+1 on readings: %.3g", worstA);
+  CHECK_MSG(worstA < 1e-12, "general vs 2+1 on readings: %.3g", worstA);
   printf("general = 2+1: max |S - S17| %.3g, max |apply - eq.17| %.3g (cond %.3g)\n", worstS,
          worstA, s.cond);
 }
@@ -232,7 +222,7 @@ static void test_six_dof(void)
 
   ns_disp s;
   ns_error err;
-  CHECK(ns_disp_build(&s, st.n, (const double(*)[3])st.d, (const double(*)[3])st.p, NS_DOF_ALL,
+  CHECK_MSG(ns_disp_build(&s, st.n, (const double(*)[3])st.d, (const double(*)[3])st.p, NS_DOF_ALL,
                       st.names, &err) == NS_OK, "build 3+3: %s", err.msg);
   /* S · A = I on the six columns */
   double worstI = 0;
@@ -243,7 +233,7 @@ static void test_six_dof(void)
       double e = fabs(acc - (i == j));
       if (e > worstI) worstI = e;
     }
-  CHECK(worstI < 1e-12, "S A - I: %.3g", worstI);
+  CHECK_MSG(worstI < 1e-12, "S A - I: %.3g", worstI);
   /* exact linear readings A q recover q */
   double worstLin = 0, worstT = 0, worstR = 0, worstBound = 0;
   const double c[3] = {0, 0, 0};
@@ -272,11 +262,11 @@ static void test_six_dof(void)
       if (i < 3 && e > worstT) worstT = e;
       if (i >= 3 && e > worstR) worstR = e;
       if (e / bound > worstBound) worstBound = e / bound;
-      CHECK(e < (i < 3 ? 1.0 : 20.0) * bound, "3+3 f_m recovery of %s: %.3g vs bound %.3g",
+      CHECK_MSG(e < (i < 3 ? 1.0 : 20.0) * bound, "3+3 f_m recovery of %s: %.3g vs bound %.3g",
             ns_dof_name(i), e, bound);
     }
   }
-  CHECK(worstLin < 1e-12, "linear recovery %.3g", worstLin);
+  CHECK_MSG(worstLin < 1e-12, "linear recovery %.3g", worstLin);
   printf("3+3: |S A - I| %.3g (cond %.3g); linear recovery %.3g; f_m recovery of 1e-9..1e-6 "
          "poses: translations %.3g m, angles %.3g rad (worst / bound %.3g)\n",
          worstI, s.cond, worstLin, worstT, worstR, worstBound);
@@ -294,9 +284,9 @@ static void test_abbe(void)
   stage_2p1(&st, Db, b, 0.02);
   ns_disp s;
   ns_error err;
-  CHECK(ns_disp_build(&s, st.n, (const double(*)[3])st.d, (const double(*)[3])st.p,
+  CHECK_MSG(ns_disp_build(&s, st.n, (const double(*)[3])st.d, (const double(*)[3])st.p,
                       NS_DOF_X | NS_DOF_Y | NS_DOF_RZ, st.names, &err) == NS_OK, "build: %s", err.msg);
-  CHECK(fabs(st.p[0][1] - b) < 1e-15, "X hit point y = %g, want %g", st.p[0][1], b);
+  CHECK_MSG(fabs(st.p[0][1] - b) < 1e-15, "X hit point y = %g, want %g", st.p[0][1], b);
   /* pure translation */
   const double zero[3] = {0, 0, 0};
   double worstT = 0;
@@ -308,7 +298,7 @@ static void test_abbe(void)
     double tru[3] = {del[0], del[1], 0};
     for (int i = 0; i < 3; i++) worstT = fmax(worstT, fmax(fabs(a[i] - tru[i]), fabs(g[i] - tru[i])));
   }
-  CHECK(worstT < 1e-15, "translation measured with error %.3g", worstT);
+  CHECK_MSG(worstT < 1e-15, "translation measured with error %.3g", worstT);
   /* yaw about a vertical axis through Q, away from the beams */
   const double Q[3] = {0.1, -0.2, 0.0};
   double worst17 = 0, worstG = 0;
@@ -321,8 +311,8 @@ static void test_abbe(void)
     ns_disp_2p1(r, Db, a, NULL);
     ns_disp_apply(&s, r, g);
     double abbe = a[0] - tru[0], tol = 10 * 1.0 * th * th;
-    CHECK(fabs(abbe - (-b * th)) < tol, "eq. 17 Abbe term %.6g, want -b θ = %.6g", abbe, -b * th);
-    CHECK(fabs(g[0] - tru[0]) < tol && fabs(g[1] - tru[1]) < tol && fabs(g[2] - tru[2]) < 20 * tol,
+    CHECK_MSG(fabs(abbe - (-b * th)) < tol, "eq. 17 Abbe term %.6g, want -b θ = %.6g", abbe, -b * th);
+    CHECK_MSG(fabs(g[0] - tru[0]) < tol && fabs(g[1] - tru[1]) < tol && fabs(g[2] - tru[2]) < 20 * tol,
           "general solver with Abbe arm: errors %.3g %.3g %.3g", g[0] - tru[0], g[1] - tru[1],
           g[2] - tru[2]);
     worst17 = fmax(worst17, fabs(abbe - (-b * th)));
@@ -348,22 +338,22 @@ static void test_rank_deficient(void)
   ns_error_clear(&err);
   int rc = ns_disp_build(&s, 2, (const double(*)[3])d, (const double(*)[3])p,
                          NS_DOF_X | NS_DOF_RZ | NS_DOF_Z, names, &err);
-  CHECK(rc == NS_EINVAL && strstr(err.msg, "cannot resolve: z") && strstr(err.msg, "rank 2") &&
+  CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "cannot resolve: z") && strstr(err.msg, "rank 2") &&
           strstr(err.msg, "X1, X2"), "x, θz, z: rc %d '%s'", rc, err.msg);
   printf("rank: %s\n", err.msg);
   rc = ns_disp_build(&s, 2, (const double(*)[3])d, (const double(*)[3])p, NS_DOF_X | NS_DOF_RY,
                      names, &err);
-  CHECK(rc == NS_EINVAL && strstr(err.msg, "cannot resolve: θy"), "x, θy: rc %d '%s'", rc, err.msg);
+  CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "cannot resolve: θy"), "x, θy: rc %d '%s'", rc, err.msg);
   /* a single beam cannot separate x from θz: both named */
   rc = ns_disp_build(&s, 1, (const double(*)[3])d + 1, (const double(*)[3])p + 1,
                      NS_DOF_X | NS_DOF_RZ, names + 1, &err);
-  CHECK(rc == NS_EINVAL && strstr(err.msg, "cannot resolve: x, θz"), "one beam: rc %d '%s'", rc,
+  CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "cannot resolve: x, θz"), "one beam: rc %d '%s'", rc,
         err.msg);
   printf("rank: %s\n", err.msg);
   /* and the same two beams do resolve x and θz */
   rc = ns_disp_build(&s, 2, (const double(*)[3])d, (const double(*)[3])p, NS_DOF_X | NS_DOF_RZ,
                      names, &err);
-  CHECK(rc == NS_OK, "x, θz: %s", err.msg);
+  CHECK_MSG(rc == NS_OK, "x, θz: %s", err.msg);
 }
 
 int main(void)
@@ -374,6 +364,5 @@ int main(void)
   test_six_dof();
   test_abbe();
   test_rank_deficient();
-  if (failures) fprintf(stderr, "%d check(s) failed\n", failures);
-  return failures ? 1 : 0;
+  CHECK_DONE();
 }
