@@ -1,4 +1,5 @@
 /* Tests of the phase metrics against hand-computed statistics, an analytic moving average of a sine and a decaying cosine's envelope. */
+#include "check.h"
 #include "ns_metrics.h"
 
 #include <math.h>
@@ -6,23 +7,6 @@
 #include <string.h>
 
 static const double PI = 3.14159265358979323846;
-
-static int failures = 0;
-#define CHECK(cond)                                                                                                    \
-  do {                                                                                                                 \
-    if (!(cond)) {                                                                                                     \
-      if (failures++ < 30) fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond);                    \
-    }                                                                                                                  \
-  } while (0)
-#define CHECK_NEAR(x, y, tol)                                                                                          \
-  do {                                                                                                                 \
-    double x_ = (x), y_ = (y);                                                                                         \
-    if (!(fabs(x_ - y_) <= (tol))) {                                                                                   \
-      if (failures++ < 30)                                                                                             \
-        fprintf(stderr, "%s:%d: CHECK_NEAR failed: %s = %.17g, %s = %.17g, tol %g\n", __FILE__, __LINE__, #x, x_, #y,  \
-              y_, (double)(tol));                                                                                      \
-    }                                                                                                                  \
-  } while (0)
 
 static void check_stats(const ns_stats* s, int n, double mn, double mx, double maxabs, double p2p, double mean,
                         double sd, double rms, int line)
@@ -32,7 +16,7 @@ static void check_stats(const ns_stats* s, int n, double mn, double mx, double m
            fabs(s->p2p - p2p) <= tol && fabs(s->mean - mean) <= tol && fabs(s->std - sd) <= tol &&
            fabs(s->rms - rms) <= tol;
   if (!ok) {
-    failures++;
+    check_failures++;
     fprintf(stderr,
             "line %d: stats n=%d min=%.17g max=%.17g maxabs=%.17g p2p=%.17g mean=%.17g std=%.17g rms=%.17g\n"
             "   expected n=%d min=%.17g max=%.17g maxabs=%.17g p2p=%.17g mean=%.17g std=%.17g rms=%.17g\n",
@@ -281,6 +265,5 @@ int main(void)
   test_careful();
   test_moving();
   test_settling();
-  if (failures) fprintf(stderr, "test_metrics: %d failures\n", failures);
-  return failures ? 1 : 0;
+  CHECK_DONE();
 }
