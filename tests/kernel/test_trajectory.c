@@ -1,27 +1,10 @@
 /* Tests of the trajectory generator against closed-form move timing, derivatives and the phase conventions. */
+#include "check.h"
 #include "ns_trajectory.h"
 
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
-
-static int failures = 0;
-#define CHECK(cond)                                                                                                    \
-  do {                                                                                                                 \
-    if (!(cond)) {                                                                                                     \
-      failures++;                                                                                                      \
-      fprintf(stderr, "%s:%d: CHECK failed: %s\n", __FILE__, __LINE__, #cond);                                         \
-    }                                                                                                                  \
-  } while (0)
-#define CHECK_NEAR(x, y, tol)                                                                                          \
-  do {                                                                                                                 \
-    double x_ = (x), y_ = (y);                                                                                         \
-    if (!(fabs(x_ - y_) <= (tol))) {                                                                                   \
-      failures++;                                                                                                      \
-      fprintf(stderr, "%s:%d: CHECK_NEAR failed: %s = %.17g, %s = %.17g, tol %g\n", __FILE__, __LINE__, #x, x_, #y,    \
-              y_, (double)(tol));                                                                                      \
-    }                                                                                                                  \
-  } while (0)
 
 static ns_trajectory tr; /* large: keep off the stack */
 
@@ -447,6 +430,5 @@ int main(void)
   test_preset();
   test_dwells();
   test_bad();
-  if (failures) fprintf(stderr, "test_trajectory: %d failures\n", failures);
-  return failures ? 1 : 0;
+  CHECK_DONE();
 }
