@@ -1,7 +1,8 @@
 -- Single-axis air-bearing slide: a base (clamped or on isolators), a carriage
 -- moving in x on four vacuum-preloaded vertical pads and on two opposed side
--- pad pairs straddling a rail, one linear motor along x, an operating point;
--- builds the compiled-model description (MODEL.md §1-2, §4.2, §9) with the
+-- pad pairs straddling a rail, one linear motor along x, an operating point,
+-- one x interferometer on the base (the ground when clamped) with its mirror
+-- on the carriage; builds the compiled-model description (MODEL.md §1-2, §4.2, §9) with the
 -- conventions of htype.lua, through nanostage.builder.
 local B = require "nanostage.builder"
 
@@ -35,10 +36,18 @@ local params = {
   operating_point = { "table", default = {}, doc = "operating point O_t on the carriage", fields = {
     dz = { "length", default = "60 mm", doc = "height above the carriage's CoM" },
   } },
+  metrology = B.metrology(
+    "one interferometer on the base (the ground when clamped), its mirror on the carriage", {
+    x = B.interferometer("+x", {
+      doc = "channel X: beam along +x onto a mirror on the carriage's -x side", interferometer = "plane_mirror_1axis",
+      product_doc = "one-axis product", distance = "250 mm", mirror_offset = "150 mm", mirror_length = "250 mm",
+      mirror_height = "30 mm",
+      cross_doc = { dy = "beam's y relative to the operating point (an Abbe offset for yaw)",
+                    dz = "beam height relative to the operating point (an Abbe offset for pitch)" } }),
+  }),
   pads = B.pad_options(),
   trajectory = B.trajectory("single_axis_scan", "the motion (x moves only)"),
-  servo = B.servo("closed-loop control (MODEL.md §4.5, docs/SERVO.md); this stage has no interferometers, so the "
-                  .. "servo reads the true pose unless servo_options.measured says otherwise; absent: open loop"),
+  servo = B.servo "closed-loop control of x on the interferometer (MODEL.md §4.5, docs/SERVO.md); absent: open loop",
   servo_options = B.servo_options(),
   solver = B.solver(),
 }
@@ -67,14 +76,25 @@ local function build(p, ctx)
 
   d:isolators()
 
-  -- the motor along x; closed loop on the true pose unless asked otherwise
+  -- the motor along x; closed loop on x
   local dr = p.drive
   d:motor { name = "motor_x", on = "carriage", at = { 0, dr.dy, zc + dr.dz }, axis = "x", stator = dr.stator,
             motor = dr.motor }
-  d:servo(p.servo, p.servo_options, { x = true }, "true_pose")
+  d:servo(p.servo, p.servo_options, { x = true })
+
+  -- metrology (MODEL.md §3, §8): X on a one-axis interferometer on the base,
+  -- the mirror on the carriage; measured x = X
+  local o = { 0, 0, zc + p.operating_point.dz }
+  local op = d:marker("O_t", "carriage", o)
+  local sensors = d:metrology(p.metrology, {
+    op = o, mirror_body = "carriage",
+    interferometers = { { key = "x", name = "ifm_x", beam = "+x", channels = { "X" } } },
+    solver = { dofs = { "x" } },
+  })
 
   return d:finish {
-    operating_point = d:marker("O_t", "carriage", { 0, 0, zc + p.operating_point.dz }),
+    operating_point = op,
+    sensors = sensors,
     metrology_body = base,
     trajectory = d:trajectory(p.trajectory, { x = true }, "a single-axis slide moves only x"),
     settings = p.solver,
@@ -84,7 +104,7 @@ end
 return {
   name = "single_axis",
   kind = "topology",
-  doc = "Air-bearing slide: base, carriage on vertical and side pad groups, one motor along x.",
+  doc = "Air-bearing slide: base, carriage on vertical and side pad groups, one motor along x, one x interferometer.",
   params = params,
   build = build,
 }

@@ -39,7 +39,75 @@ local function topology(name, axes, nelastic)
 end
 
 local single = topology("single_axis_reference", { "x" }, 5)
-topology("stacked_xy_reference", { "x", "y" }, 10)
+local stacked = topology("stacked_xy_reference", { "x", "y" }, 10)
+
+-- metrology (d:metrology, as the H-type's): the run has the readings, the
+-- measured DOFs m_* and the measurement errors e_m*, in the CSV too.
+-- Reference (first order, docs/INTERFEROMETERS.md §5, test_interferometers):
+-- beams fixed on the base at O's height, S built at the nominal pose, so after
+-- a move (s_x, s_y) of O a yaw θz of the moving body reads e_mx = s_y θz,
+-- e_my = −s_x θz, e_mθz = 0; pitch and roll leak nothing; the second-order
+-- remainder is below 2e-12 m + 1.7 θz². A single x channel: e_mx = s_y θz = 0
+-- (y does not move) to the same remainder.
+local function measured(stage, chans, dofs)
+  local name = stage.name or "?"
+  local run = stage:simulate {}
+  local c = {}
+  for _, n in ipairs { "x", "y", "e_thz" } do c[n] = run:column(n) end
+  for _, n in ipairs(chans) do c[n] = run:column(n) end
+  for _, d in ipairs(dofs) do c["m_" .. d], c["e_m" .. d] = run:column("m_" .. d), run:column("e_m" .. d) end
+  for _, n in ipairs(chans) do check.ok(c[n] and #c[n] == #c.x, name .. ": reading column " .. n) end
+  for _, d in ipairs(dofs) do
+    check.ok(c["m_" .. d] and c["e_m" .. d] and #c["e_m" .. d] == #c.x, name .. ": columns m_" .. d .. ", e_m" .. d)
+  end
+  local dir = run:write(tmp .. "/" .. name .. "_metrology")
+  local f = assert(io.open(dir .. "/timeseries.csv"))
+  local header = f:read "l"
+  f:close()
+  for _, n in ipairs(chans) do check.ok(header:find(n .. " [m]", 1, true), name .. ": CSV column " .. n) end
+  for _, d in ipairs(dofs) do
+    local u = d:sub(1, 2) == "th" and "[rad]" or "[m]"
+    check.ok(header:find(("m_%s %s"):format(d, u), 1, true) and header:find(("e_m%s %s"):format(d, u), 1, true),
+             name .. ": CSV columns m_" .. d .. ", e_m" .. d)
+  end
+  check.ok(run:table():find("e_mx [nm]", 1, true), name .. ": the phase table lists the measurement errors")
+  local worst, rot, big = 0, 0, 0
+  for i = 1, #c.x do
+    local th = c.e_thz[i]
+    rot = math.max(rot, math.abs(th))
+    local tol = 2e-12 + 1.7 * th * th
+    local r = { x = c.e_mx[i] - c.y[i] * th }
+    if c.e_my then r.y = c.e_my[i] + c.x[i] * th end
+    if c.e_mthz then r.thz = c.e_mthz[i] end
+    for _, d in ipairs(dofs) do
+      worst = math.max(worst, math.abs(r[d]) / tol)
+      big = math.max(big, math.abs(c["e_m" .. d][i]))
+    end
+  end
+  check.ok(worst <= 1, ("%s: e_m within the Abbe (rotation × lever arm) bound (worst ratio %.3g)"):format(name, worst))
+  print(("%s: channels %s; max |θz| %.4g nrad, max |e_m| %.4g nm; residual ratio to the bound %.3g"):format(name,
+    table.concat(chans, ","), rot * 1e9, big * 1e9, worst))
+  return run, c
+end
+
+do
+  local model = single:compile()
+  local chans = model:channels()
+  check.ok(#chans == 1 and chans[1].name == "X" and chans[1].body == "ground" and chans[1].mirror_body == "carriage",
+           "single axis: channel X on the base (clamped: ground), mirror on the carriage")
+  check.near(chans[1].hit[2], 0, 1e-15, "single axis: X through the operating point's y")
+  check.near(chans[1].hit[3], 0, 1e-15, "single axis: X at the operating point's height")
+  local S = model:solver_matrix()
+  check.ok(table.concat(S.dofs, ",") == "x" and table.concat(S.channels, ",") == "X" and #S == 1,
+           "single axis: S is 1 × 1 on x")
+  check.near(S[1][1], 1, 1e-12, "single axis: m_x = X")
+  local _, c = measured(single, { "X" }, { "x" })
+  -- a pure translation (no y, no yaw lever): |e_mx| < 1e-12 m throughout
+  local worst = 0
+  for i = 1, #c.x do worst = math.max(worst, math.abs(c.e_mx[i])) end
+  check.ok(worst < 1e-12, ("single axis: pure x translation, max |e_mx| %.3g m < 1e-12 m"):format(worst))
+  for i = 1, #c.X, 97 do check.near(c.m_x[i], c.X[i], 1e-18, "single axis: m_x = X") end
+end
 
 -- on its isolators the base adds six modes (~1.5 Hz) and the slide stays a
 -- rigid body along x
