@@ -16,23 +16,14 @@ local function resolve(kind, name)
   return nil, ("unknown %s '%s'"):format(kind, tostring(name))
 end
 
--- a run-time error inside our Lua code ("x.lua:12: attempt to index ...")
--- is a bug; the same words copied from the input are not
-local input_text = ""
-local function check_message(what, msg)
-  if type(msg) ~= "string" then error(what .. ": message is not a string", 0) end
-  if msg:find "%.lua:%d+: attempt to " and not input_text:find("attempt", 1, true) then
-    error(what .. ": internal error: " .. msg, 0)
-  end
-end
+local fuzz = dofile(NANOSTAGE_ROOT .. "/tests/fuzz/messages.lua")
 
 return function(input)
-  input_text = input
   local f = assert(io.open(path, "wb"))
   f:write(input)
   f:close()
   local doc, marks = core.load_yaml(path)
-  if doc == nil then return check_message("load_yaml", marks) end
+  if doc == nil then return fuzz.check_message("load_yaml", marks, input) end
   local target = doc
   if type(doc) == "table" and type(doc.params) == "table" then target = doc.params end
   local ok, v, problems = pcall(schema.validate, target, htype.params,
@@ -42,5 +33,5 @@ return function(input)
     error("schema.validate raised: " .. tostring(v), 0)
   end
   if type(problems) ~= "table" then error("schema.validate: no problem list", 0) end
-  for _, p in ipairs(problems) do check_message("schema.validate", p) end
+  for _, p in ipairs(problems) do fuzz.check_message("schema.validate", p, input) end
 end
