@@ -2,7 +2,8 @@
 # carriage on the base plane and a base rail, a 10 kg y carriage on the x
 # carriage's top plane and a rail on it, 40 mm orifice pads throughout, one
 # motor per axis through its group's CoM (every offset zero), base clamped.
-# The 2+1 interferometer layout comes with the interferometer templates.
+# The H-type's 2 + 1 interferometer layout: X, Y1/Y2 on the base, mirrors on
+# the y carriage.
 kind: stage
 name: stacked_xy_reference
 template: stacked_xy
@@ -12,6 +13,7 @@ sources:
   bearings: "40 mm orifice pads at 5 bar, Richards fit of PARAMETERS.md [D]"
   preloads: "vacuum preloads 100 N (x) and 120 N (y) per pad, pads near their maximum stiffness (7-9 um) [E]"
   side: "opposed side pads with an 8 um film per side, as the H-type's AB_bs_h [E]"
+  metrology: "the H-type's 2 + 1 layout (htype_reference; Liang et al. Fig. 1, eq. 17): 10706B/10721A-class plane-mirror interferometers on the base (PARAMETERS.md [S]), D_b the product's 19 mm; beams at the operating point's height and through its x and y, so the nominal layout has no Abbe arm [D]; 300 mm mirrors on the y carriage (its size) [D]; the y interferometer 400 mm before its mirror, beyond the x carriage's -y edge (-250 mm) [D]"
 params:
   base:
     mount: clamped
@@ -34,4 +36,9 @@ params:
   drive:
     x: {motor: ironless_x}
     y: {motor: ironless_y}
+  metrology:
+    x: {interferometer: plane_mirror_1axis, distance: 250 mm, mirror_offset: 150 mm, mirror_length: 300 mm,
+        mirror_height: 30 mm, dy: 0 mm, dz: 0 mm}
+    y: {interferometer: plane_mirror_2axis, distance: 400 mm, mirror_offset: 150 mm, mirror_length: 300 mm,
+        mirror_height: 30 mm, dx: 0 mm, dz: 0 mm}
   trajectory: scan_step_scan

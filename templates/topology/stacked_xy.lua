@@ -3,7 +3,8 @@
 -- rail, a y carriage on top of it on vertical pads on the x carriage's top
 -- plane and opposed side pads on a rail of the x carriage; one motor per axis
 -- (x on the x carriage against the ground or base, y on the y carriage
--- against the x carriage); builds the compiled-model description (MODEL.md
+-- against the x carriage); the H-type's 2 + 1 interferometer layout (X, Y1/Y2
+-- on the base, the ground when clamped; long mirrors on the y carriage); builds the compiled-model description (MODEL.md
 -- §1-2, §4.2, §9) with the conventions of htype.lua, through nanostage.builder.
 local B = require "nanostage.builder"
 
@@ -60,10 +61,25 @@ local params = {
   operating_point = { "table", default = {}, doc = "operating point O_t on the y carriage", fields = {
     dz = { "length", default = "50 mm", doc = "height above the y carriage's CoM" },
   } },
+  metrology = B.metrology(
+    "the H-type's 2 + 1 layout: interferometers on the base (the ground when clamped), long mirrors on the y carriage", {
+    x = B.interferometer("+x", {
+      doc = "channel X: beam along +x onto a mirror on the y carriage's -x side", interferometer = "plane_mirror_1axis",
+      product_doc = "one-axis product", distance = "250 mm", mirror_offset = "150 mm", mirror_length = "300 mm",
+      mirror_height = "30 mm",
+      cross_doc = { dy = "beam's y relative to the operating point (an Abbe offset for yaw)",
+                    dz = "beam height relative to the operating point (an Abbe offset for pitch)" } }),
+    y = B.interferometer("+y", {
+      doc = "channels Y1 (+x side), Y2: beams along +y onto a mirror on the y carriage's -y side",
+      interferometer = "plane_mirror_2axis", product_doc = "two-axis product", spacing = true,
+      distance = "400 mm", mirror_offset = "150 mm", mirror_length = "300 mm", mirror_height = "30 mm",
+      distance_doc = "D_0: aperture (beyond the x carriage's -y edge) to mirror at the nominal pose",
+      cross_doc = { dx = "x of the beams' midpoint relative to the operating point (an Abbe offset for yaw)",
+                    dz = "beam height relative to the operating point (an Abbe offset for roll)" } }),
+  }),
   pads = B.pad_options(),
   trajectory = B.trajectory "scan_step_scan",
-  servo = B.servo("closed-loop control (MODEL.md §4.5, docs/SERVO.md); this stage has no interferometers, so the "
-                  .. "servo reads the true pose unless servo_options.measured says otherwise; absent: open loop"),
+  servo = B.servo "closed-loop control of x, y on the interferometers (MODEL.md §4.5, docs/SERVO.md); absent: open loop",
   servo_options = B.servo_options(),
   solver = B.solver(),
 }
@@ -105,17 +121,30 @@ local function build(p, ctx)
   d:isolators()
 
   -- motors: x on the x carriage at the x group's CoM height, y on the y
-  -- carriage; closed loop on the true pose unless asked otherwise
+  -- carriage; closed loop on x, y
   local _, cg = d:centre_of_mass { "x_carriage", "y_carriage" }
   local x, y = p.drive.x, p.drive.y
   d:motor { name = "motor_x", on = "x_carriage", at = { 0, x.dy, cg[3] + x.dz }, axis = "x", stator = x.stator,
             motor = x.motor }
   d:motor { name = "motor_y", on = "y_carriage", at = { y.dx, 0, zy + y.dz }, axis = "y", stator = y.stator,
             motor = y.motor }
-  d:servo(p.servo, p.servo_options, { x = true, y = true }, "true_pose")
+  d:servo(p.servo, p.servo_options, { x = true, y = true })
+
+  -- metrology (MODEL.md §3, §8), as the H-type's: X on a one-axis, Y1/Y2 on a
+  -- two-axis interferometer on the base, long mirrors on the y carriage;
+  -- measured = the least-squares solver on (x, y, θz), eq. 17 for this layout
+  local o = { 0, 0, zy + p.operating_point.dz }
+  local op = d:marker("O_t", "y_carriage", o)
+  local sensors = d:metrology(p.metrology, {
+    op = o, mirror_body = "y_carriage",
+    interferometers = { { key = "x", name = "ifm_x", beam = "+x", channels = { "X" } },
+                        { key = "y", name = "ifm_y", beam = "+y", channels = { "Y1", "Y2" } } },
+    solver = { dofs = { "x", "y", "thz" } },
+  })
 
   return d:finish {
-    operating_point = d:marker("O_t", "y_carriage", { 0, 0, zy + p.operating_point.dz }),
+    operating_point = op,
+    sensors = sensors,
     metrology_body = base,
     trajectory = d:trajectory(p.trajectory),
     settings = p.solver,
@@ -125,7 +154,7 @@ end
 return {
   name = "stacked_xy",
   kind = "topology",
-  doc = "Stacked XY stage: base, x carriage on its pads, y carriage on top of it, one motor per axis.",
+  doc = "Stacked XY stage: base, x carriage on its pads, y carriage on top of it, one motor per axis, 2 + 1 interferometers.",
   params = params,
   build = build,
 }

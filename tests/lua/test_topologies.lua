@@ -47,13 +47,14 @@ local stacked = topology("stacked_xy_reference", { "x", "y" }, 10)
 -- beams fixed on the base at O's height, S built at the nominal pose, so after
 -- a move (s_x, s_y) of O a yaw θz of the moving body reads e_mx = s_y θz,
 -- e_my = −s_x θz, e_mθz = 0; pitch and roll leak nothing; the second-order
--- remainder is below 2e-12 m + 1.7 θz². A single x channel: e_mx = s_y θz = 0
+-- remainder is below 2e-12 m + 1.7 (θx² + θy² + θz²) (the cosine terms of a
+-- tilted mirror, (D_0 + L_n + 1 m) θ², and the yaw's second order). A single x channel: e_mx = s_y θz = 0
 -- (y does not move) to the same remainder.
 local function measured(stage, chans, dofs)
   local name = stage.name or "?"
   local run = stage:simulate {}
   local c = {}
-  for _, n in ipairs { "x", "y", "e_thz" } do c[n] = run:column(n) end
+  for _, n in ipairs { "x", "y", "e_thx", "e_thy", "e_thz" } do c[n] = run:column(n) end
   for _, n in ipairs(chans) do c[n] = run:column(n) end
   for _, d in ipairs(dofs) do c["m_" .. d], c["e_m" .. d] = run:column("m_" .. d), run:column("e_m" .. d) end
   for _, n in ipairs(chans) do check.ok(c[n] and #c[n] == #c.x, name .. ": reading column " .. n) end
@@ -75,7 +76,7 @@ local function measured(stage, chans, dofs)
   for i = 1, #c.x do
     local th = c.e_thz[i]
     rot = math.max(rot, math.abs(th))
-    local tol = 2e-12 + 1.7 * th * th
+    local tol = 2e-12 + 1.7 * (c.e_thx[i] ^ 2 + c.e_thy[i] ^ 2 + th * th)
     local r = { x = c.e_mx[i] - c.y[i] * th }
     if c.e_my then r.y = c.e_my[i] + c.x[i] * th end
     if c.e_mthz then r.thz = c.e_mthz[i] end
@@ -107,6 +108,35 @@ do
   for i = 1, #c.x do worst = math.max(worst, math.abs(c.e_mx[i])) end
   check.ok(worst < 1e-12, ("single axis: pure x translation, max |e_mx| %.3g m < 1e-12 m"):format(worst))
   for i = 1, #c.X, 97 do check.near(c.m_x[i], c.X[i], 1e-18, "single axis: m_x = X") end
+end
+
+-- stacked XY: the 2 + 1 layout on the base, mirrors on the y carriage; the
+-- general solver reduces to eq. 17, S = [[1, 0, 0], [0, ½, ½], [0, 1/D_b, −1/D_b]]
+do
+  local model = stacked:compile()
+  local chans = model:channels()
+  local D_b = stacked:get("metrology.y.beam_spacing") or 0.019
+  check.ok(#chans == 3 and chans[1].name == "X" and chans[2].name == "Y1" and chans[3].name == "Y2",
+           "stacked XY: channels X, Y1, Y2")
+  for _, ch in ipairs(chans) do
+    check.ok(ch.body == "ground" and ch.mirror_body == "y_carriage", "stacked XY: " .. ch.name .. " on the base, mirror on the y carriage")
+    check.near(ch.hit[3], 0, 1e-15, "stacked XY: " .. ch.name .. " at the operating point's height")
+  end
+  check.near(chans[2].hit[1], D_b / 2, 1e-15, "stacked XY: Y1 on the +x side")
+  check.near(chans[3].hit[1], -D_b / 2, 1e-15, "stacked XY: Y2 on the -x side")
+  local S = model:solver_matrix()
+  local S17 = { { 1, 0, 0 }, { 0, 0.5, 0.5 }, { 0, 1 / D_b, -1 / D_b } }
+  check.ok(table.concat(S.dofs, ",") == "x,y,thz" and table.concat(S.channels, ",") == "X,Y1,Y2", "stacked XY: S rows, columns")
+  for i = 1, 3 do
+    for j = 1, 3 do
+      check.near(S[i][j], S17[i][j], 1e-12 * math.max(1, math.abs(S17[i][j])), ("stacked XY: S[%d][%d] = eq. 17"):format(i, j))
+    end
+  end
+  local _, c = measured(stacked, { "X", "Y1", "Y2" }, { "x", "y", "thz" })
+  for i = 1, #c.X, 97 do
+    check.near(c.m_x[i], c.X[i], 1e-18, "stacked XY: m_x = X")
+    check.near(c.m_y[i], 0.5 * (c.Y1[i] + c.Y2[i]), 1e-17, "stacked XY: m_y = (Y1 + Y2)/2")
+  end
 end
 
 -- on its isolators the base adds six modes (~1.5 Hz) and the slide stays a
