@@ -19,8 +19,7 @@ static double now_s(void)
  * and per root-function evaluation at state x, time t, over n repetitions */
 static int l_bench_rhs(lua_State* L)
 {
-  ns_model** pm = luaL_checkudata(L, 1, "nanostage.model");
-  const ns_model* m = *pm;
+  const ns_model* m = ((lmodel*)luaL_checkudata(L, 1, MODEL_MT))->m;
   luaL_argcheck(L, m != NULL, 1, "model is closed");
   luaL_checktype(L, 2, LUA_TTABLE);
   luaL_argcheck(L, (int)luaL_len(L, 2) == m->nstate, 2, "state of the model's size expected");

@@ -6,6 +6,7 @@ int luaopen_nanostage_core(lua_State* L)
   lua_newtable(L);
   nslua_register_yaml(L);
   nslua_register_units(L);
+  nslua_register_description(L);
   nslua_register_kernel(L);
   nslua_register_linear(L);
   nslua_register_fs(L);

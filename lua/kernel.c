@@ -1,5 +1,5 @@
-/* Lua bindings of the kernel: a model built from a description table (the
- * compiled-model dump, MODEL.md §9), its equilibrium, runs and their samples. */
+/* Lua bindings of the kernel: the model userdata (built by description.c),
+ * its equilibrium, runs and their samples. */
 #define _POSIX_C_SOURCE 200809L /* fsync, fileno */
 
 #include <errno.h>
@@ -18,13 +18,7 @@
 #include "ns_sim.h"
 #include "ns_vibration.h"
 
-#define MODEL_MT "nanostage.model"
 #define RUN_MT "nanostage.run"
-
-/* A model userdata: closed (m == NULL) until built, so __gc is always safe. */
-typedef struct lmodel {
-  ns_model* m;
-} lmodel;
 
 /* A run keeps its model alive through a registry reference. */
 typedef struct lrun {
@@ -35,656 +29,6 @@ typedef struct lrun {
   int status;
   char msg[640];
 } lrun;
-
-/* ---- reading the description table --------------------------------------- */
-
-/* the description path of the value being read, for messages */
-typedef struct dpath {
-  const char* section;
-  int index;
-  const char* name;
-} dpath;
-
-static int fail(lua_State* L, const dpath* p, const char* key, const char* what)
-{
-  if (p->name)
-    return luaL_error(L, "model description: %s '%s': %s: %s", p->section, p->name, key, what);
-  return luaL_error(L, "model description: %s[%d]: %s: %s", p->section, p->index, key, what);
-}
-
-/* number field; def = NAN means required */
-static double getnum(lua_State* L, int t, const char* key, double def, const dpath* p)
-{
-  lua_getfield(L, t, key);
-  double v = def;
-  if (lua_isnil(L, -1)) {
-    if (isnan(def)) fail(L, p, key, "missing number");
-  } else if (!lua_isnumber(L, -1)) {
-    fail(L, p, key, lua_pushfstring(L, "expected a number, got %s", luaL_typename(L, -1)));
-  } else {
-    v = lua_tonumber(L, -1);
-    if (!isfinite(v)) fail(L, p, key, "must be finite");
-  }
-  lua_pop(L, 1);
-  return v;
-}
-
-/* string field; def = NULL means required (the string stays valid while the
- * description table lives) */
-static const char* getstr(lua_State* L, int t, const char* key, const char* def, const dpath* p)
-{
-  lua_getfield(L, t, key);
-  const char* s = def;
-  if (lua_isnil(L, -1)) {
-    if (!def) fail(L, p, key, "missing string");
-  } else if (lua_type(L, -1) != LUA_TSTRING) {
-    fail(L, p, key, lua_pushfstring(L, "expected a string, got %s", luaL_typename(L, -1)));
-  } else {
-    s = lua_tostring(L, -1);
-  }
-  lua_pop(L, 1);
-  return s;
-}
-
-/* array field of exactly n numbers (or, with n2 > 0, of n2 numbers); returns
- * the count read, 0 when absent and optional */
-static int getvec(lua_State* L, int t, const char* key, double* out, int n, int n2, int required, const dpath* p)
-{
-  lua_getfield(L, t, key);
-  if (lua_isnil(L, -1) && !required) {
-    lua_pop(L, 1);
-    return 0;
-  }
-  if (!lua_istable(L, -1)) fail(L, p, key, lua_pushfstring(L, "expected a list of %d numbers", n));
-  int len = (int)luaL_len(L, -1);
-  if (len != n && !(n2 > 0 && len == n2))
-    fail(L, p, key, n2 > 0 ? lua_pushfstring(L, "expected %d or %d numbers, got %d", n, n2, len)
-                           : lua_pushfstring(L, "expected %d numbers, got %d", n, len));
-  for (int i = 0; i < len; i++) {
-    lua_rawgeti(L, -1, i + 1);
-    if (!lua_isnumber(L, -1)) fail(L, p, key, lua_pushfstring(L, "item %d is not a number", i + 1));
-    out[i] = lua_tonumber(L, -1);
-    if (!isfinite(out[i])) fail(L, p, key, lua_pushfstring(L, "item %d is not finite", i + 1));
-    lua_pop(L, 1);
-  }
-  lua_pop(L, 1);
-  return len;
-}
-
-static int option(lua_State* L, const char* s, const char* const* names, const char* key, const dpath* p)
-{
-  for (int i = 0; names[i]; i++)
-    if (strcmp(s, names[i]) == 0) return i;
-  luaL_Buffer b;
-  luaL_buffinit(L, &b);
-  luaL_addstring(&b, "expected one of");
-  for (int i = 0; names[i]; i++) {
-    luaL_addstring(&b, i ? ", " : " ");
-    luaL_addstring(&b, names[i]);
-  }
-  lua_pushfstring(L, "; got '%s'", s);
-  luaL_addvalue(&b);
-  luaL_pushresult(&b);
-  return fail(L, p, key, lua_tostring(L, -1));
-}
-
-static int body_ref(lua_State* L, const ns_model* m, const char* name, const char* key, const dpath* p)
-{
-  int b = ns_model_find_body(m, name);
-  if (b < NS_GROUND) fail(L, p, key, lua_pushfstring(L, "no body named '%s'", name));
-  return b;
-}
-
-static int marker_ref(lua_State* L, const ns_model* m, const char* name, const char* key, const dpath* p)
-{
-  int k = ns_model_find_marker(m, name);
-  if (k < 0) fail(L, p, key, lua_pushfstring(L, "no marker named '%s'", name));
-  return k;
-}
-
-static void check_rc(lua_State* L, int rc, const ns_error* err)
-{
-  if (rc < 0) luaL_error(L, "model description: %s", err->msg);
-}
-
-/* iterates the array field `key` of the description at index 1, calling fn
- * with the item on top of the stack */
-static void each(lua_State* L, const char* key, ns_model* m,
-                 void (*fn)(lua_State* L, ns_model* m, int t, const dpath* p))
-{
-  lua_getfield(L, 1, key);
-  if (lua_isnil(L, -1)) {
-    lua_pop(L, 1);
-    return;
-  }
-  luaL_checktype(L, -1, LUA_TTABLE);
-  int n = (int)luaL_len(L, -1);
-  for (int i = 1; i <= n; i++) {
-    lua_rawgeti(L, -1, i);
-    if (!lua_istable(L, -1)) luaL_error(L, "model description: %s[%d]: expected a table", key, i);
-    dpath p = {key, i, NULL};
-    lua_getfield(L, -1, "name");
-    p.name = lua_tostring(L, -1);
-    lua_pop(L, 1);
-    fn(L, m, lua_gettop(L), &p);
-    lua_pop(L, 1);
-  }
-  lua_pop(L, 1);
-}
-
-static void read_pose(lua_State* L, int t, ns_pose* T, const dpath* p)
-{
-  ns_pose_identity(T);
-  getvec(L, t, "p", T->p, 3, 0, 0, p);
-  double R[9];
-  if (getvec(L, t, "R", R, 9, 0, 0, p)) memcpy(T->R, R, sizeof R);
-}
-
-static void add_body(lua_State* L, ns_model* m, int t, const dpath* p)
-{
-  ns_error err;
-  double J[9] = {0}, r0[3];
-  int nJ = getvec(L, t, "inertia", J, 3, 9, 1, p);
-  if (nJ == 3) {
-    double d[3] = {J[0], J[1], J[2]};
-    memset(J, 0, sizeof J);
-    J[0] = d[0], J[4] = d[1], J[8] = d[2];
-  }
-  getvec(L, t, "r0", r0, 3, 0, 1, p);
-  const char* rides = getstr(L, t, "rides", "", p);
-  int mask = 0;
-  for (const char* c = rides; *c; c++) {
-    if (*c == 'x') mask |= NS_RIDES_X;
-    else if (*c == 'y') mask |= NS_RIDES_Y;
-    else fail(L, p, "rides", "expected a combination of 'x' and 'y'");
-  }
-  check_rc(L, ns_model_add_body(m, getstr(L, t, "name", NULL, p), getnum(L, t, "mass", NAN, p), J, r0, mask, &err), &err);
-}
-
-static void add_marker(lua_State* L, ns_model* m, int t, const dpath* p)
-{
-  ns_error err;
-  ns_pose T;
-  read_pose(L, t, &T, p);
-  int b = body_ref(L, m, getstr(L, t, "body", NULL, p), "body", p);
-  check_rc(L, ns_model_add_marker(m, getstr(L, t, "name", NULL, p), b, &T, &err), &err);
-}
-
-static void add_surface(lua_State* L, ns_model* m, int t, const dpath* p)
-{
-  ns_error err;
-  double o[3], u[3], n[3];
-  getvec(L, t, "o", o, 3, 0, 1, p);
-  getvec(L, t, "u", u, 3, 0, 1, p);
-  getvec(L, t, "n", n, 3, 0, 1, p);
-  int b = body_ref(L, m, getstr(L, t, "body", NULL, p), "body", p);
-  int k = ns_model_add_surface(m, getstr(L, t, "name", NULL, p), b, o, u, n, &err);
-  check_rc(L, k, &err);
-  /* the flatness-error map e(u, v) of the surface (MODEL.md §4.4) */
-  if (lua_getfield(L, t, "map") == LUA_TTABLE && nslua_map_from_table(L, -1, &m->surface[k].map))
-    fail(L, p, "map", lua_tostring(L, -1));
-  lua_pop(L, 1);
-}
-
-/* the foundation vibration of the ground (MODEL.md §4.3), owned by the model */
-static void read_ground(lua_State* L, ns_model* m)
-{
-  if (lua_getfield(L, 1, "ground") == LUA_TTABLE) {
-    ns_vibration* v = calloc(1, sizeof *v);
-    if (!v) luaL_error(L, "out of memory for the ground vibration");
-    m->vibration = v;
-    if (nslua_vibration_from_table(L, -1, v))
-      luaL_error(L, "model description: ground: %s", lua_tostring(L, -1));
-    m->ground_fn = ns_vibration_eval;
-    m->ground_ctx = v;
-  }
-  lua_pop(L, 1);
-}
-
-static void read_load(lua_State* L, int t, ns_load_model* ld, const dpath* p)
-{
-  static const char* const kinds[] = {"richards", "linear", "table", NULL};
-  lua_getfield(L, t, "load");
-  if (!lua_istable(L, -1)) fail(L, p, "load", "expected a load-model table");
-  int lt = lua_gettop(L);
-  ld->kind = (ns_load_kind)option(L, getstr(L, lt, "kind", NULL, p), kinds, "load.kind", p);
-  if (ld->kind == NS_LOAD_RICHARDS) {
-    ld->a_N = getnum(L, lt, "a", NAN, p);
-    ld->b = getnum(L, lt, "b", NAN, p);
-    ld->c = getnum(L, lt, "c", NAN, p);
-    ld->d = getnum(L, lt, "d", NAN, p);
-    ld->h_unit_m = getnum(L, lt, "h_unit", 1e-6, p);
-  } else if (ld->kind == NS_LOAD_LINEAR) {
-    ld->f0_N = getnum(L, lt, "f0", NAN, p);
-    ld->k0_Npm = getnum(L, lt, "k0", NAN, p);
-    ld->hr_m = getnum(L, lt, "hr", NAN, p);
-  } else {
-    lua_getfield(L, lt, "h");
-    int n = lua_istable(L, -1) ? (int)luaL_len(L, -1) : 0;
-    lua_pop(L, 1);
-    if (n < 2 || n > NS_TABLE_MAX) fail(L, p, "load.h", lua_pushfstring(L, "expected 2 to %d gaps", NS_TABLE_MAX));
-    ld->n = n;
-    getvec(L, lt, "h", ld->h_m, n, 0, 1, p);
-    getvec(L, lt, "F", ld->F_N, n, 0, 1, p);
-  }
-  lua_pop(L, 1);
-}
-
-static void add_element(lua_State* L, ns_model* m, int t, const dpath* p)
-{
-  static const char* const kinds[] = {"gravity", "pad", "bushing", "actuator", NULL};
-  ns_error err;
-  const char* name = getstr(L, t, "name", NULL, p);
-  int kind = option(L, getstr(L, t, "kind", NULL, p), kinds, "kind", p);
-  int rc = 0;
-  if (kind == 0) {
-    int b = body_ref(L, m, getstr(L, t, "body", NULL, p), "body", p);
-    rc = ns_model_add_element(m, &ns_gravity_ops, name, b, NS_GROUND, NULL, &err);
-  } else if (kind == 1) {
-    static const char* const pre[] = {"none", "constant", "magnet", NULL};
-    static const char* const dirs[] = {"nominal", "surface", NULL};
-    ns_pad_params pp;
-    memset(&pp, 0, sizeof pp);
-    pp.marker = marker_ref(L, m, getstr(L, t, "marker", NULL, p), "marker", p);
-    pp.surface = -1;
-    const char* sname = getstr(L, t, "surface", NULL, p);
-    for (int i = 0; i < m->nsurface; i++)
-      if (strcmp(m->surface[i].name, sname) == 0) pp.surface = i;
-    if (pp.surface < 0) fail(L, p, "surface", lua_pushfstring(L, "no surface named '%s'", sname));
-    read_load(L, t, &pp.load, p);
-    lua_getfield(L, t, "preload");
-    if (lua_istable(L, -1)) {
-      int pt = lua_gettop(L);
-      pp.preload = (ns_preload_kind)option(L, getstr(L, pt, "kind", "none", p), pre, "preload.kind", p);
-      pp.P0_N = getnum(L, pt, "P0", 0.0, p);
-      pp.gm_m = getnum(L, pt, "gm", 0.0, p);
-    }
-    lua_pop(L, 1);
-    pp.c_Nspm = getnum(L, t, "c", 0.0, p);
-    pp.h0_m = getnum(L, t, "h0", NAN, p);
-    pp.hmin_m = getnum(L, t, "hmin", 0.5e-6, p);
-    pp.direction = (ns_pad_direction)option(L, getstr(L, t, "direction", "nominal", p), dirs, "direction", p);
-    rc = ns_add_pad(m, name, &pp, &err);
-  } else if (kind == 2) {
-    ns_bushing_params bp;
-    memset(&bp, 0, sizeof bp);
-    bp.marker_a = marker_ref(L, m, getstr(L, t, "marker_a", NULL, p), "marker_a", p);
-    bp.marker_b = marker_ref(L, m, getstr(L, t, "marker_b", NULL, p), "marker_b", p);
-    double K[36], C[36] = {0};
-    int nk = getvec(L, t, "K", K, 6, 36, 1, p), nc = getvec(L, t, "C", C, 6, 36, 0, p);
-    for (int i = 0; i < 6; i++) {
-      if (nk == 6) bp.K[7 * i] = K[i];
-      if (nc == 6) bp.C[7 * i] = C[i];
-    }
-    if (nk == 36) memcpy(bp.K, K, sizeof K);
-    if (nc == 36) memcpy(bp.C, C, sizeof C);
-    getvec(L, t, "W0", bp.W0, 6, 0, 0, p);
-    rc = ns_add_bushing(m, name, &bp, &err);
-  } else {
-    static const char* const axes[] = {"x", "y", NULL};
-    static const char* const src[] = {"assign", "constant", NULL};
-    ns_actuator_params ap;
-    memset(&ap, 0, sizeof ap);
-    ap.marker = marker_ref(L, m, getstr(L, t, "marker", NULL, p), "marker", p);
-    ap.stator = body_ref(L, m, getstr(L, t, "stator", NULL, p), "stator", p);
-    getvec(L, t, "dir", ap.dir, 3, 0, 1, p);
-    ap.axis = option(L, getstr(L, t, "axis", NULL, p), axes, "axis", p);
-    ap.source = (ns_act_source)option(L, getstr(L, t, "source", "assign", p), src, "source", p);
-    ap.constant_N = getnum(L, t, "force", 0.0, p);
-    ap.limit_N = getnum(L, t, "limit", 0.0, p);
-    rc = ns_add_actuator(m, name, &ap, &err);
-  }
-  check_rc(L, rc, &err);
-}
-
-static void read_trajectory(lua_State* L, ns_model* m)
-{
-  static const char* const kinds[] = {"move", "dwell", NULL};
-  static const char* const axes[] = {"x", "y", NULL};
-  static const char* const roles[] = {"scan", "step", NULL};
-  ns_segment seg[NS_TRAJ_MAX_SEGMENTS];
-  ns_error err;
-  lua_getfield(L, 1, "trajectory");
-  if (!lua_istable(L, -1)) luaL_error(L, "model description: trajectory: expected a table of segments");
-  int tt = lua_gettop(L);
-  dpath tp = {"trajectory", 0, NULL};
-  double t_pe = getnum(L, tt, "t_pe", 0.5, &tp);
-  lua_getfield(L, tt, "segments");
-  if (!lua_istable(L, -1)) luaL_error(L, "model description: trajectory.segments: expected a list");
-  int n = (int)luaL_len(L, -1);
-  if (n > NS_TRAJ_MAX_SEGMENTS) luaL_error(L, "model description: trajectory: more than %d segments", NS_TRAJ_MAX_SEGMENTS);
-  for (int i = 0; i < n; i++) {
-    lua_rawgeti(L, -1, i + 1);
-    int st = lua_gettop(L);
-    dpath p = {"trajectory.segments", i + 1, NULL};
-    if (!lua_istable(L, st)) luaL_error(L, "model description: trajectory.segments[%d]: expected a table", i + 1);
-    memset(&seg[i], 0, sizeof seg[i]);
-    seg[i].kind = option(L, getstr(L, st, "kind", NULL, &p), kinds, "kind", &p) ? NS_SEG_DWELL : NS_SEG_MOVE;
-    if (seg[i].kind == NS_SEG_MOVE) {
-      seg[i].axis = option(L, getstr(L, st, "axis", NULL, &p), axes, "axis", &p);
-      seg[i].distance_m = getnum(L, st, "distance", NAN, &p);
-      seg[i].vmax = getnum(L, st, "vmax", NAN, &p);
-      seg[i].amax = getnum(L, st, "amax", NAN, &p);
-      seg[i].jmax = getnum(L, st, "jmax", 0.0, &p);
-      seg[i].role = option(L, getstr(L, st, "role", "scan", &p), roles, "role", &p) ? NS_ROLE_STEP : NS_ROLE_SCAN;
-    } else {
-      seg[i].duration_s = getnum(L, st, "duration", NAN, &p);
-    }
-    lua_pop(L, 1);
-  }
-  lua_pop(L, 2);
-  if (ns_trajectory_build(&m->traj, seg, n, t_pe, &err))
-    luaL_error(L, "model description: trajectory: %s", err.msg);
-}
-
-static const char* const integrators[] = {"bdf_dense", "bdf_klu", "adams", "erk", NULL};
-
-static void read_settings(lua_State* L, ns_model* m)
-{
-  lua_getfield(L, 1, "settings");
-  if (lua_istable(L, -1)) {
-    int t = lua_gettop(L);
-    dpath p = {"settings", 0, "solver"};
-    ns_settings* s = &m->settings;
-    s->integrator = (ns_integrator)option(L, getstr(L, t, "integrator", integrators[s->integrator], &p), integrators,
-                                          "integrator", &p);
-    s->rtol = getnum(L, t, "rtol", s->rtol, &p);
-    s->atol_pos_m = getnum(L, t, "atol_pos", s->atol_pos_m, &p);
-    s->atol_ang_rad = getnum(L, t, "atol_ang", s->atol_ang_rad, &p);
-    s->atol_vel_mps = getnum(L, t, "atol_vel", s->atol_vel_mps, &p);
-    s->atol_omega_radps = getnum(L, t, "atol_omega", s->atol_omega_radps, &p);
-    s->sample_rate_hz = getnum(L, t, "sample_rate", s->sample_rate_hz, &p);
-    s->max_step_s = getnum(L, t, "max_step", s->max_step_s, &p);
-    s->max_steps = (long)getnum(L, t, "max_steps", (double)s->max_steps, &p);
-    s->eq_ftol_N = getnum(L, t, "eq_ftol", s->eq_ftol_N, &p);
-  }
-  lua_pop(L, 1);
-}
-
-/* ---- servo (MODEL.md §4.5, docs/SERVO.md) ---------------------------------- */
-
-static const char* const servo_axis_keys[3] = {"x", "y", "thz"};
-
-/* the description's `servo` section: {mode, rate, measured, axes = {x = {...},
- * y = {...}, thz = {...}}}, each axis {bandwidth, phase_margin,
- * integrator_ratio} (the gain rule) or {kp, ki, kd, tau}, and bound */
-static void read_servo(lua_State* L, ns_model* m)
-{
-  static const char* const modes[] = {"none", "continuous", "sampled", NULL};
-  static const char* const sources[] = {"interferometers", "true_pose", NULL};
-  lua_getfield(L, 1, "servo");
-  if (lua_istable(L, -1)) {
-    int t = lua_gettop(L);
-    dpath p = {"servo", 0, "servo"};
-    ns_servo* sv = &m->servo;
-    memset(sv, 0, sizeof *sv);
-    sv->mode = (ns_servo_mode)option(L, getstr(L, t, "mode", "continuous", &p), modes, "mode", &p);
-    sv->source = (ns_servo_source)option(L, getstr(L, t, "measured", "interferometers", &p), sources, "measured", &p);
-    sv->rate_hz = getnum(L, t, "rate", 0.0, &p);
-    lua_getfield(L, t, "axes");
-    if (!lua_istable(L, -1)) fail(L, &p, "axes", "expected a table {x = {...}, y = {...}, thz = {...}}");
-    int at = lua_gettop(L);
-    for (int a = 0; a < 3; a++) {
-      lua_getfield(L, at, servo_axis_keys[a]);
-      if (lua_istable(L, -1)) {
-        int xt = lua_gettop(L);
-        dpath ap = {"servo.axes", 0, servo_axis_keys[a]};
-        ns_servo_axis* x = &sv->axis[a];
-        x->on = 1;
-        x->bandwidth_hz = getnum(L, xt, "bandwidth", 0.0, &ap);
-        x->phase_margin_rad = getnum(L, xt, "phase_margin", 45.0 * NS_PI / 180.0, &ap);
-        x->integrator_ratio = getnum(L, xt, "integrator_ratio", 10.0, &ap);
-        double need = x->bandwidth_hz > 0 ? 0.0 : NAN; /* explicit gains are required without a bandwidth */
-        x->kp = getnum(L, xt, "kp", need, &ap);
-        x->ki = getnum(L, xt, "ki", 0.0, &ap);
-        x->kd = getnum(L, xt, "kd", 0.0, &ap);
-        x->tau_s = getnum(L, xt, "tau", 0.0, &ap);
-        x->bound = getnum(L, xt, "bound", 0.0, &ap);
-        lua_getfield(L, xt, "notches");
-        if (lua_istable(L, -1)) {
-          int nt = lua_gettop(L), nn = (int)luaL_len(L, nt);
-          if (nn > NS_SERVO_NOTCH_MAX) fail(L, &ap, "notches", lua_pushfstring(L, "at most %d notches", NS_SERVO_NOTCH_MAX));
-          for (int i = 0; i < nn; i++) {
-            lua_rawgeti(L, nt, i + 1);
-            if (!lua_istable(L, -1)) fail(L, &ap, "notches", "expected a list of {frequency, zeta_z, zeta_p}");
-            int it = lua_gettop(L);
-            x->notch[i].f_hz = getnum(L, it, "frequency", NAN, &ap);
-            x->notch[i].zeta_z = getnum(L, it, "zeta_z", NAN, &ap);
-            x->notch[i].zeta_p = getnum(L, it, "zeta_p", NAN, &ap);
-            lua_pop(L, 1);
-          }
-          x->nnotch = nn;
-        } else if (!lua_isnil(L, -1)) {
-          fail(L, &ap, "notches", "expected a list of {frequency, zeta_z, zeta_p}");
-        }
-        lua_pop(L, 1);
-      } else if (!lua_isnil(L, -1)) {
-        dpath ap = {"servo.axes", 0, "servo"};
-        fail(L, &ap, servo_axis_keys[a], "expected a table of gains or a bandwidth");
-      }
-      lua_pop(L, 1);
-    }
-    lua_pop(L, 1);
-  } else if (!lua_isnil(L, -1)) {
-    luaL_error(L, "model description: servo: expected a table");
-  }
-  lua_pop(L, 1);
-}
-
-/* ---- sensors (MODEL.md §3): interferometers and the displacement solver ---- */
-
-static const char* const dof_names[6] = {"x", "y", "z", "thx", "thy", "thz"};
-static const char* const error_names[6] = {"e_x", "e_y", "e_z", "e_thx", "e_thy", "e_thz"};
-
-/* the pose sub-table `key` ({p = {3}, R = {9}, row-major}) of table t; identity
- * when absent; R must be a rotation */
-static void read_subpose(lua_State* L, int t, const char* key, ns_pose* T, const dpath* p)
-{
-  ns_pose_identity(T);
-  lua_getfield(L, t, key);
-  if (!lua_isnil(L, -1)) {
-    if (!lua_istable(L, -1)) fail(L, p, key, "expected a pose table {p = {x, y, z}, R = {9 numbers, row-major}}");
-    read_pose(L, lua_gettop(L), T, p);
-    double RtR[9], c[3];
-    const double* R = T->R;
-    ns_m3_tmul(RtR, R, R);
-    ns_v3_cross(c, R, R + 3); /* row 0 × row 1 = row 2 for a rotation */
-    for (int i = 0; i < 9; i++)
-      if (fabs(RtR[i] - (i % 4 == 0 ? 1.0 : 0.0)) > 1e-9 || ns_v3_dot(c, R + 6) < 0)
-        fail(L, p, key, "R is not a rotation matrix (orthonormal, determinant +1)");
-  }
-  lua_pop(L, 1);
-}
-
-/* a channel name must not shadow another run column */
-static int reserved_column(const char* s)
-{
-  return !strcmp(s, "t") || !strcmp(s, "phase") || !strcmp(s, "x") || !strcmp(s, "y") || !strncmp(s, "e_", 2) ||
-         !strncmp(s, "m_", 2) || !strncmp(s, "F_", 2) || !strncmp(s, "u_", 2) ||
-         !strncmp(s, "te_", 3);
-}
-
-/* one channel of the table at index t into ch (optics, sub-frames, mirror extent) */
-static void read_channel(lua_State* L, int t, ns_ifm_channel* ch, double half_x, double half_y, const char* def_name,
-                         const dpath* p)
-{
-  ns_error err;
-  memset(ch, 0, sizeof *ch);
-  const char* name = getstr(L, t, "name", def_name, p);
-  if (strlen(name) >= NS_IFM_NAME_MAX) fail(L, p, "name", lua_pushfstring(L, "at most %d characters", NS_IFM_NAME_MAX - 1));
-  if (reserved_column(name))
-    fail(L, p, "name", "a channel may not be named t, phase, x, y or start with e_, m_ or F_ (run columns)");
-  if (ns_fm_init(&ch->fm, name, getnum(L, t, "L_n", NAN, p), getnum(L, t, "x_A", 0.0, p), getnum(L, t, "y_A", 0.0, p),
-                 &err))
-    fail(L, p, "L_n", err.msg);
-  ch->fm.half_x = getnum(L, t, "half_x", half_x, p);
-  ch->fm.half_y = getnum(L, t, "half_y", half_y, p);
-  if (ch->fm.half_x < 0 || ch->fm.half_y < 0) fail(L, p, "half_x", "mirror half-extents must be >= 0 (0: unbounded)");
-  ch->fm.e0 = getnum(L, t, "e0", 0.0, p);
-  read_subpose(L, t, "sub", &ch->I_Ik, p);
-  read_subpose(L, t, "mirror_sub", &ch->M_Mk, p);
-}
-
-/* sensors.interferometers[i] */
-static void add_interferometer(lua_State* L, ns_model* m, int t, const dpath* p)
-{
-  ns_error err;
-  ns_ifm ifm;
-  const char* name = getstr(L, t, "name", NULL, p);
-  if (strlen(name) >= NS_IFM_NAME_MAX) fail(L, p, "name", lua_pushfstring(L, "at most %d characters", NS_IFM_NAME_MAX - 1));
-  /* the channel names first, so that every later message can name them */
-  lua_getfield(L, t, "channels");
-  if (!lua_istable(L, -1) || luaL_len(L, -1) < 1) fail(L, p, "channels", "expected a list of one or more channels");
-  int ct = lua_gettop(L), nch = (int)luaL_len(L, ct);
-  if (nch > NS_IFM_MAX_CHANNELS) fail(L, p, "channels", lua_pushfstring(L, "at most %d channels", NS_IFM_MAX_CHANNELS));
-  luaL_Buffer b;
-  luaL_buffinit(L, &b);
-  for (int k = 1; k <= nch; k++) {
-    lua_rawgeti(L, ct, k);
-    lua_getfield(L, -1, "name");
-    lua_pushfstring(L, "%s'%s'", k > 1 ? ", " : "", lua_isstring(L, -1) ? lua_tostring(L, -1) : "?");
-    lua_remove(L, -2), lua_remove(L, -2);
-    luaL_addvalue(&b);
-  }
-  luaL_pushresult(&b);
-  const char* chans = lua_tostring(L, -1);
-  dpath pi = {"sensors.interferometers", p->index, name};
-  /* the bodies, by name, with the channels they carry in the message */
-  const char* bn = getstr(L, t, "body", NULL, &pi);
-  int body = ns_model_find_body(m, bn);
-  if (body < NS_GROUND)
-    luaL_error(L, "model description: sensors.interferometers '%s' (channels %s): body: no body named '%s'", name, chans,
-               bn);
-  ns_pose body_I;
-  read_subpose(L, t, "pose", &body_I, &pi);
-  lua_getfield(L, t, "mirror");
-  if (!lua_istable(L, -1)) fail(L, &pi, "mirror", "expected a table {body = ..., pose = {p, R}}");
-  int mt = lua_gettop(L);
-  ns_mirror mir;
-  const char* mbn = getstr(L, mt, "body", NULL, &pi);
-  mir.body = ns_model_find_body(m, mbn);
-  if (mir.body < NS_GROUND)
-    luaL_error(L, "model description: sensors.interferometers '%s' (channels %s): mirror.body: no body named '%s'", name,
-               chans, mbn);
-  read_subpose(L, mt, "pose", &mir.body_M, &pi);
-  double hx = getnum(L, mt, "half_x", 0.0, &pi), hy = getnum(L, mt, "half_y", 0.0, &pi);
-  lua_pop(L, 1);
-  if (ns_ifm_init(&ifm, name, body, &body_I, &mir, &err)) fail(L, &pi, "name", err.msg);
-  for (int k = 1; k <= nch; k++) {
-    lua_rawgeti(L, ct, k);
-    if (!lua_istable(L, -1)) fail(L, &pi, "channels", lua_pushfstring(L, "item %d is not a table", k));
-    lua_getfield(L, -1, "name");
-    const char* cname = lua_tostring(L, -1);
-    lua_pop(L, 1);
-    dpath pc = {lua_pushfstring(L, "sensors.interferometers '%s' channel", name), k, cname};
-    lua_insert(L, -2); /* keep the label below the channel table */
-    ns_ifm_channel ch;
-    read_channel(L, lua_gettop(L), &ch, hx, hy, NULL, &pc);
-    if (ns_ifm_add_channel(&ifm, &ch, NULL, &err)) fail(L, &pc, "name", err.msg);
-    lua_pop(L, 2);
-  }
-  check_rc(L, ns_model_add_interferometer(m, &ifm, &err), &err);
-  lua_pop(L, 2); /* channels, channel list */
-}
-
-/* the description's `sensors` section */
-static void read_sensors(lua_State* L, ns_model* m)
-{
-  lua_getfield(L, 1, "sensors");
-  if (lua_isnil(L, -1)) {
-    lua_pop(L, 1);
-    return;
-  }
-  if (!lua_istable(L, -1)) luaL_error(L, "model description: sensors: expected a table");
-  int st = lua_gettop(L);
-  lua_getfield(L, st, "interferometers");
-  if (!lua_isnil(L, -1)) {
-    if (!lua_istable(L, -1)) luaL_error(L, "model description: sensors.interferometers: expected a list");
-    int it = lua_gettop(L), n = (int)luaL_len(L, it);
-    for (int i = 1; i <= n; i++) {
-      lua_rawgeti(L, it, i);
-      if (!lua_istable(L, -1)) luaL_error(L, "model description: sensors.interferometers[%d]: expected a table", i);
-      dpath p = {"sensors.interferometers", i, NULL};
-      add_interferometer(L, m, lua_gettop(L), &p);
-      lua_pop(L, 1);
-    }
-  }
-  lua_pop(L, 1);
-  lua_getfield(L, st, "solver");
-  if (!lua_isnil(L, -1)) {
-    if (!lua_istable(L, -1)) luaL_error(L, "model description: sensors.solver: expected a table {channels, dofs}");
-    int vt = lua_gettop(L);
-    int ch[NS_DISP_MAX_CHANNELS], n = 0;
-    unsigned mask = 0;
-    lua_getfield(L, vt, "channels");
-    if (!lua_istable(L, -1) || luaL_len(L, -1) < 1)
-      luaL_error(L, "model description: sensors.solver.channels: expected a list of channel names");
-    n = (int)luaL_len(L, -1);
-    if (n > NS_DISP_MAX_CHANNELS)
-      luaL_error(L, "model description: sensors.solver.channels: at most %d channels", NS_DISP_MAX_CHANNELS);
-    for (int j = 0; j < n; j++) {
-      lua_rawgeti(L, -1, j + 1);
-      const char* cn = lua_tostring(L, -1);
-      if (!cn) luaL_error(L, "model description: sensors.solver.channels[%d]: expected a channel name", j + 1);
-      ch[j] = ns_model_find_channel(m, cn);
-      if (ch[j] < 0) luaL_error(L, "model description: sensors.solver.channels[%d]: no channel named '%s'", j + 1, cn);
-      lua_pop(L, 1);
-    }
-    lua_pop(L, 1);
-    lua_getfield(L, vt, "dofs");
-    if (!lua_istable(L, -1) || luaL_len(L, -1) < 1)
-      luaL_error(L, "model description: sensors.solver.dofs: expected a list of DOF names (x, y, z, thx, thy, thz)");
-    for (int j = 1; j <= (int)luaL_len(L, -1); j++) {
-      lua_rawgeti(L, -1, j);
-      const char* dn = lua_tostring(L, -1);
-      int k = -1;
-      for (int i = 0; dn && i < 6; i++)
-        if (!strcmp(dn, dof_names[i])) k = i;
-      if (k < 0)
-        luaL_error(L, "model description: sensors.solver.dofs[%d]: expected one of x, y, z, thx, thy, thz, got '%s'", j,
-                   dn ? dn : "?");
-      mask |= 1u << k;
-      lua_pop(L, 1);
-    }
-    lua_pop(L, 1);
-    ns_error err;
-    if (ns_model_set_solver(m, n, ch, mask, &err)) luaL_error(L, "model description: sensors.solver: %s", err.msg);
-  }
-  lua_pop(L, 2);
-}
-
-/* core.model(desc) → model: builds and compiles; raises a Lua error naming
- * the offending entry of the description. */
-static int l_model(lua_State* L)
-{
-  luaL_checktype(L, 1, LUA_TTABLE);
-  lmodel* lm = lua_newuserdatauv(L, sizeof *lm, 1);
-  lm->m = NULL;
-  luaL_setmetatable(L, MODEL_MT);
-  lm->m = ns_model_create();
-  if (!lm->m) return luaL_error(L, "out of memory creating a model");
-  ns_model* m = lm->m;
-  each(L, "bodies", m, add_body);
-  each(L, "markers", m, add_marker);
-  each(L, "surfaces", m, add_surface);
-  each(L, "elements", m, add_element);
-  read_ground(L, m);
-  read_sensors(L, m);
-  read_trajectory(L, m);
-  read_settings(L, m);
-  read_servo(L, m);
-  dpath p = {"model", 0, "top level"};
-  const char* op = getstr(L, 1, "operating_point", "", &p);
-  if (*op) m->op_marker = marker_ref(L, m, op, "operating_point", &p);
-  m->metrology_body = body_ref(L, m, getstr(L, 1, "metrology_body", "ground", &p), "metrology_body", &p);
-  ns_error err;
-  if (ns_model_compile(m, &err))
-    return luaL_error(L, "model description: %s%s",
-                      m->nifm && strstr(err.msg, "channel") && strncmp(err.msg, "servo", 5) ? "sensors: " : "", err.msg);
-  lua_pushvalue(L, 1);
-  lua_setiuservalue(L, -2, 1); /* keep the description with the model */
-  return 1;
-}
 
 static lmodel* checkmodel(lua_State* L, int i)
 {
@@ -710,7 +54,7 @@ static int l_model_tostring(lua_State* L)
   return 1;
 }
 
-static void push_array(lua_State* L, const double* x, int n)
+void nslua_push_array(lua_State* L, const double* x, int n)
 {
   lua_createtable(L, n, 0);
   for (int i = 0; i < n; i++) {
@@ -729,7 +73,7 @@ static void push_report(lua_State* L, const ns_model* m, int k, const ns_element
   if (!isnan(r->gap_m)) lua_pushnumber(L, r->gap_m), lua_setfield(L, -2, "gap");
   if (!isnan(r->force_N)) lua_pushnumber(L, r->force_N), lua_setfield(L, -2, "force");
   if (!isnan(r->stiffness_Npm)) lua_pushnumber(L, r->stiffness_Npm), lua_setfield(L, -2, "stiffness");
-  push_array(L, r->wrench_A, 6);
+  nslua_push_array(L, r->wrench_A, 6);
   lua_setfield(L, -2, "wrench");
 }
 
@@ -754,7 +98,7 @@ static int l_equilibrium(lua_State* L)
     return 2;
   }
   lua_createtable(L, 0, 8);
-  push_array(L, x, m->nstate);
+  nslua_push_array(L, x, m->nstate);
   lua_setfield(L, -2, "x");
   lua_pushnumber(L, rep.residual_N), lua_setfield(L, -2, "residual");
   lua_pushnumber(L, rep.hold_N[0]), lua_setfield(L, -2, "hold_x");
@@ -773,19 +117,19 @@ static int l_equilibrium(lua_State* L)
   lua_setfield(L, -2, "elements");
   double e[6];
   ns_motion_errors(m, d, e);
-  push_array(L, e, 6);
+  nslua_push_array(L, e, 6);
   lua_setfield(L, -2, "errors");
   /* every signal's static-balance value by column name: motion errors, readings,
    * measured DOFs and measurement errors */
   lua_createtable(L, 0, 6 + m->nchannel + 6);
-  for (int j = 0; j < 6; j++) lua_pushnumber(L, e[j]), lua_setfield(L, -2, error_names[j]);
+  for (int j = 0; j < 6; j++) lua_pushnumber(L, e[j]), lua_setfield(L, -2, nslua_error_names[j]);
   if (m->nchannel > 0) {
     double mv[6], em[6];
     double* ML = malloc((size_t)m->nchannel * sizeof(double));
     if (ML && ns_sensors_read(m, d, ML, mv, em) == NS_OK) {
       for (int g = 0; g < m->nchannel; g++) lua_pushnumber(L, ML[g]), lua_setfield(L, -2, ns_model_channel(m, g)->fm.name);
       for (int j = 0; m->solver.n && j < m->solver.disp.n_dof; j++) {
-        const char* dn = dof_names[m->solver.disp.dof[j]];
+        const char* dn = nslua_dof_names[m->solver.disp.dof[j]];
         lua_pushfstring(L, "m_%s", dn);
         lua_pushnumber(L, mv[j]);
         lua_rawset(L, -3);
@@ -899,7 +243,7 @@ static int column(const lrun* r, const char* name, double* buf)
     return 1;
   }
   for (int j = 0; j < 6; j++)
-    if (strcmp(name, error_names[j]) == 0) {
+    if (strcmp(name, nslua_error_names[j]) == 0) {
       for (int i = 0; i < n; i++) buf[i] = rec->e[6 * i + j];
       return 1;
     }
@@ -909,7 +253,7 @@ static int column(const lrun* r, const char* name, double* buf)
       return 1;
     }
   for (int j = 0; j < rec->nmeas; j++) {
-    const char* dn = dof_names[r->m->solver.disp.dof[j]];
+    const char* dn = nslua_dof_names[r->m->solver.disp.dof[j]];
     const double* src = NULL;
     if (strncmp(name, "m_", 2) == 0 && strcmp(name + 2, dn) == 0) src = rec->meas;
     if (strncmp(name, "e_m", 3) == 0 && strcmp(name + 3, dn) == 0) src = rec->em;
@@ -926,8 +270,8 @@ static int column(const lrun* r, const char* name, double* buf)
   for (int a = 0; rec->nservo && a < 3; a++) {
     if (!r->m->servo.axis[a].on) continue;
     const double* src = NULL;
-    if (strncmp(name, "u_", 2) == 0 && strcmp(name + 2, servo_axis_keys[a]) == 0) src = rec->u;
-    if (strncmp(name, "te_", 3) == 0 && strcmp(name + 3, servo_axis_keys[a]) == 0) src = rec->te;
+    if (strncmp(name, "u_", 2) == 0 && strcmp(name + 2, nslua_servo_axes[a]) == 0) src = rec->u;
+    if (strncmp(name, "te_", 3) == 0 && strcmp(name + 3, nslua_servo_axes[a]) == 0) src = rec->te;
     if (src) {
       for (int i = 0; i < n; i++) buf[i] = src[(size_t)rec->nservo * i + (size_t)a];
       return 1;
@@ -944,19 +288,19 @@ static int l_run_columns(lua_State* L)
   int k = 0;
   const char* fixed[] = {"t", "phase", "x", "y"};
   for (int i = 0; i < 4; i++) lua_pushstring(L, fixed[i]), lua_rawseti(L, -2, ++k);
-  for (int i = 0; i < 6; i++) lua_pushstring(L, error_names[i]), lua_rawseti(L, -2, ++k);
+  for (int i = 0; i < 6; i++) lua_pushstring(L, nslua_error_names[i]), lua_rawseti(L, -2, ++k);
   for (int g = 0; g < r->rec->nchannel; g++) lua_pushstring(L, ns_model_channel(r->m, g)->fm.name), lua_rawseti(L, -2, ++k);
   for (int j = 0; j < r->rec->nmeas; j++)
-    lua_pushfstring(L, "m_%s", dof_names[r->m->solver.disp.dof[j]]), lua_rawseti(L, -2, ++k);
+    lua_pushfstring(L, "m_%s", nslua_dof_names[r->m->solver.disp.dof[j]]), lua_rawseti(L, -2, ++k);
   for (int j = 0; j < r->rec->nmeas; j++)
-    lua_pushfstring(L, "e_m%s", dof_names[r->m->solver.disp.dof[j]]), lua_rawseti(L, -2, ++k);
+    lua_pushfstring(L, "e_m%s", nslua_dof_names[r->m->solver.disp.dof[j]]), lua_rawseti(L, -2, ++k);
   for (int j = 0; j < r->rec->nact; j++)
     lua_pushfstring(L, "F_%s", r->m->element[r->rec->act_element[j]].name), lua_rawseti(L, -2, ++k);
   /* with a servo: its commands u_*, then its errors te_* (reference − measured) */
   for (int pass = 0; r->rec->nservo && pass < 2; pass++)
     for (int a = 0; a < 3; a++)
       if (r->m->servo.axis[a].on)
-        lua_pushfstring(L, "%s%s", pass ? "te_" : "u_", servo_axis_keys[a]), lua_rawseti(L, -2, ++k);
+        lua_pushfstring(L, "%s%s", pass ? "te_" : "u_", nslua_servo_axes[a]), lua_rawseti(L, -2, ++k);
   return 1;
 }
 
@@ -1004,7 +348,7 @@ static int l_run_metrics(lua_State* L)
   lua_newtable(L);
   int nn = lua_istable(L, 2) ? (int)luaL_len(L, 2) : 6;
   for (int j = 0; j < nn; j++) {
-    const char* name = j < 6 ? error_names[j] : NULL;
+    const char* name = j < 6 ? nslua_error_names[j] : NULL;
     if (lua_istable(L, 2)) {
       lua_rawgeti(L, 2, j + 1);
       name = lua_tostring(L, -1);
@@ -1044,7 +388,7 @@ static int l_run_stats(lua_State* L)
   lua_pushinteger(L, s->root_evals), lua_setfield(L, -2, "root_evals");
   lua_pushnumber(L, s->wall_s), lua_setfield(L, -2, "wall_s");
   lua_pushinteger(L, r->rec->n), lua_setfield(L, -2, "samples");
-  lua_pushstring(L, integrators[r->m->settings.integrator]), lua_setfield(L, -2, "integrator");
+  lua_pushstring(L, nslua_integrators[r->m->settings.integrator]), lua_setfield(L, -2, "integrator");
   return 1;
 }
 
@@ -1054,7 +398,7 @@ static int l_run_state(lua_State* L)
   lrun* r = checkrun(L, 1);
   lua_Integer i = luaL_checkinteger(L, 2);
   luaL_argcheck(L, i >= 1 && i <= r->rec->n, 2, "sample index out of range");
-  push_array(L, r->rec->state + (size_t)r->m->nstate * (size_t)(i - 1), r->m->nstate);
+  nslua_push_array(L, r->rec->state + (size_t)r->m->nstate * (size_t)(i - 1), r->m->nstate);
   return 1;
 }
 
@@ -1124,26 +468,6 @@ static int l_run_write_csv(lua_State* L)
   return 1;
 }
 
-/* core.load_eval(load, h) → f_air (N), stiffness −df/dh (N/m) of a load-model
- * description (the `load` table of a pad) at gap h (m) */
-static int l_load_eval(lua_State* L)
-{
-  luaL_checktype(L, 1, LUA_TTABLE);
-  double h = luaL_checknumber(L, 2), k;
-  ns_load_model ld;
-  memset(&ld, 0, sizeof ld);
-  lua_createtable(L, 0, 1);
-  lua_pushvalue(L, 1);
-  lua_setfield(L, -2, "load");
-  dpath p = {"load", 0, "model"};
-  read_load(L, lua_gettop(L), &ld, &p);
-  ns_error err;
-  if (ld.kind == NS_LOAD_TABLE && ns_load_table_init(&ld, &err)) return luaL_error(L, "%s", err.msg);
-  lua_pushnumber(L, ns_load_eval(&ld, h, &k));
-  lua_pushnumber(L, k);
-  return 2;
-}
-
 /* core.solve(A, b) → x with A x = b (A: list of n rows of n numbers), by
  * LAPACK's dgesv; nil, message when A is singular */
 static int l_solve(lua_State* L)
@@ -1173,7 +497,7 @@ static int l_solve(lua_State* L)
     lua_pushfstring(L, "singular matrix (LAPACK dgesv info %d)", (int)info);
     return 2;
   }
-  push_array(L, b, n);
+  nslua_push_array(L, b, n);
   return 1;
 }
 
@@ -1258,7 +582,7 @@ static int l_model_servo(lua_State* L)
       lua_pushnumber(L, x->phase_margin_rad), lua_setfield(L, -2, "phase_margin");
       lua_pushnumber(L, x->integrator_ratio), lua_setfield(L, -2, "integrator_ratio");
     }
-    lua_setfield(L, -2, servo_axis_keys[a]);
+    lua_setfield(L, -2, nslua_servo_axes[a]);
   }
   lua_setfield(L, -2, "axes");
   return 1;
@@ -1273,7 +597,7 @@ static int l_model_info(lua_State* L)
   lua_pushnumber(L, ns_trajectory_duration(&m->traj)), lua_setfield(L, -2, "duration");
   const double* bp;
   int nbp = ns_trajectory_breakpoints(&m->traj, &bp);
-  push_array(L, bp, nbp);
+  nslua_push_array(L, bp, nbp);
   lua_setfield(L, -2, "breakpoints");
   lua_createtable(L, m->nbody, 0);
   for (int i = 0; i < m->nbody; i++) lua_pushstring(L, m->body[i].name), lua_rawseti(L, -2, i + 1);
@@ -1298,8 +622,8 @@ static int l_model_channels(lua_State* L)
     lua_pushinteger(L, g + 1), lua_setfield(L, -2, "index");
     lua_pushstring(L, ns_model_body_name(m, ifm->body)), lua_setfield(L, -2, "body");
     lua_pushstring(L, ns_model_body_name(m, ifm->mirror.body)), lua_setfield(L, -2, "mirror_body");
-    push_array(L, c->d, 3), lua_setfield(L, -2, "direction");
-    push_array(L, c->p, 3), lua_setfield(L, -2, "hit");
+    nslua_push_array(L, c->d, 3), lua_setfield(L, -2, "direction");
+    nslua_push_array(L, c->p, 3), lua_setfield(L, -2, "hit");
     lua_pushnumber(L, ifm->ch[c->k].L0), lua_setfield(L, -2, "L0");
     lua_rawseti(L, -2, g + 1);
   }
@@ -1321,57 +645,13 @@ static int l_model_solver_matrix(lua_State* L)
     lua_rawseti(L, -2, j + 1);
   }
   lua_createtable(L, s->n_dof, 0);
-  for (int j = 0; j < s->n_dof; j++) lua_pushstring(L, dof_names[s->dof[j]]), lua_rawseti(L, -2, j + 1);
+  for (int j = 0; j < s->n_dof; j++) lua_pushstring(L, nslua_dof_names[s->dof[j]]), lua_rawseti(L, -2, j + 1);
   lua_setfield(L, -2, "dofs");
   lua_createtable(L, s->n_channel, 0);
   for (int k = 0; k < s->n_channel; k++)
     lua_pushstring(L, ns_model_channel(m, sv->channel[k])->fm.name), lua_rawseti(L, -2, k + 1);
   lua_setfield(L, -2, "channels");
   lua_pushnumber(L, s->cond), lua_setfield(L, -2, "cond");
-  return 1;
-}
-
-/* core.interferometer_eval(channel, pose [, nominal]) → {reading, L, L0, A, B,
- * A1, C, D, E, F, hit_B, hit_E, cos_B, cos_E}: one channel's optics alone
- * (MODEL.md §3.1). channel: {name, L_n, x_A, y_A, half_x, half_y, e0} as in a
- * description; pose: the mirror frame M in the channel's frame I ({p, R});
- * nominal: the pose that defines L0 (default: the aligned mirror at channel.D_0,
- * or at pose.p[3]). Points in the exit-point frame A (m); raises on a failed trace. */
-static int l_interferometer_eval(lua_State* L)
-{
-  luaL_checktype(L, 1, LUA_TTABLE);
-  luaL_checktype(L, 2, LUA_TTABLE);
-  lua_settop(L, 3);
-  lua_createtable(L, 0, 3); /* index 4: {pose = arg 2, nominal = arg 3} for read_subpose */
-  lua_pushvalue(L, 2), lua_setfield(L, 4, "pose");
-  lua_pushvalue(L, 3), lua_setfield(L, 4, "nominal");
-  dpath p = {"interferometer_eval", 0, "channel"};
-  ns_ifm_channel ch;
-  read_channel(L, 1, &ch, 0.0, 0.0, "channel", &p);
-  ns_pose P, N;
-  read_subpose(L, 4, "pose", &P, &p);
-  if (!lua_isnil(L, 3)) {
-    read_subpose(L, 4, "nominal", &N, &p);
-  } else {
-    ns_pose_identity(&N);
-    N.p[2] = getnum(L, 1, "D_0", P.p[2], &p);
-  }
-  ns_fm_path path, path0;
-  ns_error err;
-  if (ns_fm_trace(&ch.fm, &N, NULL, &path0, &err)) return luaL_error(L, "interferometer_eval: nominal pose: %s", err.msg);
-  if (ns_fm_trace(&ch.fm, &P, NULL, &path, &err)) return luaL_error(L, "interferometer_eval: %s", err.msg);
-  lua_createtable(L, 0, 16);
-  lua_pushnumber(L, 0.25 * (path.L - path0.L)), lua_setfield(L, -2, "reading");
-  lua_pushnumber(L, path.L), lua_setfield(L, -2, "L");
-  lua_pushnumber(L, path0.L), lua_setfield(L, -2, "L0");
-  lua_pushnumber(L, path.L_geom), lua_setfield(L, -2, "L_geom");
-  const char* names[7] = {"A", "B", "A1", "C", "D", "E", "F"};
-  const double* pts[7] = {path.A, path.B, path.A1, path.C, path.D, path.E, path.F};
-  for (int i = 0; i < 7; i++) push_array(L, pts[i], 3), lua_setfield(L, -2, names[i]);
-  push_array(L, path.hit_B, 2), lua_setfield(L, -2, "hit_B");
-  push_array(L, path.hit_E, 2), lua_setfield(L, -2, "hit_E");
-  lua_pushnumber(L, path.cos_B), lua_setfield(L, -2, "cos_B");
-  lua_pushnumber(L, path.cos_E), lua_setfield(L, -2, "cos_E");
   return 1;
 }
 
@@ -1394,12 +674,12 @@ static int l_model_generators(lua_State* L)
       for (int k = 0; k < mp->n; k++) {
         const ns_map_component* c = &mp->c[k];
         double v[4] = {c->amp_m, c->ku_radpm, c->kv_radpm, c->phase_rad};
-        push_array(L, v, 4);
+        nslua_push_array(L, v, 4);
         lua_rawseti(L, -2, k + 1);
       }
       lua_setfield(L, -2, "components");
     } else if (mp->kind == NS_MAP_POLYNOMIAL) {
-      push_array(L, mp->poly, 6);
+      nslua_push_array(L, mp->poly, 6);
       lua_setfield(L, -2, "poly");
     }
     lua_setfield(L, -2, m->surface[i].name);
@@ -1412,9 +692,9 @@ static int l_model_generators(lua_State* L)
     for (int j = 0; j < NS_VIB_DIRS; j++) {
       if (v->n[j] == 0) continue;
       lua_createtable(L, 0, 3);
-      push_array(L, v->f_hz[j], v->n[j]), lua_setfield(L, -2, "f_hz");
-      push_array(L, v->A[j], v->n[j]), lua_setfield(L, -2, "amplitude");
-      push_array(L, v->phi_rad[j], v->n[j]), lua_setfield(L, -2, "phase");
+      nslua_push_array(L, v->f_hz[j], v->n[j]), lua_setfield(L, -2, "f_hz");
+      nslua_push_array(L, v->A[j], v->n[j]), lua_setfield(L, -2, "amplitude");
+      nslua_push_array(L, v->phi_rad[j], v->n[j]), lua_setfield(L, -2, "phase");
       lua_setfield(L, -2, dirs[j]);
     }
     lua_setfield(L, -2, "ground");
@@ -1457,11 +737,8 @@ void nslua_register_kernel(lua_State* L)
   lua_setfield(L, -2, "__index");
   lua_pushcfunction(L, l_run_gc), lua_setfield(L, -2, "__gc");
   lua_pop(L, 1);
-  lua_pushcfunction(L, l_model), lua_setfield(L, -2, "model");
   lua_pushcfunction(L, l_phase_names), lua_setfield(L, -2, "phase_names");
-  lua_pushcfunction(L, l_load_eval), lua_setfield(L, -2, "load_eval");
   lua_pushcfunction(L, l_hash), lua_setfield(L, -2, "hash");
   lua_pushcfunction(L, l_solve), lua_setfield(L, -2, "solve");
-  lua_pushcfunction(L, l_interferometer_eval), lua_setfield(L, -2, "interferometer_eval");
   lua_pushcfunction(L, l_versions), lua_setfield(L, -2, "versions");
 }

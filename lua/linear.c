@@ -9,13 +9,6 @@
 #include "ns_lua.h"
 #include "ns_sim.h"
 
-#define MODEL_MT "nanostage.model"
-
-/* the layout of kernel.c's model userdata */
-typedef struct lmodel {
-  ns_model* m;
-} lmodel;
-
 static const char* const output_names[6] = {"e_x", "e_y", "e_z", "e_thx", "e_thy", "e_thz"};
 static const char* const output_units[6] = {"m/N", "m/N", "m/N", "rad/N", "rad/N", "rad/N"};
 

@@ -24,6 +24,25 @@ struct ns_vibration;
 int nslua_map_from_table(lua_State* L, int idx, struct ns_map* map);
 int nslua_vibration_from_table(lua_State* L, int idx, struct ns_vibration* v);
 
+/* The model userdata (metatable MODEL_MT): closed (m == NULL) until built,
+ * so __gc is always safe. description.c builds it, kernel.c gives it methods. */
+#define MODEL_MT "nanostage.model"
+struct ns_model;
+typedef struct lmodel {
+  struct ns_model* m;
+} lmodel;
+
+void nslua_register_description(lua_State* L); /* description.c: model, load_eval, interferometer_eval */
+
+/* Names shared by the description reader and the run objects (description.c). */
+extern const char* const nslua_integrators[];     /* settings.integrator, NULL-terminated */
+extern const char* const nslua_error_names[6];    /* e_x … e_thz */
+extern const char* const nslua_dof_names[6];      /* x … thz */
+extern const char* const nslua_servo_axes[3];     /* x, y, thz */
+
+/* Pushes an array of n numbers (kernel.c). */
+void nslua_push_array(lua_State* L, const double* x, int n);
+
 /* The host's cancel flag (set by SIGINT); runs check it between steps. */
 void nslua_set_cancel(volatile int* flag);
 
