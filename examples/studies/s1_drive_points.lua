@@ -2,13 +2,11 @@
 -- driving-force acting points. Sweeps Δz_Fx, Δx_Fy and Δz_Fy one at a time
 -- on the H-type reference stage and computes Table 1.
 --   nanostage study S1 [--quick] [-o DIR]
-local ns = require "nanostage"
 local study = require "nanostage.study"
 local report = require "nanostage.report"
 local plot = require "nanostage.plot"
 
-local ctx = study.context "S1"
-local stage = ns.stage "htype_reference"
+local ctx, stage = study.context("S1", "htype_reference")
 local mm = function(v) return ("%g mm"):format(v) end
 local vals = ctx.quick and { 0, 10 } or { -20, -10, 0, 10, 20 }
 local values = {}
@@ -45,30 +43,15 @@ local cvals = ctx.quick and { 0, 10 } or { 0, 20 }
 local cvalues = {}
 for i, v in ipairs(cvals) do cvalues[i] = mm(v) end
 local groups = {}
-for _, row in ipairs(rows) do
-  groups[#groups + 1] = { name = row.name, path = row.path, values = row.values, csv = row.path .. ".csv" }
-  groups[#groups + 1] = { name = "closed " .. row.name, path = row.path, values = cvalues, set = study.CLOSED, cost = 1.7,
-    suffix = ", closed loop", csv = "closed_" .. row.path .. ".csv" }
-end
+for _, row in ipairs(rows) do study.add_loops(groups, row, cvalues) end
 -- diagnostic: the same offsets with AB_bs_h 20 mm above the beam's CoM height
 groups[#groups + 1] = { name = "diag", variants = {
   { "bs_h.dz = 20 mm, Δz_Fx = 0", { ["bs_h.dz"] = "20 mm" } },
   { "bs_h.dz = 20 mm, Δz_Fx = 20 mm", { ["bs_h.dz"] = "20 mm", ["drive.x.dz"] = "20 mm" } } }, csv = "diag_bs_h_dz.csv" }
 local all = study.batch(ctx, stage, groups, { series = true, extract = extract })
-local trend = require "nanostage.trend"
-local function trend_of(prefix)
-  local trows, out = {}, {}
-  for _, row in ipairs(rows) do
-    local res_ = all[prefix .. row.name]
-    out[row.name] = res_
-    trows[#trows + 1] = { name = row.name, path = row.path, direction = "magnitude decreasing", cases = res_.cases }
-  end
-  return trend.table({ cases = trows[1].cases }, trows, { threshold = ctx.threshold }), out
-end
-local t, res = trend_of ""
-local tc, resc = trend_of "closed "
-study.write(ctx, "trend.csv", trend.csv(t))
-study.write(ctx, "trend_closed.csv", trend.csv(tc))
+local t, res = study.trend_of(all, "", rows)
+local tc, resc = study.trend_of(all, "closed ", rows)
+study.write_trends(ctx, t, tc)
 
 local r = report.new "S1 Positions of the driving-force acting points (paper §3.1, Fig. 8, Table 1)"
 r:section "Setup"
@@ -237,23 +220,23 @@ local cases = {}
 for _, c in ipairs(res["Δz_Fx"].cases) do
   if c.si["drive.x.dz"] >= 0 then cases[#cases + 1] = c end
 end
-r:figure(plot.time_history(cases, ctx.dir .. "/fig8_dz_fx.png", { title = "S1: error time histories, Δz_Fx (Fig. 8 layout)" })
-  :match "[^/]+$", "Error time histories for Δz_Fx ≥ 0, phases shaded (Sca, Scw, St, PE).")
+study.figure(ctx, r, plot.time_history, cases, "fig8_dz_fx.png", { title = "S1: error time histories, Δz_Fx (Fig. 8 layout)" },
+  "Error time histories for Δz_Fx ≥ 0, phases shaded (Sca, Scw, St, PE).")
 cases = {}
 for _, c in ipairs(res["|Δx_Fy|"].cases) do
   if c.si["drive.y.dx"] >= 0 then cases[#cases + 1] = c end
 end
-r:figure(plot.time_history(cases, ctx.dir .. "/fig8_dx_fy.png", { title = "S1: error time histories, Δx_Fy" })
-  :match "[^/]+$", "Error time histories for Δx_Fy ≥ 0.")
-r:figure(plot.bars(cases, ctx.dir .. "/bars_dx_fy.png", { title = "S1: phase maxima across Δx_Fy" }):match "[^/]+$",
+study.figure(ctx, r, plot.time_history, cases, "fig8_dx_fy.png", { title = "S1: error time histories, Δx_Fy" },
+  "Error time histories for Δx_Fy ≥ 0.")
+study.figure(ctx, r, plot.bars, cases, "bars_dx_fy.png", { title = "S1: phase maxima across Δx_Fy" },
   "Largest |error| per phase across Δx_Fy (PE0: the settle window with the static value removed).")
 
 cases = {}
 for _, c in ipairs(resc["|Δx_Fy|"].cases) do
   if c.si["drive.y.dx"] >= 0 then c.label = c.label:gsub(", closed loop", ""); cases[#cases + 1] = c end
 end
-r:figure(plot.time_history(cases, ctx.dir .. "/fig8_dx_fy_closed.png",
-  { title = "S1 closed loop (isolated base, servo_150hz): error time histories, Δx_Fy" }):match "[^/]+$",
+study.figure(ctx, r, plot.time_history, cases, "fig8_dx_fy_closed.png",
+  { title = "S1 closed loop (isolated base, servo_150hz): error time histories, Δx_Fy" },
   "Closed loop: error time histories for Δx_Fy ≥ 0 (base on its isolators, `servo_150hz`).")
 
 r:section "Data"

@@ -4,15 +4,11 @@
 -- with preload and film-thickness errors and three nonlinear models of equal
 -- rated stiffness.
 --   nanostage study S2 [--quick] [-o DIR]
-local ns = require "nanostage"
 local study = require "nanostage.study"
 local report = require "nanostage.report"
 local plot = require "nanostage.plot"
-local sweep = require "nanostage.sweep"
-local trend = require "nanostage.trend"
 
-local ctx = study.context "S2"
-local stage = ns.stage "htype_reference"
+local ctx, stage = study.context("S2", "htype_reference")
 local function mmv(list)
   local out = {}
   for i, v in ipairs(list) do out[i] = ("%g mm"):format(v) end
@@ -116,44 +112,25 @@ for _, v in ipairs(variants) do
   end
 end
 local g1 = {}
-for _, row in ipairs(A_ROWS) do
-  g1[#g1 + 1] = { name = "A " .. row.name, path = row.path, values = row.values, csv = row.path .. ".csv" }
-  g1[#g1 + 1] = { name = "cA " .. row.name, path = row.path, values = mmv(coffs), set = study.CLOSED, cost = 1.7,
-    suffix = ", closed loop", csv = "closed_" .. row.path .. ".csv" }
-end
-for _, row in ipairs(B_ROWS) do
-  g1[#g1 + 1] = { name = "B " .. row.name, path = row.path, values = row.values, csv = row.path .. ".csv" }
-  g1[#g1 + 1] = { name = "cB " .. row.name, path = row.path, values = cbearings, set = study.CLOSED, cost = 1.7,
-    suffix = ", closed loop", csv = "closed_" .. row.path .. ".csv" }
-end
+for _, row in ipairs(A_ROWS) do study.add_loops(g1, row, mmv(coffs), { prefix = "A ", closed_prefix = "cA " }) end
+for _, row in ipairs(B_ROWS) do study.add_loops(g1, row, cbearings, { prefix = "B ", closed_prefix = "cB " }) end
 local b1 = study.batch(ctx, stage, g1, { csv = "groups.csv" })
 local b2 = study.batch(ctx, stage, {
   { name = "C", variants = variants, csv = "models.csv" },
   { name = "cC", variants = cvariants, set = study.CLOSED, cost = 1.7, suffix = ", closed loop", csv = "closed_models.csv" },
 }, { series = true, csv = "all_models.csv", tolerate = true })
 local function tables(pre)
-  local rA, arows = {}, {}
-  for _, row in ipairs(A_ROWS) do
-    rA[row.name] = b1[pre .. "A " .. row.name]
-    arows[#arows + 1] = { name = row.name, path = row.path, direction = "magnitude decreasing", cases = rA[row.name].cases }
-  end
-  local rB, brows = {}, {}
-  for _, row in ipairs(B_ROWS) do
-    rB[row.name] = b1[pre .. "B " .. row.name]
-    brows[#brows + 1] = { name = row.name, path = row.path, direction = "increasing", value = row.value,
-                          cases = rB[row.name].cases }
-  end
+  local tA_, rA = study.trend_of(b1, pre .. "A ", A_ROWS)
+  local tB_, rB = study.trend_of(b1, pre .. "B ", B_ROWS, { groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" } })
   local CC = {}
   for _, c in ipairs(b2[pre .. "C"].cases) do CC[(c.label:gsub(", closed loop$", ""))] = c end
-  return trend.table({ cases = arows[1].cases }, arows, { threshold = ctx.threshold }), rA,
-    trend.table({ cases = brows[1].cases }, brows, { groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" } }), rB, CC
+  return tA_, rA, tB_, rB, CC
 end
 local tA, resA, tB, resB, C = tables ""
 local tAc, resAc, tBc, resBc, Cc = tables "c"
 for _, row in ipairs(B_ROWS) do row.cases = resB[row.name].cases end
-study.write(ctx, "trend.csv", trend.csv(tA))
-study.write(ctx, "trend_closed.csv", trend.csv(tAc))
-study.write(ctx, "trend_stiffness_closed.csv", trend.csv(tBc))
+study.write_trends(ctx, tA, tAc)
+study.write_trends(ctx, tB, tBc, "_stiffness")
 
 -- ---- the report ------------------------------------------------------------
 local r = report.new "S2 Aerostatic bearing group configurations (paper §3.2, Figs. 10-16, Tables 2-3)"
@@ -381,16 +358,7 @@ do
     verdict = (larger > n2 / 2) and "reproduced" or (larger > 0 and "partly" or "not reproduced"),
     reason = ("Nonlinear Scw std larger in %d of %d signals; differences %s."):format(larger, n2, range(vdiffs)) }
   -- errors make the models differ more
-  local function gap(a, b)
-    local d = 0
-    for _, s in ipairs(sig) do
-      for _, g in ipairs { "Sca", "Scw", "St", "PE", "SB" } do
-        local x, y = study.value(a.metrics, s, g, "maxabs"), study.value(b.metrics, s, g, "maxabs")
-        if x and y then d = math.max(d, math.abs(x - y)) end
-      end
-    end
-    return d
-  end
+  local function gap(a, b) return (study.largest_difference(a, b, sig, { "Sca", "Scw", "St", "PE", "SB" })) end
   if not C["nonlinear, preload errors"] then
     local msg = "Quick mode: this comparison runs closed loop in the full study only."
     r:finding { claim = "With preload-force errors and with initial film-thickness errors of AB_bs_h the two models differ more.",
@@ -457,32 +425,28 @@ r:para("Each of the paper's findings judged by the same rule on the closed-loop 
   ctotA.paper + ctotB.paper, totA.agree + totB.agree, ctotA.opposite + ctotB.opposite, ctotA.missed + ctotB.missed,
   cdiffA.same + cdiffB.same, cdiffA.changed + cdiffB.changed)
 local closed_f = findings(tAc, tBc, resAc, resBc, Cc, true)
-for i, f in ipairs(closed_f) do
-  r:closed_finding { claim = f.claim, verdict = f.verdict, open = open_f[i].verdict,
-    reason = study.first_sentence(f.reason) .. " " .. (CL_WHY[i] and CL_WHY[i](f, open_f[i]) or "") }
-end
+study.closed_findings(r, open_f, closed_f, CL_WHY)
 
 r:section "Figures"
-r:figure(plot.time_history({ C.nonlinear, C.constant }, ctx.dir .. "/fig13_models.png",
-  { title = "S2c: nonlinear vs constant bearing models (Fig. 13)" }):match "[^/]+$",
+study.figure(ctx, r, plot.time_history, { C.nonlinear, C.constant }, "fig13_models.png",
+  { title = "S2c: nonlinear vs constant bearing models (Fig. 13)" },
   "Nonlinear against constant-stiffness bearing models, same rated operating point.")
-r:figure(plot.time_history({ Cc.nonlinear, Cc.constant }, ctx.dir .. "/fig13_models_closed.png",
-  { title = "S2c closed loop (isolated base, servo_150hz): nonlinear vs constant" }):match "[^/]+$",
+study.figure(ctx, r, plot.time_history, { Cc.nonlinear, Cc.constant }, "fig13_models_closed.png",
+  { title = "S2c closed loop (isolated base, servo_150hz): nonlinear vs constant" },
   "Closed loop: nonlinear against constant-stiffness bearing models (base on its isolators, `servo_150hz`).")
-r:figure(plot.time_history({ C["nonlinear, AB_bs_h film error"], C["constant, AB_bs_h film error"] },
-  ctx.dir .. "/fig15_film_error.png", { title = "S2c: +2 µm AB_bs_h clearance error (Fig. 15)" }):match "[^/]+$",
+study.figure(ctx, r, plot.time_history, { C["nonlinear, AB_bs_h film error"], C["constant, AB_bs_h film error"] },
+  "fig15_film_error.png", { title = "S2c: +2 µm AB_bs_h clearance error (Fig. 15)" },
   "With an initial film-thickness error of the opposed AB_bs_h.")
 local trio = {}
 for _, tr in ipairs(TRIO) do trio[#trio + 1] = C[tr[1]] end
-r:figure(plot.bars(trio, ctx.dir .. "/fig16_trio.png", { title = "S2c: three nonlinear AB_bs_v models of equal rated stiffness (Fig. 16)" })
-  :match "[^/]+$", "Phase maxima of the three equal-stiffness nonlinear models.")
+study.figure(ctx, r, plot.bars, trio, "fig16_trio.png", { title = "S2c: three nonlinear AB_bs_v models of equal rated stiffness (Fig. 16)" },
+  "Phase maxima of the three equal-stiffness nonlinear models.")
 local bsv = {}
 for _, c in ipairs(resA["|Δx_bsv|"].cases) do if c.si["bs_v.dx"] >= 0 then bsv[#bsv + 1] = c end end
-r:figure(plot.bars(bsv, ctx.dir .. "/bars_dx_bsv.png", { title = "S2a: phase maxima across Δx_bsv" }):match "[^/]+$",
+study.figure(ctx, r, plot.bars, bsv, "bars_dx_bsv.png", { title = "S2a: phase maxima across Δx_bsv" },
   "Largest |error| per phase across Δx_bsv (SB: static balance).")
 
 r:section "Data"
 r:para "- `trend.csv`: Table 2 cells; `sweeps/<path>.csv`: every metric of every case; `sweeps/models.csv`: the model comparisons."
-study.write(ctx, "trend_stiffness.csv", trend.csv(tB))
 r:para "- `trend_stiffness.csv`: Table 3 cells; `trend_closed.csv`, `trend_stiffness_closed.csv`: the closed-loop Tables 2 and 3; `sweeps/closed_*.csv`: every metric of every closed-loop case."
 study.finish(ctx, r)

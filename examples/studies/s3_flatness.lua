@@ -2,15 +2,11 @@
 -- motion planes e_f_bs_xy, e_f_bs_x and e_f_bm_y, each alone, and the
 -- nonlinear against the constant bearing model with all three.
 --   nanostage study S3 [--quick] [-o DIR]
-local ns = require "nanostage"
 local study = require "nanostage.study"
 local report = require "nanostage.report"
 local plot = require "nanostage.plot"
-local sweep = require "nanostage.sweep"
-local trend = require "nanostage.trend"
 
-local ctx = study.context "S3"
-local stage = ns.stage "htype_reference"
+local ctx, stage = study.context("S3", "htype_reference")
 local r = report.new "S3 Flatness errors of the motion planes (paper §3.3, Fig. 17, Table 4)"
 local PAPER_MD = [[
 | flatness ↓ | e_x | e_y | e_θz | e_z | e_θx | e_θy | e_mx | e_my | e_mθz |
@@ -23,18 +19,11 @@ local PAPER = {
 }
 local have = pcall(stage.get, stage, "flatness.bs_xy")
 if not have then
-  r:section "Setup"
-  r:para "The H-type template of this build has no flatness parameters (flatness maps, issue 4)."
-  r:section "Trend table"
-  r:raw(PAPER_MD)
-  r:section "Findings"
-  r:finding { claim = "e_f_bs_x has little effect; e_f_bs_xy and e_f_bm_y matter much more.", verdict = "not available",
-    reason = "This build cannot put flatness errors on the motion planes (templates/topology/htype.lua has no `flatness` parameter)." }
-  r:section "Figures"
-  r:para "None: nothing to simulate."
-  r:section "Data"
-  r:para "None."
-  return study.finish(ctx, r)
+  return study.not_available(ctx, r, {
+    setup = "The H-type template of this build has no flatness parameters (flatness maps, issue 4).", trend = PAPER_MD,
+    finding = { claim = "e_f_bs_x has little effect; e_f_bs_xy and e_f_bm_y matter much more.",
+      reason = "This build cannot put flatness errors on the motion planes (templates/topology/htype.lua has no `flatness` parameter)." },
+    figures = "None: nothing to simulate." })
 end
 
 -- random maps of chosen peak-to-valley, generated into the study's library (same shape and seed for each size)
@@ -60,11 +49,11 @@ for _, p in ipairs(PLANES) do set[p[2]] = top end
 local cset = { ["pads.model"] = "constant" }
 for k, v in pairs(set) do cset[k] = v end
 local function COST(v) return v == "flat" and 1 or 3 end -- cost hints: the mapped cases first
-local groups = {}
+local groups, rows = {}, {}
 for _, p in ipairs(PLANES) do
-  groups[#groups + 1] = { name = p[1], path = p[2], values = names, cost = COST, csv = p[2] .. ".csv" }
-  groups[#groups + 1] = { name = "closed " .. p[1], path = p[2], values = cnames, set = study.CLOSED, cost = COST,
-    suffix = ", closed loop", csv = "closed_" .. p[2] .. ".csv" }
+  rows[#rows + 1] = { name = p[1], path = p[2], values = names, direction = "decreasing",
+                      value = function(c) return tol_of[c.values[p[2]]] end }
+  study.add_loops(groups, rows[#rows], cnames, { cost = COST, closed_cost = COST })
 end
 local mvars = { { "nonlinear, all planes", set }, { "constant, all planes", cset } }
 groups[#groups + 1] = { name = "models", variants = mvars, cost = 4, csv = "models.csv" }
@@ -74,19 +63,12 @@ if not ctx.quick then -- (quick mode: the closed-loop model pair runs in the ful
 end
 local all = study.batch(ctx, stage, groups, { series = true })
 local function tables(pre)
-  local rows, res = {}, {}
-  for _, p in ipairs(PLANES) do
-    res[p[1]] = all[pre .. p[1]]
-    rows[#rows + 1] = { name = p[1], path = p[2], direction = "decreasing", cases = res[p[1]].cases,
-                        value = function(c) return tol_of[c.values[p[2]]] end }
-  end
-  return trend.table({ cases = rows[1].cases }, rows, { groups = { "Sca", "Scw", "St", "PE", "SB", "SS" } }), res,
-    all[pre .. "models"]
+  local t_, res_ = study.trend_of(all, pre, rows, { groups = { "Sca", "Scw", "St", "PE", "SB", "SS" } })
+  return t_, res_, all[pre .. "models"]
 end
 local t, res, cmp = tables ""
 local tc, resc, cmpc = tables "closed "
-study.write(ctx, "trend.csv", trend.csv(t))
-study.write(ctx, "trend_closed.csv", trend.csv(tc))
+study.write_trends(ctx, t, tc)
 
 r:section "Setup"
 r:para("Stage `htype_reference` (base clamped, open loop, no floor vibration), scan–step–scan. Each plane alone gets a "
@@ -135,14 +117,8 @@ if not cmp then
     verdict = "not available", reason = "Quick mode: this comparison runs closed loop in the full study only." }
   return out, { gxy = gxy, gx = gx, gy = gy }
 end
-local dmax, dsig = 0, "e_x"
-for _, s in ipairs(t.signals) do
-  for _, g in ipairs { "Sca", "Scw", "St", "PE", "SS" } do
-    local a = study.value(cmp.cases[1].metrics, s, g, "maxabs")
-    local b = study.value(cmp.cases[2].metrics, s, g, "maxabs")
-    if a and b and math.abs(a - b) > dmax then dmax, dsig = math.abs(a - b), s end
-  end
-end
+local dmax, dsig = study.largest_difference(cmp.cases[1], cmp.cases[2], t.signals, { "Sca", "Scw", "St", "PE", "SS" })
+dsig = dsig or "e_x"
 out[#out + 1] = { claim = "With flat-error planes the nonlinear and constant models differ by about 0.01–1.1 µm or µrad.",
   verdict = (dmax >= 1e-8 and dmax <= 2e-6) and "reproduced" or "not reproduced",
   reason = ("Largest |nonlinear − constant| of a phase peak with all three planes at %g µm PV: %s (%s). The maps move "
@@ -176,10 +152,7 @@ local CL_WHY = {
       study.fmt(cn.dmax, cn.dsig) .. " (" .. study.label(cn.dsig) .. ")")
   end,
 }
-for i, f in ipairs(closed_f) do
-  r:closed_finding { claim = f.claim, verdict = f.verdict, open = open_f[i].verdict,
-    reason = study.first_sentence(f.reason) .. " " .. CL_WHY[i](f, open_f[i]) }
-end
+study.closed_findings(r, open_f, closed_f, CL_WHY)
 
 r:section "Figures"
 local items = {}
@@ -190,10 +163,10 @@ for _, p in ipairs(PLANES) do
 end
 table.insert(items, 1, res.e_f_bs_xy.cases[1])
 items[1].label = "flat"
-r:figure(plot.time_history(items, ctx.dir .. "/fig17_planes.png", { title = "S3: flatness error on each plane (Fig. 17)" })
-  :match "[^/]+$", "Error time histories with each plane's flatness error alone.")
-r:figure(plot.time_history(cmp.cases, ctx.dir .. "/fig17_models.png", { title = "S3: nonlinear vs constant, all planes" })
-  :match "[^/]+$", "Nonlinear against constant bearing models with all three planes flat-errored.")
+study.figure(ctx, r, plot.time_history, items, "fig17_planes.png", { title = "S3: flatness error on each plane (Fig. 17)" },
+  "Error time histories with each plane's flatness error alone.")
+study.figure(ctx, r, plot.time_history, cmp.cases, "fig17_models.png", { title = "S3: nonlinear vs constant, all planes" },
+  "Nonlinear against constant bearing models with all three planes flat-errored.")
 
 local citems = { resc.e_f_bs_xy.cases[1] }
 citems[1].label = "flat"
@@ -202,8 +175,8 @@ for _, p in ipairs(PLANES) do
   c.label = p[1] .. (" %g µm"):format(tol_of[top])
   citems[#citems + 1] = c
 end
-r:figure(plot.time_history(citems, ctx.dir .. "/fig17_planes_closed.png",
-  { title = "S3 closed loop (isolated base, servo_150hz): flatness error on each plane" }):match "[^/]+$",
+study.figure(ctx, r, plot.time_history, citems, "fig17_planes_closed.png",
+  { title = "S3 closed loop (isolated base, servo_150hz): flatness error on each plane" },
   "Closed loop: error time histories with each plane's flatness error alone.")
 
 r:section "Data"

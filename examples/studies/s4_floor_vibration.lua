@@ -4,29 +4,18 @@
 -- floor (open loop on isolators the base's own drift swamps the errors; the
 -- isolated base is run once for the record in the full mode).
 --   nanostage study S4 [--quick] [-o DIR]
-local ns = require "nanostage"
 local study = require "nanostage.study"
 local report = require "nanostage.report"
 local plot = require "nanostage.plot"
-local sweep = require "nanostage.sweep"
 local trend = require "nanostage.trend"
 
-local ctx = study.context "S4"
-local stage = ns.stage "htype_reference"
+local ctx, stage = study.context("S4", "htype_reference")
 local r = report.new "S4 Foundation vibrations (paper §3.4, Fig. 18)"
 if not pcall(stage.get, stage, "environment") then
-  r:section "Setup"
-  r:para "The H-type template of this build has no floor-vibration parameter (issue 4)."
-  r:section "Trend table"
-  r:para "Not computed."
-  r:section "Findings"
-  r:finding { claim = "The errors grow with the vibration amplitude.", verdict = "not available",
-    reason = "This build cannot excite the ground (templates/topology/htype.lua has no `environment` parameter)." }
-  r:section "Figures"
-  r:para "None."
-  r:section "Data"
-  r:para "None."
-  return study.finish(ctx, r)
+  return study.not_available(ctx, r, {
+    setup = "The H-type template of this build has no floor-vibration parameter (issue 4).", trend = "Not computed.",
+    finding = { claim = "The errors grow with the vibration amplitude.",
+      reason = "This build cannot excite the ground (templates/topology/htype.lua has no `environment` parameter)." } })
 end
 
 -- white displacement noise 1-80 Hz of chosen RMS in x, y, z (100 frequencies per direction, not the default
@@ -77,8 +66,7 @@ local function trend_of(res)
     value = function(c) return amp_of[c.values.environment] end } }, { groups = { "Sca", "Scw", "St", "PE", "SS" }, stat = STD })
 end
 local t, tc = trend_of(nl), trend_of(nlc)
-study.write(ctx, "trend.csv", trend.csv(t))
-study.write(ctx, "trend_closed.csv", trend.csv(tc))
+study.write_trends(ctx, t, tc)
 
 r:section "Setup"
 r:para("Stage `htype_reference` with its base clamped to the vibrating floor, open loop, scan–step–scan, "
@@ -107,6 +95,7 @@ local _, cdiff = study.closed_trend_section(r, t, tc, "floor vibration", nil, "b
   .. "vibration against the largest amplitude")
 
 r:section "Findings"
+local PEAKS = { "Sca", "Scw", "St", "PE" } -- the phases whose peaks the model comparisons read
 local function findings(nl, cl, t, closed)
 local out = {}
 local first, last = nl.cases[1].metrics, nl.cases[#nl.cases].metrics
@@ -137,16 +126,7 @@ out[#out + 1] = { claim = "x, y and Rz are disturbed most (open loop, the slider
     .. "only through the coupling of x and y into yaw, which our symmetric instance lacks.")
     :format(amps[#amps], study.fmt(rise "e_x", "e_x"), study.fmt(rise "e_y", "e_y"), study.fmt(rise "e_thz", "e_thz"),
       study.fmt(rise "e_z", "e_z"), study.fmt(rise "e_thx", "e_thx"), study.fmt(rise "e_thy", "e_thy")) }
-local function gap(a, b)
-  local d = 0
-  for _, s in ipairs(t.signals) do
-    for _, g in ipairs { "Sca", "Scw", "St", "PE" } do
-      local x, y = study.value(a.metrics, s, g, "maxabs"), study.value(b.metrics, s, g, "maxabs")
-      if x and y then d = math.max(d, math.abs(x - y)) end
-    end
-  end
-  return d
-end
+local function gap(a, b) return (study.largest_difference(a, b, t.signals, PEAKS)) end
 if cl then
   local d0, d1 = gap(nl.cases[1], cl.cases[1]), gap(nl.cases[#nl.cases], cl.cases[#cl.cases])
   out[#out + 1] = { claim = "The nonlinear–constant difference grows with the vibration (paper: to about 0.05–1.6 µm or µrad).",
@@ -193,18 +173,8 @@ local CL_WHY = {
 -- the nonlinear–constant difference closed loop, inferred from the nonlinear runs alone: if the floor changes no
 -- phase peak of the nonlinear model by more than δ, and the constant model (the same filtered floor, the same
 -- loop) responds by as little, their difference cannot grow by more than about 2δ
-local function peak_change(a, b)
-  local d = 0
-  for _, s in ipairs(tc.signals) do
-    for _, g in ipairs { "Sca", "Scw", "St", "PE" } do
-      local x, y = study.value(a.metrics, s, g, "maxabs"), study.value(b.metrics, s, g, "maxabs")
-      if x and y then d = math.max(d, math.abs(x - y)) end
-    end
-  end
-  return d
-end
 if on.d0 then
-  local dn = peak_change(nlc.cases[1], nlc.cases[#nlc.cases])
+  local dn = study.largest_difference(nlc.cases[1], nlc.cases[#nlc.cases], tc.signals, PEAKS)
   closed_f[#closed_f + 1] = { claim = open_f[3].claim, verdict = 2 * dn < 0.05e-6 and "not reproduced" or "not available",
     reason = ("Closed loop the floor at %g µm RMS changes no phase peak of the nonlinear model by more than %.3g nm/nrad "
       .. "(open loop: the nonlinear–constant difference %.4g → %.4g nm/nrad). The constant-model pair is not run closed "
@@ -212,12 +182,8 @@ if on.d0 then
       .. "same loop, so the difference can grow by about 2 × %.3g nm/nrad at most, far below the paper's 0.05–1.6 µm. "
       .. "A floor that hardly reaches the gaps through the isolators cannot widen the models' difference.")
       :format(amps[#amps], dn * 1e9, on.d0 * 1e9, on.d1 * 1e9, dn * 1e9) }
-  CL_WHY[3] = function() return "" end
 end
-for i, f in ipairs(closed_f) do
-  r:closed_finding { claim = f.claim, verdict = f.verdict, open = open_f[i].verdict,
-    reason = i <= 2 and (study.first_sentence(f.reason) .. " " .. CL_WHY[i](f, open_f[i])) or f.reason }
-end
+study.closed_findings(r, open_f, closed_f, CL_WHY) -- (the third finding's reason is its own)
 
 r:section "Figures"
 local items = {}
@@ -225,18 +191,18 @@ for _, c in ipairs(nl.cases) do
   c.label = ("%g µm RMS"):format(amp_of[c.values.environment])
   items[#items + 1] = c
 end
-r:figure(plot.time_history(items, ctx.dir .. "/fig18_vibration.png", { title = "S4: floor vibration amplitudes (Fig. 18)" })
-  :match "[^/]+$", "Error time histories for each floor-vibration amplitude (flatness errors on all planes).")
-r:figure(plot.bars(nl.cases, ctx.dir .. "/bars.png", { title = "S4: phase maxima by amplitude", groups = { "Sca", "Scw", "St", "PE", "SS" } })
-  :match "[^/]+$", "Largest |error| per phase by amplitude.")
+study.figure(ctx, r, plot.time_history, items, "fig18_vibration.png", { title = "S4: floor vibration amplitudes (Fig. 18)" },
+  "Error time histories for each floor-vibration amplitude (flatness errors on all planes).")
+study.figure(ctx, r, plot.bars, nl.cases, "bars.png", { title = "S4: phase maxima by amplitude", groups = { "Sca", "Scw", "St", "PE", "SS" } },
+  "Largest |error| per phase by amplitude.")
 
 local citems = {}
 for _, c in ipairs(nlc.cases) do
   c.label = ("%g µm RMS"):format(amp_of[c.values.environment])
   citems[#citems + 1] = c
 end
-r:figure(plot.time_history(citems, ctx.dir .. "/fig18_vibration_closed.png",
-  { title = "S4 closed loop (isolated base, servo_150hz): floor vibration" }):match "[^/]+$",
+study.figure(ctx, r, plot.time_history, citems, "fig18_vibration_closed.png",
+  { title = "S4 closed loop (isolated base, servo_150hz): floor vibration" },
   "Closed loop on the isolators: error time histories without floor vibration and at the largest amplitude.")
 
 r:section "Data"

@@ -131,14 +131,14 @@ end
 r:section "Figures"
 local items = { results.htype_packaging_original, results.htype_packaging_optimized }
 items[1].label, items[2].label = "original", "optimized"
-r:figure(plot.time_history(items, ctx.dir .. "/fig21_time_history.png", { title = "S5: original vs optimized (Fig. 21)" })
-  :match "[^/]+$", "Error time histories of both schemes, phases shaded.")
+study.figure(ctx, r, plot.time_history, items, "fig21_time_history.png", { title = "S5: original vs optimized (Fig. 21)" },
+  "Error time histories of both schemes, phases shaded.")
 local settle
 for _, p in ipairs(items[1].series.phases) do if p[1] == "settle" then settle = p end end
-r:figure(plot.time_history(items, ctx.dir .. "/fig21_settle.png", { title = "S5: the settle window after the step",
-  signals = { "e_x", "e_y", "e_thz" }, xlim = { settle[2] - 0.02, settle[3] } }):match "[^/]+$",
+study.figure(ctx, r, plot.time_history, items, "fig21_settle.png", { title = "S5: the settle window after the step",
+  signals = { "e_x", "e_y", "e_thz" }, xlim = { settle[2] - 0.02, settle[3] } },
   "Zoom on the 0.5 s settle window: the positioning errors of Table 6.")
-r:figure(plot.bars(items, ctx.dir .. "/bars.png", { title = "S5: phase maxima" }):match "[^/]+$",
+study.figure(ctx, r, plot.bars, items, "bars.png", { title = "S5: phase maxima" },
   "Largest |error| per phase for both schemes.")
 
 r:section "Data"

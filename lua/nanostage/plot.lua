@@ -73,15 +73,7 @@ end
 local function phases_of(item)
   if item.series then return item.series.phases end
   if type(item.column) == "function" then
-    local t, ph = item:column "t", item:column "phase"
-    local out, i = {}, 1
-    while i <= #t do
-      local j = i
-      while j < #t and ph[j + 1] == ph[i] do j = j + 1 end
-      out[#out + 1] = { ph[i], t[i], t[math.min(j + 1, #t)] }
-      i = j + 1
-    end
-    return out
+    return require("nanostage.sweep").phase_intervals(item:column "t", item:column "phase")
   end
 end
 

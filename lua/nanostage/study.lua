@@ -136,11 +136,12 @@ end
 
 -- ---- the context of a study script ---------------------------------------
 
--- study.context(id, opts) -> ctx = {id, quick, dir, workers}: from the
+-- study.context(id[, stage]) -> ctx = {id, quick, dir, workers}: from the
 -- `nanostage study` command (M.options), or from the script's arguments when
--- run with `nanostage run SCRIPT [--quick] [-o DIR]`
+-- run with `nanostage run SCRIPT [--quick] [-o DIR]`; with a library stage
+-- name, also that stage: local ctx, stage = study.context("S1", "htype_reference")
 M.options = nil
-function M.context(id)
+function M.context(id, stage)
   local ns = require "nanostage"
   local o = M.options or {}
   local quick = o.quick
@@ -153,7 +154,9 @@ function M.context(id)
   local dir = o.output or ns.options.output or ("out/studies/" .. id)
   local ok, err = core.fs_mkdir_p(dir)
   if not ok then error(err, 0) end
-  return { id = id, quick = quick, dir = dir, workers = o.workers, started = core.proc_clock() }
+  local ctx = { id = id, quick = quick, dir = dir, workers = o.workers, started = core.proc_clock() }
+  if stage then return ctx, ns.stage(stage) end
+  return ctx
 end
 
 -- study.find(root) -> {{id = "S1", n = 1, file = path}, ...}: the scripts
@@ -275,6 +278,38 @@ function M.write(ctx, name, text)
   return name
 end
 
+-- writes the trend CSVs of a study: trend<suffix>.csv (open loop) and, if
+-- given, trend<suffix>_closed.csv (suffix e.g. "_stiffness", default "")
+function M.write_trends(ctx, open, closed, suffix)
+  local trend = require "nanostage.trend"
+  suffix = suffix or ""
+  M.write(ctx, "trend" .. suffix .. ".csv", trend.csv(open))
+  if closed then M.write(ctx, "trend" .. suffix .. "_closed.csv", trend.csv(closed)) end
+end
+
+-- a figure of the report: draw(items, ctx.dir/file, opts) (plot.time_history,
+-- plot.bars, ...) added to r under its file name with the caption
+function M.figure(ctx, r, draw, items, file, opts, caption)
+  r:figure(draw(items, ctx.dir .. "/" .. file, opts):match "[^/]+$", caption)
+end
+
+-- the report of a study this build cannot run: o = {setup = why, trend =
+-- Markdown for the trend section, finding = {claim, reason} (verdict "not
+-- available"), figures = text (default "None.")}; writes it like M.finish
+function M.not_available(ctx, r, o)
+  r:section "Setup"
+  r:para(o.setup)
+  r:section "Trend table"
+  r:raw(o.trend)
+  r:section "Findings"
+  r:finding { claim = o.finding.claim, verdict = "not available", reason = o.finding.reason }
+  r:section "Figures"
+  r:para(o.figures or "None.")
+  r:section "Data"
+  r:para "None."
+  return M.finish(ctx, r)
+end
+
 -- a user library directory under the report for generated components
 -- (flatness specs, environments of chosen amplitude): writes name.yaml
 -- files and adds the directory to the library search path
@@ -314,6 +349,45 @@ end
 -- the settings that switch a study's stage to its closed-loop variant: the
 -- base on its isolators and the library servo (docs/SERVO.md §10)
 M.CLOSED = { { "base.mount", "isolated" }, { "servo", "servo_150hz" } }
+
+-- appends to a study.batch group list the open-loop sweep of row = {name,
+-- path, values} and its closed-loop variant over cvalues (M.CLOSED), CSVs
+-- sweeps/<path>.csv and sweeps/closed_<path>.csv. o: prefix (of the open
+-- group's name, default ""), closed_prefix (default "closed "), cost (open),
+-- closed_cost (default 1.7: the servo and the isolators cost more)
+function M.add_loops(groups, row, cvalues, o)
+  o = o or {}
+  groups[#groups + 1] = { name = (o.prefix or "") .. row.name, path = row.path, values = row.values, cost = o.cost,
+    csv = row.path .. ".csv" }
+  groups[#groups + 1] = { name = (o.closed_prefix or "closed ") .. row.name, path = row.path, values = cvalues,
+    set = M.CLOSED, cost = o.closed_cost or 1.7, suffix = ", closed loop", csv = "closed_" .. row.path .. ".csv" }
+  return groups
+end
+
+-- the trend table of rows = {{name, path, direction (default "magnitude
+-- decreasing"), value}, ...} over the batch results all[prefix .. name];
+-- returns the table and the results by row name. opts go to trend.table.
+function M.trend_of(all, prefix, rows, opts)
+  local trend = require "nanostage.trend"
+  local res, trows = {}, {}
+  for _, row in ipairs(rows) do
+    res[row.name] = all[prefix .. row.name]
+    trows[#trows + 1] = { name = row.name, path = row.path, direction = row.direction or "magnitude decreasing",
+                          cases = res[row.name].cases, value = row.value }
+  end
+  return trend.table({ cases = trows[1].cases }, trows, opts), res
+end
+
+-- the closed-loop lines of a study's findings: closed_f[i] beside open_f[i]'s
+-- verdict; its reason is the first sentence of its own (the numbers) and
+-- why[i](f, o) (what the loop changes), or the whole reason where why[i] is nil
+function M.closed_findings(r, open_f, closed_f, why)
+  for i, f in ipairs(closed_f) do
+    local w = why[i]
+    r:closed_finding { claim = f.claim, verdict = f.verdict, open = open_f[i].verdict,
+      reason = w and (M.first_sentence(f.reason) .. " " .. w(f, open_f[i])) or f.reason }
+  end
+end
 
 local function show(v)
   if type(v) == "number" then return ("%.6g"):format(v) end
@@ -465,6 +539,19 @@ function M.spread(cases, signal, group, stat)
   end
   if hi <= 1e-11 or hi == -math.huge then return 0, lo, hi end
   return (hi - lo) / hi, lo, hi
+end
+
+-- the largest |a − b| of the phase peaks (max|e|) of two cases over signals
+-- and groups, and the signal where it is (nil when no metric is in both)
+function M.largest_difference(a, b, signals, groups)
+  local d, at = 0, nil
+  for _, s in ipairs(signals) do
+    for _, g in ipairs(groups) do
+      local x, y = M.value(a.metrics, s, g, "maxabs"), M.value(b.metrics, s, g, "maxabs")
+      if x and y and math.abs(x - y) > d then d, at = math.abs(x - y), s end
+    end
+  end
+  return d, at
 end
 
 -- the case of a result whose parameter value (SI) is v

@@ -67,6 +67,7 @@ local function phase_intervals(t, phase)
   end
   return out
 end
+M.phase_intervals = phase_intervals
 
 -- runs one case in this process and returns its result table
 local function run_case(stage, case, opts)
