@@ -216,25 +216,17 @@ for i, f in ipairs(F) do
 end
 
 r:section "Figures"
-local cases = {}
-for _, c in ipairs(res["Δz_Fx"].cases) do
-  if c.si["drive.x.dz"] >= 0 then cases[#cases + 1] = c end
-end
+local function positive(path) return function(c) return c.si[path] >= 0 end end
+local cases = study.pick(res["Δz_Fx"].cases, positive "drive.x.dz")
 study.figure(ctx, r, plot.time_history, cases, "fig8_dz_fx.png", { title = "S1: error time histories, Δz_Fx (Fig. 8 layout)" },
   "Error time histories for Δz_Fx ≥ 0, phases shaded (Sca, Scw, St, PE).")
-cases = {}
-for _, c in ipairs(res["|Δx_Fy|"].cases) do
-  if c.si["drive.y.dx"] >= 0 then cases[#cases + 1] = c end
-end
+cases = study.pick(res["|Δx_Fy|"].cases, positive "drive.y.dx")
 study.figure(ctx, r, plot.time_history, cases, "fig8_dx_fy.png", { title = "S1: error time histories, Δx_Fy" },
   "Error time histories for Δx_Fy ≥ 0.")
 study.figure(ctx, r, plot.bars, cases, "bars_dx_fy.png", { title = "S1: phase maxima across Δx_Fy" },
   "Largest |error| per phase across Δx_Fy (PE0: the settle window with the static value removed).")
 
-cases = {}
-for _, c in ipairs(resc["|Δx_Fy|"].cases) do
-  if c.si["drive.y.dx"] >= 0 then c.label = c.label:gsub(", closed loop", ""); cases[#cases + 1] = c end
-end
+cases = study.pick(resc["|Δx_Fy|"].cases, positive "drive.y.dx", function(c) return (c.label:gsub(", closed loop", "")) end)
 study.figure(ctx, r, plot.time_history, cases, "fig8_dx_fy_closed.png",
   { title = "S1 closed loop (isolated base, servo_150hz): error time histories, Δx_Fy" },
   "Closed loop: error time histories for Δx_Fy ≥ 0 (base on its isolators, `servo_150hz`).")

@@ -441,8 +441,7 @@ local trio = {}
 for _, tr in ipairs(TRIO) do trio[#trio + 1] = C[tr[1]] end
 study.figure(ctx, r, plot.bars, trio, "fig16_trio.png", { title = "S2c: three nonlinear AB_bs_v models of equal rated stiffness (Fig. 16)" },
   "Phase maxima of the three equal-stiffness nonlinear models.")
-local bsv = {}
-for _, c in ipairs(resA["|Δx_bsv|"].cases) do if c.si["bs_v.dx"] >= 0 then bsv[#bsv + 1] = c end end
+local bsv = study.pick(resA["|Δx_bsv|"].cases, function(c) return c.si["bs_v.dx"] >= 0 end)
 study.figure(ctx, r, plot.bars, bsv, "bars_dx_bsv.png", { title = "S2a: phase maxima across Δx_bsv" },
   "Largest |error| per phase across Δx_bsv (SB: static balance).")
 

@@ -186,21 +186,14 @@ end
 study.closed_findings(r, open_f, closed_f, CL_WHY) -- (the third finding's reason is its own)
 
 r:section "Figures"
-local items = {}
-for _, c in ipairs(nl.cases) do
-  c.label = ("%g µm RMS"):format(amp_of[c.values.environment])
-  items[#items + 1] = c
-end
+local function rms(c) return ("%g µm RMS"):format(amp_of[c.values.environment]) end
+local items = study.pick(nl.cases, nil, rms)
 study.figure(ctx, r, plot.time_history, items, "fig18_vibration.png", { title = "S4: floor vibration amplitudes (Fig. 18)" },
   "Error time histories for each floor-vibration amplitude (flatness errors on all planes).")
 study.figure(ctx, r, plot.bars, nl.cases, "bars.png", { title = "S4: phase maxima by amplitude", groups = { "Sca", "Scw", "St", "PE", "SS" } },
   "Largest |error| per phase by amplitude.")
 
-local citems = {}
-for _, c in ipairs(nlc.cases) do
-  c.label = ("%g µm RMS"):format(amp_of[c.values.environment])
-  citems[#citems + 1] = c
-end
+local citems = study.pick(nlc.cases, nil, rms)
 study.figure(ctx, r, plot.time_history, citems, "fig18_vibration_closed.png",
   { title = "S4 closed loop (isolated base, servo_150hz): floor vibration" },
   "Closed loop on the isolators: error time histories without floor vibration and at the largest amplitude.")

@@ -287,6 +287,19 @@ function M.write_trends(ctx, open, closed, suffix)
   if closed then M.write(ctx, "trend" .. suffix .. "_closed.csv", trend.csv(closed)) end
 end
 
+-- the cases of a figure: those where keep(c) holds (all when keep is nil),
+-- each relabelled to label(c) when label is given (the cases change in place)
+function M.pick(cases, keep, label)
+  local out = {}
+  for _, c in ipairs(cases) do
+    if not keep or keep(c) then
+      if label then c.label = label(c) end
+      out[#out + 1] = c
+    end
+  end
+  return out
+end
+
 -- a figure of the report: draw(items, ctx.dir/file, opts) (plot.time_history,
 -- plot.bars, ...) added to r under its file name with the caption
 function M.figure(ctx, r, draw, items, file, opts, caption)
