@@ -156,6 +156,28 @@ end
 -- (B.interferometer), keyed as d:metrology's spec.interferometers
 function B.metrology(doc, fields) return { "table", default = {}, doc = doc, fields = fields } end
 
+-- the 2 + 1 layout of the paper: channel X on a one-axis product, Y1/Y2 on a
+-- two-axis one, interferometers on the base, long mirrors on `carrier` (its
+-- name in the docs); the y apertures `y_distance` from their mirror, `beyond`
+-- saying where that puts them
+function B.metrology_2p1(doc, carrier, y_distance, beyond)
+  return B.metrology(doc, {
+    x = B.interferometer("+x", {
+      doc = ("channel X: beam along +x onto a mirror on the %s's -x side"):format(carrier),
+      interferometer = "plane_mirror_1axis", product_doc = "one-axis product", distance = "250 mm",
+      mirror_offset = "150 mm", mirror_length = "300 mm", mirror_height = "30 mm",
+      cross_doc = { dy = "beam's y relative to the operating point (an Abbe offset for yaw)",
+                    dz = "beam height relative to the operating point (an Abbe offset for pitch)" } }),
+    y = B.interferometer("+y", {
+      doc = ("channels Y1 (+x side), Y2: beams along +y onto a mirror on the %s's -y side"):format(carrier),
+      interferometer = "plane_mirror_2axis", product_doc = "two-axis product", spacing = true,
+      distance = y_distance, mirror_offset = "150 mm", mirror_length = "300 mm", mirror_height = "30 mm",
+      distance_doc = ("D_0: aperture (%s) to mirror at the nominal pose"):format(beyond),
+      cross_doc = { dx = "x of the beams' midpoint relative to the operating point (an Abbe offset for yaw)",
+                    dz = "beam height relative to the operating point (an Abbe offset for roll)" } }),
+  })
+end
+
 -- ---- the description builder ----------------------------------------------
 
 local D = {}

@@ -76,22 +76,9 @@ local params = {
     bm_y = { "ref:flatness", default = "flat", doc = "e_f_bm_y: the y guide faces of the beam (AB_bs_h)" },
   } },
   environment = B.environment("quiet", "floor vibration under the base (MODEL.md §4.3)"),
-  metrology = B.metrology(
-    "the paper's 2 + 1 layout: interferometers on the base (the ground when clamped), long mirrors on the slider", {
-    x = B.interferometer("+x", {
-      doc = "channel X: beam along +x onto a mirror on the slider's -x side", interferometer = "plane_mirror_1axis",
-      product_doc = "one-axis product", distance = "250 mm", mirror_offset = "150 mm", mirror_length = "300 mm",
-      mirror_height = "30 mm",
-      cross_doc = { dy = "beam's y relative to the operating point (an Abbe offset for yaw)",
-                    dz = "beam height relative to the operating point (an Abbe offset for pitch)" } }),
-    y = B.interferometer("+y", {
-      doc = "channels Y1 (+x side), Y2: beams along +y onto a mirror on the slider's -y side",
-      interferometer = "plane_mirror_2axis", product_doc = "two-axis product", spacing = true,
-      distance = "650 mm", mirror_offset = "150 mm", mirror_length = "300 mm", mirror_height = "30 mm",
-      distance_doc = "D_0: aperture (beyond the beam's -y end) to mirror at the nominal pose",
-      cross_doc = { dx = "x of the beams' midpoint relative to the operating point (an Abbe offset for yaw)",
-                    dz = "beam height relative to the operating point (an Abbe offset for roll)" } }),
-  }),
+  metrology = B.metrology_2p1(
+    "the paper's 2 + 1 layout: interferometers on the base (the ground when clamped), long mirrors on the slider",
+    "slider", "650 mm", "beyond the beam's -y end"),
   pads = B.pad_options(),
   trajectory = B.trajectory "scan_step_scan",
   servo = B.servo "closed-loop control of x, y, θz (MODEL.md §4.5, docs/SERVO.md); absent: open loop",

@@ -61,22 +61,9 @@ local params = {
   operating_point = { "table", default = {}, doc = "operating point O_t on the y carriage", fields = {
     dz = { "length", default = "50 mm", doc = "height above the y carriage's CoM" },
   } },
-  metrology = B.metrology(
-    "the H-type's 2 + 1 layout: interferometers on the base (the ground when clamped), long mirrors on the y carriage", {
-    x = B.interferometer("+x", {
-      doc = "channel X: beam along +x onto a mirror on the y carriage's -x side", interferometer = "plane_mirror_1axis",
-      product_doc = "one-axis product", distance = "250 mm", mirror_offset = "150 mm", mirror_length = "300 mm",
-      mirror_height = "30 mm",
-      cross_doc = { dy = "beam's y relative to the operating point (an Abbe offset for yaw)",
-                    dz = "beam height relative to the operating point (an Abbe offset for pitch)" } }),
-    y = B.interferometer("+y", {
-      doc = "channels Y1 (+x side), Y2: beams along +y onto a mirror on the y carriage's -y side",
-      interferometer = "plane_mirror_2axis", product_doc = "two-axis product", spacing = true,
-      distance = "400 mm", mirror_offset = "150 mm", mirror_length = "300 mm", mirror_height = "30 mm",
-      distance_doc = "D_0: aperture (beyond the x carriage's -y edge) to mirror at the nominal pose",
-      cross_doc = { dx = "x of the beams' midpoint relative to the operating point (an Abbe offset for yaw)",
-                    dz = "beam height relative to the operating point (an Abbe offset for roll)" } }),
-  }),
+  metrology = B.metrology_2p1(
+    "the H-type's 2 + 1 layout: interferometers on the base (the ground when clamped), long mirrors on the y carriage",
+    "y carriage", "400 mm", "beyond the x carriage's -y edge"),
   pads = B.pad_options(),
   trajectory = B.trajectory "scan_step_scan",
   servo = B.servo "closed-loop control of x, y on the interferometers (MODEL.md §4.5, docs/SERVO.md); absent: open loop",
