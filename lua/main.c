@@ -165,17 +165,7 @@ static void set_paths(lua_State* L)
 {
   const char* root = getenv("NANOSTAGE_ROOT");
   if (!root || !*root) root = NS_SOURCE_ROOT;
-  lua_getglobal(L, "package");
-  lua_pushfstring(L, "%s/lua/?.lua;%s/lua/?/init.lua;", root, root);
-  lua_getfield(L, -2, "path");
-  lua_concat(L, 2);
-  lua_setfield(L, -2, "path");
-  lua_getfield(L, -1, "preload");
-  lua_pushcfunction(L, luaopen_nanostage_core);
-  lua_setfield(L, -2, "nanostage.core");
-  lua_pop(L, 2);
-  lua_pushstring(L, root);
-  lua_setglobal(L, "NANOSTAGE_ROOT");
+  nslua_open_package(L, root);
 }
 
 /* load, loadfile, dofile and require's Lua-file searcher accept text only:

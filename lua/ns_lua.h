@@ -46,6 +46,11 @@ void nslua_push_array(lua_State* L, const double* x, int n);
 /* The host's cancel flag (set by SIGINT); runs check it between steps. */
 void nslua_set_cancel(volatile int* flag);
 
+/* Makes the nanostage package of the source tree at root loadable in L
+ * (package.path, the preloaded nanostage.core, the global NANOSTAGE_ROOT);
+ * for hosts that embed Lua (the nanostage program, the fuzz targets). */
+void nslua_open_package(lua_State* L, const char* root);
+
 /* luaopen for "nanostage.core" (core.c). */
 int luaopen_nanostage_core(lua_State* L);
 

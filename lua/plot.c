@@ -149,7 +149,7 @@ static int parse_hex(const char* s, rgba* c)
 /* field `key`: "#rrggbb", "#rrggbbaa" or a palette index (1-based); def_index when absent */
 static rgba color_field(lua_State* L, int t, const char* key, int def_index, double def_alpha, const char* where)
 {
-  rgba c;
+  rgba c = {0}; /* perr does not return */
   lua_getfield(L, t, key);
   if (lua_isnil(L, -1) || lua_isinteger(L, -1)) {
     lua_Integer i = lua_isnil(L, -1) ? def_index : lua_tointeger(L, -1);

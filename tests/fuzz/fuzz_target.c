@@ -41,17 +41,7 @@ static void open_state(void)
   L = lua_newstate(cap_alloc, NULL);
   if (!L) abort();
   luaL_openlibs(L);
-  lua_getglobal(L, "package");
-  lua_pushfstring(L, "%s/lua/?.lua;%s/lua/?/init.lua;", root, root);
-  lua_getfield(L, -2, "path");
-  lua_concat(L, 2);
-  lua_setfield(L, -2, "path");
-  lua_getfield(L, -1, "preload");
-  lua_pushcfunction(L, luaopen_nanostage_core);
-  lua_setfield(L, -2, "nanostage.core");
-  lua_pop(L, 2);
-  lua_pushstring(L, root);
-  lua_setglobal(L, "NANOSTAGE_ROOT");
+  nslua_open_package(L, root);
   lua_pushfstring(L, "%s/tests/fuzz/%s.lua", root, NS_FUZZ_DRIVER);
   if (luaL_loadfilex(L, lua_tostring(L, -1), "t") != LUA_OK || lua_pcall(L, 0, 1, 0) != LUA_OK ||
       !lua_isfunction(L, -1)) {

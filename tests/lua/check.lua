@@ -77,6 +77,23 @@ function M.has_problem(problems, subs)
   error(("no problem contains '%s'; problems:\n%s"):format(table.concat(subs, "' and '"), table.concat(problems, "\n")), 2)
 end
 
+-- the convergence criterion of MODEL.md §5: every min, max, mean and std of
+-- each signal in each group of metrics `a` is within 1 % or 1e-11 (0.01 nm /
+-- nrad) of `b` (the run at tighter tolerances); returns the largest change
+function M.converged(a, b, signals, groups)
+  local worst = 0
+  for _, s in ipairs(signals) do
+    for _, g in ipairs(groups or { "SB", "PE" }) do
+      for _, k in ipairs { "min", "max", "mean", "std" } do
+        local x, y = a[s][g][k], b[s][g][k]
+        M.near(x, y, math.max(0.01 * math.abs(y), 1e-11), ("%s %s %s converged"):format(s, g, k))
+        worst = math.max(worst, math.abs(x - y))
+      end
+    end
+  end
+  return worst
+end
+
 local made = {}
 
 -- a fresh temporary directory, removed with everything in it by check.done()

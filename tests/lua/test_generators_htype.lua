@@ -13,16 +13,7 @@ stage:set("environment", "vc_c_floor")
 
 local base, tight = stage:simulate {}, stage:simulate { tol_scale = 0.1 }
 local mb, mt = base:metrics(), tight:metrics()
-local worst = 0
-for _, s in ipairs(base:signals()) do
-  for _, g in ipairs { "SB", "PE" } do
-    for _, k in ipairs { "min", "max", "mean", "std" } do
-      local a, b = mb[s][g][k], mt[s][g][k]
-      check.near(a, b, math.max(0.01 * math.abs(b), 1e-11), ("%s %s %s converged"):format(s, g, k))
-      worst = math.max(worst, math.abs(a - b))
-    end
-  end
-end
+local worst = check.converged(mb, mt, base:signals())
 print(("flatness + VC-C floor: largest change of an SB/PE metric under tolerances x0.1: %.3g nm"):format(worst * 1e9))
 
 -- the disturbances act: the flat, quiet stage has no z error; this one has

@@ -25,17 +25,7 @@ check.near(eq.hold_y, 0, 1e-9, "y holding force")
 local base = stage:simulate {}
 local tight = stage:simulate { tol_scale = 0.1 }
 local mb, mt = base:metrics(), tight:metrics()
-local worst = 0
-for _, s in ipairs(require("nanostage.run").signals) do
-  for _, g in ipairs { "SB", "PE" } do
-    for _, k in ipairs { "min", "max", "mean", "std" } do
-      local a, b = mb[s][g][k], mt[s][g][k]
-      local tol = math.max(0.01 * math.abs(b), 1e-11)
-      check.near(a, b, tol, ("%s %s %s converged"):format(s, g, k))
-      worst = math.max(worst, math.abs(a - b))
-    end
-  end
-end
+local worst = check.converged(mb, mt, require("nanostage.run").signals)
 print(("convergence: largest change of an SB/PE metric under tolerances x0.1: %.3g nm"):format(worst * 1e9))
 
 -- outputs: the run directory holds a CSV whose header names units, and a summary

@@ -85,16 +85,7 @@ end
 do
   local tight = stage:simulate { tol_scale = 0.1 }
   local mb, mt = run:metrics(), tight:metrics()
-  local worst = 0
-  for _, s in ipairs { "e_mx", "e_my", "e_mthz", "X", "Y1", "Y2" } do
-    for _, g in ipairs { "SB", "PE" } do
-      for _, k in ipairs { "min", "max", "mean", "std" } do
-        local a, b = mb[s][g][k], mt[s][g][k]
-        check.near(a, b, math.max(0.01 * math.abs(b), 1e-11), ("%s %s %s converged"):format(s, g, k))
-        worst = math.max(worst, math.abs(a - b))
-      end
-    end
-  end
+  local worst = check.converged(mb, mt, { "e_mx", "e_my", "e_mthz", "X", "Y1", "Y2" })
   print(("convergence: largest change of an e_m / reading SB or PE metric under tolerances x0.1: %.3g nm"):format(worst * 1e9))
 end
 

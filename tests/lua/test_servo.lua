@@ -88,16 +88,8 @@ do
   local s = ns.stage "htype_reference_closed_loop"
   local a, b = s:simulate {}, s:simulate { tol_scale = 0.1 }
   local ma, mb = a:metrics(), b:metrics()
-  local worst = 0
-  for _, sig in ipairs { "e_x", "e_y", "e_thz", "e_z", "e_thx", "e_thy", "te_x", "te_y", "te_thz", "e_mx", "e_my" } do
-    for _, g in ipairs { "PE", "St", "SB" } do
-      for _, k in ipairs { "min", "max", "mean", "std" } do
-        local x, y = ma[sig][g][k], mb[sig][g][k]
-        check.near(x, y, math.max(0.01 * math.abs(y), 1e-11), ("%s %s %s converged"):format(sig, g, k))
-        worst = math.max(worst, math.abs(x - y))
-      end
-    end
-  end
+  local worst = check.converged(ma, mb, { "e_x", "e_y", "e_thz", "e_z", "e_thx", "e_thy", "te_x", "te_y", "te_thz",
+                                           "e_mx", "e_my" }, { "PE", "St", "SB" })
   print(("closed-loop convergence: largest change of an SB/St/PE metric under tolerances x0.1: %.3g nm"):format(worst * 1e9))
 
   -- outputs: commands and errors in the CSV, settling and saturation in the summary
