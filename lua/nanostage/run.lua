@@ -124,6 +124,7 @@ function Run:settling(win)
   for _, n in ipairs(names) do cols[n] = self:column(n) end
   local moving = { step = true, scan_accel = true, scan_work = true, scan_decel = true }
   local steps, i, n = {}, 1, #t
+  local fs = (self.model:description().settings or {}).sample_rate or 1e4
   while i <= n do
     if ph[i] == "step" then
       local j = i
@@ -133,11 +134,8 @@ function Run:settling(win)
       while k <= n and not moving[ph[k]] do k = k + 1 end
       local st = { t_end = t[j], t_window = t[k - 1] - t[j] }
       for _, nm in ipairs(names) do
-        local W, c, last = nm:match "thz$" and win.thz or win.x, cols[nm], nil
-        for q = j, k - 1 do if math.abs(c[q]) > W then last = q end end
-        if not last then st[nm] = 0.0
-        elseif last >= k - 1 then st[nm] = false
-        else st[nm] = t[last + 1] - t[j] end
+        local W = nm:match "thz$" and win.thz or win.x
+        st[nm] = core.metrics_settling(cols[nm], fs, j, W, k - 1) or false
       end
       steps[#steps + 1] = st
       i = k
