@@ -1,4 +1,4 @@
-/* The model description (MODEL.md §9, docs/DUMP.md) read into a kernel model:
+/* The model description (docs/MODEL.md §9, docs/DUMP.md) read into a kernel model:
  * bodies, markers, surfaces with their maps, elements, the ground's vibration,
  * sensors, servo, trajectory and settings — every entry checked, every error a
  * Lua error naming the entry; and the readers' own uses (core.load_eval,
@@ -196,13 +196,13 @@ static void add_surface(lua_State* L, ns_model* m, int t, const dpath* p)
   int b = body_ref(L, m, getstr(L, t, "body", NULL, p), "body", p);
   int k = ns_model_add_surface(m, getstr(L, t, "name", NULL, p), b, o, u, n, &err);
   check_rc(L, k, &err);
-  /* the flatness-error map e(u, v) of the surface (MODEL.md §4.4) */
+  /* the flatness-error map e(u, v) of the surface (docs/MODEL.md §4.4) */
   if (lua_getfield(L, t, "map") == LUA_TTABLE && nslua_map_from_table(L, -1, &m->surface[k].map))
     fail(L, p, "map", lua_tostring(L, -1));
   lua_pop(L, 1);
 }
 
-/* the foundation vibration of the ground (MODEL.md §4.3), owned by the model */
+/* the foundation vibration of the ground (docs/MODEL.md §4.3), owned by the model */
 static void read_ground(lua_State* L, ns_model* m)
 {
   if (lua_getfield(L, 1, "ground") == LUA_TTABLE) {
@@ -377,7 +377,7 @@ static void read_settings(lua_State* L, ns_model* m)
   lua_pop(L, 1);
 }
 
-/* ---- servo (MODEL.md §4.5, docs/SERVO.md) ---------------------------------- */
+/* ---- servo (docs/MODEL.md §4.5, docs/SERVO.md) ---------------------------------- */
 
 const char* const nslua_servo_axes[3] = {"x", "y", "thz"};
 
@@ -447,7 +447,7 @@ static void read_servo(lua_State* L, ns_model* m)
   lua_pop(L, 1);
 }
 
-/* ---- sensors (MODEL.md §3): interferometers and the displacement solver ---- */
+/* ---- sensors (docs/MODEL.md §3): interferometers and the displacement solver ---- */
 
 const char* const nslua_dof_names[6] = {"x", "y", "z", "thx", "thy", "thz"};
 const char* const nslua_error_names[6] = {"e_x", "e_y", "e_z", "e_thx", "e_thy", "e_thz"};
@@ -684,7 +684,7 @@ static int l_load_eval(lua_State* L)
 
 /* core.interferometer_eval(channel, pose [, nominal]) → {reading, L, L0, A, B,
  * A1, C, D, E, F, hit_B, hit_E, cos_B, cos_E}: one channel's optics alone
- * (MODEL.md §3.1). channel: {name, L_n, x_A, y_A, half_x, half_y, e0} as in a
+ * (docs/MODEL.md §3.1). channel: {name, L_n, x_A, y_A, half_x, half_y, e0} as in a
  * description; pose: the mirror frame M in the channel's frame I ({p, R});
  * nominal: the pose that defines L0 (default: the aligned mirror at channel.D_0,
  * or at pose.p[3]). Points in the exit-point frame A (m); raises on a failed trace. */

@@ -655,7 +655,7 @@ static int l_model_solver_matrix(lua_State* L)
   return 1;
 }
 
-/* model:generators() → the realised generators (MODEL.md §9): for every
+/* model:generators() → the realised generators (docs/MODEL.md §9): for every
  * surface with a spectral map its cosine components {amp, ku, kv, phase} (SI),
  * and the ground vibration's frequencies, amplitudes, phases per direction */
 static int l_model_generators(lua_State* L)

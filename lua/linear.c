@@ -1,5 +1,5 @@
 /* Lua bindings of the linear analysis: model:linearize(), model:modes() and
- * model:frf() on the nanostage.model userdata (MODEL.md §7). */
+ * model:frf() on the nanostage.model userdata (docs/MODEL.md §7). */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -226,7 +226,7 @@ static int l_modes(lua_State* L)
 
 /* model:frf(actuator, freqs_hz[, {x0 = state}]) → {actuator, freqs = {...},
  * outputs = {"e_x", ...}, units = {...}, e_x = {re, im, magnitude, phase}, ...}:
- * the operating point's motion errors (metrology frame, MODEL.md §6) per newton
+ * the operating point's motion errors (metrology frame, docs/MODEL.md §6) per newton
  * of the actuator's force; phase in degrees. Raises when the equilibrium
  * fails, the actuator is unknown or the model has no operating point. */
 static int l_frf(lua_State* L)

@@ -86,7 +86,7 @@ static void push_array_nan_false(lua_State* L, const double* x, int n)
 
 /* core.metrics_table(x, phase) -> {Sca = stats, Scw, St, PE, SB, SS, AL}:
  * stats = {n, min, max, maxabs, p2p, mean, std, rms} (absent when n = 0) of
- * the samples x (numbers) by their phase names (MODEL.md §6). */
+ * the samples x (numbers) by their phase names (docs/MODEL.md §6). */
 static int l_metrics_table(lua_State* L)
 {
   lua_settop(L, 2); /* scratch buffers go above the arguments */

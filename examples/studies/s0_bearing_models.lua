@@ -1,4 +1,4 @@
--- S0 (STUDIES.md; paper Fig. 4, Fig. 9, Fig. 20): aerostatic bearing
+-- S0 (docs/STUDIES.md; paper Fig. 4, Fig. 9, Fig. 20): aerostatic bearing
 -- equivalent models — the Richards fit of a measured load-gap curve, its
 -- stiffness and rated point, three nonlinear models of equal rated
 -- stiffness, and the original versus modified AB_bs_h bearing of S5.
@@ -90,7 +90,7 @@ if fit then
         lib.d, fit.a, fit.b, fit.c, fit.d) }
 else
   r:finding { claim = "The Richards model fits a measured load–gap curve (paper Fig. 4).", verdict = "not available",
-    reason = "core.fit_richards is not in this build (bearing fits, issue 4): " .. tostring(ferr or "missing") }
+    reason = "core.fit_richards is not in this build: " .. tostring(ferr or "missing") }
 end
 r:finding { claim = "Nonlinear bearings of one rated stiffness can differ in where they sit on their curve: one rated near its maximum stiffness (paper Fig. 9/16).",
   verdict = "reproduced",

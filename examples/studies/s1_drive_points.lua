@@ -1,4 +1,4 @@
--- S1 (STUDIES.md; paper §3.1, Fig. 8, Table 1): the positions of the
+-- S1 (docs/STUDIES.md; paper §3.1, Fig. 8, Table 1): the positions of the
 -- driving-force acting points. Sweeps Δz_Fx, Δx_Fy and Δz_Fy one at a time
 -- on the H-type reference stage and computes Table 1.
 --   nanostage study S1 [--quick] [-o DIR]
@@ -62,7 +62,7 @@ r:para("Stage `htype_reference` (base clamped, open loop, no flatness error, no 
   table.concat(vals, ", "), ctx.quick and " (quick mode: two values)" or "",
   table.concat(res["Δz_Fx"].cases[1].metrics._info.signals, ", "),
   1e3 * res["Δz_Fx"].cases[1].metrics._info.window_s)
-r:para("Closed-loop variant (STUDIES.md: every study also runs closed loop, the base kept on its isolators): the same "
+r:para("Closed-loop variant (docs/STUDIES.md: every study also runs closed loop, the base kept on its isolators): the same "
   .. "stage and offsets with `base.mount = isolated` (1.5 Hz isolators) and `servo = servo_150hz` (docs/SERVO.md: PID "
   .. "on the interferometer-measured x, y and θz, 150 Hz on x and y, 50 Hz on yaw, added to the ideal-joint "
   .. "feed-forward), each offset over %s mm (0 and the extreme; the trend averages ±v anyway; fewer values than open "
@@ -147,7 +147,7 @@ F[3] = function(tt, rr, closed)
   local e = case.extra or {}
   local claim = "The Rx and Rz motion errors feed the y measurement error; Ry and Rz feed the x measurement error."
   if not e.mx then
-    return { claim = claim, verdict = "not available", reason = "This build's runs carry no e_mx/e_my (interferometers, issue 3)." }
+    return { claim = claim, verdict = "not available", reason = "This build's runs carry no e_mx/e_my (the stage has no interferometers)." }
   end
   local function terms(fit, regs)
     local out = {}

@@ -1,4 +1,4 @@
--- S2 (STUDIES.md; paper §3.2, Figs. 10-16, Tables 2-3): aerostatic bearing
+-- S2 (docs/STUDIES.md; paper §3.2, Figs. 10-16, Tables 2-3): aerostatic bearing
 -- group configurations — a) group centres relative to the CoMs (Table 2),
 -- b) group stiffness (Table 3), c) constant versus nonlinear bearing models,
 -- with preload and film-thickness errors and three nonlinear models of equal
@@ -143,7 +143,7 @@ r:para("Stage `htype_reference`, scan–step–scan, open loop, base clamped, no
   .. "AB_bs_h pads of equal rated stiffness 19.05 N/µm (the library's S2c trio, each at its rated film thickness "
   .. "bs_h.gap = h_r; AB_bs_h is the group our stage's errors run through, see b).%s",
   table.concat(offs, ", "), table.concat(bearings, ", "), ctx.quick and " Quick mode: two values per sweep." or "")
-r:para("Closed-loop variant (STUDIES.md: every study also runs closed loop, keeping the isolators): the same stage "
+r:para("Closed-loop variant (docs/STUDIES.md: every study also runs closed loop, keeping the isolators): the same stage "
   .. "and design factors with `base.mount = isolated` and `servo = servo_150hz` (PID on the interferometer-measured x, y "
   .. "and θz, docs/SERVO.md), each group centre over %s mm (0 and one extreme; the trend averages ±v anyway; at +10 mm of Δy_bsh the "
   .. "AB_bs_h pads touch down in closed loop, so the −10 mm side), the "

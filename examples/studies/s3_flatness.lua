@@ -1,4 +1,4 @@
--- S3 (STUDIES.md; paper §3.3, Fig. 17, Table 4): flatness errors of the
+-- S3 (docs/STUDIES.md; paper §3.3, Fig. 17, Table 4): flatness errors of the
 -- motion planes e_f_bs_xy, e_f_bs_x and e_f_bm_y, each alone, and the
 -- nonlinear against the constant bearing model with all three.
 --   nanostage study S3 [--quick] [-o DIR]
@@ -20,7 +20,7 @@ local PAPER = {
 local have = pcall(stage.get, stage, "flatness.bs_xy")
 if not have then
   return study.not_available(ctx, r, {
-    setup = "The H-type template of this build has no flatness parameters (flatness maps, issue 4).", trend = PAPER_MD,
+    setup = "The H-type template of this build has no flatness parameters.", trend = PAPER_MD,
     finding = { claim = "e_f_bs_x has little effect; e_f_bs_xy and e_f_bm_y matter much more.",
       reason = "This build cannot put flatness errors on the motion planes (templates/topology/htype.lua has no `flatness` parameter)." },
     figures = "None: nothing to simulate." })
@@ -76,7 +76,7 @@ r:para("Stage `htype_reference` (base clamped, open loop, no floor vibration), s
   .. "over its surface; the maps are the library kind `flatness`, generated into `library/` of this report. Then all "
   .. "three planes at %g µm with the nonlinear and the constant bearing model.%s",
   table.concat(tols, ", "), tol_of[top], ctx.quick and " Quick mode: flat and one amplitude." or "")
-r:para("Closed-loop variant (STUDIES.md: every study also runs closed loop, keeping the isolators): the same maps "
+r:para("Closed-loop variant (docs/STUDIES.md: every study also runs closed loop, keeping the isolators): the same maps "
   .. "with `base.mount = isolated` and `servo = servo_150hz` (PID on the interferometer-measured x, y and θz, "
   .. "docs/SERVO.md), each plane flat and at %g µm (0 and the extreme, to keep `study all` within its time budget), and "
   .. "the nonlinear–constant pair with all three planes.", tol_of[top])
@@ -111,7 +111,7 @@ out[#out + 1] = { claim = "e_f_bs_x has little effect (the flexure hinges and AB
         .. "frees the yaw hinge but passes y translation (1e8 N/m). The x guide's waviness therefore moves the beam's "
         .. "end in y as the beam scans, yawing the whole beam (open loop, nothing else holds its yaw), and the "
         .. "slider follows the beam's yaw through AB_bs_h: the θz and the measurement errors grow. The paper's "
-        .. "isolation needs a beam whose yaw is held by its drive (closed loop, issue 8) or by a second guide.") }
+        .. "isolation needs a beam whose yaw is held by its drive (closed loop) or by a second guide.") }
 if not cmp then
   out[#out + 1] = { claim = "With flat-error planes the nonlinear and constant models differ by about 0.01–1.1 µm or µrad.",
     verdict = "not available", reason = "Quick mode: this comparison runs closed loop in the full study only." }

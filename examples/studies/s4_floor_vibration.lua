@@ -1,4 +1,4 @@
--- S4 (STUDIES.md; paper §3.4, Fig. 18): foundation vibration — white-noise
+-- S4 (docs/STUDIES.md; paper §3.4, Fig. 18): foundation vibration — white-noise
 -- floor excitation of several amplitudes, with flatness errors on all three
 -- planes, nonlinear and constant bearings; the base clamped to the vibrating
 -- floor (open loop on isolators the base's own drift swamps the errors; the
@@ -13,7 +13,7 @@ local ctx, stage = study.context("S4", "htype_reference")
 local r = report.new "S4 Foundation vibrations (paper §3.4, Fig. 18)"
 if not pcall(stage.get, stage, "environment") then
   return study.not_available(ctx, r, {
-    setup = "The H-type template of this build has no floor-vibration parameter (issue 4).", trend = "Not computed.",
+    setup = "The H-type template of this build has no floor-vibration parameter.", trend = "Not computed.",
     finding = { claim = "The errors grow with the vibration amplitude.",
       reason = "This build cannot excite the ground (templates/topology/htype.lua has no `environment` parameter)." } })
 end
@@ -72,13 +72,13 @@ r:section "Setup"
 r:para("Stage `htype_reference` with its base clamped to the vibrating floor, open loop, scan–step–scan, "
   .. "0.5 µm PV random flatness maps on all three planes, white floor displacement noise 1–80 Hz of %s µm RMS in x, "
   .. "y and z (environments generated into `library/`; 100 seeded spectral components per direction), nonlinear and "
-  .. "constant bearing models.%s STUDIES.md puts S4 on the isolators; open loop, the isolated base rocks and drifts "
+  .. "constant bearing models.%s docs/STUDIES.md puts S4 on the isolators; open loop, the isolated base rocks and drifts "
   .. "under the scan's reactions by far more than any studied effect (%s), so the trend is computed on the clamped "
   .. "base, where the floor moves the base and the interferometers with it; the isolated case is reported below "
   .. "for the record.", table.concat(amps, ", "), ctx.quick and " Quick mode: no vibration and one amplitude." or "",
   iso and ("largest |e_x| " .. study.fmt(iso.cases[1].metrics.e_x.AL.maxabs, "e_x") .. " without vibration")
     or "about 0.8 mm of e_x, see the full mode")
-r:para("Closed-loop variant (STUDIES.md: the closed-loop variants keep the isolators): the same stage and maps with "
+r:para("Closed-loop variant (docs/STUDIES.md: the closed-loop variants keep the isolators): the same stage and maps with "
   .. "`base.mount = isolated` and `servo = servo_150hz` (PID on the interferometer-measured x, y and θz), without "
   .. "vibration and at %g µm RMS, nonlinear bearings, with the same environments as open loop. What it "
   .. "means: the floor no longer moves the base rigidly. It acts through the 1.5 Hz isolators, which pass floor "
@@ -145,7 +145,7 @@ if not cl then r:para "Quick mode: the nonlinear–constant comparison runs in t
 if iso then
   local q = iso.cases[1].metrics
   r:para("For the record, open loop on the isolators without floor vibration: PE std of e_x %s, SS peak of e_x %s, "
-    .. "largest |e_x| %s — the open-loop base's own motion (STUDIES.md, \"The reference stage\") dominates, with or "
+    .. "largest |e_x| %s — the open-loop base's own motion (docs/STUDIES.md, \"The reference stage\") dominates, with or "
     .. "without the floor; the closed-loop variant below runs on the isolators.",
     study.fmt(q.e_x.PE.std, "e_x"), study.fmt(q.e_x.SS.maxabs, "e_x"), study.fmt(q.e_x.AL.maxabs, "e_x"))
 end

@@ -1,4 +1,4 @@
--- S5 (STUDIES.md; paper §4, Tables 5-6, Fig. 21): the packaging-lithography
+-- S5 (docs/STUDIES.md; paper §4, Tables 5-6, Fig. 21): the packaging-lithography
 -- stage, original and optimized schemes; Table 6 of the positioning error in
 -- the 0.5 s settle window after the step, and the stage specification.
 --   nanostage study S5 [--quick] [-o DIR]
@@ -62,7 +62,7 @@ for _, name in ipairs(schemes) do
 end
 r:para("The specification (mean positioning error < 20 nm and largest standard deviation < 35 nm within 0.5 s "
   .. "after the step), over the x and y positioning errors, with PE as is and with the static-balance value "
-  .. "removed (STUDIES.md; the interferometers of a real stage are zeroed at rest, which removes SB):")
+  .. "removed (docs/STUDIES.md; the interferometers of a real stage are zeroed at rest, which removes SB):")
 r:table({ "scheme", "largest |mean| [nm]", "largest |mean − SB| [nm]", "largest std [nm]", "spec, PE as is",
   "spec, SB removed" }, srows)
 for _, row in ipairs(srows) do
@@ -110,7 +110,7 @@ if has_servo then
     print(("S5 %-10s closed loop: e_x PE mean %.2f nm, std %.2f nm, e_y std %.2f nm: %s the specification"):format(
       crows[#crows][1], m.e_x.PE.mean * 1e9, m.e_x.PE.std * 1e9, m.e_y.PE.std * 1e9, crows[#crows][7]))
   end
-  r:para("The same schemes with the library's `servo_150hz` (MODEL.md §4.5: PID on the interferometer-measured x, y, "
+  r:para("The same schemes with the library's `servo_150hz` (docs/MODEL.md §4.5: PID on the interferometer-measured x, y, "
     .. "θz; 150 Hz crossover on x and y, 50 Hz on yaw, notches at the non-collocated modes), base clamped. Table 6 "
     .. "in closed loop, nm:")
   r:table({ "scheme", "min", "max", "mean", "std", "e_y std", "specification" }, crows)
@@ -125,7 +125,7 @@ if has_servo then
           .. "away from the 240 Hz the servo's yaw notch is tuned for on the reference stage. The same servo tuned for "
           .. "each scheme would be the fair comparison.") }
 else
-  r:para "Closed loop (MODEL.md §4.5) waits for the servo (issue 8): not available in this build."
+  r:para "Closed loop (docs/MODEL.md §4.5) needs the servo, which this build does not have: not available."
 end
 
 r:section "Figures"

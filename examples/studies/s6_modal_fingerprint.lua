@@ -1,4 +1,4 @@
--- Study S6, "modal fingerprint" of the H-type reference (MODEL.md §7): the
+-- Study S6, "modal fingerprint" of the H-type reference (docs/MODEL.md §7): the
 -- modes and frequency responses at the static equilibrium, open loop, with
 -- the base clamped and on its isolators, hand estimates of the main modes from
 -- the design parameters, and two design sensitivities; writes a report
@@ -95,7 +95,7 @@ end
 local md = {}
 local function w(...) md[#md + 1] = table.concat({ ... }) end
 w("# S6 — modal fingerprint of the H-type reference\n")
-w("Linearization of the `htype_reference` stage at its static equilibrium (MODEL.md §7, ",
+w("Linearization of the `htype_reference` stage at its static equilibrium (docs/MODEL.md §7, ",
   "docs/LINEAR_ANALYSIS.md): open loop, the motors are force sources, so the motion axes x and y ",
   "are rigid-body modes (they are held only while the equilibrium is solved). Frequencies are the damped ",
   "frequencies |Im λ|/2π of the first-order system; f0 the undamped frequency from K φ = ω² M φ; ζ = −Re λ/|λ|.\n")
@@ -133,7 +133,7 @@ w("\nPad stiffnesses are taken at the equilibrium gaps (the equilibrium report).
 w("**The lowest elastic mode is the beam's yaw on the flexure hinge** (",
   ("%.2f Hz, ζ = %.2f %%"):format(yaw_mode.frequency_hz, 100 * yaw_mode.damping_ratio),
   "): every bearing mode lies above 240 Hz, so it is the flexure's z hinge (1e4 N·m/rad) that a step's force ",
-  "pulses ring, as STUDIES.md notes for the settle window. Its frequency follows √k of the hinge:\n")
+  "pulses ring, as docs/STUDIES.md notes for the settle window. Its frequency follows √k of the hinge:\n")
 w("| flexure k_θz [N·m/rad] | beam-yaw mode [Hz] | ζ [%] |")
 w("|---:|---:|---:|")
 for _, r in ipairs(sweep) do w(("| %g | %.3f | %.3f |"):format(r.k_thz, r.frequency_hz, 100 * r.damping_ratio)) end
@@ -160,7 +160,7 @@ for _, a in ipairs(abbe) do
   w(("| %.0f | %.3g | %.3g | %.3g |"):format(a.dx * 1e3, a.at_1hz, a.at_mode, a.at_100hz))
 end
 w("\nWithout the offset the coupling is zero to round-off; with 5 mm the y force yaws the stage, most at the flexure mode: this is the mechanism ",
-  "behind Δx_Fy's dominance of the settle-window error (STUDIES.md, the reference stage).\n")
+  "behind Δx_Fy's dominance of the settle-window error (docs/STUDIES.md, the reference stage).\n")
 w("## Files\n")
 w("- `clamped/`, `isolated/`: modes.csv, modes.json, frf_<motor>.csv, bode_<motor>.svg")
 w("- `flexure_sweep.csv`, `s6.json`: the sweep, the estimates and the Abbe table")

@@ -33,7 +33,7 @@ typedef struct ns_data {
   double* magnitude;  /* per element: Σ |f|₁ of the forces it applied, last evaluation (N) */
   int current;        /* element being evaluated (for magnitudes) */
 
-  /* servo (MODEL.md §4.5): the command u (N, N, N·m) the actuators add, the
+  /* servo (docs/MODEL.md §4.5): the command u (N, N, N·m) the actuators add, the
    * error e = reference − measured it came from, the sampled controller's
    * states (∫e dt, derivative filter), and reading scratch (nchannel) */
   double servo_u[3], servo_e[3], servo_z[3], servo_w[3];

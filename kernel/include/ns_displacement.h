@@ -1,5 +1,5 @@
 /* Displacement solvers: interferometer readings to the measured displacement of the
- * operating point (MODEL.md §3.3, eq. 17, and the general least-squares layout solver). */
+ * operating point (docs/MODEL.md §3.3, eq. 17, and the general least-squares layout solver). */
 #ifndef NS_DISPLACEMENT_H
 #define NS_DISPLACEMENT_H
 

@@ -9,7 +9,7 @@ extern const ns_element_ops ns_pad_ops;      /* pad.c */
 extern const ns_element_ops ns_bushing_ops;  /* bushing.c */
 extern const ns_element_ops ns_actuator_ops; /* actuator.c */
 
-/* ---- aerostatic bearing pad (MODEL.md §2.1) ---- */
+/* ---- aerostatic bearing pad (docs/MODEL.md §2.1) ---- */
 
 typedef enum { NS_LOAD_RICHARDS, NS_LOAD_LINEAR, NS_LOAD_TABLE } ns_load_kind;
 typedef enum { NS_PRELOAD_NONE, NS_PRELOAD_CONSTANT, NS_PRELOAD_MAGNET } ns_preload_kind;
@@ -52,7 +52,7 @@ int ns_load_table_init(ns_load_model* L, ns_error* err);
  * Checks the parameters; p is copied. */
 int ns_add_pad(ns_model* m, const char* name, const ns_pad_params* p, ns_error* err);
 
-/* ---- bushing: linear 6-DOF spring-damper (MODEL.md §2.2) ---- */
+/* ---- bushing: linear 6-DOF spring-damper (docs/MODEL.md §2.2) ---- */
 
 typedef struct ns_bushing_params {
   int marker_a, marker_b; /* P_A on body a, P_B on body b */
@@ -62,7 +62,7 @@ typedef struct ns_bushing_params {
 
 int ns_add_bushing(ns_model* m, const char* name, const ns_bushing_params* p, ns_error* err);
 
-/* ---- actuator: linear motor (MODEL.md §2.3, force from §4.2) ---- */
+/* ---- actuator: linear motor (docs/MODEL.md §2.3, force from §4.2) ---- */
 
 typedef enum { NS_ACT_ASSIGN, NS_ACT_CONSTANT } ns_act_source;
 
@@ -79,7 +79,7 @@ typedef struct ns_actuator_params {
 int ns_add_actuator(ns_model* m, const char* name, const ns_actuator_params* p, ns_error* err);
 
 /* Computes every assigned actuator's scalar force into d->act_force from the
- * ideal accelerations in d (ideal-joint rule, MODEL.md §4.2, §8). */
+ * ideal accelerations in d (ideal-joint rule, docs/MODEL.md §4.2, §8). */
 void ns_assign_forces(const ns_model* m, ns_data* d);
 
 #endif

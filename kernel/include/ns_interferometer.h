@@ -1,4 +1,4 @@
-/* Plane-mirror interferometers: the single-axis beam-path model f_m (MODEL.md §3.1,
+/* Plane-mirror interferometers: the single-axis beam-path model f_m (docs/MODEL.md §3.1,
  * eqs. 3–12) and multi-axis interferometers built from its channels (§3.2, eq. 16). */
 #ifndef NS_INTERFEROMETER_H
 #define NS_INTERFEROMETER_H
@@ -99,7 +99,7 @@ void ns_ifm_channel_pose(const ns_ifm* ifm, int k, const ns_pose* W_I, const ns_
 int ns_ifm_lengths(const ns_ifm* ifm, const ns_pose* W_I, const ns_pose* W_M, double* L,
                    ns_error* err);
 
-/* Sets each channel's L0 from the nominal world poses W_I0, W_M0 (MODEL.md §3.1:
+/* Sets each channel's L0 from the nominal world poses W_I0, W_M0 (docs/MODEL.md §3.1:
  * L_0 belongs to the nominal pose, so static sag shows in the readings). */
 int ns_ifm_set_nominal(ns_ifm* ifm, const ns_pose* W_I0, const ns_pose* W_M0, ns_error* err);
 

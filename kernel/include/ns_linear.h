@@ -1,4 +1,4 @@
-/* Linear analysis at the static equilibrium (MODEL.md §7): the linearized
+/* Linear analysis at the static equilibrium (docs/MODEL.md §7): the linearized
  * system M q̈ + C q̇ + K q = B u, its modes and its frequency responses. */
 #ifndef NS_LINEAR_H
 #define NS_LINEAR_H
@@ -43,7 +43,7 @@ typedef struct ns_linear {
   double* C;         /* nq×nq: −∂F/∂q̇ */
   double* K;         /* nq×nq: −∂F/∂q (not symmetric in general: follower and preload terms) */
   double* A;         /* nx×nx: ∂f/∂x of ẋ = f(x) in the state's own coordinates */
-  double* Y;         /* 6×nq: operating point's motion errors (e_x … e_θz, MODEL.md §6) per q */
+  double* Y;         /* 6×nq: operating point's motion errors (e_x … e_θz, docs/MODEL.md §6) per q */
   double asymmetry;  /* max|K − Kᵀ| / max|K| */
   int analytic;      /* number of elements whose Jacobian was analytic */
 } ns_linear;

@@ -1,5 +1,5 @@
 /* Height maps e(u, v) on a surface, with their gradient: the flatness error of a
- * guide surface (MODEL.md §4.4) or the unflatness of a mirror (§3.1). */
+ * guide surface (docs/MODEL.md §4.4) or the unflatness of a mirror (§3.1). */
 #ifndef NS_MAP_H
 #define NS_MAP_H
 

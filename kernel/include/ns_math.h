@@ -52,7 +52,7 @@ void ns_cardan_to_R(double* R, const double* th);
  * (R − I)·c keeps full relative precision for small rotations. */
 void ns_cardan_to_dR(double* dR, const double* th);
 /* The Cardan rates (α̇, β̇, ψ̇) for body-frame angular velocity w at angles
- * th (MODEL.md §1); valid for |β| < 90°. */
+ * th (docs/MODEL.md §1); valid for |β| < 90°. */
 void ns_cardan_rates(double* thdot, const double* th, const double* w);
 /* Rotation vector φ = log(R) (axis × angle, |φ| ≤ π). */
 void ns_rotvec_from_R(double* phi, const double* R);

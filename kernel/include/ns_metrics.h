@@ -1,4 +1,4 @@
-/* Phase metrics of sampled error signals (MODEL.md §6): group statistics, moving average and std, settling time. */
+/* Phase metrics of sampled error signals (docs/MODEL.md §6): group statistics, moving average and std, settling time. */
 #ifndef NS_METRICS_H
 #define NS_METRICS_H
 
@@ -13,7 +13,7 @@ typedef struct ns_stats {
   double min, max, maxabs, p2p, mean, std, rms;
 } ns_stats;
 
-/* Phase groups (MODEL.md §6, §8). */
+/* Phase groups (docs/MODEL.md §6, §8). */
 typedef enum ns_group {
   NS_GROUP_SCA = 0, /* scan_accel ∪ scan_decel */
   NS_GROUP_SCW,     /* scan_work */

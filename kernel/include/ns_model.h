@@ -16,7 +16,7 @@
 #define NS_NAME_MAX 64
 #define NS_BODY_STATES 12 /* δr(3) θ(3) δv(3) ω(3) */
 
-/* which trajectory axes a body rides (MODEL.md §1) */
+/* which trajectory axes a body rides (docs/MODEL.md §1) */
 enum { NS_RIDES_X = 1, NS_RIDES_Y = 2 };
 
 /* A rigid body in deviation coordinates. The body frame sits at the CoM with
@@ -57,7 +57,7 @@ typedef struct ns_element {
 } ns_element;
 
 /* Ground motion u(t) and its rate: translations (m) and small rotations
- * (rad, Trans·Rz·Ry·Rx, MODEL.md §8). NULL means the ground is at rest. */
+ * (rad, Trans·Rz·Ry·Rx, docs/MODEL.md §8). NULL means the ground is at rest. */
 typedef void (*ns_ground_fn)(const void* ctx, double t, double u[6], double udot[6]);
 
 typedef enum ns_integrator {
@@ -88,7 +88,7 @@ typedef struct ns_channel_ref {
   double p[3];  /* hit point − operating point (m); NaN without an operating point */
 } ns_channel_ref;
 
-/* One displacement solver (MODEL.md §3.3): its input channels, the requested
+/* One displacement solver (docs/MODEL.md §3.3): its input channels, the requested
  * DOFs, and S, built by ns_model_compile from the nominal layout. */
 typedef struct ns_solver {
   int n;                                   /* 0: the model has no solver */
@@ -109,11 +109,11 @@ typedef struct ns_model {
 
   ns_trajectory traj;
 
-  /* MODEL.md §6: the operating point (a marker) and the metrology body */
+  /* docs/MODEL.md §6: the operating point (a marker) and the metrology body */
   int op_marker;
   int metrology_body;
 
-  /* MODEL.md §3: interferometers (owned), their channels, one solver */
+  /* docs/MODEL.md §3: interferometers (owned), their channels, one solver */
   int nifm, cap_ifm, nchannel;
   ns_ifm* ifm;
   ns_channel_ref* channel; /* nchannel, after compile */
@@ -125,7 +125,7 @@ typedef struct ns_model {
   struct ns_vibration* vibration; /* owned (freed with the model) when it drives the ground */
 
   ns_settings settings;
-  ns_servo servo; /* MODEL.md §4.5; mode NS_SERVO_NONE (zeroed) = open loop */
+  ns_servo servo; /* docs/MODEL.md §4.5; mode NS_SERVO_NONE (zeroed) = open loop */
   int compiled;
 } ns_model;
 

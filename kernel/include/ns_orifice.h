@@ -1,5 +1,5 @@
 /* Lumped physical model of an orifice-fed circular aerostatic pad: isentropic
- * orifice flow balanced against laminar radial film flow (PARAMETERS.md). */
+ * orifice flow balanced against laminar radial film flow (docs/PARAMETERS.md). */
 #ifndef NS_ORIFICE_H
 #define NS_ORIFICE_H
 
@@ -31,7 +31,7 @@ typedef struct ns_orifice_point {
   int choked;      /* 1 when p_d/p_s is below the critical ratio */
 } ns_orifice_point;
 
-/* Fills p with the PARAMETERS.md worked example: R_o = 20 mm, r0 = 2 mm, one
+/* Fills p with the docs/PARAMETERS.md worked example: R_o = 20 mm, r0 = 2 mm, one
  * 0.10 mm orifice, 5 bar(g), p_a = 101325 Pa, μ = 1.81e-5 Pa·s, T = 293 K,
  * C_d = 0.8, κ = 1.4, R = 287 J/(kg·K). */
 void ns_orifice_defaults(ns_orifice_pad* p);

@@ -1,4 +1,4 @@
-/* Servo control (MODEL.md §4.5, docs/SERVO.md): a PID with a filtered
+/* Servo control (docs/MODEL.md §4.5, docs/SERVO.md): a PID with a filtered
  * derivative per controlled axis (x, y, θz) on e = reference − measured, its
  * command added to the ideal-joint feedforward and shared among the motors;
  * continuous (controller states in the ODE) or sampled (zero-order hold). */

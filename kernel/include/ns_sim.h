@@ -1,4 +1,4 @@
-/* Simulation procedure (MODEL.md §5): static equilibrium with KINSOL, the
+/* Simulation procedure (docs/MODEL.md §5): static equilibrium with KINSOL, the
  * transient with a selectable SUNDIALS integrator, and the recorded samples. */
 #ifndef NS_SIM_H
 #define NS_SIM_H
@@ -56,24 +56,24 @@ void ns_recording_free(ns_recording* r);
 int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* rec, ns_run_stats* st);
 
 /* Motion errors of the operating point in the metrology body's frame at the
- * state in d (MODEL.md §6, §8): e[0..2] position (m), e[3..5] rotation vector (rad). */
+ * state in d (docs/MODEL.md §6, §8): e[0..2] position (m), e[3..5] rotation vector (rad). */
 void ns_motion_errors(const ns_model* m, const ns_data* d, double e[6]);
 
 /* The true displacement of the operating point since the nominal pose
- * (MODEL.md §6, §8): its pose in the current metrology frame relative to its
+ * (docs/MODEL.md §6, §8): its pose in the current metrology frame relative to its
  * nominal pose there; out[0..2] translation (m), out[3..5] the rotation vector
  * of R R_nomᵀ (rad), in the metrology frame. NaN without an operating point. */
 void ns_true_displacement(const ns_model* m, const ns_data* d, double out[6]);
 
 /* Sensor values at the state in d (after ns_data_set_state): ML[nchannel]
  * readings (m), meas[n_dof] = S · readings and em[n_dof] = measured − true
- * displacement (MODEL.md §6), for the solver's DOFs; meas and em may be NULL,
+ * displacement (docs/MODEL.md §6), for the solver's DOFs; meas and em may be NULL,
  * and are not written without a solver. Allocates nothing. Returns NS_OK, or
  * NS_EINVAL with d->err naming the channel and the time when a beam misses its
  * mirror (or the optics fail otherwise). */
 int ns_sensors_read(const ns_model* m, ns_data* d, double* ML, double* meas, double* em);
 
-/* ---- servo (servo.c, MODEL.md §4.5) ---- */
+/* ---- servo (servo.c, docs/MODEL.md §4.5) ---- */
 
 /* The servo's error e = reference − measured for every axis (m, m, rad) at the
  * state in d (after ns_data_set_state): measured from the displacement solver

@@ -1,4 +1,4 @@
-/* Trajectory generator (MODEL.md §4.1): moves and dwells on the x and y axes as
+/* Trajectory generator (docs/MODEL.md §4.1): moves and dwells on the x and y axes as
  * analytic piecewise-cubic position, with a phase label for every instant. */
 #ifndef NS_TRAJECTORY_H
 #define NS_TRAJECTORY_H
@@ -8,7 +8,7 @@
 #define NS_TRAJ_MAX_SEGMENTS 64
 #define NS_TRAJ_MAX_PIECES 512 /* ≥ 7 per move (S-curve), 2 per dwell (settle + rest) */
 
-/* Phase labels (MODEL.md §4.1, §8). Stored as unsigned char in sampled data. */
+/* Phase labels (docs/MODEL.md §4.1, §8). Stored as unsigned char in sampled data. */
 typedef enum ns_phase {
   NS_PHASE_REST = 0,
   NS_PHASE_SCAN_ACCEL,
@@ -113,7 +113,7 @@ int ns_trajectory_piece_count(const ns_trajectory* tr);
  * out of range (out untouched). */
 int ns_trajectory_piece_info(const ns_trajectory* tr, int i, ns_piece_info* out);
 
-/* The scan–step–scan preset of MODEL.md §4.1. Lengths in m, speeds in m/s,
+/* The scan–step–scan preset of docs/MODEL.md §4.1. Lengths in m, speeds in m/s,
  * accelerations in m/s², jerks in m/s³ (0 = trapezoidal), times in s. */
 typedef struct ns_scan_step_scan {
   double rest_before_s; /* 0.1 s */

@@ -1,5 +1,5 @@
 /* Foundation vibration as a spectral sum, analytic in time with its exact
- * rate (MODEL.md §4.3), and the portable random generator shared by the
+ * rate (docs/MODEL.md §4.3), and the portable random generator shared by the
  * generators (vibration phases, random flatness maps). */
 #ifndef NS_VIBRATION_H
 #define NS_VIBRATION_H
@@ -68,7 +68,7 @@ typedef struct ns_vibration {
 void ns_vibration_spec_default(ns_vibration_spec* s);
 
 /* Sets s to a floor criterion: "VC-A" … "VC-E", "workshop", "office",
- * "residential", "theatre" (PARAMETERS.md: one-third-octave RMS velocity V,
+ * "residential", "theatre" (docs/PARAMETERS.md: one-third-octave RMS velocity V,
  * 1–80 Hz). Interpretation: a velocity PSD S_v(f) = V²/(b f), b = 2^(1/6) −
  * 2^(−1/6) = 0.2316 the relative width of a one-third octave, so every
  * one-third-octave band inside 1–80 Hz carries RMS velocity exactly V; the

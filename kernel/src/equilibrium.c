@@ -1,4 +1,4 @@
-/* Static equilibrium (MODEL.md §5.3) with KINSOL: Newton with line search on
+/* Static equilibrium (docs/MODEL.md §5.3) with KINSOL: Newton with line search on
  * the position deviations of every free body, actuated axes held. */
 #include <kinsol/kinsol.h>
 #include <nvector/nvector_serial.h>

@@ -1,4 +1,4 @@
-/* Motion errors of the operating point in the metrology frame (MODEL.md §6, §8). */
+/* Motion errors of the operating point in the metrology frame (docs/MODEL.md §6, §8). */
 #include "ns_sim.h"
 
 /* world pose of a marker with its body at the ideal (nominal + trajectory) pose */

@@ -1,4 +1,4 @@
-/* Gravity: m g at a body's CoM (MODEL.md §2.4); the reaction goes to the ground. */
+/* Gravity: m g at a body's CoM (docs/MODEL.md §2.4); the reaction goes to the ground. */
 #include <string.h>
 
 #include "ns_elements.h"

@@ -1,4 +1,4 @@
-/* Linear analysis (MODEL.md §7): central-difference linearization at the
+/* Linear analysis (docs/MODEL.md §7): central-difference linearization at the
  * equilibrium, undamped and damped modes with LAPACK, frequency responses. */
 #include "ns_linear.h"
 
@@ -48,7 +48,7 @@ const char* ns_linear_dof_name(int k)
 static int q_state(int j) { return NS_BODY_STATES * (j / NQ) + j % NQ; }
 static int u_state(int j) { return NS_BODY_STATES * (j / NQ) + 6 + j % NQ; }
 
-/* E(θ): ω = E θ̇ for R = Rz(ψ)Ry(β)Rx(α) (MODEL.md §1), row-major */
+/* E(θ): ω = E θ̇ for R = Rz(ψ)Ry(β)Rx(α) (docs/MODEL.md §1), row-major */
 static void cardan_E(double E[9], const double th[3])
 {
   double ca = cos(th[0]), sa = sin(th[0]), cb = cos(th[1]), sb = sin(th[1]);

@@ -1,6 +1,6 @@
 /* Sensors in the compiled model: interferometers on bodies, their nominal L_0 and
  * layout, the displacement solver, and the readings and measurement-result errors
- * of one state (MODEL.md §3, §5.2, §6, §8). */
+ * of one state (docs/MODEL.md §3, §5.2, §6, §8). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>

@@ -1,4 +1,4 @@
-/* Servo control (MODEL.md §4.5, docs/SERVO.md): the gain rule, the compile-time
+/* Servo control (docs/MODEL.md §4.5, docs/SERVO.md): the gain rule, the compile-time
  * checks, the measurement, and the continuous and sampled PID laws. */
 #include <stdio.h>
 #include <stdlib.h>

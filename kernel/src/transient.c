@@ -1,4 +1,4 @@
-/* Transient simulation (MODEL.md §5.4) with SUNDIALS: CVODES BDF (dense or
+/* Transient simulation (docs/MODEL.md §5.4) with SUNDIALS: CVODES BDF (dense or
  * KLU), CVODES Adams, or ARKODE explicit Runge–Kutta; stops at trajectory
  * breakpoints, samples at a fixed rate, locates touch-down by root finding. */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime */

@@ -4,6 +4,6 @@ kind: interferometer
 name: plane_mirror_2axis
 base: plane_mirror_1axis
 sources:
-  beam_spacing: "PARAMETERS.md, Interferometers: two-axis 10719A/10721A class, parallel axes offset 19 mm [S] Agilent Laser and Optics manual"
+  beam_spacing: "docs/PARAMETERS.md, Interferometers: two-axis 10719A/10721A class, parallel axes offset 19 mm [S] Agilent Laser and Optics manual"
 axes: 2
 beam_spacing: 19 mm

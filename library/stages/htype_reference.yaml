@@ -1,5 +1,5 @@
 # The H-type reference stage: designed as a good stage designer would
-# (STUDIES.md, "The reference stage"): symmetric, every studied offset zero,
+# (docs/STUDIES.md, "The reference stage"): symmetric, every studied offset zero,
 # flexure at the carrier's CoM with 1.5 % structural damping, bearing groups
 # at their bodies' CoMs, isolator preloads balancing the nominal pose. The
 # base is clamped to the ground (the studies' common setup); see
@@ -8,12 +8,12 @@ kind: stage
 name: htype_reference
 template: htype
 sources:
-  masses: "PARAMETERS.md, Stage bodies: beam 15-25 kg, slider 8-15 kg, granite base 430-810 kg [E]"
+  masses: "docs/PARAMETERS.md, Stage bodies: beam 15-25 kg, slider 8-15 kg, granite base 430-810 kg [E]"
   inertia: "solid boxes: beam 0.12 x 0.8 x 0.12 m, slider 0.3 x 0.3 x 0.1 m, carrier 0.2 x 0.05 x 0.08 m, base 1.2 x 1.0 x 0.25 m [D]"
-  bearings: "40 mm orifice pads at 5 bar, Richards fit of PARAMETERS.md [D]"
+  bearings: "40 mm orifice pads at 5 bar, Richards fit of docs/PARAMETERS.md [D]"
   preloads: "magnet and vacuum preloads chosen so the pads run near their maximum stiffness (7-9 um) [E]"
-  flexure: "rotational hinge ~1e4 N.m/rad about z, stiff elsewhere; structural damping 1-2 % (STUDIES.md) [E]"
-  metrology: "the paper's 2 + 1 layout (Fig. 1, eq. 17): 10706B/10721A-class plane-mirror interferometers on the base (PARAMETERS.md [S]); beams at the operating point's height and through its x and y, so the nominal layout has no Abbe arm [D]; 300 mm mirrors on the slider (its size) [D]; the y interferometer beyond the beam's -y end [D]"
+  flexure: "rotational hinge ~1e4 N.m/rad about z, stiff elsewhere; structural damping 1-2 % (docs/STUDIES.md) [E]"
+  metrology: "the paper's 2 + 1 layout (Fig. 1, eq. 17): 10706B/10721A-class plane-mirror interferometers on the base (docs/PARAMETERS.md [S]); beams at the operating point's height and through its x and y, so the nominal layout has no Abbe arm [D]; 300 mm mirrors on the slider (its size) [D]; the y interferometer beyond the beam's -y end [D]"
 params:
   base:
     mount: clamped

@@ -8,10 +8,10 @@ template: single_axis
 sources:
   masses: "carriage 15 kg: an aluminium carriage 0.3 x 0.25 x 0.08 m; granite base 0.9 x 0.6 x 0.2 m, 400 kg [D]"
   inertia: "solid boxes of those dimensions [D]"
-  bearings: "40 mm orifice pads at 5 bar, Richards fit of PARAMETERS.md [D]"
+  bearings: "40 mm orifice pads at 5 bar, Richards fit of docs/PARAMETERS.md [D]"
   preloads: "vacuum preload 100 N per pad, so the pads run near their maximum stiffness (7-9 um) like the H-type's [E]"
   side: "opposed pads with an 8 um film per side, as the H-type's AB_bs_h [E]"
-  metrology: "the H-type's X channel (htype_reference): a 10706B-class plane-mirror interferometer on the base (PARAMETERS.md [S]); beam at the operating point's height and through its y, so there is no Abbe arm [D]; mirror on the carriage's -x side, 250 mm long (the carriage's width) [D]; aperture 250 mm before it, beyond the 100 mm scan [D]"
+  metrology: "the H-type's X channel (htype_reference): a 10706B-class plane-mirror interferometer on the base (docs/PARAMETERS.md [S]); beam at the operating point's height and through its y, so there is no Abbe arm [D]; mirror on the carriage's -x side, 250 mm long (the carriage's width) [D]; aperture 250 mm before it, beyond the 100 mm scan [D]"
 params:
   base:
     mount: clamped

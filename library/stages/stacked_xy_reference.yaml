@@ -10,10 +10,10 @@ template: stacked_xy
 sources:
   masses: "x carriage 25 kg (aluminium 0.4 x 0.5 x 0.08 m), y carriage 10 kg (0.3 x 0.3 x 0.06 m), granite base 600 kg [D]"
   inertia: "solid boxes of those dimensions [D]"
-  bearings: "40 mm orifice pads at 5 bar, Richards fit of PARAMETERS.md [D]"
+  bearings: "40 mm orifice pads at 5 bar, Richards fit of docs/PARAMETERS.md [D]"
   preloads: "vacuum preloads 100 N (x) and 120 N (y) per pad, pads near their maximum stiffness (7-9 um) [E]"
   side: "opposed side pads with an 8 um film per side, as the H-type's AB_bs_h [E]"
-  metrology: "the H-type's 2 + 1 layout (htype_reference; Liang et al. Fig. 1, eq. 17): 10706B/10721A-class plane-mirror interferometers on the base (PARAMETERS.md [S]), D_b the product's 19 mm; beams at the operating point's height and through its x and y, so the nominal layout has no Abbe arm [D]; 300 mm mirrors on the y carriage (its size) [D]; the y interferometer 400 mm before its mirror, beyond the x carriage's -y edge (-250 mm) [D]"
+  metrology: "the H-type's 2 + 1 layout (htype_reference; Liang et al. Fig. 1, eq. 17): 10706B/10721A-class plane-mirror interferometers on the base (docs/PARAMETERS.md [S]), D_b the product's 19 mm; beams at the operating point's height and through its x and y, so the nominal layout has no Abbe arm [D]; 300 mm mirrors on the y carriage (its size) [D]; the y interferometer 400 mm before its mirror, beyond the x carriage's -y edge (-250 mm) [D]"
 params:
   base:
     mount: clamped

@@ -3,7 +3,7 @@
 # them in place of the y step.
 kind: trajectory
 name: single_axis_scan
-source: "the x scans of scan_step_scan (Liang et al., Front. Mech. Eng. 2019, section 3.1 [S]; lengths MODEL.md section 4.1)"
+source: "the x scans of scan_step_scan (Liang et al., Front. Mech. Eng. 2019, section 3.1 [S]; lengths docs/MODEL.md §4.1)"
 settle: 0.5 s
 segments:
   - {kind: dwell, duration: 0.1 s}

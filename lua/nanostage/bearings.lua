@@ -1,5 +1,5 @@
 -- Bearing curves: load-gap points from CSV or from the lumped orifice model,
--- Richards fits of them, stiffness and rated operating points (MODEL.md §2.1).
+-- Richards fits of them, stiffness and rated operating points (docs/MODEL.md §2.1).
 --   local bearings = require "nanostage.bearings"
 --   local b, fit = bearings.from_orifice({ diameter = "40 mm", orifice_diameter = "0.1 mm",
 --                                          feed_radius = "2 mm", supply = "5 bar" },

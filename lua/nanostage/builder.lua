@@ -1,6 +1,6 @@
 -- The description builder of the topology templates (docs/USER_TEMPLATES.md):
 -- the schema fragments every topology shares, and a builder that assembles
--- the compiled-model description (docs/DUMP.md, MODEL.md §1-2) with the
+-- the compiled-model description (docs/DUMP.md, docs/MODEL.md §1-2) with the
 -- conventions of docs/DESIGN_NOTES.md. The bundled topologies use it; so can
 -- a template of your own:
 --
@@ -469,7 +469,7 @@ function D:environment(name) return T("environment").describe(self.ctx.load("env
 
 local AXES_WORDS = { "one-axis", "two-axis", "three-axis" }
 
--- the description's `sensors` (MODEL.md §3, §8, docs/INTERFEROMETERS.md):
+-- the description's `sensors` (docs/MODEL.md §3, §8, docs/INTERFEROMETERS.md):
 -- interferometers on spec.body (default the base: the ground when clamped),
 -- mirrors on spec.mirror_body; every beam through the operating point's world
 -- position spec.op offset by its group's dx/dy, dz. m = the validated

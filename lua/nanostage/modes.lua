@@ -1,4 +1,4 @@
--- Linear analysis of a stage (MODEL.md §7, docs/LINEAR_ANALYSIS.md): its
+-- Linear analysis of a stage (docs/MODEL.md §7, docs/LINEAR_ANALYSIS.md): its
 -- modes and frequency responses at the static equilibrium, the mode table,
 -- modes.csv / modes.json / frf_*.csv / bode_*.svg, and `nanostage modes`.
 local core = require "nanostage.core"

@@ -106,7 +106,7 @@ function Stage:copy()
   return o
 end
 
--- stage:description() -> the compiled-model description (MODEL.md §9)
+-- stage:description() -> the compiled-model description (docs/MODEL.md §9)
 function Stage:description()
   local d = self.template.build(deepcopy(self.params), build_ctx())
   d.format = "nanostage-model/1"

@@ -237,7 +237,7 @@ function M.trend_section(r, t, title, paper_md, paper)
     .. "↑*/↓* non-monotone with a net change, ↕ non-monotone without one; empty: no substantial effect):",
     100 * t.threshold)
   r:raw(trend.markdown(t, title))
-  r:para "The paper's table, as printed in STUDIES.md:"
+  r:para "The paper's table, as printed in docs/STUDIES.md:"
   r:raw(paper_md)
   local rows, tot = M.compare_trends(t, paper)
   r:para "Agreement, arrow by arrow (for the signals and phases in both tables):"
@@ -357,7 +357,7 @@ function M.sweep_rows(ctx, stage, rows, opts)
   return t, results
 end
 
--- ---- closed-loop variants (STUDIES.md: every study also runs closed loop) --
+-- ---- closed-loop variants (docs/STUDIES.md: every study also runs closed loop) --
 
 -- the settings that switch a study's stage to its closed-loop variant: the
 -- base on its isolators and the library servo (docs/SERVO.md §10)

@@ -1,11 +1,11 @@
--- Trend tables (MODEL.md §6; the paper's Tables 1-4): for a parameter swept
+-- Trend tables (docs/MODEL.md §6; the paper's Tables 1-4): for a parameter swept
 -- in a stated direction, whether each error signal's phase metric rises (↑),
 -- falls (↓) or has no substantial effect (—).
 --
 -- Rules, for the metric values y_1 … y_n in the stated direction:
 --   scale = max |y_i|; range = max y − min y; net = y_n − y_1.
 --   —   range < threshold · scale (default 10 %), or scale below the floor
---       (default 0.01 nm and 0.01 nrad, the convergence limit of MODEL.md §5).
+--       (default 0.01 nm and 0.01 nrad, the convergence limit of docs/MODEL.md §5).
 --   ↑/↓ monotone: no step against the net direction larger than
 --       threshold · scale, and |net| ≥ threshold · scale.
 --   ↑*/↓* non-monotone with a substantial net change: the sign of the net

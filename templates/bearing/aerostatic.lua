@@ -1,7 +1,7 @@
 -- Aerostatic bearing pad: its load model (Richards, constant stiffness or a
 -- measured table), squeeze damping and touch-down limit; the schema of the
 -- library kind `bearing`, and the rated operating point and constant
--- equivalent used by the topology templates (MODEL.md §2.1).
+-- equivalent used by the topology templates (docs/MODEL.md §2.1).
 local core = require "nanostage.core"
 
 local T = {

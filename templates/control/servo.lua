@@ -1,4 +1,4 @@
--- Servo controller (MODEL.md §4.5, docs/SERVO.md): a PID with a filtered
+-- Servo controller (docs/MODEL.md §4.5, docs/SERVO.md): a PID with a filtered
 -- derivative per controlled axis (x, y, θz), gains from a bandwidth and phase
 -- margin (the kernel's rule) or given; the library kind `servo`, and the
 -- description the topology templates put into `servo`.

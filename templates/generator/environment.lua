@@ -1,5 +1,5 @@
 -- Environment: foundation (floor) vibration applied to the ground as a
--- spectral sum (MODEL.md §4.3); the library kind `environment`.
+-- spectral sum (docs/MODEL.md §4.3); the library kind `environment`.
 local core = require "nanostage.core"
 
 local DIRS = { "x", "y", "z", "rx", "ry", "rz" }

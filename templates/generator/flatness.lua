@@ -1,4 +1,4 @@
--- Flatness: the error map e(u, v) of a guide surface (MODEL.md §4.4); the
+-- Flatness: the error map e(u, v) of a guide surface (docs/MODEL.md §4.4); the
 -- library kind `flatness`. A spec is attached to a surface, whose region
 -- fixes the random map's size and a granite grade's tolerance.
 local T = {

@@ -1,5 +1,5 @@
 -- Trajectory: moves and dwells on the axes x and y with phase roles
--- (MODEL.md §4.1); the library kind `trajectory`.
+-- (docs/MODEL.md §4.1); the library kind `trajectory`.
 local T = {
   name = "trajectory",
   component = "trajectory",

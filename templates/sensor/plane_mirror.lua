@@ -1,7 +1,7 @@
--- Plane-mirror interferometer (double pass, MODEL.md §3.1-3.2): one, two or
+-- Plane-mirror interferometer (double pass, docs/MODEL.md §3.1-3.2): one, two or
 -- three parallel measurement axes; the library kind `interferometer`. The
 -- helpers give the description's channels and the frames of a beam along a
--- world axis (I's y = world +z for horizontal beams, MODEL.md §8).
+-- world axis (I's y = world +z for horizontal beams, docs/MODEL.md §8).
 local M = {
   name = "plane_mirror",
   component = "interferometer",

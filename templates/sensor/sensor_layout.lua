@@ -1,6 +1,6 @@
 -- A metrology layout: interferometers (library products) at positions
 -- relative to the operating point, their mirrors on the measured body, and the
--- least-squares displacement solver over their channels (MODEL.md §3.3); the
+-- least-squares displacement solver over their channels (docs/MODEL.md §3.3); the
 -- library kind `sensor_layout`. describe() turns it into the description's
 -- `sensors` section.
 local plane_mirror = require "nanostage.templates.plane_mirror"

@@ -2,7 +2,7 @@
 -- driven along x by two motors, a slider driven along y on the beam, the
 -- bearing groups AB_bb_v1/v2, AB_bb_h (on a carrier joined to the beam by a
 -- flexure), AB_bs_v and the opposed AB_bs_h; builds the compiled-model
--- description (MODEL.md §1-2, §4.2, §9) through nanostage.builder.
+-- description (docs/MODEL.md §1-2, §4.2, §9) through nanostage.builder.
 local B = require "nanostage.builder"
 
 local body, offset = B.body, B.offset
@@ -70,18 +70,18 @@ local params = {
   operating_point = { "table", default = {}, doc = "operating point O_t on the slider", fields = {
     dz = { "length", default = "70 mm", doc = "height above the slider's CoM" },
   } },
-  flatness = { "table", default = {}, doc = "flatness errors of the motion planes (MODEL.md §4.4)", fields = {
+  flatness = { "table", default = {}, doc = "flatness errors of the motion planes (docs/MODEL.md §4.4)", fields = {
     bs_xy = { "ref:flatness", default = "flat", doc = "e_f_bs_xy: the base's x-y plane (AB_bb_v, AB_bs_v)" },
     bs_x = { "ref:flatness", default = "flat", doc = "e_f_bs_x: the x guide on the base (AB_bb_h)" },
     bm_y = { "ref:flatness", default = "flat", doc = "e_f_bm_y: the y guide faces of the beam (AB_bs_h)" },
   } },
-  environment = B.environment("quiet", "floor vibration under the base (MODEL.md §4.3)"),
+  environment = B.environment("quiet", "floor vibration under the base (docs/MODEL.md §4.3)"),
   metrology = B.metrology_2p1(
     "the paper's 2 + 1 layout: interferometers on the base (the ground when clamped), long mirrors on the slider",
     "slider", "650 mm", "beyond the beam's -y end"),
   pads = B.pad_options(),
   trajectory = B.trajectory "scan_step_scan",
-  servo = B.servo "closed-loop control of x, y, θz (MODEL.md §4.5, docs/SERVO.md); absent: open loop",
+  servo = B.servo "closed-loop control of x, y, θz (docs/MODEL.md §4.5, docs/SERVO.md); absent: open loop",
   servo_options = B.servo_options(),
   solver = B.solver(),
 }
@@ -170,7 +170,7 @@ local function build(p, ctx)
   local o = { sx, 0, zs + p.operating_point.dz }
   local op = d:marker("O_t", "slider", o)
 
-  -- metrology (MODEL.md §3, §8): X on a one-axis, Y1/Y2 on a two-axis
+  -- metrology (docs/MODEL.md §3, §8): X on a one-axis, Y1/Y2 on a two-axis
   -- interferometer on the base, long mirrors on the slider; measured = the
   -- least-squares solver on (x, y, θz), which is eq. 17 for this layout
   local sensors = d:metrology(p.metrology, {

@@ -2,7 +2,7 @@
 -- moving in x on four vacuum-preloaded vertical pads and on two opposed side
 -- pad pairs straddling a rail, one linear motor along x, an operating point,
 -- one x interferometer on the base (the ground when clamped) with its mirror
--- on the carriage; builds the compiled-model description (MODEL.md §1-2, §4.2, §9) with the
+-- on the carriage; builds the compiled-model description (docs/MODEL.md §1-2, §4.2, §9) with the
 -- conventions of htype.lua, through nanostage.builder.
 local B = require "nanostage.builder"
 
@@ -47,7 +47,7 @@ local params = {
   }),
   pads = B.pad_options(),
   trajectory = B.trajectory("single_axis_scan", "the motion (x moves only)"),
-  servo = B.servo "closed-loop control of x on the interferometer (MODEL.md §4.5, docs/SERVO.md); absent: open loop",
+  servo = B.servo "closed-loop control of x on the interferometer (docs/MODEL.md §4.5, docs/SERVO.md); absent: open loop",
   servo_options = B.servo_options(),
   solver = B.solver(),
 }
@@ -82,7 +82,7 @@ local function build(p, ctx)
             motor = dr.motor }
   d:servo(p.servo, p.servo_options, { x = true })
 
-  -- metrology (MODEL.md §3, §8): X on a one-axis interferometer on the base,
+  -- metrology (docs/MODEL.md §3, §8): X on a one-axis interferometer on the base,
   -- the mirror on the carriage; measured x = X
   local o = { 0, 0, zc + p.operating_point.dz }
   local op = d:marker("O_t", "carriage", o)

@@ -4,7 +4,7 @@
 -- plane and opposed side pads on a rail of the x carriage; one motor per axis
 -- (x on the x carriage against the ground or base, y on the y carriage
 -- against the x carriage); the H-type's 2 + 1 interferometer layout (X, Y1/Y2
--- on the base, the ground when clamped; long mirrors on the y carriage); builds the compiled-model description (MODEL.md
+-- on the base, the ground when clamped; long mirrors on the y carriage); builds the compiled-model description (docs/MODEL.md
 -- §1-2, §4.2, §9) with the conventions of htype.lua, through nanostage.builder.
 local B = require "nanostage.builder"
 
@@ -66,7 +66,7 @@ local params = {
     "y carriage", "400 mm", "beyond the x carriage's -y edge"),
   pads = B.pad_options(),
   trajectory = B.trajectory "scan_step_scan",
-  servo = B.servo "closed-loop control of x, y on the interferometers (MODEL.md §4.5, docs/SERVO.md); absent: open loop",
+  servo = B.servo "closed-loop control of x, y on the interferometers (docs/MODEL.md §4.5, docs/SERVO.md); absent: open loop",
   servo_options = B.servo_options(),
   solver = B.solver(),
 }
@@ -117,7 +117,7 @@ local function build(p, ctx)
             motor = y.motor }
   d:servo(p.servo, p.servo_options, { x = true, y = true })
 
-  -- metrology (MODEL.md §3, §8), as the H-type's: X on a one-axis, Y1/Y2 on a
+  -- metrology (docs/MODEL.md §3, §8), as the H-type's: X on a one-axis, Y1/Y2 on a
   -- two-axis interferometer on the base, long mirrors on the y carriage;
   -- measured = the least-squares solver on (x, y, θz), eq. 17 for this layout
   local o = { 0, 0, zy + p.operating_point.dz }

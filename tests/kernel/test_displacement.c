@@ -16,7 +16,7 @@ static double lrand(double lo, double hi)
 }
 
 /* interferometer frames for beams along world +x, +y, +z (I's y = world +z for
- * horizontal beams, MODEL.md §8), as row-major R with columns x_I, y_I, z_I */
+ * horizontal beams, docs/MODEL.md §8), as row-major R with columns x_I, y_I, z_I */
 static const double R_BEAM_X[9] = {0, 0, 1, 1, 0, 0, 0, 1, 0};
 static const double R_BEAM_Y[9] = {-1, 0, 0, 0, 0, 1, 0, 1, 0};
 static const double R_BEAM_Z[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};

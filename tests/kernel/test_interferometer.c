@@ -46,7 +46,7 @@ static double dist3(const double* a, const double* b)
 static const double D0 = 0.3, LN = 0.05, XA = 0.006, YA = -0.004;
 
 /* Reference: aligned mirror at D_0 gives A1 = A, C = A, L = 4 (D_0 + L_n); a
- * translation Δ along z reads ML = Δ (MODEL.md §3.1 checks). */
+ * translation Δ along z reads ML = Δ (docs/MODEL.md §3.1 checks). */
 static void test_aligned(void)
 {
   ns_fm fm;

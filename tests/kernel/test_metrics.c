@@ -93,7 +93,7 @@ static void test_groups(void)
   for (int g = 0; g < NS_GROUP_COUNT; g++) CHECK(strcmp(ns_group_name((ns_group)g), names[g]) == 0);
 }
 
-/* Reference: the membership table of MODEL.md §8. */
+/* Reference: the membership table of docs/MODEL.md §8. */
 static void test_membership(void)
 {
   /* rows: groups; columns: rest, scan_accel, scan_work, scan_decel, step, settle */

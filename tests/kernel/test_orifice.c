@@ -1,4 +1,4 @@
-/* Tests of the lumped orifice pad: the PARAMETERS.md worked example, analytic
+/* Tests of the lumped orifice pad: the docs/PARAMETERS.md worked example, analytic
  * stiffness against central differences, flow balance, and bad input. */
 #include <math.h>
 #include <stdio.h>
@@ -18,7 +18,7 @@ static double load(const ns_orifice_pad* p, double h)
 
 int main(void)
 {
-  /* reference: PARAMETERS.md worked example [D], 40 mm pad, loads N and
+  /* reference: docs/PARAMETERS.md worked example [D], 40 mm pad, loads N and
    * stiffnesses N/um at 4, 6, 8, 10, 12, 15 um; the table's stiffness is the
    * central difference over +-1 um (the model's analytic k agrees with it
    * within 5 % except at 4 um, where k changes fastest) */

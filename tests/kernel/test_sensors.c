@@ -1,5 +1,5 @@
 /* Sensors in the model: interferometers on bodies, L_0 at the nominal pose, the
- * solver from the nominal layout, measurement-result errors (MODEL.md §3, §6),
+ * solver from the nominal layout, measurement-result errors (docs/MODEL.md §3, §6),
  * and the errors that name the channel. */
 #include <string.h>
 
@@ -126,7 +126,7 @@ static void test_translation(void)
   ns_model_free(m);
 }
 
-/* Reference (MODEL.md §3.3, first order): a rotation θ of the slider about its
+/* Reference (docs/MODEL.md §3.3, first order): a rotation θ of the slider about its
  * CoM moves the hit point p (relative to O) by θ × p beyond O's motion, so a
  * measured DOF the layout cannot separate from an unmeasured rotation carries the
  * Abbe term: pitch θy with the X beam h_x above O gives e_mx = h_x θy; roll θx

@@ -1,4 +1,4 @@
-/* Validation of the servo (MODEL.md §4.5, docs/SERVO.md) on a single free mass
+/* Validation of the servo (docs/MODEL.md §4.5, docs/SERVO.md) on a single free mass
  * driven by one motor, against analytic references: the PD loop's second-order
  * free response (overshoot e^{−ζπ/√(1−ζ²)}, settling), the PID loop with its
  * filtered derivative against the exact solution of the linear closed loop

@@ -80,7 +80,7 @@ int main(void)
     printf("  worst sub-band energy error (8 bands of 9.875 Hz): %.2f %%\n", 100 * worst);
   }
 
-  /* VC-C: reference — PARAMETERS.md 12.5 um/s RMS velocity in every
+  /* VC-C: reference — docs/PARAMETERS.md 12.5 um/s RMS velocity in every
    * one-third-octave band within 1–80 Hz (S_v = V²/(b f)) */
   ns_vibration_spec_default(&s);
   CHECK(ns_vibration_preset(&s, "VC-C", &err) == NS_OK);

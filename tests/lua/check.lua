@@ -77,7 +77,7 @@ function M.has_problem(problems, subs)
   error(("no problem contains '%s'; problems:\n%s"):format(table.concat(subs, "' and '"), table.concat(problems, "\n")), 2)
 end
 
--- the convergence criterion of MODEL.md §5: every min, max, mean and std of
+-- the convergence criterion of docs/MODEL.md §5: every min, max, mean and std of
 -- each signal in each group of metrics `a` is within 1 % or 1e-11 (0.01 nm /
 -- nrad) of `b` (the run at tighter tolerances); returns the largest change
 function M.converged(a, b, signals, groups)

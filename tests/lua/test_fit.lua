@@ -34,7 +34,7 @@ local function raises(what, fn, ...)
   contains(tostring(err), what, ...)
 end
 
-local function richards(r, h) -- reference: MODEL.md eq. 1
+local function richards(r, h) -- reference: docs/MODEL.md eq. 1
   return r.a / (1 + math.exp(r.b - r.c * h / (r.h_unit or 1e-6))) ^ (1 / r.d)
 end
 
@@ -55,7 +55,7 @@ for _, r in ipairs {
 end
 
 -- 2. the shared 4/5/6 bar CSVs (reference: RMS residual < 1 N, issue 4;
--- the coefficients of PARAMETERS.md to 0.1 %)
+-- the coefficients of docs/PARAMETERS.md to 0.1 %)
 local want = { ["4"] = { 164.93, -6.583, -0.992, 5.004 }, ["5"] = { 212.70, -6.723, -1.085, 5.384 },
                ["6"] = { 261.21, -6.895, -1.180, 5.795 } }
 for _, bar in ipairs { "4", "5", "6" } do
@@ -87,7 +87,7 @@ contains(select(2, core.fit_richards({ 1e-6, 2e-6, 3e-6, 4e-6, 5e-6 }, { 5, 4, 3
 raises("bad load CSV", function() bearings.read_csv "fixtures/fit/load_bad.csv" end, "fixtures/fit/load_bad.csv:3:5:", "not a number", "oops")
 
 -- 4. constant-stiffness equivalent (reference: same force and stiffness at
--- the rated gap, MODEL.md §2.1, to 1e-9 relative)
+-- the rated gap, docs/MODEL.md §2.1, to 1e-9 relative)
 local A = dofile "../../templates/bearing/aerostatic.lua"
 for _, name in ipairs { "orifice_40mm_5bar", "orifice_40mm_5bar_measured", "porous_40mm_5bar" } do
   local b = library.load("bearing", name)
@@ -102,7 +102,7 @@ for _, name in ipairs { "orifice_40mm_5bar", "orifice_40mm_5bar_measured", "poro
   print(("%s: rated gap %.4f um, f %.3f N, k %.3f N/um (equivalent identical)"):format(name, hr * 1e6, f1, k1 * 1e-6))
 end
 
--- 5. lumped orifice model (reference: PARAMETERS.md worked example, load
+-- 5. lumped orifice model (reference: docs/PARAMETERS.md worked example, load
 -- within 2 %) and the one-call datasheet -> Richards
 local Wt = { [4e5] = { 163, 151, 120, 84, 56, 32 }, [5e5] = { 209, 190, 145, 98, 65, 38 }, [6e5] = { 257, 228, 167, 111, 74, 43 } }
 local gaps = { 4e-6, 6e-6, 8e-6, 10e-6, 12e-6, 15e-6 }
@@ -151,7 +151,7 @@ local F = dofile "../../templates/generator/flatness.lua"
 local region = { -0.3, 0.3, -0.225, 0.225 } -- 600 x 450 mm
 local spec = library.load("flatness", "granite_grade_aa")
 local tol = F.grade_tolerance("AA", region)
-rel(tol, 1.9e-6, 0.01, "grade AA 600x450 tolerance (PARAMETERS.md 1.9 um)")
+rel(tol, 1.9e-6, 0.01, "grade AA 600x450 tolerance (docs/PARAMETERS.md 1.9 um)")
 rel(F.grade_tolerance("AA", { 0, 0.3, 0, 0.3 }), 1.3e-6, 0.01, "grade AA 300x300 tolerance (1.3 um)")
 local m = assert(core.map(F.describe(spec, region)))
 local info = m:info()
@@ -175,7 +175,7 @@ contains(select(2, core.map { kind = "grid", file = "fixtures/fit/nonexistent.cs
 contains(select(2, core.map { kind = "random", pv = -1, lambda_min = 1e-3, region = { 0, 1, 0, 1 } }), "negative pv", "pv")
 contains(select(2, core.map { kind = "waviness", components = { { amplitude = 1e-7 } } }), "no wavelength", "wavelength")
 
--- 8. floor vibration from library environments (reference: PARAMETERS.md
+-- 8. floor vibration from library environments (reference: docs/PARAMETERS.md
 -- VC criteria; the band RMS V·sqrt(ln 80 / b), b = 2^(1/6) − 2^(−1/6))
 local E = dofile "../../templates/generator/environment.lua"
 ok(E.describe(library.load("environment", "quiet")) == nil, "quiet: ground at rest")

@@ -1,4 +1,4 @@
--- Interferometers in the model (MODEL.md §3, §6): the optics alone through
+-- Interferometers in the model (docs/MODEL.md §3, §6): the optics alone through
 -- core.interferometer_eval, the H-type 2 + 1 layout (channels, eq. 17), its
 -- measurement-result errors (Abbe terms of the slider's yaw only, converged),
 -- outputs and dump, a six-DOF 3 + 3 layout, and bad input naming the channel.
@@ -6,7 +6,7 @@ local ns = require "nanostage"
 local check = require "check"
 local core = ns.core
 
--- the optics alone. Reference (MODEL.md §3.1): an aligned mirror at D_0 gives
+-- the optics alone. Reference (docs/MODEL.md §3.1): an aligned mirror at D_0 gives
 -- L = 4 (D_0 + L_n); a translation Δ along the beam reads Δ (1e-15 m); a tilt θ
 -- about x_I through R's axis reads −(D_0 + L_n) θ² to O(θ³)
 do
@@ -48,7 +48,7 @@ do
   check.ok(#desc.sensors.interferometers == 2 and #desc.sensors.solver.channels == 3, "the dump includes the sensors")
 end
 
--- the run. Reference (first order, MODEL.md §3.3): the beams are fixed on the
+-- the run. Reference (first order, docs/MODEL.md §3.3): the beams are fixed on the
 -- base and at O's height, S is built at the nominal pose, so after the
 -- trajectory has moved O by (s_x, s_y) a yaw θz of the slider reads
 -- e_mx = s_y θz, e_my = −s_x θz, e_mθz = 0; pitch and roll leak nothing. The

@@ -1,9 +1,10 @@
-# 40 mm orifice pad at 5 bar(g) as measured load-gap points (PCHIP between
-# them, linear outside): the data of shared/data/orifice40_5bar.csv, for the
-# table bearing and the Richards fit study.
+# 40 mm orifice pad at 5 bar(g) as a table of load-gap points (PCHIP between
+# them, linear outside). The points are computed with the lumped orifice model
+# (docs/PARAMETERS.md, Load-gap points): they stand in for a measured curve,
+# which the repository does not have. For the table bearing and the fit study.
 kind: bearing
 name: orifice_40mm_5bar_measured
-source: "load-gap points of the lumped orifice model at 5 bar(g), orifice40_5bar.csv (PARAMETERS.md) [D]"
+source: "load-gap points computed with the lumped orifice model at 5 bar(g), docs/PARAMETERS.md, Load-gap points [D]; not measured"
 model: table
 table:
   h: [3 um, 3.5 um, 4 um, 4.5 um, 5 um, 5.5 um, 6 um, 6.5 um, 7 um, 7.5 um, 8 um, 8.5 um, 9 um, 9.5 um, 10 um, 10.5 um, 11 um, 11.5 um, 12 um, 12.5 um, 13 um, 13.5 um, 14 um, 14.5 um, 15 um]

@@ -1,4 +1,4 @@
-# STUDIES.md S2c/S0, model A of three nonlinear pads with equal rated
+# docs/STUDIES.md S2c/S0, model A of three nonlinear pads with equal rated
 # stiffness: the 40 mm orifice pad at 4 bar(g) rated AT its maximum stiffness.
 #   rated gap h_r = 8.2593 um (the stiffness peak of the Richards curve) [D]
 #   k(h_r) = 19.046 N/um; air load f_air(h_r) = 115.28 N [D]
@@ -9,7 +9,7 @@
 kind: bearing
 name: s2c_orifice_4bar_peak
 base: orifice_40mm_4bar
-source: "Richards fit of PARAMETERS.md [D]; rated point computed with nanostage.bearings [D]"
+source: "Richards fit of docs/PARAMETERS.md [D]; rated point computed with nanostage.bearings [D]"
 linear:
   f0: 115.2752 N
   k0: 19.04614 N/um

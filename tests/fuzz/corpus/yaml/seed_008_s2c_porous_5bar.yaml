@@ -1,4 +1,4 @@
-# STUDIES.md S2c/S0, model C of three nonlinear pads with equal rated
+# docs/STUDIES.md S2c/S0, model C of three nonlinear pads with equal rated
 # stiffness: the second bearing type (porous 40 mm, 5 bar(g)), rated on the
 # falling branch.
 #   rated gap h_r = 8.2407 um (stiffness peak 38 N/um is at 5 um) [D]

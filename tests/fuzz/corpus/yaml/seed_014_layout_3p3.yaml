@@ -1,4 +1,4 @@
-# A six-DOF 3 + 3 layout (MODEL.md §3.3): a three-axis x interferometer gives
+# A six-DOF 3 + 3 layout (docs/MODEL.md §3.3): a three-axis x interferometer gives
 # x, θz (X1, X2 side by side) and θy (X3 above); a two-axis y interferometer
 # rolled 90° about its beam puts Y1, Y2 one above the other (y, θx); one
 # vertical axis Z1 gives z. Positions are R's axis at the mirror relative to

@@ -3,8 +3,8 @@
 kind: interferometer
 name: plane_mirror_1axis
 sources:
-  pass_spacing: "PARAMETERS.md, Interferometers: pass spacing of a plane-mirror interferometer ~12.7 mm [E]"
-  beam_diameter: "PARAMETERS.md: 6 mm beam [S] Agilent 5530 guide"
+  pass_spacing: "docs/PARAMETERS.md, Interferometers: pass spacing of a plane-mirror interferometer ~12.7 mm [E]"
+  beam_diameter: "docs/PARAMETERS.md: 6 mm beam [S] Agilent 5530 guide"
   L_n: "aperture to the cube corner's image, about half the optic's 50 mm body [D]"
 axes: 1
 pass_spacing: 12.7 mm

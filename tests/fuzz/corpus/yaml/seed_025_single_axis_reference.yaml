@@ -8,7 +8,7 @@ template: single_axis
 sources:
   masses: "carriage 15 kg: an aluminium carriage 0.3 x 0.25 x 0.08 m; granite base 0.9 x 0.6 x 0.2 m, 400 kg [D]"
   inertia: "solid boxes of those dimensions [D]"
-  bearings: "40 mm orifice pads at 5 bar, Richards fit of PARAMETERS.md [D]"
+  bearings: "40 mm orifice pads at 5 bar, Richards fit of docs/PARAMETERS.md [D]"
   preloads: "vacuum preload 100 N per pad, so the pads run near their maximum stiffness (7-9 um) like the H-type's [E]"
   side: "opposed pads with an 8 um film per side, as the H-type's AB_bs_h [E]"
 params:

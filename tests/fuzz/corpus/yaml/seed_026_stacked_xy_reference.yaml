@@ -9,7 +9,7 @@ template: stacked_xy
 sources:
   masses: "x carriage 25 kg (aluminium 0.4 x 0.5 x 0.08 m), y carriage 10 kg (0.3 x 0.3 x 0.06 m), granite base 600 kg [D]"
   inertia: "solid boxes of those dimensions [D]"
-  bearings: "40 mm orifice pads at 5 bar, Richards fit of PARAMETERS.md [D]"
+  bearings: "40 mm orifice pads at 5 bar, Richards fit of docs/PARAMETERS.md [D]"
   preloads: "vacuum preloads 100 N (x) and 120 N (y) per pad, pads near their maximum stiffness (7-9 um) [E]"
   side: "opposed side pads with an 8 um film per side, as the H-type's AB_bs_h [E]"
 params:
