@@ -730,6 +730,10 @@ static int l_interferometer_eval(lua_State* L)
 void nslua_register_description(lua_State* L)
 {
   lua_pushcfunction(L, l_model), lua_setfield(L, -2, "model");
+}
+
+void nslua_register_laws(lua_State* L)
+{
   lua_pushcfunction(L, l_load_eval), lua_setfield(L, -2, "load_eval");
   lua_pushcfunction(L, l_interferometer_eval), lua_setfield(L, -2, "interferometer_eval");
 }

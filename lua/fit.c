@@ -3,6 +3,7 @@
  * pad) and the error generators (flatness maps, foundation vibration) for Lua,
  * with the table-to-C converters the model builder uses. */
 #include <errno.h>
+#include <limits.h>
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_multifit_nlinear.h>
@@ -42,10 +43,31 @@ static int get_num(lua_State* L, int t, const char* ctx, const char* key, double
   return 0;
 }
 
-/* the numbers of the sequence at index t into a fresh array (caller frees) */
+/* like get_num, for a whole number in [lo, hi] (a count or a seed: a
+ * value outside its C type is refused, not wrapped) */
+static int get_whole(lua_State* L, int t, const char* ctx, const char* key, double def, lua_Integer lo,
+                     lua_Integer hi, double* out)
+{
+  if (get_num(L, t, ctx, key, def, out)) return -1;
+  if (*out != floor(*out) || *out < (double)lo || *out > (double)hi) {
+    lua_pushfstring(L, "%s: '%s' must be a whole number in %I .. %I", ctx, key, lo, hi);
+    return -1;
+  }
+  return 0;
+}
+
+#define MAX_SEED ((lua_Integer)1 << 53) /* every whole number up to it is a double */
+
+/* the numbers of the sequence at index t into a fresh array (caller frees);
+ * raw reads, so no metamethod can raise while the array is held */
 static double* get_array(lua_State* L, int t, const char* ctx, int* n)
 {
-  *n = (int)luaL_len(L, t);
+  size_t len = lua_rawlen(L, t);
+  if (len > INT_MAX / sizeof(double)) {
+    lua_pushfstring(L, "%s: too many numbers (%I)", ctx, (lua_Integer)len);
+    return NULL;
+  }
+  *n = (int)len;
   double* a = malloc(((size_t)*n + 1) * sizeof(double));
   if (!a) {
     lua_pushfstring(L, "%s: out of memory", ctx);
@@ -53,7 +75,7 @@ static double* get_array(lua_State* L, int t, const char* ctx, int* n)
   }
   for (int i = 0; i < *n; i++) {
     int ok;
-    lua_geti(L, t, i + 1);
+    lua_rawgeti(L, t, i + 1);
     a[i] = lua_tonumberx(L, -1, &ok);
     lua_pop(L, 1);
     if (!ok || !isfinite(a[i])) {
@@ -127,7 +149,7 @@ static int l_fit_richards(lua_State* L)
   if (!has_opts) lua_settop(L, 2), lua_newtable(L);
   double h_unit, max_iter_d;
   if (get_num(L, 3, "fit_richards", "h_unit", 1e-6, &h_unit) ||
-      get_num(L, 3, "fit_richards", "max_iter", 200, &max_iter_d))
+      get_whole(L, 3, "fit_richards", "max_iter", 200, 0, INT_MAX, &max_iter_d))
     return luaL_pushfail(L), lua_insert(L, -2), 2;
   if (!(h_unit > 0)) return luaL_pushfail(L), lua_pushliteral(L, "fit_richards: h_unit must be > 0"), 2;
   int nh, nF;
@@ -230,7 +252,7 @@ int nslua_orifice_from_table(lua_State* L, int t, ns_orifice_pad* p)
   if (get_num(L, t, c, "pad_radius", d.R_o_m, &p->R_o_m) ||
       get_num(L, t, c, "feed_radius", d.r0_m, &p->r0_m) ||
       get_num(L, t, c, "orifice_diameter", d.d_orifice_m, &p->d_orifice_m) ||
-      get_num(L, t, c, "n_orifice", n, &n) || get_num(L, t, c, "supply", d.p_supply_Pa, &p->p_supply_Pa) ||
+      get_whole(L, t, c, "n_orifice", n, 0, INT_MAX, &n) || get_num(L, t, c, "supply", d.p_supply_Pa, &p->p_supply_Pa) ||
       get_num(L, t, c, "ambient", d.p_ambient_Pa, &p->p_ambient_Pa) ||
       get_num(L, t, c, "viscosity", d.mu_Pas, &p->mu_Pas) || get_num(L, t, c, "temperature", d.T_K, &p->T_K) ||
       get_num(L, t, c, "Cd", d.Cd, &p->Cd) || get_num(L, t, c, "kappa", d.kappa, &p->kappa) ||
@@ -322,9 +344,9 @@ int nslua_map_from_table(lua_State* L, int t, ns_map* map)
   if (strcmp(kind, "waviness") == 0) {
     if (lua_getfield(L, t, "components") != LUA_TTABLE)
       return lua_pop(L, 1), lua_pushliteral(L, "map waviness: 'components' must be a list"), -1;
-    int n = (int)luaL_len(L, -1);
+    lua_Integer n = luaL_len(L, -1);
     if (n < 1 || n > NS_MAP_MAX_COMPONENTS)
-      return lua_pop(L, 1), lua_pushfstring(L, "map waviness: 1..%d components (got %d)", NS_MAP_MAX_COMPONENTS, n), -1;
+      return lua_pop(L, 1), lua_pushfstring(L, "map waviness: 1..%d components (got %I)", NS_MAP_MAX_COMPONENTS, n), -1;
     double A[NS_MAP_MAX_COMPONENTS], W[NS_MAP_MAX_COMPONENTS], th[NS_MAP_MAX_COMPONENTS], ph[NS_MAP_MAX_COMPONENTS];
     for (int i = 0; i < n; i++) {
       char ctx[48];
@@ -341,12 +363,12 @@ int nslua_map_from_table(lua_State* L, int t, ns_map* map)
       lua_pop(L, 1);
     }
     lua_pop(L, 1);
-    rc = ns_map_waviness(map, n, A, W, th, ph, &err);
+    rc = ns_map_waviness(map, (int)n, A, W, th, ph, &err);
   } else if (strcmp(kind, "random") == 0) {
     double pv, lmin, lmax, ex, seed, reg[4];
     if (get_num(L, t, "map random", "pv", NAN, &pv) || get_num(L, t, "map random", "lambda_min", NAN, &lmin) ||
         get_num(L, t, "map random", "lambda_max", 0.0, &lmax) ||
-        get_num(L, t, "map random", "exponent", 2.0, &ex) || get_num(L, t, "map random", "seed", 1, &seed))
+        get_num(L, t, "map random", "exponent", 2.0, &ex) || get_whole(L, t, "map random", "seed", 1, 0, MAX_SEED, &seed))
       return -1;
     if (lua_getfield(L, t, "region") != LUA_TTABLE || luaL_len(L, -1) != 4)
       return lua_pop(L, 1), lua_pushliteral(L, "map random: 'region' must be {u0, u1, v0, v1}"), -1;
@@ -380,9 +402,9 @@ int nslua_map_from_table(lua_State* L, int t, ns_map* map)
       double* z = malloc((size_t)(nu > 0 ? nu : 1) * (size_t)(nv > 0 ? nv : 1) * sizeof(double));
       const char* msg = NULL;
       if (!z) msg = "map grid: out of memory";
-      if (!msg && luaL_len(L, -1) != nv) msg = "map grid: z needs one row per v";
+      if (!msg && lua_rawlen(L, -1) != (size_t)nv) msg = "map grid: z needs one row per v";
       for (int j = 0; !msg && j < nv; j++) {
-        lua_geti(L, -1, j + 1);
+        lua_rawgeti(L, -1, j + 1);
         int nr;
         double* row = lua_istable(L, -1) ? get_array(L, -1, "map grid: z row", &nr) : NULL;
         if (!row || nr != nu) {
@@ -500,7 +522,7 @@ static int l_map_pv(lua_State* L)
 
 /* ---- foundation vibration ---- */
 
-static const char* dir_names[NS_VIB_DIRS] = {"x", "y", "z", "rx", "ry", "rz"};
+static const char* const dir_names[NS_VIB_DIRS + 1] = {"x", "y", "z", "rx", "ry", "rz", NULL};
 
 /* Fills *v from a description at index t (SI numbers):
  *   {preset = "VC-C" | ..., scale = {x=1, y=1, z=1, rx=, ry=, rz=}}  or
@@ -521,8 +543,8 @@ int nslua_vibration_from_table(lua_State* L, int t, ns_vibration* v)
   const char* preset = lua_tostring(L, -1);
   lua_pop(L, 1);
   if (preset && ns_vibration_preset(&s, preset, &err)) return lua_pushstring(L, err.msg), -1;
-  if (get_num(L, t, c, "n", s.n_freq, &n) || get_num(L, t, c, "jitter", s.jitter, &s.jitter) ||
-      get_num(L, t, c, "seed", 1, &seed) || get_num(L, t, c, "f_min", s.f_min_hz, &s.f_min_hz) ||
+  if (get_whole(L, t, c, "n", s.n_freq, 0, INT_MAX, &n) || get_num(L, t, c, "jitter", s.jitter, &s.jitter) ||
+      get_whole(L, t, c, "seed", 1, 0, MAX_SEED, &seed) || get_num(L, t, c, "f_min", s.f_min_hz, &s.f_min_hz) ||
       get_num(L, t, c, "f_max", s.f_max_hz, &s.f_max_hz))
     return -1;
   s.n_freq = (int)n;
@@ -611,7 +633,7 @@ static int l_vib_components(lua_State* L)
 static int l_vib_rms(lua_State* L)
 {
   const ns_vibration* v = luaL_checkudata(L, 1, VIB_MT);
-  static const char* qs[] = {"displacement", "velocity", "acceleration", NULL};
+  static const char* const qs[] = {"displacement", "velocity", "acceleration", NULL};
   int j = luaL_checkoption(L, 2, NULL, dir_names);
   int q = luaL_checkoption(L, 3, "displacement", qs);
   lua_pushnumber(L, ns_vibration_rms(v, j, (ns_vib_quantity)q));

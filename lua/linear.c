@@ -19,7 +19,9 @@ static const ns_model* checkmodel(lua_State* L, int i)
   return lm->m;
 }
 
-/* one linearization job: its data, state and linear model, freed by release */
+/* one linearization job: its data, state and linear model, freed by release;
+ * a userdata (JOB_MT), so an error raised anywhere also frees it */
+#define JOB_MT "nanostage.linear_job"
 typedef struct job {
   ns_data* d;
   double* x;
@@ -36,25 +38,27 @@ static void release(job* j)
   memset(j, 0, sizeof *j);
 }
 
-/* the options table at index i: x0 (a state; default the static
- * equilibrium); raises a Lua error (after releasing j) on failure */
-static void prepare(lua_State* L, const ns_model* m, int opt, const char* what, job* j)
+static int job_gc(lua_State* L)
 {
+  release(luaL_checkudata(L, 1, JOB_MT));
+  return 0;
+}
+
+/* the options table at index i: x0 (a state; default the static
+ * equilibrium) -> a job, pushed as a userdata; raises a Lua error on failure */
+static job* prepare(lua_State* L, const ns_model* m, int opt, const char* what)
+{
+  job* j = lua_newuserdatauv(L, sizeof *j, 0);
   memset(j, 0, sizeof *j);
+  luaL_setmetatable(L, JOB_MT);
   j->d = ns_data_create(m);
   j->x = malloc((size_t)m->nstate * sizeof(double));
-  if (!j->d || !j->x) {
-    release(j);
-    luaL_error(L, "%s: out of memory", what);
-  }
+  if (!j->d || !j->x) luaL_error(L, "%s: out of memory", what);
   int given = 0;
   if (lua_istable(L, opt)) {
     lua_getfield(L, opt, "x0");
     if (lua_istable(L, -1)) {
-      if ((int)luaL_len(L, -1) != m->nstate) {
-        release(j);
-        luaL_error(L, "%s: x0 must be a state of %d numbers", what, m->nstate);
-      }
+      if (luaL_len(L, -1) != m->nstate) luaL_error(L, "%s: x0 must be a state of %d numbers", what, m->nstate);
       for (int k = 0; k < m->nstate; k++) {
         lua_rawgeti(L, -1, k + 1);
         j->x[k] = lua_tonumber(L, -1);
@@ -66,19 +70,11 @@ static void prepare(lua_State* L, const ns_model* m, int opt, const char* what, 
   }
   if (!given) {
     ns_eq_report rep;
-    if (ns_equilibrium(m, j->d, j->x, &rep)) {
-      char msg[640];
-      snprintf(msg, sizeof msg, "%s", j->d->err.msg);
-      release(j);
-      luaL_error(L, "%s: the model has no static equilibrium to linearize at: %s", what, msg);
-    }
+    if (ns_equilibrium(m, j->d, j->x, &rep))
+      luaL_error(L, "%s: the model has no static equilibrium to linearize at: %s", what, j->d->err.msg);
   }
-  if (ns_linearize(m, j->d, j->x, NULL, &j->lin)) {
-    char msg[640];
-    snprintf(msg, sizeof msg, "%s", j->d->err.msg);
-    release(j);
-    luaL_error(L, "%s: linearization failed: %s", what, msg);
-  }
+  if (ns_linearize(m, j->d, j->x, NULL, &j->lin)) luaL_error(L, "%s: linearization failed: %s", what, j->d->err.msg);
+  return j;
 }
 
 static void push_matrix(lua_State* L, const double* A, int nr, int nc)
@@ -106,9 +102,8 @@ static void push_dofs(lua_State* L, const ns_model* m)
 static int l_linearize(lua_State* L)
 {
   const ns_model* m = checkmodel(L, 1);
-  job j;
-  prepare(L, m, 2, "linearize", &j);
-  const ns_linear* lin = &j.lin;
+  job* j = prepare(L, m, 2, "linearize");
+  const ns_linear* lin = &j->lin;
   lua_createtable(L, 0, 12);
   lua_pushinteger(L, lin->nq), lua_setfield(L, -2, "nq");
   lua_pushinteger(L, lin->nx), lua_setfield(L, -2, "nx");
@@ -125,7 +120,7 @@ static int l_linearize(lua_State* L)
   lua_createtable(L, lin->nx, 0);
   for (int k = 0; k < lin->nx; k++) lua_pushnumber(L, lin->x0[k]), lua_rawseti(L, -2, k + 1);
   lua_setfield(L, -2, "x0");
-  release(&j);
+  release(j);
   return 1;
 }
 
@@ -162,14 +157,10 @@ static int l_modes(lua_State* L)
     tol = luaL_optnumber(L, -1, 0.0);
     lua_pop(L, 1);
   }
-  job j;
-  prepare(L, m, 2, "modes", &j);
+  job* j = prepare(L, m, 2, "modes");
   ns_error err;
-  if (ns_modes_compute(m, j.d, &j.lin, tol, &j.md, &err)) {
-    release(&j);
-    return luaL_error(L, "modes: %s", err.msg);
-  }
-  const ns_modes* md = &j.md;
+  if (ns_modes_compute(m, j->d, &j->lin, tol, &j->md, &err)) return luaL_error(L, "modes: %s", err.msg);
+  const ns_modes* md = &j->md;
   const int nq = md->nq;
   lua_createtable(L, md->n, 0);
   for (int k = 0; k < md->n; k++) {
@@ -204,7 +195,7 @@ static int l_modes(lua_State* L)
   }
   lua_createtable(L, 0, 6);
   lua_pushinteger(L, md->nrigid), lua_setfield(L, -2, "nrigid");
-  lua_pushnumber(L, j.lin.asymmetry), lua_setfield(L, -2, "asymmetry");
+  lua_pushnumber(L, j->lin.asymmetry), lua_setfield(L, -2, "asymmetry");
   lua_createtable(L, m->nbody, 0);
   for (int i = 0; i < m->nbody; i++) lua_pushstring(L, m->body[i].name), lua_rawseti(L, -2, i + 1);
   lua_setfield(L, -2, "bodies");
@@ -217,17 +208,17 @@ static int l_modes(lua_State* L)
     lua_rawseti(L, -2, k + 1);
   }
   lua_setfield(L, -2, "eigenvalues");
-  lua_createtable(L, j.lin.nx, 0);
-  for (int k = 0; k < j.lin.nx; k++) lua_pushnumber(L, j.lin.x0[k]), lua_rawseti(L, -2, k + 1);
+  lua_createtable(L, j->lin.nx, 0);
+  for (int k = 0; k < j->lin.nx; k++) lua_pushnumber(L, j->lin.x0[k]), lua_rawseti(L, -2, k + 1);
   lua_setfield(L, -2, "x0");
-  release(&j);
+  release(j);
   return 2;
 }
 
 /* model:frf(actuator, freqs_hz[, {x0 = state}]) → {actuator, freqs = {...},
  * outputs = {"e_x", ...}, units = {...}, e_x = {re, im, magnitude, phase}, ...}:
  * the operating point's motion errors (metrology frame, docs/MODEL.md §6) per newton
- * of the actuator's force; phase in degrees. Raises when the equilibrium
+ * of the actuator's force (1 .. 1e6 frequencies); phase in degrees. Raises when the equilibrium
  * fails, the actuator is unknown or the model has no operating point. */
 static int l_frf(lua_State* L)
 {
@@ -248,8 +239,9 @@ static int l_frf(lua_State* L)
     return luaL_argerror(L, 2, lua_pushfstring(L, "no actuator named '%s' (actuators: %s)", name, lua_tostring(L, -1)));
   }
   if (m->op_marker < 0) return luaL_error(L, "frf: the model has no operating point");
-  int nf = (int)luaL_len(L, 3);
-  luaL_argcheck(L, nf >= 1, 3, "expected a non-empty list of frequencies (Hz)");
+  lua_Integer len = luaL_len(L, 3);
+  luaL_argcheck(L, len >= 1 && len <= 1000000, 3, "expected a list of 1 .. 1000000 frequencies (Hz)");
+  int nf = (int)len;
   /* a userdata buffer: collected also when an error unwinds */
   double* f = lua_newuserdatauv(L, (size_t)nf * 13 * sizeof(double), 0);
   for (int i = 0; i < nf; i++) {
@@ -262,14 +254,13 @@ static int l_frf(lua_State* L)
   }
   double* re = f + nf;
   double* im = re + (size_t)nf * 6;
-  job j;
-  prepare(L, m, 4, "frf", &j);
-  double* b = malloc((size_t)j.lin.nq * sizeof(double));
+  job* j = prepare(L, m, 4, "frf");
+  double* b = malloc((size_t)j->lin.nq * sizeof(double));
   ns_error err;
-  int rc = b ? ns_linear_actuator_input(m, j.d, &j.lin, k, b, &err) : NS_ENOMEM;
-  if (!rc) rc = ns_frf(&j.lin, b, j.lin.Y, 6, f, nf, re, im, &err);
+  int rc = b ? ns_linear_actuator_input(m, j->d, &j->lin, k, b, &err) : NS_ENOMEM;
+  if (!rc) rc = ns_frf(&j->lin, b, j->lin.Y, 6, f, nf, re, im, &err);
   free(b);
-  release(&j);
+  release(j);
   if (rc)
     return luaL_error(L, "frf: %s", rc == NS_ENOMEM ? "out of memory" : err.msg);
   lua_createtable(L, 0, 10);
@@ -302,6 +293,8 @@ static int l_frf(lua_State* L)
 
 void nslua_register_linear(lua_State* L)
 {
+  if (luaL_newmetatable(L, JOB_MT)) lua_pushcfunction(L, job_gc), lua_setfield(L, -2, "__gc");
+  lua_pop(L, 1);
   static const luaL_Reg methods[] = {
       {"linearize", l_linearize}, {"modes", l_modes}, {"frf", l_frf}, {NULL, NULL}};
   luaL_getmetatable(L, MODEL_MT);

@@ -1,5 +1,5 @@
 /* The Lua glue's internal interface: each part registers its functions into
- * the nanostage.core table that is on top of the stack. */
+ * the table on top of the stack (a part of nanostage.core, core.c). */
 #ifndef NS_LUA_H
 #define NS_LUA_H
 
@@ -16,6 +16,7 @@ void nslua_register_bench(lua_State* L);  /* bench.c: bench_rhs */
 void nslua_register_metrics(lua_State* L); /* metrics.c: metrics_* (phase metrics on Lua arrays) */
 void nslua_register_proc(lua_State* L);    /* proc.c: proc_* (worker processes, lock files) */
 void nslua_register_plot(lua_State* L);    /* plot.c: plot (PLplot figures) */
+void nslua_register_sandbox(lua_State* L); /* sandbox.c: sandbox_call (a memory-capped call) */
 
 /* Description readers of the generators (fit.c): fill a map or a vibration
  * from the table at index idx (SI); 0, or −1 with a message pushed. */
@@ -32,7 +33,8 @@ typedef struct lmodel {
   struct ns_model* m;
 } lmodel;
 
-void nslua_register_description(lua_State* L); /* description.c: model, load_eval, interferometer_eval */
+void nslua_register_description(lua_State* L); /* description.c: model */
+void nslua_register_laws(lua_State* L);        /* description.c: load_eval, interferometer_eval */
 
 /* Names shared by the description reader and the run objects (description.c). */
 extern const char* const nslua_integrators[];     /* settings.integrator, NULL-terminated */
@@ -51,7 +53,10 @@ void nslua_set_cancel(volatile int* flag);
  * for hosts that embed Lua (the nanostage program, the fuzz targets). */
 void nslua_open_package(lua_State* L, const char* root);
 
-/* luaopen for "nanostage.core" (core.c). */
+/* luaopen for "nanostage.core" (core.c): every function of the parts units,
+ * laws, metrics (pure: no file, no process), yaml, model, fit, fs, proc,
+ * plot, bench, sandbox in one table, and each part's own table in core.parts (the
+ * template sandbox hands out the pure ones). */
 int luaopen_nanostage_core(lua_State* L);
 
 #endif

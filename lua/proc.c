@@ -3,6 +3,7 @@
 #define _DEFAULT_SOURCE /* flock */
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,6 +16,15 @@
 #include "ns_lua.h"
 
 #define LOCK_MT "nanostage.lock"
+
+/* argument arg as a process id: an integer in (0, INT_MAX] (pid_t is an int;
+ * a wider value would wrap, and 0 or a negative pid signals a whole group) */
+static pid_t checkpid(lua_State* L, int arg)
+{
+  lua_Integer pid = luaL_checkinteger(L, arg);
+  luaL_argcheck(L, pid > 0 && pid <= INT_MAX, arg, "pid must be an integer in 1 .. 2147483647");
+  return (pid_t)pid;
+}
 
 /* core.proc_fork() -> pid (0 in the child) | nil, message. Flushes every C
  * stream first, so the child starts with empty buffers. The child has its own
@@ -37,11 +47,11 @@ static int l_proc_fork(lua_State* L)
  * any child. */
 static int l_proc_wait(lua_State* L)
 {
-  lua_Integer want = luaL_optinteger(L, 1, -1);
+  pid_t want = lua_isnoneornil(L, 1) ? -1 : checkpid(L, 1);
   int nohang = lua_toboolean(L, 2);
   int st = 0;
   pid_t pid;
-  do pid = waitpid((pid_t)want, &st, nohang ? WNOHANG : 0);
+  do pid = waitpid(want, &st, nohang ? WNOHANG : 0);
   while (pid < 0 && errno == EINTR);
   if (pid <= 0) {
     luaL_pushfail(L);
@@ -73,10 +83,9 @@ static int l_proc_kill(lua_State* L)
 {
   static const char* const names[] = {"TERM", "KILL", "INT", NULL};
   static const int sigs[] = {SIGTERM, SIGKILL, SIGINT};
-  lua_Integer pid = luaL_checkinteger(L, 1);
+  pid_t pid = checkpid(L, 1);
   int s = luaL_checkoption(L, 2, "TERM", names);
-  luaL_argcheck(L, pid > 0, 1, "pid must be positive");
-  if (kill((pid_t)pid, sigs[s]) != 0) {
+  if (kill(pid, sigs[s]) != 0) {
     luaL_pushfail(L);
     lua_pushfstring(L, "cannot signal process %d: %s", (int)pid, strerror(errno));
     return 2;

@@ -33,22 +33,106 @@ function M.add_path(dir)
   loaded = {}
 end
 
--- the environment a template runs in: the safe standard library and the
--- nanostage modules, nothing that touches files or the process
+-- The sandbox a template runs in (docs/USER_TEMPLATES.md): built from a
+-- whitelist, so a template reaches nothing that touches files, processes or
+-- state shared with the host or other templates.
+--   * the standard library without io, os, debug, package, load, loadfile,
+--     dofile, require, collectgarbage, rawset, coroutine, string.dump and
+--     math.randomseed; string, math, table and utf8 are the template's own
+--     copies;
+--   * getmetatable sees only metatables the template set itself (not the
+--     string metatable, not the host's), setmetatable refuses __gc (no
+--     template code runs after its evaluation) and foreign metatables;
+--   * require gives only the modules of REQUIRE (read-only views) and other
+--     templates (nanostage.templates.<name>, also read-only views);
+--   * the chunk and every function of the template table run under a cap of
+--     MEMORY_CAP bytes of Lua memory (core.sandbox_call).
+M.MEMORY_CAP = 256 * 1024 * 1024
+
+local REQUIRE = {
+  ["nanostage.builder"] = function() return require "nanostage.builder" end,
+  ["nanostage.core.units"] = function() return require("nanostage.core").parts.units end,
+  ["nanostage.core.laws"] = function() return require("nanostage.core").parts.laws end,
+  ["nanostage.core.metrics"] = function() return require("nanostage.core").parts.metrics end,
+}
+
+local function allowed_list()
+  local names = {}
+  for k in pairs(REQUIRE) do names[#names + 1] = k end
+  table.sort(names)
+  return table.concat(names, ", ") .. ", nanostage.templates.<name>"
+end
+
+-- a read-only view of module t (its fields read through, writes refused)
+local function readonly(t, name)
+  return setmetatable({}, {
+    __index = t,
+    __newindex = function(_, k) error(("module '%s' is read-only (field '%s')"):format(name, tostring(k)), 2) end,
+    __pairs = function() return next, t, nil end,
+    __len = function() return #t end,
+    __metatable = false,
+  })
+end
+
+local function copy(lib, drop)
+  local t = {}
+  for k, v in pairs(lib) do if not (drop and drop[k]) then t[k] = v end end
+  return t
+end
+
 local function sandbox()
   local env = {}
   for _, k in ipairs { "assert", "error", "ipairs", "next", "pairs", "pcall", "select", "tonumber",
-                       "tostring", "type", "xpcall", "setmetatable", "getmetatable", "rawget", "rawequal" } do
+                       "tostring", "type", "xpcall", "rawget", "rawequal", "rawlen" } do
     env[k] = _G[k]
   end
-  env.math, env.string, env.table, env.utf8 = math, string, table, utf8
+  env.string = copy(string, { dump = true })
+  env.math = copy(math, { randomseed = true })
+  env.table, env.utf8 = copy(table), copy(utf8)
+  local own = setmetatable({}, { __mode = "k" }) -- the metatables this template set
+  env.getmetatable = function(v)
+    local mt = getmetatable(v)
+    if mt == nil or own[mt] then return mt end
+    error("getmetatable: a template sees only the metatables it set itself", 2)
+  end
+  env.setmetatable = function(t, mt)
+    if type(t) ~= "table" then error("setmetatable: bad argument #1 (table expected)", 2) end
+    local old = getmetatable(t)
+    if old ~= nil and not own[old] then
+      error("setmetatable: a template may replace only the metatables it set itself", 2)
+    end
+    if mt ~= nil then
+      if type(mt) ~= "table" then error("setmetatable: bad argument #2 (nil or table expected)", 2) end
+      if rawget(mt, "__gc") ~= nil then error("setmetatable: templates may not set __gc", 2) end
+      own[mt] = true
+    end
+    return setmetatable(t, mt)
+  end
+  local views = {}
   env.require = function(name)
-    local t = type(name) == "string" and name:match "^nanostage%.templates%.(.+)$"
-    if t then return M.load(t) end
-    if type(name) == "string" and name:match "^nanostage" then return require(name) end
-    error("templates may only require nanostage modules, not '" .. tostring(name) .. "'", 2)
+    if type(name) ~= "string" then
+      error(("require: expected a module name, got %s"):format(type(name)), 2)
+    end
+    if not views[name] then
+      local t = name:match "^nanostage%.templates%.(.+)$"
+      if t then views[name] = readonly(M.load(t), name)
+      elseif REQUIRE[name] then views[name] = readonly(REQUIRE[name](), name)
+      else
+        error(("templates may require only %s, not '%s'"):format(allowed_list(), name:sub(1, 80)), 2)
+      end
+    end
+    return views[name]
   end
   return env
+end
+
+-- a template name is a name, not a path: letters, digits, '_' and '-'
+local function check_name(name)
+  if type(name) ~= "string" then error("template name must be a string", 3) end
+  if not name:match "^[%w_][%w_%-]*$" or #name > 128 then
+    error(("'%s' is not a template name (letters, digits, '_' and '-'; no '/', '\\' or '..': "
+           .. "templates are found only on the template search path)"):format(name:sub(1, 80)), 0)
+  end
 end
 
 -- path of the file defining template `name`: <dir>/<category>/<name>.lua
@@ -98,7 +182,7 @@ end
 -- template.load(name) -> the template table (cached); raises an error naming
 -- the file and line when the template does not load or is malformed
 function M.load(name)
-  if type(name) ~= "string" then error("template name must be a string", 2) end
+  check_name(name)
   if loaded[name] then return loaded[name] end
   local file, dirs = find(name)
   if not file then
@@ -106,9 +190,15 @@ function M.load(name)
   end
   local chunk, err = loadfile(file, "t", sandbox())
   if not chunk then error(err, 0) end
-  local ok, t = pcall(chunk)
+  local core = require "nanostage.core"
+  local ok, t = pcall(core.sandbox_call, M.MEMORY_CAP, file, chunk)
   if not ok then error(tostring(t), 0) end
   check_template(t, file)
+  for k, f in pairs(t) do -- each entry point runs under the cap
+    if type(f) == "function" then
+      t[k] = function(...) return core.sandbox_call(M.MEMORY_CAP, file, f, ...) end
+    end
+  end
   check_schema(t, file)
   t.file = file
   loaded[name] = t

@@ -2,7 +2,7 @@
 -- measured table), squeeze damping and touch-down limit; the schema of the
 -- library kind `bearing`, and the rated operating point and constant
 -- equivalent used by the topology templates (docs/MODEL.md §2.1).
-local core = require "nanostage.core"
+local core = require "nanostage.core.laws"
 
 local T = {
   name = "aerostatic",

@@ -1,6 +1,6 @@
 -- Environment: foundation (floor) vibration applied to the ground as a
 -- spectral sum (docs/MODEL.md §4.3); the library kind `environment`.
-local core = require "nanostage.core"
+local core = require "nanostage.core.units"
 
 local DIRS = { "x", "y", "z", "rx", "ry", "rz" }
 local function dir_fields(kind, doc)

@@ -88,7 +88,7 @@ raises("bad load CSV", function() bearings.read_csv "fixtures/fit/load_bad.csv" 
 
 -- 4. constant-stiffness equivalent (reference: same force and stiffness at
 -- the rated gap, docs/MODEL.md §2.1, to 1e-9 relative)
-local A = dofile "../../templates/bearing/aerostatic.lua"
+local A = template.load "aerostatic"
 for _, name in ipairs { "orifice_40mm_5bar", "orifice_40mm_5bar_measured", "porous_40mm_5bar" } do
   local b = library.load("bearing", name)
   local nl = A.load(b)
@@ -147,7 +147,7 @@ do -- the modified AB_bs_h bearing at 6 um is stiffer than the original at 8 um
 end
 
 -- 7. flatness maps from library specs and CSV files
-local F = dofile "../../templates/generator/flatness.lua"
+local F = template.load "flatness"
 local region = { -0.3, 0.3, -0.225, 0.225 } -- 600 x 450 mm
 local spec = library.load("flatness", "granite_grade_aa")
 local tol = F.grade_tolerance("AA", region)
@@ -177,7 +177,7 @@ contains(select(2, core.map { kind = "waviness", components = { { amplitude = 1e
 
 -- 8. floor vibration from library environments (reference: docs/PARAMETERS.md
 -- VC criteria; the band RMS V·sqrt(ln 80 / b), b = 2^(1/6) − 2^(−1/6))
-local E = dofile "../../templates/generator/environment.lua"
+local E = template.load "environment"
 ok(E.describe(library.load("environment", "quiet")) == nil, "quiet: ground at rest")
 local bw = 2 ^ (1 / 6) - 2 ^ (-1 / 6)
 for name, V in pairs { vc_c_floor = 12.5e-6, vc_e_floor = 3.12e-6 } do

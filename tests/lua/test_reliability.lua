@@ -273,7 +273,7 @@ do
   count "lua: template sandbox"
   check.raises({ "tfx_evil_io.lua:2:", "global 'io'" }, ns.template.load, "tfx_evil_io")
   count "lua: template sandbox"
-  check.raises({ "tfx_evil_require.lua:2:", "templates may only require nanostage modules, not 'os'" },
+  check.raises({ "tfx_evil_require.lua:2:", "templates may require only nanostage.builder", "not 'os'" },
     ns.template.load, "tfx_evil_require")
   count "lua: template sandbox"
   check.raises({ "tfx_evil_load.lua:2:", "global 'load'" }, ns.template.load, "tfx_evil_load")
