@@ -49,8 +49,11 @@ typedef struct bars {
 
 typedef struct panel {
   const char *title, *xlabel, *ylabel;
+  const char* note; /* a line of text in the middle of the panel (e.g. why it has no curve) */
   double xlim[2], ylim[2];
   int has_xlim, has_ylim, legend;
+  int xlog, ylog; /* logarithmic axes: data, limits, shades and marks are taken as log10 */
+  int xticks, yticks; /* 0: the axis has no ticks and no numbers (a panel without data) */
   int ns, nb, nm;
   series* s;
   band* b;
@@ -286,6 +289,7 @@ static void read_panel(lua_State* L, int t, panel* p, int index)
   p->title = text_field(L, t, "title", where);
   p->xlabel = text_field(L, t, "xlabel", where);
   p->ylabel = text_field(L, t, "ylabel", where);
+  p->note = text_field(L, t, "note", where);
   lim_field(L, t, "xlim", p->xlim, &p->has_xlim, where);
   lim_field(L, t, "ylim", p->ylim, &p->has_ylim, where);
   p->legend = legend_code(L, t, where);
@@ -350,6 +354,34 @@ static void read_panel(lua_State* L, int t, panel* p, int index)
     read_bars(L, lua_gettop(L), &p->bar, where);
   }
   lua_pop(L, 1);
+
+  /* logarithmic axes: everything drawn in log10 (non-positive values break a line) */
+  lua_getfield(L, t, "xlog");
+  p->xlog = lua_toboolean(L, -1);
+  lua_getfield(L, t, "ylog");
+  p->ylog = lua_toboolean(L, -1);
+  lua_getfield(L, t, "xticks");
+  p->xticks = lua_isnil(L, -1) || lua_toboolean(L, -1);
+  lua_getfield(L, t, "yticks");
+  p->yticks = lua_isnil(L, -1) || lua_toboolean(L, -1);
+  lua_pop(L, 4);
+  if ((p->xlog || p->ylog) && p->bar.ncat) perr(L, where, "bars cannot have logarithmic axes");
+  if ((p->xlog && p->has_xlim && !(p->xlim[0] > 0)) || (p->ylog && p->has_ylim && !(p->ylim[0] > 0)))
+    perr(L, where, "a logarithmic axis needs positive limits");
+#define LOG10(v) ((v) > 0 ? log10(v) : NAN)
+  for (int k = 0; k < p->ns; k++)
+    for (int i = 0; i < p->s[k].n; i++) {
+      if (p->xlog) p->s[k].x[i] = LOG10(p->s[k].x[i]);
+      if (p->ylog) p->s[k].y[i] = LOG10(p->s[k].y[i]);
+    }
+  for (int k = 0; k < p->nm; k++) {
+    if (p->xlog) p->m[k].x = LOG10(p->m[k].x);
+    if (p->ylog) p->m[k].y = LOG10(p->m[k].y);
+  }
+  for (int k = 0; k < p->nb && p->xlog; k++) p->b[k].x0 = LOG10(p->b[k].x0), p->b[k].x1 = LOG10(p->b[k].x1);
+  if (p->xlog && p->has_xlim) p->xlim[0] = log10(p->xlim[0]), p->xlim[1] = log10(p->xlim[1]);
+  if (p->ylog && p->has_ylim) p->ylim[0] = log10(p->ylim[0]), p->ylim[1] = log10(p->ylim[1]);
+#undef LOG10
 }
 
 /* ---- drawing ----------------------------------------------------------- */
@@ -548,10 +580,11 @@ static void draw_panel(const panel* p, double vx0, double vx1, double vy0, doubl
   rgba grid = {200, 200, 200, 1.0};
   plcol0(slot(grid));
   plwidth(0.5);
-  plbox(p->bar.ncat ? "" : "g", 0, 0, "g", 0, 0);
+  plbox(p->bar.ncat || !p->xticks ? "" : (p->xlog ? "gl" : "g"), 0, 0, !p->yticks ? "" : (p->ylog ? "gl" : "g"), 0, 0);
   plwidth(1.0);
   plcol0(1);
-  plbox(p->bar.ncat ? "bc" : "bcnst", 0, 0, "bcnstv", 0, 0);
+  plbox(p->bar.ncat || !p->xticks ? "bc" : (p->xlog ? "bcnstl" : "bcnst"), 0, 0,
+        !p->yticks ? "bc" : (p->ylog ? "bcnstvl" : "bcnstv"), 0, 0);
 
   if (p->bar.ncat) {
     draw_bars(&p->bar, fmax(yl[0], fmin(0, yl[1])));
@@ -570,6 +603,7 @@ static void draw_panel(const panel* p, double vx0, double vx1, double vy0, doubl
   }
 
   plcol0(1);
+  if (p->note) plptex(0.5 * (xl[0] + xl[1]), 0.5 * (yl[0] + yl[1]), 1, 0, 0.5, p->note);
   if (p->title) plmtex("t", 0.9, 0.5, 0.5, p->title);
   if (p->xlabel) plmtex("b", p->bar.ncat ? 2.6 : 2.9, 0.5, 0.5, p->xlabel);
   if (p->ylabel) plmtex("l", 4.4, 0.5, 0.5, p->ylabel);
@@ -624,8 +658,9 @@ static void render(const figure* f)
 /* core.plot(spec) -> true | nil, message. spec = {file = "x.png" | ".svg" |
  * ".pdf", width = 1600, height = 1000 (pixels), title, font = 0.6 (character
  * scale), rows = 1, cols = 1, legend = "bottom" (panel 1's legend in a row
- * below the grid), panels = {{title, xlabel, ylabel, xlim = {lo,
- * hi}, ylim, legend = "top right" | ... | "none", lines = {{x, y, label,
+ * below the grid), panels = {{title, xlabel, ylabel, note (a line of text in the
+ * panel's middle), xlim = {lo,
+ * hi}, ylim, xlog, ylog (logarithmic axes), xticks, yticks (false: no ticks, no numbers), legend = "top right" | ... | "none", lines = {{x, y, label,
  * color, width, style (1-8), symbol (plpoin code; 0 = line)}}, shade =
  * {{x0, x1, color, label}}, marks = {{x, y, label, color}}, bars =
  * {categories = {...}, series = {{label, values, color}}}}}}. Colours are

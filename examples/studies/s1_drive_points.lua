@@ -5,6 +5,7 @@
 local study = require "nanostage.study"
 local report = require "nanostage.report"
 local plot = require "nanostage.plot"
+local rule = require "nanostage.rule"
 
 local ctx, stage = study.context("S1", "htype_reference")
 local mm = function(v) return ("%g mm"):format(v) end
@@ -77,61 +78,50 @@ local ctot, cdiff = study.closed_trend_section(r, t, tc, "offset", PAPER)
 
 r:section "Findings"
 local function pct(x) return ("%.0f %%"):format(100 * x) end
-local function worst(cases, g, tt)
-  local w, ws = 0, "—"
-  for _, sg in ipairs(tt.signals) do
-    local x = study.spread(cases, sg, g)
-    if x > w then w, ws = x, study.label(sg) end
-  end
-  return w, ws
-end
+local function csv(closed, path) return (closed and "closed_" or "") .. path .. ".csv" end
 local F = {}
 -- F1: Δz_Fx leaves Sca nearly unchanged but changes the working-phase oscillation
 F[1] = function(tt, rr, closed)
-  local sca, sca_s = worst(rr["Δz_Fx"].cases, "Sca", tt)
-  local scw, scw_s = worst(rr["Δz_Fx"].cases, "Scw", tt)
+  local a = study.spread_check("largest change of a slider error's Sca peak over the Δz_Fx sweep", rr["Δz_Fx"].cases,
+    tt.signals, "Sca", "<", 0.10, csv(closed, "drive.x.dz"))
+  local b = study.spread_check("largest change of a slider error's Scw peak over the Δz_Fx sweep", rr["Δz_Fx"].cases,
+    tt.signals, "Scw", ">=", 0.10, csv(closed, "drive.x.dz"))
   local why
   if not closed then
-    local dscw, dscw_s = worst(all.diag.cases, "Scw", tt)
-    local dsca, dsca_s = worst(all.diag.cases, "Sca", tt)
+    local dscw, dscw_s = study.spread_check("", all.diag.cases, tt.signals, "Scw", ">=", 0)
+    local dsca, dsca_s = study.spread_check("", all.diag.cases, tt.signals, "Sca", ">=", 0)
     why = ("The x force's moment pitches the beam, but in the reference instance the AB_bs_h pads sit at the beam's "
       .. "CoM height (beam and slider CoMs both 60 mm above the guide plane, bs_h.dz = 0), so the beam's pitch "
       .. "moves the guide faces only to second order and does not reach the slider. Check: with AB_bs_h raised "
       .. "20 mm (bs_h.dz), Δz_Fx = 0 → 20 mm changes the slider errors by up to %s in Scw (%s) and %s in Sca (%s). "
       .. "The paper's finding depends on that height offset, which its stage has and ours does not.")
-      :format(pct(dscw), dscw_s, pct(dsca), dsca_s)
+      :format(pct(dscw[2]), dscw.at, pct(dsca[2]), dsca.at)
   else
-    local moved = {}
-    for _, sg in ipairs(tt.signals) do
-      if study.spread(rr["Δz_Fx"].cases, sg, "Scw") >= 0.1 then moved[#moved + 1] = study.label(sg) end
-    end
-    why = (#moved > 0 and ("Closed loop Δz_Fx changes %s in Scw, where open loop (clamped) it changed nothing: the "
-      .. "guided directions, not the x, y and θz the servo holds. A likely path (not isolated here: the servo and "
+    why = (rule.holds(b) and ("Closed loop Δz_Fx changes %s in Scw, where open loop (clamped) it changed nothing: "
+      .. "a guided direction, not the x, y and θz the servo holds. A likely path (not isolated here: the servo and "
       .. "the isolators come together): the x force's moment F_x·Δz_Fx, which the clamped base passed to the "
       .. "ground, now tilts the base on its 1.5 Hz isolators, and the slider's pose relative to the base moves in "
       .. "its guided directions. The paper's path, the beam's pitch reaching the slider through AB_bs_h, still does "
-      .. "not appear (AB_bs_h sits at the beam's CoM height)."):format(table.concat(moved, ", "))
+      .. "not appear (AB_bs_h sits at the beam's CoM height)."):format(b.at)
       or "The servo acts on x, y and θz only; the beam's pitch from Δz_Fx still does not reach the slider.")
   end
-  return { claim = "Δz_Fx hardly changes the errors in the scan acceleration phases but changes the beam's "
-      .. "pose oscillation in the working phases, which reaches the slider through AB_bs_h.",
-    verdict = scw < 0.1 and "not reproduced" or (sca < 0.1 and "reproduced" or "partly"),
-    reason = ("Over the Δz_Fx sweep the largest change of any slider error is %s in Sca (%s) and %s in Scw (%s). %s")
-      :format(pct(sca), sca_s, pct(scw), scw_s, why), sca = sca, scw = scw }
+  return { paper = "§3.1.2", quote = "Δz_{Fx} has little inference on the dynamic errors during the accelerating and "
+      .. "decelerating phases in the scanning movements. However, Δz_{Fx} affects the pose oscillation of the beam "
+      .. "during the working phases in the scanning movements, consequently affecting the vibrations of the slider "
+      .. "through AB_bs_h.",
+    claim = "Δz_Fx leaves the slider's Sca errors nearly unchanged and changes its Scw errors.",
+    checks = { a, b }, partly = { b }, reason = why, sca = a[2], scw = b[2] }
 end
 -- F2: Δx_Fy and Δz_Fy act on the stepping errors
 F[2] = function(tt, rr, closed)
-  local parts, strong = {}, 0
-  for _, name in ipairs { "|Δx_Fy|", "|Δz_Fy|" } do
-    for _, s in ipairs { "e_thz", "e_y", "e_thx", "e_z" } do
-      local x = study.spread(rr[name].cases, s, "St")
-      if x >= 0.5 then strong = strong + 1 end
-      parts[#parts + 1] = ("%s→%s St %s"):format(name, study.label(s), pct(x))
-    end
-  end
-  return { claim = "Δx_Fy and Δz_Fy strongly affect the errors during stepping.",
-    verdict = strong >= 4 and "reproduced" or (strong >= 2 and "partly" or "not reproduced"), strong = strong,
-    reason = ("Spread of the stepping-phase |error| peaks: %s. %s"):format(table.concat(parts, "; "), closed
+  local a = study.spread_check("largest change of an error's St peak over the Δx_Fy sweep", rr["|Δx_Fy|"].cases,
+    tt.signals, "St", ">=", 0.50, csv(closed, "drive.y.dx"))
+  local b = study.spread_check("largest change of an error's St peak over the Δz_Fy sweep", rr["|Δz_Fy|"].cases,
+    tt.signals, "St", ">=", 0.50, csv(closed, "drive.y.dz"))
+  return { paper = "§3.1.2", quote = "Δx_{Fy} and Δz_{Fy} have a significant influence on the dynamic errors during "
+      .. "the stepping movement.",
+    claim = "Δx_Fy and Δz_Fy each change some stepping-phase error by half or more.", checks = { a, b },
+    reason = closed
       and ("Closed loop the step's errors no longer start from zero: the loop's tracking error of the step itself "
         .. "(the same in every case) is in every signal, so an offset's moment changes them by a smaller fraction; "
         .. "what stays large is the rotation each offset's moment drives directly: θz from Δx_Fy (the yaw loop has "
@@ -139,57 +129,81 @@ F[2] = function(tt, rr, closed)
       or ("Δx_Fy puts the y force off the slider's CoM in x, a yaw moment F_y·Δx_Fy during the step (θz, then x "
         .. "through the Abbe arm); Δz_Fy gives a pitch moment about x (θx, z). In the reference stage, which is "
         .. "symmetric, y, θx and z errors in the step are numerically zero without the offset, so any offset is a "
-        .. "large relative change.")) }
+        .. "large relative change."), dx = a[2], dz = b[2] }
 end
 -- F3: the Abbe paths of the measurement errors
 F[3] = function(tt, rr, closed)
   local case = rr["|Δx_Fy|"].cases[#rr["|Δx_Fy|"].cases]
   local e = case.extra or {}
-  local claim = "The Rx and Rz motion errors feed the y measurement error; Ry and Rz feed the x measurement error."
+  local quote = "The motion errors in R_x and R_z directions affect the measurement result errors in y direction [...]. "
+    .. "Similarly, the measurement result error in x direction is affected by the motion errors in R_y and R_z directions."
   if not e.mx then
-    return { claim = claim, verdict = "not available", reason = "This build's runs carry no e_mx/e_my (the stage has no interferometers)." }
+    return { paper = "§3.1.2", quote = quote, na = "this build's runs carry no e_mx/e_my (the stage has no interferometers)" }
   end
-  local function terms(fit, regs)
-    local out = {}
-    for i, g in ipairs(regs) do
-      local peak = study.value(case.metrics, g, "AL", "maxabs") or 0
-      out[#out + 1] = peak > 1e-11 and ("%s × %.3g m (r = %.2f)"):format(study.label(g), fit.coef[i], fit.corr[i])
-        or (study.label(g) .. " numerically zero here")
-    end
-    return table.concat(out, ", ")
+  -- the share of each rotation's path: RMS(coefficient × rotation) / RMS(measurement error), over the whole run
+  local function share(fit, i, rot, target)
+    local r_rot = study.value(case.metrics, rot, "AL", "rms") or 0
+    local r_t = study.value(case.metrics, target, "AL", "rms") or 0
+    return r_t > 0 and math.abs(fit.coef[i]) * r_rot / r_t or 0
   end
-  return { claim = claim, verdict = (e.mx.r2 > 0.9 and e.my.r2 > 0.9) and "reproduced" or "partly", r2 = e,
-    reason = ("In the case %s, a least-squares fit of e_my on (e_θx, e_θz) explains %.1f %% of its sum of squares "
-      .. "(%s) and e_mx on (e_θy, e_θz) %.1f %% (%s): the measurement errors are Abbe errors of the rotations "
-      .. "at the beams' offsets from O_t. %s")
-      :format(case.label, 100 * e.my.r2, terms(e.my, { "e_thx", "e_thz" }), 100 * e.mx.r2, terms(e.mx, { "e_thy", "e_thz" }),
-        closed and ("Closed loop the servo drives the *measured* x and y to the reference, so e_mx ≈ −(the motion "
+  local paths, present = { { e.my, 1, "e_thx", "e_my" }, { e.my, 2, "e_thz", "e_my" }, { e.mx, 1, "e_thy", "e_mx" },
+                           { e.mx, 2, "e_thz", "e_mx" } }, 0
+  local listed = {}
+  for _, p in ipairs(paths) do
+    local s = share(p[1], p[2], p[3], p[4])
+    if s >= 0.05 then present = present + 1 end
+    listed[#listed + 1] = ("%s→%s %s"):format(study.label(p[3]), study.label(p[4]), pct(s))
+  end
+  local checks = {
+    { ("share of e_my explained by (e_θx, e_θz), case %s"):format(case.label), e.my.r2, ">=", 0.90, fmt = "pct1" },
+    { ("share of e_mx explained by (e_θy, e_θz), case %s"):format(case.label), e.mx.r2, ">=", 0.90, fmt = "pct1" },
+    { "number of the four paths (Rx→e_my, Rz→e_my, Ry→e_mx, Rz→e_mx) carrying ≥ 5 % of their error's RMS", present,
+      ">=", 4, fmt = "count", at = table.concat(listed, ", ") },
+  }
+  return { paper = "§3.1.2", quote = quote, claim = "Each of the four rotation paths carries part of its measurement error.",
+    checks = checks, r2 = e,
+    reason = ("A least-squares fit without intercept of each measurement error on its two rotations over the whole run; "
+      .. "a path's share is RMS(coefficient × rotation)/RMS(error). %s")
+      :format(closed and ("Closed loop the servo drives the *measured* x and y to the reference, so e_mx ≈ −(the motion "
           .. "error the loop leaves) and the Abbe terms move into e_x and e_y: the measurement error becomes a motion "
-          .. "error (docs/SERVO.md §8), and the fit on the rotations alone explains what remains of e_m.")
-        or ("In our symmetric instance the slider hardly pitches or rolls, so the Rz path dominates; what the "
+          .. "error (docs/SERVO.md §8).")
+        or ("In our symmetric instance the slider hardly pitches or rolls, so the Rz paths dominate; what the "
           .. "rotations leave of e_mx is the rest of the measurement model (the interferometer's own geometry), not a "
           .. "rotation.")) }
 end
--- F4: positioning errors grow with the offsets (ideal-joint force assignment)
+-- F4: positioning errors after the step grow with the offsets (ideal-joint force assignment), x and y each
 F[4] = function(tt, rr, closed)
   local pe = tt.rows[2].cells.e_x.PE.symbol
-  local lo, a, b = study.spread(rr["|Δx_Fy|"].cases, "e_x", "PE", "std")
-  return { claim = "The x and y positioning errors grow with the offsets, because the force assignment assumes ideal joints.",
-    verdict = (pe == "↓") and "reproduced" or (pe:match "[↓]" and "partly" or "not reproduced"), pe = pe,
-    reason = ("e_x in the settle window (PE) as |Δx_Fy| decreases: %s (std from %s to %s over the sweep, spread %s). %s")
-      :format(pe, study.fmt(a, "e_x"), study.fmt(b, "e_x"), pct(lo), closed
+  local ey = study.spread_check("largest change of e_y's PE peak over the three offset sweeps", {}, { "e_y" }, "PE", ">=", 0.10)
+  for _, name in ipairs { "Δz_Fx", "|Δx_Fy|", "|Δz_Fy|" } do
+    local c = study.spread_check("", rr[name].cases, { "e_y" }, "PE", ">=", 0.10)
+    if c[2] > ey[2] then ey[2], ey.at = c[2], name end
+  end
+  local _, ylo, yhi = study.spread(rr[ey.at or "|Δx_Fy|"].cases, "e_y", "PE")
+  local _, lo, hi = study.spread(rr["|Δx_Fy|"].cases, "e_x", "PE", "std")
+  return { paper = "§3.1.2", quote = "the positioning errors of the original model increase constantly in x and y "
+      .. "directions because the driving force assignment module in the system dynamic accuracy model is designed based "
+      .. "on the assumption that the joints in the mechanical system are ideal.",
+    claim = "The settle-window positioning errors in x and in y grow with the drive offsets.",
+    checks = { { "trend of e_x's PE peak as |Δx_Fy| decreases (Table 1 cell)", pe, "==", "↓", fmt = "name" }, ey },
+    pe = pe,
+    reason = ("e_x's PE std goes from %s to %s over the |Δx_Fy| sweep; e_y's PE peak goes from %s to %s over the %s "
+      .. "sweep (changes of e_y below 0.01 nm count as none). %s")
+      :format(study.fmt(lo, "e_x"), study.fmt(hi, "e_x"), study.fmt(ylo, "e_y"), study.fmt(yhi, "e_y"), ey.at or "|Δx_Fy|",
+        closed
         and ("Closed loop the feedback corrects the slow part of what the ideal-joint feed-forward gets wrong (the x "
           .. "integrator removes the static part), and the settle-window std no longer starts from a few nm: the loop "
-          .. "and the isolated base add their own. The acting point still matters: the off-CoM y force's yaw moment "
-          .. "rings the slider's yaw and the beam's modes, which the 50 Hz yaw loop cannot follow, and the x loop "
-          .. "then follows the yawed interferometer reading.")
+          .. "and the isolated base add their own. The off-CoM y force's yaw moment rings the slider's yaw and the "
+          .. "beam's modes, which the 50 Hz yaw loop cannot follow, and the x loop then follows the yawed reading.")
         or ("The feed-forward F = m·a pushes every body as if rigidly joined; an off-CoM acting point adds a moment "
-          .. "that excites the slider's yaw and the beam's flexure-yaw mode, which ring on in the settle window.")) }
+          .. "that excites the slider's yaw and the beam's flexure-yaw mode, which ring on in the settle window (x). "
+          .. "In y only the y force's height Δz_Fy leaves an error after the step; Δx_Fy and Δz_Fx leave y at "
+          .. "round-off in the symmetric reference stage.")) }
 end
 local open_f, closed_f = {}, {}
 for i, f in ipairs(F) do
   open_f[i] = f(t, res, false)
-  r:finding(open_f[i])
+  open_f[i].result = r:finding(open_f[i])
 end
 r:para("Table 1 overall: %d of the paper's %d arrows have the same direction here, %d the opposite, %d show no "
   .. "substantial effect in our model; %d arrows appear only here.", tot.agree, tot.paper, tot.opposite, tot.missed, tot.extra)
@@ -200,19 +214,19 @@ r:para("Each of the paper's findings judged by the same rule on the closed-loop 
   ctot.opposite, ctot.missed, cdiff.same, cdiff.changed)
 for i, f in ipairs(F) do
   closed_f[i] = f(tc, resc, true)
-  local o = open_f[i]
-  local cmp = ""
-  if i == 1 then
-    cmp = (" Open loop: %s in Sca, %s in Scw."):format(pct(o.sca), pct(o.scw))
-  elseif i == 2 then
-    cmp = (" Open loop %d of 8 of these spreads were ≥ 50 %%, closed loop %d."):format(o.strong, closed_f[i].strong)
-  elseif i == 3 and o.r2 and closed_f[i].r2 then
-    cmp = (" Open loop the same fits explained %.1f %% (e_my) and %.1f %% (e_mx)."):format(100 * o.r2.my.r2, 100 * o.r2.mx.r2)
-  elseif i == 4 then
-    cmp = (" Open loop the PE trend of e_x was %s."):format(o.pe)
-  end
-  r:closed_finding { claim = closed_f[i].claim, verdict = closed_f[i].verdict, open = o.verdict,
-    reason = closed_f[i].reason .. cmp }
+end
+local CMP = {
+  function(o) return ("Open loop: %s in Sca, %s in Scw."):format(pct(o.sca), pct(o.scw)) end,
+  function(o) return ("Open loop the largest St changes were %s (Δx_Fy) and %s (Δz_Fy)."):format(pct(o.dx), pct(o.dz)) end,
+  function(o)
+    return o.r2 and ("Open loop the same fits explained %.1f %% (e_my) and %.1f %% (e_mx)."):format(100 * o.r2.my.r2,
+      100 * o.r2.mx.r2) or ""
+  end,
+  function(o) return ("Open loop the PE trend of e_x was %s."):format(o.pe) end,
+}
+for i, f in ipairs(closed_f) do
+  f.open, f.reason = open_f[i].result, f.reason .. " " .. CMP[i](open_f[i])
+  r:closed_finding(f)
 end
 
 r:section "Figures"
@@ -223,6 +237,9 @@ study.figure(ctx, r, plot.time_history, cases, "fig8_dz_fx.png", { title = "S1: 
 cases = study.pick(res["|Δx_Fy|"].cases, positive "drive.y.dx")
 study.figure(ctx, r, plot.time_history, cases, "fig8_dx_fy.png", { title = "S1: error time histories, Δx_Fy" },
   "Error time histories for Δx_Fy ≥ 0.")
+study.figure(ctx, r, plot.time_history, cases, "fig8_dx_fy_settle.png",
+  { title = "S1: the settle window after the step, Δx_Fy", xlim = study.settle_xlim(cases[1]) },
+  "Zoom on the 0.5 s settle window: the positioning errors at their own scale.")
 study.figure(ctx, r, plot.bars, cases, "bars_dx_fy.png", { title = "S1: phase maxima across Δx_Fy" },
   "Largest |error| per phase across Δx_Fy (PE0: the settle window with the static value removed).")
 

@@ -118,7 +118,13 @@ local b1 = study.batch(ctx, stage, g1, { csv = "groups.csv" })
 local b2 = study.batch(ctx, stage, {
   { name = "C", variants = variants, csv = "models.csv" },
   { name = "cC", variants = cvariants, set = study.CLOSED, cost = 1.7, suffix = ", closed loop", csv = "closed_models.csv" },
-}, { series = true, csv = "all_models.csv", tolerate = true })
+}, { series = true, csv = "all_models.csv", tolerate = true, tag = "decay, samples",
+  -- the decay rates of every case; plain samples of the pair the difference figure subtracts
+  extract = function(run, _, case)
+    local sg = study.signals(run)
+    return { decay = study.decay(run, sg),
+             samples = (case.label == "nonlinear" or case.label == "constant") and study.samples(run, sg, 4) or nil }
+  end })
 local function tables(pre)
   local tA_, rA = study.trend_of(b1, pre .. "A ", A_ROWS)
   local tB_, rB = study.trend_of(b1, pre .. "B ", B_ROWS, { groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" } })
@@ -183,7 +189,7 @@ r:table({ "phase", "signal", "nonlinear max|e|", "constant max|e|", "difference"
 
 r:section "Findings"
 -- closed loop: what the servo and the isolated base change, finding by finding (the numbers come with the finding)
-local function same(f, o, yes, no) return f.verdict == o.verdict and yes or no end
+local function same(f, o, yes, no) return f.result == o.result and yes or no end
 local CL_WHY = {
   function(f, o) return same(f, o, "The servo does not remove these paths: the x and y commands are still reacted on the "
     .. "beam and through the flexure's lever arm, and the isolated base adds its own rocking under the reactions, so "
@@ -194,7 +200,7 @@ local CL_WHY = {
   function(f, o) return same(f, o, "The slider's x inertia force during the scan acceleration still acts on the "
     .. "off-centre AB_bs_h group; the servo acts at the drive points and cannot cancel the moment at the pads.",
     "The servo's own forces change the moment the pads see in the scan acceleration.") end,
-  function(f, o) return f.verdict ~= "not reproduced" and "Closed loop the y loop gives y a compliant path." or "Closed loop y is no longer numerically zero (the y loop follows the interferometer, which "
+  function(f, o) return f.result ~= "not reproduced" and "Closed loop the y loop gives y a compliant path." or "Closed loop y is no longer numerically zero (the y loop follows the interferometer, which "
     .. "the yaw and the isolated base's motion disturb), but that error is the same with and without the offset, so "
     .. "it does not trend with |Δy_bsh|: the verdict " .. same(f, o, "stays.", "changes.") end,
   function(f, o) return same(f, o, "The beam's bearings still reach O_t only through AB_bs_h.",
@@ -206,9 +212,9 @@ local CL_WHY = {
     .. "the peaks, not which model gives the smaller one.", "The loop changes which model has the smaller peaks.") end,
   function(f, o) return same(f, o, "The working-phase vibrations are the pads' modes, which the servo does not damp "
     .. "(it controls x, y, θz at 50–150 Hz, below the 240 Hz and higher pad modes).", "The loop damps the difference.") end,
-  function(f, o) return f.verdict == "not available" and "" or same(f, o, "As open loop, one kind of error (the AB_bs_h clearance) widens the gap and the "
+  function(f, o) return f.result == "not available" and "" or same(f, o, "As open loop, one kind of error (the AB_bs_h clearance) widens the gap and the "
     .. "other (preloads of AB_bb_v, AB_bs_v) does not.", "The loop changes which error separates the models.") end,
-  function(f, o) return f.verdict == "not available" and "" or not f.reason:find("not every variant", 1, true) and same(f, o, "", "The loop changes the ranking.")
+  function(f, o) return f.result == "not available" and "" or not f.reason:find("not isolated here", 1, true) and same(f, o, "", "The loop changes the ranking.")
     or "Open loop the comparison ran; closed loop the pad rated at its stiffness peak does not survive "
     .. "the run, so the trio cannot be compared, which answers the design question: that pad is the worst choice here." end,
 }
@@ -230,6 +236,7 @@ local function arrows(t, name)
   end
   return 0, {}
 end
+local function cells(t) return #t.signals * #t.groups end
 do
   local parts, quiet = {}, 0
   for _, n in ipairs { "|Δx_bbv|", "|Δy_bbv|", "|Δx_bbh|", "|Δz_bbh|", "|Δx_bsh|" } do
@@ -247,45 +254,49 @@ do
     why[#why + 1] = "Δx_bbh moves the carrier, and with it the flexure, off the beam's CoM in x, so the flexure's "
       .. "y reaction during the beam's yaw ringing acts with a lever arm; the beam-carrier yaw mode then couples to x"
   end
-  r:finding { claim = "Δx_bbv, Δy_bbv, Δx_bbh, Δz_bbh and Δx_bsh have no substantial effect.",
-    verdict = quiet == 5 and "reproduced" or (quiet >= 3 and "partly" or "not reproduced"),
-    reason = ("Substantial trend cells per offset: %s. %s"):format(table.concat(parts, ", "),
-      #why > 0 and ("Where our model disagrees: " .. table.concat(why, "; ") .. ". The paper's stage evidently "
+  r:finding { paper = "§3.2.2", quote = "Δx_{bbv}, Δy_{bbv}, Δx_{bbh}, Δz_{bbh}, and Δx_{bsh} do not have a substantial "
+      .. "effect on system dynamic errors.",
+    checks = { { "offsets of the five whose Table 2 row has no substantial cell", quiet, ">=", 5, fmt = "count",
+      at = "substantial cells: " .. table.concat(parts, ", ") } },
+    partly = { { "offsets of the five whose Table 2 row has no substantial cell", quiet, ">=", 3, fmt = "count" } },
+    reason = #why > 0 and ("Where our model disagrees: " .. table.concat(why, "; ") .. ". The paper's stage evidently "
         .. "does not have these paths (its motor reaction and flexure arrangement are not printed).")
-        or "The beam's groups reach O_t only through AB_bs_h.") }
+        or "The beam's groups reach O_t only through AB_bs_h." }
 end
 do
   local nx, gx = arrows(tA, "|Δx_bsv|")
   local ny, gy = arrows(tA, "|Δy_bsv|")
   local sb = (gx.SB or 0) + (gy.SB or 0)
   local c0 = study.case_at(resA["|Δx_bsv|"], "bs_v.dx", 0.01)
-  r:finding { claim = "Δx_bsv and Δy_bsv mainly change the static-balance errors and the static measurement errors.",
-    verdict = sb >= 2 and ((sb >= (nx + ny) / 3) and "reproduced" or "partly") or "not reproduced",
-    reason = ("SB cells: %d of %d substantial cells of the two rows. With Δx_bsv = 10 mm the slider's weight sits off "
-      .. "the vacuum-preloaded pad group's centre and tilts it at rest: SB of e_θy %s, e_x %s (the tilt times the "
-      .. "70 mm height of O_t).")
-      :format(sb, nx + ny, c0 and study.fmt(c0.metrics.e_thy.SB.mean, "e_thy") or "—",
-        c0 and study.fmt(c0.metrics.e_x.SB.mean, "e_x") or "—") }
+  r:finding { paper = "§3.2.2", quote = "Δx_{bsv} and Δy_{bsv} mainly affect static balance errors and static "
+      .. "measurement result errors",
+    checks = { { "SB cells with a substantial change in the Δx_bsv and Δy_bsv rows", sb, ">=", 2, fmt = "count" },
+      { "share of SB among the two rows' substantial cells", nx + ny > 0 and sb / (nx + ny) or 0, ">=", 1 / 3,
+        fmt = "pct", at = ("%d of %d"):format(sb, nx + ny) } },
+    partly = { { "SB cells with a substantial change in the Δx_bsv and Δy_bsv rows", sb, ">=", 2, fmt = "count" } },
+    reason = ("With Δx_bsv = 10 mm the slider's weight sits off the vacuum-preloaded pad group's centre and tilts it "
+      .. "at rest: SB of e_θy %s, e_x %s (the tilt times the 70 mm height of O_t).")
+      :format(c0 and study.fmt(c0.metrics.e_thy.SB.mean, "e_thy") or "—", c0 and study.fmt(c0.metrics.e_x.SB.mean, "e_x") or "—") }
 end
 do
   local _, gy = arrows(tA, "|Δy_bsh|")
   local _, gz = arrows(tA, "|Δz_bsh|")
-  local sca = (gy.Sca or 0) + (gz.Sca or 0)
-  r:finding { claim = "Δy_bsh and Δz_bsh change the errors in the scan acceleration phases.",
-    verdict = sca >= 2 and "reproduced" or (sca == 1 and "partly" or "not reproduced"),
-    reason = ("Sca cells with a substantial change: Δy_bsh %d, Δz_bsh %d. The x inertia force of the slider acts at its "
-      .. "CoM and is reacted by the AB_bs_h pads: a group centre off the CoM in y or z turns it into a yaw or pitch "
-      .. "moment during every scan acceleration."):format(gy.Sca or 0, gz.Sca or 0) }
+  r:finding { paper = "§3.2.2", quote = "Δy_{bsh} and Δz_{bsh} affect dynamic errors in the acceleration and "
+      .. "deceleration phases of scanning movements.",
+    checks = { { "Sca cells with a substantial change in the Δy_bsh row", gy.Sca or 0, ">=", 1, fmt = "count" },
+      { "Sca cells with a substantial change in the Δz_bsh row", gz.Sca or 0, ">=", 1, fmt = "count" } },
+    reason = "The x inertia force of the slider acts at its CoM and is reacted by the AB_bs_h pads: a group centre off "
+      .. "the CoM in y or z turns it into a yaw or pitch moment during every scan acceleration." }
   local pe = nil
   for _, row in ipairs(tA.rows) do if row.name == "|Δy_bsh|" then pe = row.cells.e_y.PE end end
   local ey = 0
   for _, c in ipairs(resA["|Δy_bsh|"].cases) do ey = math.max(ey, c.metrics.e_y.AL.maxabs) end
-  r:finding { claim = "Δy_bsh ≠ 0 is a main cause of the growing y positioning error.",
-    verdict = (pe and pe.symbol == "↓") and "reproduced" or "not reproduced",
-    reason = ("e_y in the settle window as |Δy_bsh| decreases: %s; the largest |e_y| anywhere in the sweep is %s. %s")
-      :format(pe and pe.symbol or "—", study.fmt(ey, "e_y"), ey < 1e-11
+  r:finding { paper = "§3.2.2", quote = "Δy_{bsh} ≠ 0 is one of the main reasons for the increasing positioning error "
+      .. "in y direction.",
+    checks = { { "trend of e_y's PE peak as |Δy_bsh| decreases (Table 2 cell)", pe and pe.symbol or "—", "==", "↓", fmt = "name" } },
+    reason = ("The largest |e_y| anywhere in the sweep is %s. %s"):format(study.fmt(ey, "e_y"), ey < 1e-11
         and "In our instance nothing moves the slider along y relative to its ideal position: the y motor pushes "
-          .. "the slider through its CoM and the y errors stay numerically zero whatever the AB_bs_h centre; the "
+          .. "the slider through its CoM and the y errors stay at round-off whatever the AB_bs_h centre; the "
           .. "paper's y positioning error needs a compliant y path (e.g. a y-motor stiffness or an off-axis y "
           .. "reaction) that the reference stage does not have."
         or "The off-centre AB_bs_h group turns the slider's yaw into a y motion at O_t.") }
@@ -293,13 +304,12 @@ end
 do
   local nv = arrows(tB, "K_bbv")
   local nh = arrows(tB, "K_bbh")
-  local _, gs = arrows(tB, "K_bsv")
-  local _, gh = arrows(tB, "K_bsh")
-  r:finding { claim = "K_bbv and K_bbh have minimal influence.",
-    verdict = (nv + nh <= 0.1 * 2 * #tB.signals * #tB.groups) and "reproduced" or "not reproduced",
-    reason = ("Substantial cells: K_bbv %d, K_bbh %d (of %d each). The beam's bearings set the beam's modes, which "
-      .. "reach the slider only through the AB_bs_h pads (fewer than 10 %% of the cells change)."):format(nv, nh,
-        #tB.signals * #tB.groups) }
+  r:finding { paper = "§3.2.2", quote = "K_{bbv} and K_{bbh} have minimal influence on dynamic accuracy.",
+    checks = { { "share of the K_bbv row's cells with a substantial change", nv / cells(tB), "<", 0.10, fmt = "pct",
+        at = ("%d of %d"):format(nv, cells(tB)) },
+      { "share of the K_bbh row's cells with a substantial change", nh / cells(tB), "<", 0.10, fmt = "pct",
+        at = ("%d of %d"):format(nh, cells(tB)) } },
+    reason = "The beam's bearings set the beam's modes, which reach the slider only through the AB_bs_h pads." }
   local down = { K_bsv = 0, K_bsh = 0 }
   for _, name in ipairs { "K_bsv", "K_bsh" } do
     for _, row in ipairs(tB.rows) do
@@ -314,17 +324,22 @@ do
   end
   local ez = 0
   for _, c in ipairs(resB.K_bsv.cases) do ez = math.max(ez, c.metrics.e_z.AL.maxabs, c.metrics.e_thx.AL.maxabs, c.metrics.e_thy.AL.maxabs) end
-  r:finding { claim = "Raising K_bsv and K_bsh lowers the errors in stepping and in the scan acceleration phases and the vibrations in the working phases.",
-    verdict = (down.K_bsv >= 2 and down.K_bsh >= 2) and "reproduced" or ((down.K_bsv + down.K_bsh >= 2) and "partly" or "not reproduced"),
-    reason = ("Sca/Scw/St cells falling as the stiffness rises: K_bsv %d, K_bsh %d. K_bsh stiffens the slider's yaw "
-      .. "and x support on the beam, so the same inertia forces give smaller deflections. %s")
-      :format(down.K_bsv, down.K_bsh, down.K_bsv < 2 and ("AB_bs_v carries the slider in z, θx and θy, which "
+  r:finding { paper = "§3.2.2", quote = "Increasing K_{bsv} and K_{bsh} reduces not only the errors in the stepping "
+      .. "motion and the acceleration and deceleration phases of the scanning motions, but also the vibrations during "
+      .. "the working phases in the scanning motions",
+    checks = { { "Sca/Scw/St cells of the K_bsv row falling as the stiffness rises", down.K_bsv, ">=", 2, fmt = "count" },
+      { "Sca/Scw/St cells of the K_bsh row falling as the stiffness rises", down.K_bsh, ">=", 2, fmt = "count" } },
+    partly = { { "such cells of both rows together", down.K_bsv + down.K_bsh, ">=", 2, fmt = "count" } },
+    reason = ("K_bsh stiffens the slider's yaw and x support on the beam, so the same inertia forces give smaller "
+      .. "deflections. %s"):format(down.K_bsv < 2 and ("AB_bs_v carries the slider in z, θx and θy, which "
         .. "the symmetric reference stage does not excite (largest |e_z|, |e_θx|, |e_θy| in the K_bsv sweep: "
         .. study.fmt(ez, "e_z") .. "); in the paper's stage, with its offsets, they are excited. With the "
         .. "offsets of S5 this changes (see S5).") or "") }
 end
 do
-  -- nonlinear vs constant
+  -- nonlinear vs constant: a peak counts as smaller (larger) when it differs by more than 1 % and 0.5 nm/nrad
+  -- (ten times what a kernel fix of < 0.05 nm could move)
+  local function differs(a, b) return math.abs(a - b) > math.max(0.01 * math.max(a, b), 5e-10) end
   local smaller, larger, n1, n2 = 0, 0, 0, 0
   local diffs, vdiffs = {}, {}
   for _, s in ipairs(sig) do
@@ -332,14 +347,14 @@ do
       local a, b = study.value(C.nonlinear.metrics, s, g, "maxabs"), study.value(C.constant.metrics, s, g, "maxabs")
       if a and b and math.max(a, b) > 1e-11 then
         n1 = n1 + 1
-        if a < b then smaller = smaller + 1 end
+        if a < b and differs(a, b) then smaller = smaller + 1 end
         diffs[#diffs + 1] = math.abs(a - b)
       end
     end
     local a, b = study.value(C.nonlinear.metrics, s, "Scw", "std"), study.value(C.constant.metrics, s, "Scw", "std")
     if a and b and math.max(a, b) > 1e-11 then
       n2 = n2 + 1
-      if a > b then larger = larger + 1 end
+      if a > b and differs(a, b) then larger = larger + 1 end
       vdiffs[#vdiffs + 1] = math.abs(a - b)
     end
   end
@@ -347,73 +362,106 @@ do
     table.sort(v)
     return #v > 0 and ("%.3g–%.3g nm or nrad"):format(v[1] * 1e9, v[#v] * 1e9) or "—"
   end
-  r:finding { claim = "In stepping and scan acceleration the nonlinear model's maximum errors are slightly smaller (paper: by 5–200 nm or nrad).",
-    verdict = (smaller > n1 / 2) and "reproduced" or (smaller > 0 and "partly" or "not reproduced"),
-    reason = ("Nonlinear smaller in %d of %d Sca/St peaks; differences %s. At the rated gap the two models have the "
-      .. "same force and stiffness; they part only as the gap moves, where the Richards curve stiffens on one side "
-      .. "and softens on the other.%s"):format(smaller, n1, range(diffs),
-        smaller <= n1 / 2 and " In our instance the pads run near their stiffness peak (7–9 µm), where the curve is "
-          .. "flattest, so the nonlinear model is softer on both sides and its peaks are not smaller." or "") }
-  r:finding { claim = "In the working phases the nonlinear model's vibrations are larger (paper: 3–110 nm or nrad) and decay more slowly.",
-    verdict = (larger > n2 / 2) and "reproduced" or (larger > 0 and "partly" or "not reproduced"),
-    reason = ("Nonlinear Scw std larger in %d of %d signals; differences %s."):format(larger, n2, range(vdiffs)) }
+  r:finding { paper = "§3.2.2", quote = "During the stepping motion and acceleration and deceleration phases of scanning "
+      .. "motions, the maximum errors corresponding to the nonlinear stiffness model are slightly smaller than the ones "
+      .. "corresponding to the constant stiffness model, and the difference is about 5–200 nm/rad.",
+    checks = { { "share of the Sca/St peaks where the nonlinear model's is smaller (by > 1 % and > 0.5 nm)",
+      n1 > 0 and smaller / n1 or 0, ">", 0.5, fmt = "pct", at = ("%d of %d"):format(smaller, n1) } },
+    partly = { { "such peaks", smaller, ">=", 1, fmt = "count" } },
+    reason = ("Differences of the peaks %s. At the rated gap the two models have the same force and stiffness; they "
+      .. "part only as the gap moves, where the Richards curve stiffens on one side and softens on the other.%s")
+      :format(range(diffs), smaller <= n1 / 2 and " In our instance the pads run near their stiffness peak (7–9 µm), "
+        .. "where the curve is flattest, so the nonlinear model is softer on both sides and its peaks are not smaller." or "") }
+  -- decay of the working-phase vibration: the envelope decay rates of both models, signal by signal
+  local ratios, listed = {}, {}
+  local dn, dc = C.nonlinear.extra and C.nonlinear.extra.decay, C.constant.extra and C.constant.extra.decay
+  for _, s in ipairs(sig) do
+    local a, b = dn and dn[s], dc and dc[s]
+    -- only vibrations that decay visibly under the constant model: the envelope falls by a third over 0.4 s
+    if a and b and b > 1.0 then
+      ratios[#ratios + 1] = a / b
+      listed[#listed + 1] = ("%s %.3g/%.3g"):format(study.label(s), a, b)
+    end
+  end
+  table.sort(ratios)
+  local median = #ratios > 0 and (#ratios % 2 == 1 and ratios[(#ratios + 1) // 2]
+    or 0.5 * (ratios[#ratios // 2] + ratios[#ratios // 2 + 1])) or nil
+  r:finding { paper = "§3.2.2", quote = "During the working phases of scanning movements, the vibrations corresponding to "
+      .. "the nonlinear stiffness model are larger than the ones corresponding to the constant stiffness model [...] the "
+      .. "bearing stiffness fluctuates constantly, thereby slowing the vibration attenuation.",
+    checks = { { "share of the signals whose Scw std is larger with the nonlinear model (by > 1 % and > 0.5 nm)",
+        n2 > 0 and larger / n2 or 0, ">", 0.5, fmt = "pct", at = ("%d of %d"):format(larger, n2) },
+      { "median over the signals of the nonlinear/constant envelope decay rate in Scw", median, "<", 0.9, fmt = "num",
+        at = #listed > 0 and ("σ nonlinear/constant in 1/s: " .. table.concat(listed, ", ")) or "no signal decays visibly" } },
+    reason = ("Differences of the Scw std %s. The decay rate σ is the slope of log(peak) over 8 windows of each working "
+      .. "phase (the vibration less its trend line; study.decay); signals whose constant-model vibration does not decay "
+      .. "(σ ≤ 1/s) are left out."):format(range(vdiffs)) }
   -- errors make the models differ more
   local function gap(a, b) return (study.largest_difference(a, b, sig, { "Sca", "Scw", "St", "PE", "SB" })) end
+  local Q1 = "If errors exist in preloading forces or initial film thicknesses, then the operating stiffness of aerostatic "
+    .. "bearing groups will exhibit a large deviation from the rated value [...] the difference between the error "
+    .. "results corresponding to the constant and nonlinear stiffness models will become more obvious than before"
+  local Q2 = "even if the rated operating stiffness is the same, the system dynamic errors caused by different nonlinear "
+    .. "stiffness characteristics may differ. The error results of Model 1 are close to the results of the constant model."
+  local CLAIM2 = "The three pads of equal rated stiffness give different errors, and A (rated at its stiffness peak, "
+    .. "the paper's Model 1) is the closest to the constant model."
   if not C["nonlinear, preload errors"] then
-    local msg = "Quick mode: this comparison runs closed loop in the full study only."
-    r:finding { claim = "With preload-force errors and with initial film-thickness errors of AB_bs_h the two models differ more.",
-      verdict = "not available", reason = msg }
-    r:finding { claim = "Three nonlinear models of equal rated stiffness give different errors; the one rated near its maximum stiffness is closest to the constant model.",
-      verdict = "not available", reason = msg }
+    local msg = "quick mode runs these comparisons in the full study only"
+    r:finding { paper = "§3.2.2", quote = Q1, na = msg }
+    r:finding { paper = "§3.2.2", quote = Q2, claim = CLAIM2, na = msg }
     return out
   end
   local d0 = gap(C.nonlinear, C.constant)
   local dp = gap(C["nonlinear, preload errors"], C["constant, preload errors"])
   local dg = gap(C["nonlinear, AB_bs_h film error"], C["constant, AB_bs_h film error"])
-  r:finding { claim = "With preload-force errors and with initial film-thickness errors of AB_bs_h the two models differ more.",
-    verdict = (dp > 1.1 * d0 and dg > 1.1 * d0) and "reproduced" or ((dp > 1.1 * d0 or dg > 1.1 * d0) and "partly" or "not reproduced"),
-    reason = ("Largest |nonlinear − constant| of any phase metric: %.3g nm/nrad without errors, %.3g with +15 N "
-      .. "preload errors, %.3g with a +2 µm AB_bs_h clearance error. An error moves the pads away from the gap where "
-      .. "the constant equivalent was taken, so the constant model keeps the rated stiffness while the nonlinear "
-      .. "one follows its curve (a change below 10 %% counts as none: the AB_bb_v/AB_bs_v preloads hardly matter "
-    .. "here, as in b)."):format(d0 * 1e9, dp * 1e9, dg * 1e9) }
+  r:finding { paper = "§3.2.2", quote = Q1,
+    checks = { { "largest |nonlinear − constant| with +15 N preload errors / without errors", d0 > 0 and dp / d0 or 0,
+        ">=", 1.1, fmt = "ratio", at = ("%.3g against %.3g nm/nrad"):format(dp * 1e9, d0 * 1e9) },
+      { "the same with a +2 µm AB_bs_h clearance error / without errors", d0 > 0 and dg / d0 or 0, ">=", 1.1,
+        fmt = "ratio", at = ("%.3g against %.3g nm/nrad"):format(dg * 1e9, d0 * 1e9) } },
+    reason = "An error moves the pads away from the gap where the constant equivalent was taken, so the constant model "
+      .. "keeps the rated stiffness while the nonlinear one follows its curve; the AB_bb_v/AB_bs_v preloads hardly "
+      .. "matter here, as in b)." }
   -- the trio
   local missing = {}
   for _, f in ipairs(closed and b2.cC.failed or {}) do missing[#missing + 1] = ("%s: %s"):format(f.label, f.message) end
   if #missing > 0 then
-    r:finding { claim = "Three nonlinear models of equal rated stiffness give different errors; the one rated near its maximum stiffness is closest to the constant model.",
-      verdict = "not reproduced",
-      reason = ("Closed loop not every variant survives the run: %s. A likely reason (not isolated here): the pad rated at its stiffness peak has the "
-        .. "smallest reserve against a gap change in an opposed pair (the pair softens either way), and on the "
-        .. "isolated base with the servo's forces the AB_bs_h gap closes."):format(table.concat(missing, "; ")) }
+    r:finding { paper = "§3.2.2", quote = Q2, claim = CLAIM2,
+      checks = { { "pads of the trio whose run reaches the end", 3 - #missing, ">=", 3, fmt = "count",
+        at = table.concat(missing, "; ") } },
+      reason = "A likely reason (not isolated here): the pad rated at its stiffness peak has the smallest reserve "
+        .. "against a gap change in an opposed pair (the pair softens either way), and on the isolated base with the "
+        .. "servo's forces the AB_bs_h gap closes." }
     return out
   end
   if not (C[TRIO[2][1]] and C[TRIO[3][1]] and C[TRIO[1][1] .. ", constant"]) then
-    r:finding { claim = "Three nonlinear models of equal rated stiffness give different errors; the one rated near its maximum stiffness is closest to the constant model.",
-      verdict = "not available", reason = "Closed loop only pad A runs (B, C are left out for time)." }
+    r:finding { paper = "§3.2.2", quote = Q2, claim = CLAIM2, na = "closed loop only pad A runs (B and C are left out for time)" }
     return out
   end
-  local parts, best, bestd = {}, nil, math.huge
+  local parts, best, bestd, worst, worstd = {}, nil, math.huge, nil, -1
   for _, tr in ipairs(TRIO) do
     local d = gap(C[tr[1]], C[TRIO[1][1] .. ", constant"])
-    parts[#parts + 1] = ("%s %.3g"):format(tr[1], d * 1e9)
+    parts[#parts + 1] = ("%s %.3g"):format(tr[1]:sub(1, 1), d * 1e9)
     if d < bestd then best, bestd = tr[1], d end
+    if d > worstd then worst, worstd = tr[1], d end
   end
   local spread = gap(C[TRIO[1][1]], C[TRIO[2][1]])
-  r:finding { claim = "Three nonlinear models of equal rated stiffness give different errors; the one rated near its maximum stiffness is closest to the constant model.",
-    verdict = (best == TRIO[1][1] and spread > 0.1 * bestd) and "reproduced" or (spread > 0.1 * bestd and "partly" or "not reproduced"),
-    reason = ("Largest |nonlinear − the constant equivalent| (nm/nrad; the three constant equivalents on AB_bs_h are the same spring): %s; A and B differ from each other by up to "
-      .. "%.3g. Closest to the constant model: %s. %s"):format(table.concat(parts, "; "), spread * 1e9, best,
-        best == TRIO[1][1] and "At the stiffness peak dk/dh = 0, so the first correction to the constant model vanishes."
-        or "The paper's argument (dk/dh = 0 at the peak) holds for a single pad; AB_bs_h is an opposed pair whose "
-          .. "gaps move in opposite directions, so the first-order terms cancel in the pair and the second-order "
-          .. "one, k''(h)·δ², decides — and it is largest (most negative: the pair softens either way) at the peak. "
-          .. "The pad rated at its peak is therefore the farthest from the constant model here.") }
+  r:finding { paper = "§3.2.2", quote = Q2, claim = CLAIM2,
+    checks = { { "largest difference between pads A and B / the closest pad's difference from the constant model",
+        bestd > 0 and spread / bestd or math.huge, ">=", 0.10, fmt = "pct", at = ("%.3g nm/nrad"):format(spread * 1e9) },
+      { "the pad closest to the constant model", best:sub(1, 1), "==", "A", fmt = "name",
+        at = ("farthest: %s; largest |nonlinear − constant| in nm/nrad: %s"):format(worst:sub(1, 1), table.concat(parts, ", ")) } },
+    reason = (best == TRIO[1][1] and "At the stiffness peak dk/dh = 0, so the first correction to the constant model vanishes."
+        or ("Here %s is the closest and %s the farthest. The paper's argument (dk/dh = 0 at the peak) holds for a single "
+          .. "pad; AB_bs_h is an opposed pair whose gaps move in opposite directions, so the first-order terms cancel in "
+          .. "the pair and the second-order one, k''(h)·δ², decides — and it is largest (most negative: the pair "
+          .. "softens either way) at the peak."):format(best:sub(1, 1), worst:sub(1, 1))) .. " The three constant "
+      .. "equivalents on AB_bs_h are the same spring, so each pad is compared with A's." }
 end
 return out
 end
 local open_f = findings(tA, tB, resA, resB, C, false)
-for _, f in ipairs(open_f) do r:finding(f) end
+for _, f in ipairs(open_f) do f.result = r:finding(f) end
 r:para("Tables 2 and 3 overall: %d of the paper's %d arrows reproduced with the same direction, %d opposite, %d with "
   .. "no substantial effect here, %d arrows only here.", totA.agree + totB.agree, totA.paper + totB.paper,
   totA.opposite + totB.opposite, totA.missed + totB.missed, totA.extra + totB.extra)
@@ -431,6 +479,13 @@ r:section "Figures"
 study.figure(ctx, r, plot.time_history, { C.nonlinear, C.constant }, "fig13_models.png",
   { title = "S2c: nonlinear vs constant bearing models (Fig. 13)" },
   "Nonlinear against constant-stiffness bearing models, same rated operating point.")
+study.figure(ctx, r, plot.difference, { C.nonlinear, C.constant }, "fig13_models_difference.png",
+  { title = "S2c: nonlinear − constant bearing model, each error (Fig. 13)" },
+  "The difference of the two models' errors, sample by sample (every 4th sample, 2.5 kHz): the part of Fig. 13 the "
+    .. "overlaid curves hide.")
+study.figure(ctx, r, plot.time_history, { C.nonlinear, C.constant }, "fig13_models_settle.png",
+  { title = "S2c: nonlinear vs constant, the settle window after the step", xlim = study.settle_xlim(C.nonlinear) },
+  "Zoom on the 0.5 s settle window: the positioning errors at their own scale.")
 study.figure(ctx, r, plot.time_history, { Cc.nonlinear, Cc.constant }, "fig13_models_closed.png",
   { title = "S2c closed loop (isolated base, servo_150hz): nonlinear vs constant" },
   "Closed loop: nonlinear against constant-stiffness bearing models (base on its isolators, `servo_150hz`).")
@@ -439,7 +494,7 @@ study.figure(ctx, r, plot.time_history, { C["nonlinear, AB_bs_h film error"], C[
   "With an initial film-thickness error of the opposed AB_bs_h.")
 local trio = {}
 for _, tr in ipairs(TRIO) do trio[#trio + 1] = C[tr[1]] end
-study.figure(ctx, r, plot.bars, trio, "fig16_trio.png", { title = "S2c: three nonlinear AB_bs_v models of equal rated stiffness (Fig. 16)" },
+study.figure(ctx, r, plot.bars, trio, "fig16_trio.png", { title = "S2c: three nonlinear AB_bs_h pads of equal rated stiffness (Fig. 16)" },
   "Phase maxima of the three equal-stiffness nonlinear models.")
 local bsv = study.pick(resA["|Δx_bsv|"].cases, function(c) return c.si["bs_v.dx"] >= 0 end)
 study.figure(ctx, r, plot.bars, bsv, "bars_dx_bsv.png", { title = "S2a: phase maxima across Δx_bsv" },

@@ -61,7 +61,13 @@ if not ctx.quick then -- (quick mode: the closed-loop model pair runs in the ful
   groups[#groups + 1] = { name = "closed models", variants = mvars, set = study.CLOSED, cost = 4, suffix = ", closed loop",
     csv = "closed_models.csv" }
 end
-local all = study.batch(ctx, stage, groups, { series = true })
+local all = study.batch(ctx, stage, groups, { series = true, tag = "samples",
+  -- plain samples of the model pair, for the difference figure
+  extract = function(run, _, case)
+    if case.label == "nonlinear, all planes" or case.label == "constant, all planes" then
+      return { samples = study.samples(run, study.signals(run), 4) }
+    end
+  end })
 local function tables(pre)
   local t_, res_ = study.trend_of(all, pre, rows, { groups = { "Sca", "Scw", "St", "PE", "SB", "SS" } })
   return t_, res_, all[pre .. "models"]
@@ -100,34 +106,38 @@ end
 local gxy, sxy = growth "e_f_bs_xy"
 local gx, sx = growth "e_f_bs_x"
 local gy, sy = growth "e_f_bm_y"
-out[#out + 1] = { claim = "e_f_bs_x has little effect (the flexure hinges and AB_bs_h isolate it); e_f_bs_xy and e_f_bm_y act directly on the slider and matter much more.",
-  verdict = (gx < 0.3 * math.max(gxy, gy)) and "reproduced" or "not reproduced",
-  reason = ("Largest rise of an SS peak from flat to %g µm PV: e_f_bs_xy %s (%s), e_f_bs_x %s (%s), e_f_bm_y %s (%s). "
-    .. "%s")
-    :format(tol_of[top], study.fmt(gxy, sxy), study.label(sxy), study.fmt(gx, sx), study.label(sx), study.fmt(gy, sy),
-      study.label(sy), gx < 0.3 * math.max(gxy, gy) and "The x guide carries only the carrier's AB_bb_h pads; the "
-        .. "flexure hinge frees the yaw, and the beam reaches the slider only through AB_bs_h." or "Where our model "
+local ratio = gx / math.max(gxy, gy, 1e-30)
+out[#out + 1] = { paper = "§3.3.2", quote = "e_{f_bs_x} has little effect on the dynamic errors [...] e_{f_bs_xy} and "
+    .. "e_{f_bm_y} have much greater effects on system errors than e_{f_bs_x}.",
+  checks = { { ("largest rise of an SS peak from flat to %g µm PV: e_f_bs_x / the larger of e_f_bs_xy and e_f_bm_y")
+      :format(tol_of[top]), ratio, "<", 0.3, fmt = "pct",
+    at = ("e_f_bs_xy %s (%s), e_f_bs_x %s (%s), e_f_bm_y %s (%s)"):format(study.fmt(gxy, sxy), study.label(sxy),
+      study.fmt(gx, sx), study.label(sx), study.fmt(gy, sy), study.label(sy)) } },
+  reason = ratio < 0.3 and "The x guide carries only the carrier's AB_bb_h pads; the "
+        .. "flexure hinge frees the yaw, and the beam reaches the slider only through AB_bs_h." or ("Where our model "
         .. "disagrees: in the reference instance the AB_bb_h carrier is the beam's only guide in y, and the flexure "
         .. "frees the yaw hinge but passes y translation (1e8 N/m). The x guide's waviness therefore moves the beam's "
         .. "end in y as the beam scans, yawing the whole beam (open loop, nothing else holds its yaw), and the "
         .. "slider follows the beam's yaw through AB_bs_h: the θz and the measurement errors grow. The paper's "
         .. "isolation needs a beam whose yaw is held by its drive (closed loop) or by a second guide.") }
+local Q2 = "The difference between the maximum dynamic errors of the nonlinear stiffness and constant stiffness models is "
+  .. "about 0.01–1.1 μm/μrad."
 if not cmp then
-  out[#out + 1] = { claim = "With flat-error planes the nonlinear and constant models differ by about 0.01–1.1 µm or µrad.",
-    verdict = "not available", reason = "Quick mode: this comparison runs closed loop in the full study only." }
+  out[#out + 1] = { paper = "§3.3.2", quote = Q2, na = "quick mode runs this comparison in the full study only" }
   return out, { gxy = gxy, gx = gx, gy = gy }
 end
 local dmax, dsig = study.largest_difference(cmp.cases[1], cmp.cases[2], t.signals, { "Sca", "Scw", "St", "PE", "SS" })
 dsig = dsig or "e_x"
-out[#out + 1] = { claim = "With flat-error planes the nonlinear and constant models differ by about 0.01–1.1 µm or µrad.",
-  verdict = (dmax >= 1e-8 and dmax <= 2e-6) and "reproduced" or "not reproduced",
-  reason = ("Largest |nonlinear − constant| of a phase peak with all three planes at %g µm PV: %s (%s). The maps move "
-    .. "every gap away from its rated value, where the two models part.")
-    :format(tol_of[top], study.fmt(dmax, dsig), study.label(dsig)) }
+local lbl = ("largest |nonlinear − constant| of a phase peak, all three planes at %g µm PV"):format(tol_of[top])
+out[#out + 1] = { paper = "§3.3.2", quote = Q2,
+  checks = { { lbl, dmax, ">=", 1e-8, fmt = "len", at = study.label(dsig) }, { lbl, dmax, "<=", 2e-6, fmt = "len" } },
+  partly = {},
+  reason = "The paper's range with a margin at its top (1.1 → 2 µm or µrad; lengths and angles in the same numbers, "
+    .. "as the paper counts them). The maps move every gap away from its rated value, where the two models part." }
   return out, { gxy = gxy, gx = gx, gy = gy, dmax = dmax, dsig = dsig }
 end
 local open_f, on = findings(t, res, cmp, false)
-for _, f in ipairs(open_f) do r:finding(f) end
+for _, f in ipairs(open_f) do f.result = r:finding(f) end
 r:para("Table 4 overall: %d of the paper's %d arrows reproduced, %d opposite, %d without substantial effect here, %d only here.",
   tot.agree, tot.paper, tot.opposite, tot.missed, tot.extra)
 r:subsection "Closed loop"
@@ -167,6 +177,9 @@ study.figure(ctx, r, plot.time_history, items, "fig17_planes.png", { title = "S3
   "Error time histories with each plane's flatness error alone.")
 study.figure(ctx, r, plot.time_history, cmp.cases, "fig17_models.png", { title = "S3: nonlinear vs constant, all planes" },
   "Nonlinear against constant bearing models with all three planes flat-errored.")
+study.figure(ctx, r, plot.difference, cmp.cases, "fig17_models_difference.png",
+  { title = "S3: nonlinear − constant bearing model, all planes, each error" },
+  "The difference of the two models' errors with all three planes flat-errored, sample by sample (2.5 kHz).")
 
 local citems = { resc.e_f_bs_xy.cases[1] }
 citems[1].label = "flat"

@@ -7,6 +7,7 @@
 local study = require "nanostage.study"
 local report = require "nanostage.report"
 local plot = require "nanostage.plot"
+local rule = require "nanostage.rule"
 local trend = require "nanostage.trend"
 
 local ctx, stage = study.context("S4", "htype_reference")
@@ -96,6 +97,7 @@ local _, cdiff = study.closed_trend_section(r, t, tc, "floor vibration", nil, "b
 
 r:section "Findings"
 local PEAKS = { "Sca", "Scw", "St", "PE" } -- the phases whose peaks the model comparisons read
+local Q3
 local function findings(nl, cl, t, closed)
 local out = {}
 local first, last = nl.cases[1].metrics, nl.cases[#nl.cases].metrics
@@ -105,42 +107,65 @@ for _, s in ipairs(t.signals) do
   local c = t.rows[1].cells[s]
   if c.SS.symbol:match "↑" or c.PE.symbol:match "↑" or c.Scw.symbol:match "↑" then sym_up = sym_up + 1 end
 end
-out[#out + 1] = { claim = "The errors grow with the vibration amplitude.",
-  verdict = sym_up >= n / 2 and "reproduced" or (sym_up > 0 and "partly" or "not reproduced"),
-  reason = ("The std in Scw, PE or SS rises with the amplitude for %d of %d signals (the others stay within 10 %%); "
-    .. "from no vibration to %g µm RMS the PE std of e_x goes %s → %s, of e_y %s → %s, of e_z %s → %s.")
-    :format(sym_up, n, amps[#amps], study.fmt(first.e_x.PE.std, "e_x"), study.fmt(last.e_x.PE.std, "e_x"),
+out[#out + 1] = { paper = "§3.4.2", quote = "The motion errors increase as the vibration amplitudes increase.",
+  checks = { { "share of the signals whose Scw, PE or SS peak rises with the amplitude (trend ↑)", sym_up / n, ">=", 0.5,
+    fmt = "pct", at = ("%d of %d"):format(sym_up, n) } },
+  partly = { { "such signals", sym_up, ">=", 1, fmt = "count" } },
+  reason = ("From no vibration to %g µm RMS the PE std of e_x goes %s → %s, of e_y %s → %s, of e_z %s → %s.")
+    :format(amps[#amps], study.fmt(first.e_x.PE.std, "e_x"), study.fmt(last.e_x.PE.std, "e_x"),
       study.fmt(first.e_y.PE.std, "e_y"), study.fmt(last.e_y.PE.std, "e_y"), study.fmt(first.e_z.PE.std, "e_z"),
       study.fmt(last.e_z.PE.std, "e_z")) }
-local function rise(s) return (last[s].SS.std or 0) - (first[s].SS.std or 0) end
+-- rises of the SS std from no vibration to the largest amplitude; below 0.01 nm (nrad), the convergence limit, none
+local function rise(s)
+  local x = (last[s].SS.std or 0) - (first[s].SS.std or 0)
+  return x > 1e-11 and x or 0
+end
+local function ratio(a, b) return a <= 0 and 0 or (b > 0 and a / b or math.huge) end
 local ctrl = math.max(rise "e_x", rise "e_y")
-local nonc = math.max(rise "e_z", 0)
-out[#out + 1] = { claim = "x, y and Rz are disturbed most (open loop, the slider cannot stop accurately); z, Rx and Ry less, because the stiff bearings make the slider follow the base.",
-  -- (rises below 0.01 nm, the convergence limit, count as none)
-  verdict = ctrl < 1e-11 and "not reproduced" or (ctrl > nonc and rise "e_thz" > math.max(rise "e_thx", rise "e_thy")) and "reproduced"
-    or (ctrl > nonc and "partly" or "not reproduced"),
+local guided = 0
+for _, s in ipairs { "e_z", "e_thx", "e_thy" } do
+  local base = first[s].SS.std or 0
+  guided = math.max(guided, base > 1e-11 and rise(s) / base or (rise(s) > 0 and math.huge or 0))
+end
+out[#out + 1] = { paper = "§3.4.2", quote = "The disturbances in x, y, and Rz directions caused by foundation vibrations "
+    .. "cause the open-loop motion control to fail. [...] Compared with the flatness errors on motion planes, foundation "
+    .. "vibrations have fewer effects on the motion errors in z, Rx, and Ry directions.",
+  claim = "x, y and θz are disturbed most by the floor; z, θx and θy less by the floor than by the flatness errors.",
+  -- "disturbed" needs a rise of at least 1 nm (1 nrad): a hundred times the round-off floor
+  checks = {
+    { "rise of the SS std: the larger of e_x, e_y", ctrl, ">=", 1e-9, fmt = "len" },
+    { "rise of the SS std: the larger of e_x, e_y / e_z", ratio(ctrl, rise "e_z"), ">=", 2, fmt = "ratio",
+      at = ("%s against %s"):format(study.fmt(ctrl, "e_x"), study.fmt(rise "e_z", "e_z")) },
+    { "rise of the SS std of e_θz", rise "e_thz", ">=", 1e-9, fmt = "ang" },
+    { "rise of the SS std: e_θz / the larger of e_θx, e_θy", ratio(rise "e_thz", math.max(rise "e_thx", rise "e_thy")),
+      ">=", 2, fmt = "ratio", at = ("%s against %s"):format(study.fmt(rise "e_thz", "e_thz"),
+        study.fmt(math.max(rise "e_thx", rise "e_thy"), "e_thx")) },
+    { "largest rise from the floor / the SS std with the flatness maps alone, over e_z, e_θx, e_θy", guided, "<", 1,
+      fmt = "ratio" },
+  },
   reason = ("Rise of the SS std from no vibration to %g µm: e_x %s, e_y %s, e_θz %s against e_z %s, e_θx %s, e_θy %s. "
     .. "The motion axes have no elastic restraint, so the floor's motion, which the clamped base follows, is not "
     .. "followed by the slider, which only its feed-forward drives; in the guided directions the pads (tens of "
     .. "N/µm) tie the slider to the base. The floor noise here is translational (no ground rotation), so θz sees it "
-    .. "only through the coupling of x and y into yaw, which our symmetric instance lacks.")
+    .. "only through a coupling of x and y into yaw, which the symmetric instance does not have.")
     :format(amps[#amps], study.fmt(rise "e_x", "e_x"), study.fmt(rise "e_y", "e_y"), study.fmt(rise "e_thz", "e_thz"),
       study.fmt(rise "e_z", "e_z"), study.fmt(rise "e_thx", "e_thx"), study.fmt(rise "e_thy", "e_thy")) }
 local function gap(a, b) return (study.largest_difference(a, b, t.signals, PEAKS)) end
+Q3 = "The difference between the maximum dynamic errors of the nonlinear stiffness and constant stiffness models is "
+  .. "increased to 0.05–1.6 μm/μrad."
 if cl then
   local d0, d1 = gap(nl.cases[1], cl.cases[1]), gap(nl.cases[#nl.cases], cl.cases[#cl.cases])
-  out[#out + 1] = { claim = "The nonlinear–constant difference grows with the vibration (paper: to about 0.05–1.6 µm or µrad).",
-    verdict = d1 > 1.1 * d0 and "reproduced" or "not reproduced",
-    reason = ("Largest |nonlinear − constant| of a phase peak: %.4g nm/nrad without vibration, %.4g at %g µm RMS. %s")
-      :format(d0 * 1e9, d1 * 1e9, amps[#amps], d1 > 1.1 * d0 and "The floor's motion moves the gaps further from "
-        .. "their rated values, where the models part." or "Floor noise of this size moves the gaps by far less "
-        .. "than the scan's own forces do (AB_bs_h), so it does not widen the difference; the paper's larger "
-        .. "amplitudes are not given.") }
+  out[#out + 1] = { paper = "§3.4.2", quote = Q3, claim = "The nonlinear–constant difference grows with the vibration.",
+    checks = { { ("largest |nonlinear − constant| of a phase peak at %g µm RMS / without vibration"):format(amps[#amps]),
+      d0 > 0 and d1 / d0 or 0, ">=", 1.1, fmt = "ratio", at = ("%.4g against %.4g nm/nrad"):format(d1 * 1e9, d0 * 1e9) } },
+    reason = d1 > 1.1 * d0 and "The floor's motion moves the gaps further from their rated values, where the models part."
+      or ("Floor noise of this size moves the gaps by far less than the scan's own forces do (AB_bs_h), so it does "
+        .. "not widen the difference; the paper's amplitudes are not given.") }
 end
 return out, { first = first, last = last, d0 = cl and gap(nl.cases[1], cl.cases[1]), d1 = cl and gap(nl.cases[#nl.cases], cl.cases[#cl.cases]) }
 end
 local open_f, on = findings(nl, cl, t, false)
-for _, f in ipairs(open_f) do r:finding(f) end
+for _, f in ipairs(open_f) do f.result = r:finding(f) end
 if not cl then r:para "Quick mode: the nonlinear–constant comparison runs in the full study only." end
 if iso then
   local q = iso.cases[1].metrics
@@ -175,12 +200,17 @@ local CL_WHY = {
 -- loop) responds by as little, their difference cannot grow by more than about 2δ
 if on.d0 then
   local dn = study.largest_difference(nlc.cases[1], nlc.cases[#nlc.cases], tc.signals, PEAKS)
-  closed_f[#closed_f + 1] = { claim = open_f[3].claim, verdict = 2 * dn < 0.05e-6 and "not reproduced" or "not available",
+  local bound = {
+    "upper bound of the difference's growth closed loop: 2 × the largest change of a nonlinear phase peak",
+    2 * dn, ">=", 0.05e-6, fmt = "len" }
+  closed_f[#closed_f + 1] = { paper = "§3.4.2", quote = Q3, claim = open_f[3].claim,
+    checks = rule.holds(bound) and nil or { bound },
+    na = rule.holds(bound) and "the bound from the nonlinear runs does not decide (the constant model is not run closed loop)" or nil,
     reason = ("Closed loop the floor at %g µm RMS changes no phase peak of the nonlinear model by more than %.3g nm/nrad "
       .. "(open loop: the nonlinear–constant difference %.4g → %.4g nm/nrad). The constant-model pair is not run closed "
-      .. "loop (time budget of `study all`); inferred: the constant model sees the same filtered floor through the "
-      .. "same loop, so the difference can grow by about 2 × %.3g nm/nrad at most, far below the paper's 0.05–1.6 µm. "
-      .. "A floor that hardly reaches the gaps through the isolators cannot widen the models' difference.")
+      .. "loop (time budget of `study all`); the constant model sees the same filtered floor through the same loop, so "
+      .. "the difference can grow by about 2 × %.3g nm/nrad at most; the rule compares that bound with the lower end "
+      .. "of the paper's range, 0.05 µm.")
       :format(amps[#amps], dn * 1e9, on.d0 * 1e9, on.d1 * 1e9, dn * 1e9) }
 end
 study.closed_findings(r, open_f, closed_f, CL_WHY) -- (the third finding's reason is its own)
@@ -190,6 +220,9 @@ local function rms(c) return ("%g µm RMS"):format(amp_of[c.values.environment])
 local items = study.pick(nl.cases, nil, rms)
 study.figure(ctx, r, plot.time_history, items, "fig18_vibration.png", { title = "S4: floor vibration amplitudes (Fig. 18)" },
   "Error time histories for each floor-vibration amplitude (flatness errors on all planes).")
+study.figure(ctx, r, plot.time_history, items, "fig18_vibration_settle.png",
+  { title = "S4: the settle window after the step, floor vibration amplitudes", xlim = study.settle_xlim(items[1]) },
+  "Zoom on the 0.5 s settle window: the positioning errors at their own scale.")
 study.figure(ctx, r, plot.bars, nl.cases, "bars.png", { title = "S4: phase maxima by amplitude", groups = { "Sca", "Scw", "St", "PE", "SS" } },
   "Largest |error| per phase by amplitude.")
 

@@ -19,7 +19,8 @@ local has_servo = pcall(ns.stage("htype_reference").get, ns.stage "htype_referen
 for _, name in ipairs(schemes) do
   local variants = { { name, {} } }
   if has_servo then variants[2] = { name .. ", closed loop", { servo = "servo_150hz" } } end
-  local res = sweep.compare(ns.stage(name), variants, study.sweep_opts(ctx, name, { series = true }))
+  local res = sweep.compare(ns.stage(name), variants, study.sweep_opts(ctx, name, { series = true, tag = "samples",
+    extract = function(run) return { samples = study.samples(run, study.signals(run), 4) } end }))
   results[name], closed[name] = res.cases[1], res.cases[2]
 end
 
@@ -72,31 +73,42 @@ end
 
 r:section "Findings"
 local o, z = results.htype_packaging_original.metrics.e_x, results.htype_packaging_optimized.metrics.e_x
-r:finding { claim = "The optimized scheme has the smaller positioning error after the step (paper: std 5.8 → 3.5 nm, max 15.9 → 11.4 nm).",
-  verdict = (z.PE.std < o.PE.std and z.PE.maxabs < o.PE.maxabs) and "reproduced" or "not reproduced",
-  reason = ("Ours: std %.2f → %.2f nm (×%.2f), max|e| %.2f → %.2f nm. The optimized acting points and bearing centres are "
-    .. "closer to the CoMs (smaller moments from the feed-forward, so less yaw ringing of the slider and the beam's "
-    .. "flexure-yaw mode) and the stiffer AB_bs_h raises the slider's yaw stiffness on the beam.")
-    :format(o.PE.std * 1e9, z.PE.std * 1e9, z.PE.std / o.PE.std, o.PE.maxabs * 1e9, z.PE.maxabs * 1e9) }
-local near = o.PE.std < 5 * 5.8e-9 and z.PE.std < 5 * 3.5e-9 and math.abs(o.PE0.mean) < 5e-9
-r:finding { claim = "Both schemes' settle-window errors are of the paper's order (a few nm std, means near zero).",
-  verdict = (near and math.abs(o.PE.mean) < 5e-9) and "reproduced" or (near and "partly" or "not reproduced"),
-  reason = ("Ours: std %.2f and %.2f nm (paper 5.8 and 3.5), means %.2f and %.2f nm (paper −1.1 and −0.7). The means "
-    .. "are the static-balance errors: the off-centre AB_bs_v group (Δx_bsv, Δy_bsv) tilts the slider at rest and "
-    .. "the tilt times the 70 mm height of O_t shifts it in x (SB of e_x %.2f and %.2f nm); with SB removed the "
-    .. "means are %.2f and %.2f nm. Our instance is not the paper's stage (its parameters are not printed), so "
-    .. "only the order and the direction of the dynamic part can be compared.")
-    :format(o.PE.std * 1e9, z.PE.std * 1e9, o.PE.mean * 1e9, z.PE.mean * 1e9, o.SB.mean * 1e9, z.SB.mean * 1e9,
-      o.PE0.mean * 1e9, z.PE0.mean * 1e9) }
+r:finding { paper = "§4", quote = "As shown in Table 6 and Fig. 21, the positioning accuracy was improved.",
+  claim = "The optimized scheme has the smaller settle-window positioning error (paper: std 5.8 → 3.5 nm, max 15.9 → 11.4 nm).",
+  checks = { { "e_x's PE std, optimized / original", z.PE.std / o.PE.std, "<=", 0.9, fmt = "ratio",
+      at = ("%.2f → %.2f nm"):format(o.PE.std * 1e9, z.PE.std * 1e9) },
+    { "e_x's PE max|e|, optimized / original", z.PE.maxabs / o.PE.maxabs, "<=", 0.9, fmt = "ratio",
+      at = ("%.2f → %.2f nm"):format(o.PE.maxabs * 1e9, z.PE.maxabs * 1e9) } },
+  reason = "The optimized acting points and bearing centres are closer to the CoMs (smaller moments from the "
+    .. "feed-forward, so less yaw ringing of the slider and the beam's flexure-yaw mode) and the stiffer AB_bs_h raises "
+    .. "the slider's yaw stiffness on the beam." }
+r:finding { paper = "§4, Table 6", quote = "original: min −11.0, max 15.9, mean −1.1, std 5.8 nm; optimized: −6.4, 11.4, "
+    .. "−0.7, 3.5 nm",
+  claim = "Both schemes' settle-window errors are of the paper's order: std within five times the paper's, means near zero.",
+  checks = { { "original e_x PE std", o.PE.std, "<", 5 * 5.8e-9, fmt = "len" },
+    { "optimized e_x PE std", z.PE.std, "<", 5 * 3.5e-9, fmt = "len" },
+    { "original |e_x PE mean|", math.abs(o.PE.mean), "<", 5e-9, fmt = "len" } },
+  partly = { { "original e_x PE std", o.PE.std, "<", 5 * 5.8e-9, fmt = "len" },
+    { "optimized e_x PE std", z.PE.std, "<", 5 * 3.5e-9, fmt = "len" },
+    { "original |e_x PE mean − SB|", math.abs(o.PE0.mean), "<", 5e-9, fmt = "len" } },
+  reason = ("Means %.2f and %.2f nm (paper −1.1 and −0.7). The means are the static-balance errors: the off-centre "
+    .. "AB_bs_v group (Δx_bsv, Δy_bsv) tilts the slider at rest and the tilt times the 70 mm height of O_t shifts it "
+    .. "in x (SB of e_x %.2f and %.2f nm); with SB removed the means are %.2f and %.2f nm. Our instance is not the "
+    .. "paper's stage (its parameters are not printed), so only the order and the direction of the dynamic part can "
+    .. "be compared.")
+    :format(o.PE.mean * 1e9, z.PE.mean * 1e9, o.SB.mean * 1e9, z.SB.mean * 1e9, o.PE0.mean * 1e9, z.PE0.mean * 1e9) }
 local so, sz = results.htype_packaging_original.spec, results.htype_packaging_optimized.spec
 local function says(sp) return ("as is %s, with SB removed %s"):format(sp.ok and "meets" or "fails", sp.ok0 and "meets" or "fails") end
-r:finding { claim = "The optimized scheme meets the stage specification (mean < 20 nm, largest std < 35 nm within 0.5 s after the step).",
-  verdict = sz.ok and "reproduced" or (sz.ok0 and "partly" or "not reproduced"),
-  reason = ("Optimized: largest |mean| %.2f nm (%s), %.2f nm with SB removed, largest std %.2f nm (%s): %s. "
-    .. "Original: %.2f nm, %.2f nm, %.2f nm: %s. The dynamic part meets the specification in both; the static tilt "
-    .. "decides the as-is mean.")
-    :format(sz.mean * 1e9, sz.mean_sig, sz.mean0 * 1e9, sz.std * 1e9, sz.std_sig, says(sz),
-      so.mean * 1e9, so.mean0 * 1e9, so.std * 1e9, says(so)) }
+r:finding { paper = "§2.1", quote = "Within 0.5 s after completing a stepping motion, the mean of the positioning error is "
+    .. "less than 20 nm, and the maximum standard deviation is less than 35 nm.",
+  claim = "The optimized scheme meets the stage specification.",
+  checks = { { "optimized: largest |PE mean| of e_x, e_y", sz.mean, "<", SPEC_MEAN, fmt = "len", at = sz.mean_sig },
+    { "optimized: largest PE std of e_x, e_y", sz.std, "<", SPEC_STD, fmt = "len", at = sz.std_sig } },
+  partly = { { "optimized: largest |PE mean − SB|", sz.mean0, "<", SPEC_MEAN, fmt = "len", at = sz.mean0_sig },
+    { "optimized: largest PE std of e_x, e_y", sz.std, "<", SPEC_STD, fmt = "len" } },
+  reason = ("Optimized: %s. Original: largest |mean| %.2f nm, %.2f nm with SB removed, largest std %.2f nm: %s. The "
+    .. "dynamic part meets the specification in both; the static tilt decides the as-is mean.")
+    :format(says(sz), so.mean * 1e9, so.mean0 * 1e9, so.std * 1e9, says(so)) }
 if has_servo then
   r:subsection "Closed loop"
   local crows = {}
@@ -115,11 +127,11 @@ if has_servo then
     .. "in closed loop, nm:")
   r:table({ "scheme", "min", "max", "mean", "std", "e_y std", "specification" }, crows)
   local oc, zc = closed.htype_packaging_original.metrics.e_x.PE, closed.htype_packaging_optimized.metrics.e_x.PE
-  r:finding { claim = "In closed loop (beyond the paper) the optimized scheme is still the better one.",
-    verdict = zc.std < oc.std and "reproduced" or "not reproduced",
-    reason = ("Closed-loop e_x std in the settle window %.2f (original) against %.2f nm (optimized); the servo "
-      .. "removes the static tilt from the mean (%.2f, %.2f nm) because it holds the measured position. %s")
-      :format(oc.std * 1e9, zc.std * 1e9, oc.mean * 1e9, zc.mean * 1e9, zc.std < oc.std and ""
+  r:finding { claim = "In closed loop the optimized scheme is still the better one.",
+    checks = { { "closed-loop e_x PE std, optimized / original", zc.std / oc.std, "<=", 0.9, fmt = "ratio",
+      at = ("%.2f → %.2f nm"):format(oc.std * 1e9, zc.std * 1e9) } },
+    reason = ("The servo removes the static tilt from the mean (%.2f, %.2f nm) because it holds the measured position. %s")
+      :format(oc.mean * 1e9, zc.mean * 1e9, zc.std <= 0.9 * oc.std and ""
         or "In closed loop the residual is no longer set by the offsets but by the loop against the structure; a likely "
           .. "cause (not isolated here) is the stiffer AB_bs_h of the optimized scheme, which moves the slider-yaw mode "
           .. "away from the 240 Hz the servo's yaw notch is tuned for on the reference stage. The same servo tuned for "
@@ -133,11 +145,11 @@ local items = { results.htype_packaging_original, results.htype_packaging_optimi
 items[1].label, items[2].label = "original", "optimized"
 study.figure(ctx, r, plot.time_history, items, "fig21_time_history.png", { title = "S5: original vs optimized (Fig. 21)" },
   "Error time histories of both schemes, phases shaded.")
-local settle
-for _, p in ipairs(items[1].series.phases) do if p[1] == "settle" then settle = p end end
 study.figure(ctx, r, plot.time_history, items, "fig21_settle.png", { title = "S5: the settle window after the step",
-  signals = { "e_x", "e_y", "e_thz" }, xlim = { settle[2] - 0.02, settle[3] } },
+  signals = { "e_x", "e_y", "e_thz" }, xlim = study.settle_xlim(items[1]) },
   "Zoom on the 0.5 s settle window: the positioning errors of Table 6.")
+study.figure(ctx, r, plot.difference, items, "fig21_difference.png", { title = "S5: original − optimized, each error" },
+  "The difference of the two schemes' errors, sample by sample (2.5 kHz).")
 study.figure(ctx, r, plot.bars, items, "bars.png", { title = "S5: phase maxima" },
   "Largest |error| per phase for both schemes.")
 

@@ -2,7 +2,7 @@
 -- modes and frequency responses at the static equilibrium, open loop, with
 -- the base clamped and on its isolators, hand estimates of the main modes from
 -- the design parameters, and two design sensitivities; writes a report
--- directory (report.md, CSV, JSON, SVG Bode plots).
+-- directory (report.md, CSV, JSON, PNG and SVG Bode plots).
 --   nanostage run examples/studies/s6_modal_fingerprint.lua [-o DIR]
 local ns = require "nanostage"
 local modes = require "nanostage.modes"
@@ -140,9 +140,13 @@ for _, r in ipairs(sweep) do w(("| %g | %.3f | %.3f |"):format(r.k_thz, r.freque
 w("")
 w("## Frequency responses\n")
 w("From each motor's force (1 N at its acting point, along its direction) to the operating point's motion ",
-  "errors in the metrology frame (the base), linearized: `clamped/frf_<motor>.csv` and `clamped/bode_<motor>.svg` ",
-  "(SVG; PLplot figures come with the plotting issue). The measured displacements (interferometers) are a ",
-  "later output map of the same responses.\n")
+  "errors in the metrology frame (the base), linearized: `clamped/frf_<motor>.csv` and the Bode plots ",
+  "`clamped/bode_<motor>.png` (also as SVG). The measured displacements (interferometers) are a later output map ",
+  "of the same responses.\n")
+for _, r in ipairs(clamped.frf) do
+  w(("![Bode plot, %s](clamped/bode_%s.png)\n"):format(r.actuator, r.actuator))
+  w(("*%s: from 1 N at the motor to the operating point's motion errors (clamped base).*\n"):format(r.actuator))
+end
 local bx, fx = peak(clamped, "motor_x1", "e_thz", 5, 50)
 local by, fy = peak(clamped, "motor_y", "e_thz", 200, 300)
 w(("- motor_x1 → e_θz peaks at %.1f Hz (%.3g rad/N): one x motor alone yaws the x group on the flexure mode; "):format(fx, bx),
@@ -162,7 +166,7 @@ end
 w("\nWithout the offset the coupling is zero to round-off; with 5 mm the y force yaws the stage, most at the flexure mode: this is the mechanism ",
   "behind Δx_Fy's dominance of the settle-window error (docs/STUDIES.md, the reference stage).\n")
 w("## Files\n")
-w("- `clamped/`, `isolated/`: modes.csv, modes.json, frf_<motor>.csv, bode_<motor>.svg")
+w("- `clamped/`, `isolated/`: modes.csv, modes.json, frf_<motor>.csv, bode_<motor>.png and .svg")
 w("- `flexure_sweep.csv`, `s6.json`: the sweep, the estimates and the Abbe table")
 w(("\nK's asymmetry (max|K − Kᵀ|/max|K|): %.1e (follower and preload terms of the nominal-direction pads)."):format(
   clamped.info.asymmetry))

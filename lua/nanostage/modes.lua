@@ -1,6 +1,6 @@
 -- Linear analysis of a stage (docs/MODEL.md §7, docs/LINEAR_ANALYSIS.md): its
 -- modes and frequency responses at the static equilibrium, the mode table,
--- modes.csv / modes.json / frf_*.csv / bode_*.svg, and `nanostage modes`.
+-- modes.csv / modes.json / frf_*.csv / bode_*.svg and .png, and `nanostage modes`.
 local core = require "nanostage.core"
 local json = require "nanostage.json"
 
@@ -133,7 +133,7 @@ function M.frf_csv(r)
 end
 
 -- a Bode plot (magnitude and phase over log frequency) of the chosen outputs
--- as a standalone SVG (PLplot plots come with the plotting issue)
+-- as a standalone SVG (the PNG beside it: nanostage.plot.bode)
 function M.bode_svg(r, outputs, title)
   outputs = outputs or r.outputs
   local W, H, L, R, T, gap = 760, 560, 80, 150, 40, 40
@@ -220,7 +220,7 @@ local function write(path, text)
 end
 
 -- write(dir, result): modes.csv, modes.json, and per actuator frf_<name>.csv
--- and bode_<name>.svg, each written atomically; returns the file names
+-- and bode_<name>.svg and .png, each written atomically; returns the file names
 function M.write(dir, result)
   local ok, err = core.fs_mkdir_p(dir)
   if not ok then error(err, 0) end
@@ -229,9 +229,12 @@ function M.write(dir, result)
   write(dir .. "/modes.json", json.encode(M.summary(result), true) .. "\n")
   for _, r in ipairs(result.frf) do
     write(dir .. "/frf_" .. r.actuator .. ".csv", M.frf_csv(r))
-    write(dir .. "/bode_" .. r.actuator .. ".svg", M.bode_svg(r, nil, ("%s: %s to the operating point's motion"):format(result.stage, r.actuator)))
+    local title = ("%s: %s to the operating point's motion"):format(result.stage, r.actuator)
+    write(dir .. "/bode_" .. r.actuator .. ".svg", M.bode_svg(r, nil, title))
+    require("nanostage.plot").bode(r, dir .. "/bode_" .. r.actuator .. ".png", { title = title })
     files[#files + 1] = "frf_" .. r.actuator .. ".csv"
     files[#files + 1] = "bode_" .. r.actuator .. ".svg"
+    files[#files + 1] = "bode_" .. r.actuator .. ".png"
   end
   return files
 end
@@ -241,7 +244,7 @@ usage: nanostage modes STAGE [-o DIR] [-n N] [--fmin HZ] [--fmax HZ] [--no-frf]
 
   the modes of a library stage at its static equilibrium (open loop): a mode
   table on the terminal, and DIR/modes.csv, DIR/modes.json, and per actuator
-  DIR/frf_<actuator>.csv and DIR/bode_<actuator>.svg (DIR: out/<STAGE>-modes)
+  DIR/frf_<actuator>.csv and DIR/bode_<actuator>.svg, .png (DIR: out/<STAGE>-modes)
 ]]
 
 -- main(args) -> exit status, for `nanostage modes STAGE [-o DIR] ...`; args

@@ -1,7 +1,10 @@
 -- Figures of runs and sweeps, drawn with core.plot (PLplot, cairo): the
 -- paper's 9-panel error time history with variants overlaid and phases
--- shaded, load-gap and stiffness curves with the rated point, and bar charts
--- of phase metrics across variants. Errors are plotted in nm and nrad.
+-- shaded, the difference of two runs in the same layout, load-gap and
+-- stiffness curves with the rated point, bar charts of phase metrics across
+-- variants, and Bode plots. A signal below the convergence floor (0.01 nm,
+-- 0.01 nrad) is not drawn: its panel says "below 0.01 nm (round-off)", or
+-- gives its constant value when only its variation is below the floor.
 --   local plot = require "nanostage.plot"
 --   plot.time_history(result.cases, "out/fig8.png", { title = "Δz_Fx" })
 local core = require "nanostage.core"
@@ -28,6 +31,45 @@ function M.display_unit(signal, peak)
     end
   end
   return pick[1], pick[2] .. base
+end
+
+-- the convergence floor (docs/MODEL.md §5.5): a signal whose whole range is
+-- below it is round-off, and its panel says so instead of drawing it
+M.FLOOR = 1e-11
+
+-- a panel for a signal whose whole range is below the floor: no curve, no
+-- y scale, the note
+local function roundoff_panel(label, signal, xlim, shade, xlabel)
+  local unit = signal:match "th" and "nrad" or "nm"
+  return { ylabel = label, xlabel = xlabel, ylim = { -1, 1 }, xlim = xlim, yticks = false,
+           shade = shade, note = ("below 0.01 %s (round-off)"):format(unit), legend = "none" }
+end
+
+-- a panel for a signal that sits still within the floor about a value that is
+-- not round-off: the value in words, no curve
+local function constant_panel(label, signal, lo, hi, xlim, shade, xlabel)
+  local mid = 0.5 * (lo + hi)
+  local scale, unit = M.display_unit(signal, math.abs(mid))
+  local p = roundoff_panel(label, signal, xlim, shade, xlabel)
+  p.note = ("%.4g %s, varies < 0.01 %s"):format(mid * scale, unit, signal:match "th" and "nrad" or "nm")
+  return p
+end
+
+-- how to show values spanning [lo, hi] (SI): scale, unit and an offset (SI)
+-- subtracted from them, with its text for the axis label. A signal that sits
+-- far from zero (|mid| > 5 × range) is shown about its rounded middle, so its
+-- ticks resolve the variation instead of repeating the offset.
+function M.display(signal, lo, hi)
+  local peak, range = math.max(math.abs(lo), math.abs(hi)), hi - lo
+  local mid = 0.5 * (lo + hi)
+  if range > 0 and math.abs(mid) > 5 * range then
+    local scale, unit = M.display_unit(signal, range)
+    local oscale, ounit = M.display_unit(signal, math.abs(mid))
+    local off = math.floor(mid * scale + 0.5) / scale
+    return scale, unit, off, (" %s %.6g %s"):format(off < 0 and "+" or "−", math.abs(off) * oscale, ounit)
+  end
+  local scale, unit = M.display_unit(signal, peak)
+  return scale, unit, 0, ""
 end
 
 -- plot.figure(spec) -> file: core.plot with the error raised as one message
@@ -95,23 +137,76 @@ function M.time_history(items, file, opts)
   local rows = (#have + cols - 1) // cols
   local panels = {}
   for k, s in ipairs(have) do
-    local peak = 0
+    local peak, lo, hi = 0, math.huge, -math.huge
     for _, it in ipairs(items) do
       local _, v = series_of(it, s, opts.xlim)
-      for j = 1, #v do peak = math.max(peak, math.abs(v[j])) end
+      for j = 1, #v do peak, lo, hi = math.max(peak, math.abs(v[j])), math.min(lo, v[j]), math.max(hi, v[j]) end
     end
-    local scale, unit = M.display_unit(s, peak)
-    local lines = {}
-    for i, it in ipairs(items) do
-      local t, v = series_of(it, s, opts.xlim)
-      local y = {}
-      for j = 1, #v do y[j] = v[j] * scale end
-      lines[#lines + 1] = { x = t, y = y, color = opts.colors and opts.colors[i] or i, width = 1.2,
-                            label = (opts.labels and opts.labels[i]) or it.label or it.name }
+    local xlabel = (k > #have - cols) and "t [s]" or nil
+    if peak < M.FLOOR then
+      local t = series_of(items[1], s, opts.xlim)
+      panels[k] = roundoff_panel(analysis.label(s), s, opts.xlim or { t[1], t[#t] }, shades(phases_of(items[1]), k == 1), xlabel)
+    elseif hi - lo < M.FLOOR then
+      local t = series_of(items[1], s, opts.xlim)
+      panels[k] = constant_panel(analysis.label(s), s, lo, hi, opts.xlim or { t[1], t[#t] },
+        shades(phases_of(items[1]), k == 1), xlabel)
+    else
+      local scale, unit, off, otext = M.display(s, lo, hi)
+      local lines = {}
+      for i, it in ipairs(items) do
+        local t, v = series_of(it, s, opts.xlim)
+        local y = {}
+        for j = 1, #v do y[j] = (v[j] - off) * scale end
+        lines[#lines + 1] = { x = t, y = y, color = opts.colors and opts.colors[i] or i, width = 1.2,
+                              label = (opts.labels and opts.labels[i]) or it.label or it.name }
+      end
+      panels[k] = { ylabel = analysis.label(s) .. otext .. " [" .. unit .. "]", xlabel = xlabel, lines = lines,
+                    shade = shades(phases_of(items[1]), k == 1), xlim = opts.xlim, legend = "none" }
     end
-    panels[k] = { ylabel = analysis.label(s) .. " [" .. unit .. "]",
-                  xlabel = (k > #have - cols) and "t [s]" or nil, lines = lines,
-                  shade = shades(phases_of(items[1]), k == 1), xlim = opts.xlim, legend = "none" }
+  end
+  return M.figure { file = file, title = opts.title, rows = rows, cols = cols, width = opts.width or 1800,
+                    height = opts.height or (rows * 360 + 140), panels = panels, legend = "bottom" }
+end
+
+-- plot.difference({a, b}, file, opts) -> file: the difference a − b of two runs
+-- on the same trajectory, one panel per error signal in the Fig. 8 layout, the
+-- phases shaded; a and b carry extra.samples (study.samples). A difference
+-- whose whole range is below the convergence floor is not drawn. opts: title,
+-- signals, xlim.
+function M.difference(items, file, opts)
+  opts = opts or {}
+  local a, b = items[1], items[2]
+  local sa, sb = a.extra and a.extra.samples, b.extra and b.extra.samples
+  if not (sa and sb) then error("plot.difference: both cases need extra.samples (study.samples in the sweep's extract)", 2) end
+  if #sa.t ~= #sb.t then error("plot.difference: the two runs have different sample times", 2) end
+  local have = {}
+  for _, s in ipairs(opts.signals or analysis.paper_order) do
+    if sa[s] and sb[s] then have[#have + 1] = s end
+  end
+  local cols = 3
+  local rows = (#have + cols - 1) // cols
+  local xlim = opts.xlim or { sa.t[1], sa.t[#sa.t] }
+  local panels = {}
+  for k, s in ipairs(have) do
+    local t, d, peak, lo, hi = {}, {}, 0, math.huge, -math.huge
+    for i = 1, #sa.t do
+      if sa.t[i] >= xlim[1] and sa.t[i] <= xlim[2] then
+        t[#t + 1], d[#d + 1] = sa.t[i], sa[s][i] - sb[s][i]
+        peak, lo, hi = math.max(peak, math.abs(d[#d])), math.min(lo, d[#d]), math.max(hi, d[#d])
+      end
+    end
+    local xlabel = (k > #have - cols) and "t [s]" or nil
+    if peak < M.FLOOR then
+      panels[k] = roundoff_panel("Δ" .. analysis.label(s), s, xlim, shades(sa.phases, k == 1), xlabel)
+    elseif hi - lo < M.FLOOR then
+      panels[k] = constant_panel("Δ" .. analysis.label(s), s, lo, hi, xlim, shades(sa.phases, k == 1), xlabel)
+    else
+      local scale, unit, off, otext = M.display(s, lo, hi)
+      for i = 1, #d do d[i] = (d[i] - off) * scale end
+      panels[k] = { ylabel = "Δ" .. analysis.label(s) .. otext .. " [" .. unit .. "]", xlabel = xlabel, xlim = xlim,
+                    lines = { { x = t, y = d, color = 1, width = 1.0, label = (a.label or "a") .. " − " .. (b.label or "b") } },
+                    shade = shades(sa.phases, k == 1), legend = "none" }
+    end
   end
   return M.figure { file = file, title = opts.title, rows = rows, cols = cols, width = opts.width or 1800,
                     height = opts.height or (rows * 360 + 140), panels = panels, legend = "bottom" }
@@ -138,6 +233,13 @@ function M.bars(items, file, opts)
         peak = math.max(peak, math.abs(analysis.value(it.metrics, s, g, stat) or 0))
       end
     end
+    if peak < M.FLOOR then
+      local unit = s:match "th" and "nrad" or "nm"
+      panels[k] = { title = analysis.label(s), ylabel = (opts.ylabel or "max|e|"), xlim = { 0, 1 }, ylim = { 0, 1 },
+                    xticks = false, yticks = false, note = ("below 0.01 %s (round-off)"):format(unit), legend = "none" }
+      goto next_signal
+    end
+    do
     local scale, unit = M.display_unit(s, peak)
     local series = {}
     for i, it in ipairs(items) do
@@ -150,11 +252,56 @@ function M.bars(items, file, opts)
       series[i] = { label = (opts.labels and opts.labels[i]) or it.label, values = vals, color = i }
     end
     panels[k] = { title = analysis.label(s), ylabel = (opts.ylabel or "max|e|") .. " [" .. unit .. "]",
-                  bars = { categories = groups, series = series }, legend = k == 1 and "top right" or "none" }
+                  bars = { categories = groups, series = series }, legend = "none" }
+    end
+    ::next_signal::
   end
   local rows = (#panels + 2) // 3
   return M.figure { file = file, title = opts.title, rows = rows, cols = 3, width = opts.width or 1800,
-                    height = opts.height or (rows * 380 + 80), panels = panels }
+                    height = opts.height or (rows * 380 + 140), panels = panels, legend = "bottom" }
+end
+
+-- plot.bode(r, file, opts) -> file: a frequency response (nanostage.modes:
+-- r.freqs, r[output].magnitude, .phase, r.outputs, r.units) as magnitude over
+-- log frequency (log-log) above phase; opts: outputs (default all), title
+-- An output whose |H| stays below BODE_FLOOR (m/N or rad/N: under 0.01 nm or
+-- nrad for 100 N) is round-off, and one more than 10 decades under the largest
+-- |H| does not fit the axis: both are named, not drawn.
+local BODE_FLOOR = 1e-13
+function M.bode(r, file, opts)
+  opts = opts or {}
+  local outputs = opts.outputs or r.outputs
+  local top = 0
+  for _, o in ipairs(outputs) do
+    for _, v in ipairs(r[o].magnitude) do top = math.max(top, v) end
+  end
+  local mag, ph, quiet = {}, {}, {}
+  for i, o in ipairs(outputs) do
+    local f, m, p, peak = {}, {}, {}, 0
+    for k, fk in ipairs(r.freqs) do
+      if fk > 0 then
+        local v = r[o].magnitude[k]
+        f[#f + 1], p[#p + 1], peak = fk, r[o].phase[k], math.max(peak, v)
+        m[#m + 1] = v >= 1e-10 * top and v or false
+      end
+    end
+    if peak < math.max(BODE_FLOOR, 1e-10 * top) then
+      quiet[#quiet + 1] = analysis.label(o)
+    else
+      local unit = r.units and r.units[i]
+      local label = analysis.label(o) .. (unit and (" [" .. unit .. "]") or "")
+      mag[#mag + 1] = { x = f, y = m, color = i, width = 1.6, label = label }
+      ph[#ph + 1] = { x = f, y = p, color = i, width = 1.2, label = label }
+    end
+  end
+  local note = #quiet > 0 and ("not drawn (|H| below 1e-13 per N, round-off, or 10 decades under the largest): "
+    .. table.concat(quiet, ", ")) or nil
+  return M.figure { file = file, title = opts.title, rows = 2, cols = 1, width = opts.width or 1400,
+                    height = opts.height or 1100, legend = "bottom", panels = {
+    { ylabel = "|H| [m/N, rad/N]", lines = mag, xlog = true, ylog = true, legend = "none", title = note,
+      ylim = top > 0 and { 1e-10 * top, top * 3 } or nil },
+    { xlabel = "f [Hz]", ylabel = "phase [deg]", lines = ph, xlog = true, ylim = { -190, 190 }, legend = "none" },
+  } }
 end
 
 -- plot.bearing_curves(curves, file, opts) -> file: load-gap (N over µm) and

@@ -391,14 +391,20 @@ function M.trend_of(all, prefix, rows, opts)
   return trend.table({ cases = trows[1].cases }, trows, opts), res
 end
 
--- the closed-loop lines of a study's findings: closed_f[i] beside open_f[i]'s
--- verdict; its reason is the first sentence of its own (the numbers) and
--- why[i](f, o) (what the loop changes), or the whole reason where why[i] is nil
+-- the closed-loop lines of a study's findings: closed_f[i] (judged by its
+-- rule) beside open_f[i]'s verdict; its reason is the first sentence of its
+-- own (the numbers) and why[i](f, o) (what the loop changes), or the whole
+-- reason where why[i] is nil. f and o carry their verdicts as f.result, o.result.
 function M.closed_findings(r, open_f, closed_f, why)
+  local rule = require "nanostage.rule"
   for i, f in ipairs(closed_f) do
-    local w = why[i]
-    r:closed_finding { claim = f.claim, verdict = f.verdict, open = open_f[i].verdict,
-      reason = w and (M.first_sentence(f.reason) .. " " .. w(f, open_f[i])) or f.reason }
+    local w, o = why[i], open_f[i]
+    f.result, o.result = rule.verdict(f), o.result or rule.verdict(o)
+    local spec = {}
+    for k, v in pairs(f) do spec[k] = v end
+    spec.result, spec.open = nil, o.result
+    spec.reason = w and (M.first_sentence(f.reason) .. " " .. w(f, o)) or f.reason
+    r:closed_finding(spec)
   end
 end
 
@@ -554,6 +560,85 @@ function M.spread(cases, signal, group, stat)
   return (hi - lo) / hi, lo, hi
 end
 
+-- a rule check (nanostage.rule) on the largest spread (study.spread) of a
+-- metric over signals: {what, value, op, ref, fmt = "pct", at = the signal (nil when nothing changes),
+-- from = how to recompute it from the sweep's CSV sweeps/<csv>}
+function M.spread_check(what, cases, signals, group, op, ref, csv, stat)
+  local w, at = 0, nil
+  for _, sg in ipairs(signals) do
+    local x = M.spread(cases, sg, group, stat)
+    if x > w then w, at = x, sg end
+  end
+  return { what, w, op, ref, fmt = "pct", at = at and M.label(at),
+           from = csv and { "spread", "sweeps/" .. csv, signals, group, stat or "maxabs" } or nil }
+end
+
+-- study.samples(run, signals, every) -> {t = {...}, phases = {...}, [signal] =
+-- {...}}: every `every`-th sample of the run (plain decimation, not an
+-- envelope), so that two runs on the same trajectory can be subtracted sample
+-- by sample (plot.difference); for the model comparisons' extract
+function M.samples(run, signals, every)
+  every = every or 4
+  local t = run:column "t"
+  local out = { t = {}, phases = require("nanostage.sweep").phase_intervals(t, run:column "phase") }
+  for i = 1, #t, every do out.t[#out.t + 1] = t[i] end
+  for _, name in ipairs(signals) do
+    local x, y = run:column(name), {}
+    for i = 1, #x, every do y[#y + 1] = x[i] end
+    out[name] = y
+  end
+  return out
+end
+
+-- study.decay(run, signals) -> {signal = σ}: the envelope decay rate (1/s) of
+-- each signal's vibration in the scan's working phases. Each scan_work
+-- interval, less its least-squares line, is cut into 8 equal windows; the peak
+-- |e − line| of each window against the window's centre time is fitted as
+-- log(peak) = c − σ·t (least squares), and σ is the mean over the intervals
+-- (> 0: the vibration decays; the larger, the faster). A signal whose windows
+-- fall to 0.01 nm / 0.01 nrad (round-off) gets no value.
+local DECAY_WINDOWS = 8
+function M.decay(run, signals)
+  local t, phase = run:column "t", run:column "phase"
+  local out = {}
+  for _, name in ipairs(signals) do
+    local x = run:column(name)
+    local sum, n = 0, 0
+    for _, iv in ipairs(core.metrics_runs(phase, "scan_work")) do
+      local i0, i1 = iv[1], math.min(iv[2] - 1, #x)
+      local m = i1 - i0 + 1
+      if m >= 10 * DECAY_WINDOWS then
+        -- the line a + b·(t − tm) through the interval
+        local tm, xm = 0, 0
+        for i = i0, i1 do tm, xm = tm + t[i], xm + x[i] end
+        tm, xm = tm / m, xm / m
+        local sxy, sxx = 0, 0
+        for i = i0, i1 do sxy, sxx = sxy + (t[i] - tm) * (x[i] - xm), sxx + (t[i] - tm) ^ 2 end
+        local b = sxx > 0 and sxy / sxx or 0
+        local ts, ls, ok = {}, {}, true
+        for w = 0, DECAY_WINDOWS - 1 do
+          local a0 = i0 + (w * m) // DECAY_WINDOWS
+          local a1 = i0 + ((w + 1) * m) // DECAY_WINDOWS - 1
+          local p = 0
+          for i = a0, a1 do p = math.max(p, math.abs(x[i] - xm - b * (t[i] - tm))) end
+          if p <= 1e-11 then ok = false break end
+          ts[#ts + 1], ls[#ls + 1] = 0.5 * (t[a0] + t[a1]), math.log(p)
+        end
+        if ok then
+          local k, mt, ml = #ts, 0, 0
+          for j = 1, k do mt, ml = mt + ts[j], ml + ls[j] end
+          mt, ml = mt / k, ml / k
+          local num, den = 0, 0
+          for j = 1, k do num, den = num + (ts[j] - mt) * (ls[j] - ml), den + (ts[j] - mt) ^ 2 end
+          sum, n = sum + (den > 0 and -num / den or 0), n + 1
+        end
+      end
+    end
+    out[name] = n > 0 and sum / n or nil
+  end
+  return out
+end
+
 -- the largest |a − b| of the phase peaks (max|e|) of two cases over signals
 -- and groups, and the signal where it is (nil when no metric is in both)
 function M.largest_difference(a, b, signals, groups)
@@ -565,6 +650,14 @@ function M.largest_difference(a, b, signals, groups)
     end
   end
   return d, at
+end
+
+-- the time window of a settle-window zoom: from 20 ms before the first settle
+-- phase of a case's series to its end
+function M.settle_xlim(case)
+  for _, p in ipairs(case.series and case.series.phases or {}) do
+    if p[1] == "settle" then return { p[2] - 0.02, p[3] } end
+  end
 end
 
 -- the case of a result whose parameter value (SI) is v

@@ -44,6 +44,52 @@ check.ok(s == 1e6 and u == "µm", "1.5 µm shown in µm")
 s, u = plot.display_unit("e_thz", 400e-9)
 check.ok(s == 1e9 and u == "nrad", "400 nrad shown in nrad")
 
+-- round-off is not drawn (docs/MODEL.md §5.5): the panels of the specs the builders hand to core.plot
+local real_figure, last = plot.figure, nil
+plot.figure = function(sp) last = sp; return real_figure(sp) end
+local tiny = item("tiny", 1e-4)                             -- 0.1 fm: round-off
+local offset = item("offset", 0)
+offset.series.e_x, offset.series.e_thz = { t = offset.series.e_x.t, v = {} }, { t = offset.series.e_x.t, v = {} }
+for i = 1, #offset.series.e_x.t do
+  offset.series.e_x.v[i] = 14.5e-9 + 1e-13 * math.sin(i)
+  offset.series.e_thz.v[i] = -200e-9 + 5e-9 * math.sin(i / 10)
+end
+plot.time_history({ tiny }, dir .. "/tiny.png")
+check.ok(last.panels[1].lines == nil and last.panels[1].note == "below 0.01 nm (round-off)", "fm signal: no curve, the note")
+check.ok(last.panels[2].note == "below 0.01 nrad (round-off)" and last.panels[2].yticks == false, "an angle's note, no y scale")
+plot.time_history({ offset }, dir .. "/offset.png")
+check.ok(last.panels[1].lines == nil and last.panels[1].note == "14.5 nm, varies < 0.01 nm", "a still signal: its value, no curve: " .. tostring(last.panels[1].note))
+check.ok(last.panels[2].ylabel == "e_θz + 200 nrad [nrad]" and #last.panels[2].lines == 1, "drawn about its offset")
+local y1 = last.panels[2].lines[1].y
+local hi = -math.huge
+for _, v in ipairs(y1) do hi = math.max(hi, v) end
+check.near(hi, 5, 0.01, "the variation at its own scale (5 nrad)")
+plot.bars({ tiny }, dir .. "/tinybars.png", { groups = { "Sca", "St" } })
+check.ok(last.panels[1].bars == nil and last.panels[1].note and last.legend == "bottom", "bars: round-off not drawn, legend below")
+-- the difference of two runs, sample by sample
+local function sampled(k)
+  local smp = { t = {}, phases = { { "scan_work", 0, 3 } }, e_x = {} }
+  for i = 1, 300 do smp.t[i], smp.e_x[i] = i / 100, k * 1e-9 * math.sin(i / 10) end
+  return { label = "k" .. k, extra = { samples = smp } }
+end
+plot.difference({ sampled(3), sampled(1) }, dir .. "/diff.png")
+check.ok(last.panels[1].ylabel == "Δe_x [nm]", "difference panel")
+local dmax = 0
+for _, v in ipairs(last.panels[1].lines[1].y) do dmax = math.max(dmax, math.abs(v)) end
+check.near(dmax, 2, 0.01, "3 nm − 1 nm sine: 2 nm")
+plot.difference({ sampled(1), sampled(1) }, dir .. "/diff0.png")
+check.ok(last.panels[1].note == "below 0.01 nm (round-off)", "equal runs: no curve")
+-- Bode: log axes; an output at round-off named, not drawn
+local fr = { freqs = { 1, 10, 100, 1000 }, outputs = { "e_x", "e_z" }, units = { "m/N", "m/N" },
+  e_x = { magnitude = { 1e-3, 1e-5, 1e-7, 1e-9 }, phase = { 180, 180, 90, 0 } },
+  e_z = { magnitude = { 1e-40, 1e-40, 1e-40, 1e-40 }, phase = { 0, 0, 0, 0 } } }
+check.ok(plot.bode(fr, dir .. "/bode.png", { title = "bode" }) == dir .. "/bode.png", "Bode PNG drawn")
+check.ok(last.panels[1].xlog and last.panels[1].ylog and #last.panels[1].lines == 1
+  and last.panels[1].title:find("e_z", 1, true), "Bode: log-log, e_z named not drawn")
+plot.figure = real_figure
+check.raises({ "a logarithmic axis needs positive limits" }, core.plot,
+  { file = dir .. "/a.png", panels = { { xlog = true, xlim = { 0, 10 }, lines = { { x = { 1, 2 }, y = { 1, 2 } } } } } })
+
 -- bad specs: one clear message each
 check.raises({ "must end in .png, .svg or .pdf" }, core.plot, { file = dir .. "/a.jpg", panels = { {} } })
 check.raises({ "'panels' must be a non-empty array" }, core.plot, { file = dir .. "/a.png" })

@@ -1,6 +1,8 @@
 -- Every bundled study in its quick mode (`nanostage study S<N> --quick`):
 -- it runs from one command and its report has every section, a verdict for
--- each finding, and the figures and data it names. Also the paper-cell parser.
+-- each finding that follows from the finding's own numbers by its rule
+-- (findings.json, rechecked here, the CSV-sourced numbers recomputed from the
+-- sweeps), and the figures and data it names. Also the paper-cell parser.
 local core = require "nanostage.core"
 local study = require "nanostage.study"
 local check = require "check"
@@ -20,7 +22,115 @@ for _, s in ipairs(study.find()) do
   if s.n <= 5 then all[#all + 1] = s end
 end
 check.ok(#all == 6 and all[1].id == "S0" and all[6].id == "S5", "the paper's studies S0-S5 found")
+-- a study's findings.json: every verdict follows from its own numbers by its rule, and every number a
+-- check says it took from a sweep CSV is that CSV's number (an implementation independent of nanostage.rule)
+local json = require "nanostage.json"
+local null = require("cjson.safe").null
+local function num(v) return v == "inf" and math.huge or (v == "-inf" and -math.huge or v) end
+local CMP = { ["<"] = function(a, b) return a < b end, ["<="] = function(a, b) return a <= b end,
+  [">"] = function(a, b) return a > b end, [">="] = function(a, b) return a >= b end,
+  ["=="] = function(a, b) return a == b end, ["~="] = function(a, b) return a ~= b end }
+local function holds(c)
+  local v, ref = num(c.value), num(c.threshold)
+  if v == nil or v == null or (type(v) == "number" and v ~= v) then return false end
+  return CMP[c.op](v, ref)
+end
+-- sweeps/<name>.csv: case,<parameter>,signal,group,stat,value,unit
+local function csv_values(path)
+  local f = assert(io.open(path), path)
+  local out = {}
+  f:read "l"
+  for line in f:lines() do
+    local fields, i = {}, 1
+    while i <= #line do
+      if line:sub(i, i) == '"' then
+        local j = line:find('"', i + 1, true)
+        fields[#fields + 1], i = line:sub(i + 1, j - 1), j + 2
+      else
+        local j = line:find(",", i, true) or (#line + 1)
+        fields[#fields + 1], i = line:sub(i, j - 1), j + 1
+      end
+    end
+    local case, sg, g, st, v = fields[1], fields[3], fields[4], fields[5], tonumber(fields[6])
+    out[case] = out[case] or {}
+    out[case][sg .. "|" .. g .. "|" .. st] = v
+  end
+  f:close()
+  return out
+end
+local function recompute(dir, from)
+  local cases = csv_values(dir .. "/" .. from[2])
+  if from[1] == "spread" then
+    local best = 0
+    for _, sg in ipairs(from[3]) do
+      local lo, hi = math.huge, -math.huge
+      for _, vals in pairs(cases) do
+        local v = vals[sg .. "|" .. from[4] .. "|" .. from[5]]
+        if v then lo, hi = math.min(lo, v), math.max(hi, v) end
+      end
+      if hi > 1e-11 then best = math.max(best, (hi - lo) / hi) end
+    end
+    return best
+  end
+  return cases[from[3]] and cases[from[3]][from[4] .. "|" .. from[5] .. "|" .. from[6]]
+end
+local LABEL = { reproduced = "reproduced", partly = "partly reproduced", ["not reproduced"] = "not reproduced",
+  ["not available"] = "not available" }
+local function check_findings(id, dir, text)
+  local f = io.open(dir .. "/findings.json")
+  check.ok(f, id .. ": findings.json written")
+  local doc = json.decode(f:read "a")
+  f:close()
+  local n, nfrom, nrule = 0, 0, 0
+  for _, fd in ipairs(doc.findings) do
+    n = n + 1
+    local want
+    if fd.na and fd.na ~= null then
+      want = "not available"
+    else
+      local all, any = true, false
+      for _, c in ipairs(fd.checks) do
+        local h = holds(c)
+        check.eq(c.holds, h, ("%s: check '%s' (%s %s %s)"):format(id, c.what, tostring(c.value), c.op, tostring(c.threshold)))
+        all, any = all and h, any or h
+        if c.from and c.from ~= null then
+          local v = recompute(dir, c.from)
+          check.near(v, num(c.value), 1e-9 * math.max(1, math.abs(num(c.value))), id .. ": " .. c.what .. " from " .. c.from[2])
+          nfrom = nfrom + 1
+        end
+      end
+      local partly = false
+      if fd.partly and fd.partly ~= null and #fd.partly > 0 then
+        partly = true
+        for _, c in ipairs(fd.partly) do partly = partly and holds(c) end
+      elseif fd.partly_default and fd.partly_default ~= null then
+        partly = any
+      end
+      want = all and "reproduced" or (partly and "partly" or "not reproduced")
+    end
+    check.eq(fd.verdict, want, ("%s: the verdict of “%s” (%s loop) follows from its checks"):format(id,
+      tostring(fd.quote ~= null and fd.quote or fd.claim), fd.loop))
+    -- the report prints the verdict beside the paper's sentence, then the rule and its numbers
+    local lead = fd.paper ~= null and fd.paper and ("paper %s: “%s”"):format(fd.paper, fd.quote) or ("beyond the paper: " .. fd.claim)
+    local found = false
+    for line in text:gmatch "[^\n]+" do
+      if line:find(lead, 1, true) then
+        local v = line:match(fd.loop == "closed" and "^%- closed loop: %*%*([^*]+)%*%*" or "^%- %*%*([^*]+)%*%*")
+        if v == LABEL[want] then found = true end
+      end
+    end
+    check.ok(found, ("%s: the %s-loop verdict '%s' printed beside %s"):format(id, fd.loop, LABEL[want], lead))
+    if want ~= "not available" then nrule = nrule + 1 end
+  end
+  local printed = 0
+  for _ in text:gmatch "\n  Rule: reproduced if " do printed = printed + 1 end
+  check.ok(printed == nrule, ("%s: the rule printed for each of the %d judged findings (%d)"):format(id, nrule, printed))
+  check.ok(n > 0, id .. ": findings judged")
+  return n, nfrom
+end
+
 local base = check.tmpdir "studies"
+local nfrom_all = 0
 for _, s in ipairs(all) do
   local dir = base .. "/" .. s.id
   local p = io.popen(("NANOSTAGE_NO_TRACEBACK=1 %q study %s --quick -o %q 2>&1; echo rc=$?"):format(exe, s.id, dir))
@@ -35,7 +145,9 @@ for _, s in ipairs(all) do
     check.ok(text:find("\n" .. sec .. "\n", 1, true), s.id .. " has " .. sec)
   end
   check.ok(text:find("- **", 1, true), s.id .. ": at least one finding with a verdict")
-  -- S1-S4: the closed-loop variant beside the open-loop one (issue 8): its trend table in the trend section,
+  local _, nf = check_findings(s.id, dir, text)
+  nfrom_all = nfrom_all + nf
+  -- S1-S4: the closed-loop variant beside the open-loop one: its trend table in the trend section,
   -- a closed-loop line for every finding, a closed-loop figure
   if s.n >= 1 and s.n <= 4 then
     local trend_sec = text:match "\n## Trend table\n(.-)\n## Findings\n"
@@ -57,6 +169,7 @@ for _, s in ipairs(all) do
     check.ok(core.fs_exists(dir .. "/" .. data), s.id .. ": data " .. data .. " exists")
   end
 end
+check.ok(nfrom_all >= 6, ("numbers recomputed from the sweeps' CSVs: %d"):format(nfrom_all))
 -- S5 prints Table 6's verdict on the specification
 local p = io.popen(("%q study S5 --quick -o %q 2>&1"):format(exe, base .. "/S5"))
 local out = p:read "a"
