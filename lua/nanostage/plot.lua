@@ -332,16 +332,17 @@ function M.bearing_curves(curves, file, opts)
     if c.rated then
       local f, k = core.load_eval(c.load, c.rated)
       marks_f[#marks_f + 1] = { x = c.rated * 1e6, y = f, color = i,
-                                label = ("rated %.2f µm, %.1f N"):format(c.rated * 1e6, f) }
-      marks_k[#marks_k + 1] = { x = c.rated * 1e6, y = k * 1e-6, color = i,
-                                label = ("rated %.2f µm, %.1f N/µm"):format(c.rated * 1e6, k * 1e-6) }
+                                label = ("rated %.2f µm: %.1f N, %.1f N/µm"):format(c.rated * 1e6, f, k * 1e-6) }
+      marks_k[#marks_k + 1] = { x = c.rated * 1e6, y = k * 1e-6, color = i }
     end
   end
+  -- the legend (panel 1's: curves, points, rated points) in a band below both panels, off the data
   return M.figure { file = file, title = opts.title, rows = 1, cols = 2, width = opts.width or 1600,
-                    height = opts.height or 650, panels = {
-    { title = "load-gap", xlabel = "gap h [µm]", ylabel = "air load f [N]", lines = lf, marks = marks_f, xlim = xlim },
+                    height = opts.height or 760, legend = "bottom", panels = {
+    { title = "load-gap", xlabel = "gap h [µm]", ylabel = "air load f [N]", lines = lf, marks = marks_f, xlim = xlim,
+      legend = "none" },
     { title = "stiffness", xlabel = "gap h [µm]", ylabel = "stiffness k = -df/dh [N/µm]", lines = lk,
-      marks = marks_k, xlim = xlim },
+      marks = marks_k, xlim = xlim, legend = "none" },
   } }
 end
 

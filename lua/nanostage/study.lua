@@ -307,15 +307,15 @@ function M.figure(ctx, r, draw, items, file, opts, caption)
 end
 
 -- the report of a study this build cannot run: o = {setup = why, trend =
--- Markdown for the trend section, finding = {claim, reason} (verdict "not
--- available"), figures = text (default "None.")}; writes it like M.finish
+-- Markdown for the trend section, finding = {claim, reason} (judged "not
+-- available" with that reason), figures = text (default "None.")}; writes it like M.finish
 function M.not_available(ctx, r, o)
   r:section "Setup"
   r:para(o.setup)
   r:section "Trend table"
   r:raw(o.trend)
   r:section "Findings"
-  r:finding { claim = o.finding.claim, verdict = "not available", reason = o.finding.reason }
+  r:finding { claim = o.finding.claim, na = o.finding.reason }
   r:section "Figures"
   r:para(o.figures or "None.")
   r:section "Data"

@@ -12,6 +12,34 @@ check.ok(c.SB == "↓" and c.Scw == "↓" and c.Sca == "↓" and c.St == nil, "p
 c = study.parse_cell "(Δx_Fy↓) St↑"
 check.ok(c.St == "↑" and next(c, next(c)) == nil, "a parenthesised condition is not a phase")
 
+-- verdict rules (nanostage.rule): all checks hold → reproduced; the partly checks → partly; else not
+local rule = require "nanostage.rule"
+local report = require "nanostage.report"
+local yes, no = { "a", 0.2, ">=", 0.1 }, { "b", 0.05, ">=", 0.1 }
+check.eq(rule.verdict { checks = { yes } }, "reproduced", "one check holds")
+check.eq(rule.verdict { checks = { no } }, "not reproduced", "one check fails")
+check.eq(rule.verdict { checks = { yes, no } }, "partly", "two checks, one holds: partly by default")
+check.eq(rule.verdict { checks = { yes, no }, partly = { no } }, "not reproduced", "the stated partly check fails")
+check.eq(rule.verdict { checks = { yes, no }, partly = {} }, "not reproduced", "no partly")
+check.eq(rule.verdict { checks = { { "c", nil, "<", 1 } } }, "not reproduced", "a missing number fails its check")
+check.eq(rule.verdict { checks = { { "d", "B", "==", "A" } } }, "not reproduced", "names compared")
+check.eq(rule.verdict { na = "no data" }, "not available", "not available")
+check.raises({ "verdict is its rule's output" }, report.new("t").finding, report.new("t"),
+  { claim = "x", verdict = "reproduced", checks = { yes } })
+check.raises({ "needs checks" }, rule.verdict, { claim = "x" })
+
+-- the envelope decay rate of a decaying 200 Hz sine in a working phase (reference: σ = 4/s exactly)
+do
+  local t, ph, x = {}, {}, {}
+  for i = 1, 4001 do
+    t[i] = (i - 1) / 1e4
+    ph[i] = (t[i] >= 0.05 and t[i] < 0.35) and "scan_work" or "rest"
+    x[i] = 3e-8 + 2e-8 * math.exp(-4 * t[i]) * math.sin(2 * math.pi * 200 * t[i])
+  end
+  local run = { column = function(_, name) return ({ t = t, phase = ph, e_x = x })[name] end }
+  check.near(study.decay(run, { "e_x" }).e_x, 4, 0.2, "decay rate of e^(−4t) sin(2π·200 t)")
+end
+
 local exe = os.getenv "NANOSTAGE_EXE"
 if not exe then
   print "test_studies: NANOSTAGE_EXE not set; skipped"
