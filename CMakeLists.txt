@@ -31,6 +31,7 @@ find_library(LAPACKE_LIBRARY lapacke REQUIRED)
 find_library(M_LIBRARY m REQUIRED)
 find_library(GSL_LIBRARY gsl REQUIRED)           # lua/fit.c: Richards least squares
 find_library(GSLCBLAS_LIBRARY gslcblas REQUIRED)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto) # lua/fs.c: SHA-256 of result files
 
 # --- kernel: the numerical core (no Lua, YAML or file I/O) -------------------
 file(GLOB NS_KERNEL_SOURCES CONFIGURE_DEPENDS kernel/src/*.c)
@@ -51,7 +52,7 @@ list(REMOVE_ITEM NS_LUA_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/lua/main.c)
 add_library(ns_lua OBJECT ${NS_LUA_SOURCES})
 target_include_directories(ns_lua PUBLIC lua ${LUA_INCLUDE_DIR} ${UDUNITS2_INCLUDE_DIR})
 target_link_libraries(ns_lua PUBLIC ns_kernel PkgConfig::YAML PkgConfig::PLPLOT ${UDUNITS2_LIBRARY})
-target_link_libraries(ns_lua PUBLIC ${GSL_LIBRARY} ${GSLCBLAS_LIBRARY})
+target_link_libraries(ns_lua PUBLIC ${GSL_LIBRARY} ${GSLCBLAS_LIBRARY} OpenSSL::Crypto)
 
 # nanostage/core.so, for `require "nanostage"` from a stock lua5.4 (which owns the VM)
 add_library(ns_core_module MODULE $<TARGET_OBJECTS:ns_lua>)

@@ -1,6 +1,6 @@
 /* Lua bindings of the kernel: the model userdata (built by description.c),
  * its equilibrium, runs and their samples. */
-#define _POSIX_C_SOURCE 200809L /* fsync, fileno */
+#define _POSIX_C_SOURCE 200809L /* dup, fdopen */
 
 #include <errno.h>
 #include <lapacke.h>
@@ -169,6 +169,26 @@ static volatile int* g_cancel; /* set by the host's SIGINT handler */
 
 /* core.set_cancel_flag(): internal; the host passes its flag pointer */
 void nslua_set_cancel(volatile int* flag) { g_cancel = flag; }
+
+int nslua_cancelled(void) { return g_cancel && *g_cancel; }
+
+static int (*g_take_interrupt)(lua_State* L); /* the host's pending interrupt */
+
+void nslua_set_interrupt(int (*take)(lua_State* L)) { g_take_interrupt = take; }
+
+const char* nslua_take_interrupt(lua_State* L)
+{
+  if (!g_take_interrupt || !g_take_interrupt(L)) lua_pushliteral(L, "interrupted");
+  return lua_tostring(L, -1);
+}
+
+int nslua_raise_interrupt(lua_State* L)
+{
+  luaL_where(L, 1);
+  nslua_take_interrupt(L);
+  lua_concat(L, 2);
+  return lua_error(L);
+}
 
 /* model:simulate(x0) → run (its status tells success; run:error() the message) */
 static int l_simulate(lua_State* L)
@@ -402,63 +422,62 @@ static int l_run_state(lua_State* L)
   return 1;
 }
 
-/* run:write_csv(path, units) → true or nil, message. Writes to a temporary
- * name, fsyncs and renames, so an interrupted write leaves no CSV. */
+/* run:write_csv(temp, header) → true or nil, message. Writes the CSV (the
+ * header names with units, one per column) into temp, an open temporary of
+ * core.fs_temp (the caller commits or discards it). A Ctrl-C or the time
+ * limit stops the write within a row. */
 static int l_run_write_csv(lua_State* L)
 {
   lrun* r = checkrun(L, 1);
-  const char* path = luaL_checkstring(L, 2);
-  luaL_checktype(L, 3, LUA_TTABLE); /* header names with units, one per column */
-  struct stat st; /* the rename would replace a device or FIFO: regular files only */
-  if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
-    lua_pushnil(L);
-    lua_pushfstring(L, "cannot write '%s': not a regular file", path);
-    return 2;
-  }
+  const char* path;
+  int fd = nslua_temp_fd(L, 2, &path);
+  luaL_checktype(L, 3, LUA_TTABLE);
   lua_pushcfunction(L, l_run_columns);
   lua_pushvalue(L, 1);
   lua_call(L, 1, 1);
   int ncol = (int)luaL_len(L, -1), cols = lua_gettop(L);
   const int n = r->rec->n;
   double* data = malloc((size_t)ncol * ((size_t)n + 1) * sizeof(double));
-  char* tmp = malloc(strlen(path) + 32);
-  if (!data || !tmp) {
-    free(data), free(tmp);
+  char* is_phase = malloc((size_t)ncol + 1);
+  if (!data || !is_phase) {
+    free(data), free(is_phase);
     return luaL_error(L, "out of memory");
   }
   for (int c = 0; c < ncol; c++) {
     lua_rawgeti(L, cols, c + 1);
     const char* name = lua_tostring(L, -1);
-    if (strcmp(name, "phase") != 0) column(r, name, data + (size_t)c * (size_t)n);
+    is_phase[c] = strcmp(name, "phase") == 0;
+    if (!is_phase[c]) column(r, name, data + (size_t)c * (size_t)n);
     lua_pop(L, 1);
   }
-  sprintf(tmp, "%s.tmp.%ld", path, (long)getpid());
-  FILE* f = fopen(tmp, "w");
-  int ok = f != NULL;
+  int dfd = dup(fd);
+  FILE* f = dfd >= 0 ? fdopen(dfd, "w") : NULL;
+  if (!f && dfd >= 0) close(dfd);
+  int ok = f != NULL, e = errno;
   for (int c = 0; ok && c < ncol; c++) {
     lua_rawgeti(L, 3, c + 1);
     ok = fprintf(f, "%s%s", c ? "," : "", lua_isstring(L, -1) ? lua_tostring(L, -1) : "?") >= 0;
     lua_pop(L, 1);
   }
   if (ok) ok = fputc('\n', f) != EOF;
+  int cancelled = 0;
   for (int i = 0; ok && i < n; i++) {
+    if ((cancelled = nslua_cancelled())) break;
     for (int c = 0; ok && c < ncol; c++) {
-      lua_rawgeti(L, cols, c + 1);
-      int is_phase = strcmp(lua_tostring(L, -1), "phase") == 0;
-      lua_pop(L, 1);
-      if (is_phase) ok = fprintf(f, ",%s", ns_phase_name((ns_phase)r->rec->phase[i])) >= 0;
+      if (is_phase[c]) ok = fprintf(f, ",%s", ns_phase_name((ns_phase)r->rec->phase[i])) >= 0;
       else ok = fprintf(f, c ? ",%.17g" : "%.9f", data[(size_t)c * (size_t)n + (size_t)i]) >= 0;
     }
     if (ok) ok = fputc('\n', f) != EOF;
   }
-  int e = errno;
-  if (f) {
-    if (fflush(f) != 0 || fsync(fileno(f)) != 0) ok = 0, e = errno;
-    if (fclose(f) != 0 && ok) ok = 0, e = errno;
+  if (!ok) e = errno;
+  if (f && fclose(f) != 0 && ok) ok = 0, e = errno;
+  free(data), free(is_phase);
+  if (cancelled) {
+    const char* why = nslua_take_interrupt(L);
+    lua_pushnil(L);
+    lua_pushfstring(L, "writing '%s': %s", path, why);
+    return 2;
   }
-  if (ok && rename(tmp, path) != 0) ok = 0, e = errno;
-  if (!ok) remove(tmp);
-  free(data), free(tmp);
   if (!ok) {
     lua_pushnil(L);
     lua_pushfstring(L, "cannot write '%s': %s", path, strerror(e));

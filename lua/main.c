@@ -126,6 +126,23 @@ static void on_sigalrm(int sig)
   setitimer(ITIMER_REAL, &it, NULL);
 }
 
+/* pushes the message of a pending Ctrl-C or time limit and clears it;
+ * returns 0 (nothing pushed) when none is pending */
+static int take_interrupt(lua_State* L)
+{
+  if (timeout_pending) {
+    timeout_pending = 0;
+    lua_pushfstring(L, "time limit of %f s exceeded (--timeout / NANOSTAGE_TIMEOUT)", timeout_s);
+    return 1;
+  }
+  if (interrupt_pending) {
+    interrupt_pending = 0;
+    lua_pushliteral(L, "interrupted");
+    return 1;
+  }
+  return 0;
+}
+
 /* runs every HOOK_COUNT VM instructions (coroutines inherit it); raises once
  * per event, so a message handler running afterwards is not interrupted (the
  * kernel's cancel flag stays set) */
@@ -135,13 +152,7 @@ static void count_hook(lua_State* L, lua_Debug* ar)
   (void)ar;
   if (!timeout_pending && !interrupt_pending) return;
   luaL_where(L, 0); /* the running function's file:line */
-  if (timeout_pending) {
-    timeout_pending = 0;
-    lua_pushfstring(L, "time limit of %f s exceeded (--timeout / NANOSTAGE_TIMEOUT)", timeout_s);
-  } else {
-    interrupt_pending = 0;
-    lua_pushliteral(L, "interrupted");
-  }
+  take_interrupt(L);
   lua_concat(L, 2);
   lua_error(L);
 }
@@ -267,6 +278,7 @@ int main(int argc, char** argv)
   sigaction(SIGALRM, &sa, NULL);
   signal(SIGXFSZ, SIG_IGN); /* a file-size limit becomes a write error, not a kill */
   nslua_set_cancel(&cancel_flag);
+  nslua_set_interrupt(take_interrupt);
 
   lua_State* L = lua_newstate(cap_alloc, &cap);
   if (!L) {

@@ -47,6 +47,33 @@ void nslua_push_array(lua_State* L, const double* x, int n);
 
 /* The host's cancel flag (set by SIGINT); runs check it between steps. */
 void nslua_set_cancel(volatile int* flag);
+/* Whether the host's cancel flag is set (kernel.c); long C loops check it. */
+int nslua_cancelled(void);
+/* The host's pending interrupt: take(L) pushes its message ("interrupted",
+ * "time limit ... exceeded") and clears it, so the host's count hook does not
+ * raise it again, or returns 0 when none is pending. nslua_take_interrupt
+ * pushes and returns that message (default "interrupted"), for C functions
+ * that stop on the cancel flag and return nil, message; nslua_raise_interrupt
+ * raises it at the calling Lua function's position (proc_wait). */
+void nslua_set_interrupt(int (*take)(lua_State* L));
+const char* nslua_take_interrupt(lua_State* L);
+int nslua_raise_interrupt(lua_State* L);
+
+/* Whether process pid is running: it exists (or is not ours to signal) and
+ * is not a zombie (proc.c). */
+int nslua_process_alive(long pid);
+
+/* Temporary files beside their target, committed by rename (fs.c; the one
+ * atomic writer, core.fs_temp documents the scheme). nslua_temp_new pushes
+ * the temporary (returns 1) or nil, message (returns 2); nslua_temp_fd gives
+ * the open descriptor of the temporary at idx (raises when it is closed) and
+ * its target path; nslua_temp_commit pushes what temp:commit() returns;
+ * nslua_temp_discard removes the temporary. */
+#define TEMP_MT "nanostage.tempfile"
+int nslua_temp_new(lua_State* L, const char* path);
+int nslua_temp_fd(lua_State* L, int idx, const char** target);
+int nslua_temp_commit(lua_State* L, int idx);
+void nslua_temp_discard(lua_State* L, int idx);
 
 /* Makes the nanostage package of the source tree at root loadable in L
  * (package.path, the preloaded nanostage.core, the global NANOSTAGE_ROOT);

@@ -63,6 +63,7 @@ typedef struct panel {
 
 typedef struct figure {
   const char *file, *device, *title;
+  FILE* out; /* the open temporary the figure is drawn into */
   int width, height, rows, cols, np;
   int legend_band; /* 1: panel 1's legend in one row at the bottom of the figure */
   double font;
@@ -613,7 +614,7 @@ static void draw_panel(const panel* p, double vx0, double vx1, double vy0, doubl
 static void render(const figure* f)
 {
   plsdev(f->device);
-  plsfnam(f->file);
+  plsfile(f->out);
   plspage(0, 0, f->width, f->height, 0, 0);
   plscolbg(255, 255, 255);
   plscmap0n(256);
@@ -710,37 +711,33 @@ static int l_plot(lua_State* L)
     lua_pop(L, 1);
   }
 
-  /* draw to a temporary file we know we can create, then rename */
+  /* draw into a temporary beside the file (lua/fs.c), then rename it over the file */
   const char* final = f.file;
-  char* tmp = buffer(L, strlen(final) + 40);
-  snprintf(tmp, strlen(final) + 40, "%s.tmp.%ld%s", final, (long)getpid(), ext);
-  FILE* probe = fopen(tmp, "wb");
-  if (!probe) {
+  if (nslua_temp_new(L, final) != 1) return 2;
+  int tmp = lua_gettop(L);
+  int dfd = dup(nslua_temp_fd(L, tmp, NULL));
+  f.out = dfd >= 0 ? fdopen(dfd, "wb") : NULL; /* PLplot closes it in plend */
+  if (!f.out) {
     int e = errno;
+    if (dfd >= 0) close(dfd);
+    nslua_temp_discard(L, tmp);
     luaL_pushfail(L);
     lua_pushfstring(L, "cannot write '%s': %s", final, strerror(e));
     return 2;
   }
-  fclose(probe);
-  f.file = tmp;
   plot_msg[0] = 0;
   plsexit(on_plexit);
   plsabort(on_plabort);
   if (setjmp(plot_jmp) == 0) {
     render(&f);
   } else {
-    remove(tmp);
+    nslua_temp_discard(L, tmp);
     luaL_pushfail(L);
     lua_pushfstring(L, "cannot draw '%s': %s", final, plot_msg);
     return 2;
   }
-  if (rename(tmp, final) != 0) {
-    int e = errno;
-    remove(tmp);
-    luaL_pushfail(L);
-    lua_pushfstring(L, "cannot write '%s': %s", final, strerror(e));
-    return 2;
-  }
+  int n = nslua_temp_commit(L, tmp);
+  if (n != 3) return n;
   lua_pushboolean(L, 1);
   return 1;
 }

@@ -13,7 +13,7 @@ M.known_kinds = { "bearing", "interferometer", "motor", "isolator", "guide", "tr
 local RESERVED = { kind = true, name = true, base = true, source = true, sources = true }
 M.reserved = RESERVED
 
-local MAX_TREE_DEPTH = 32 -- directory levels below a search-path entry (symlink loops)
+local MAX_TREE_DEPTH = 32 -- directory levels below a search-path entry
 
 local state = { extra = {}, kinds = {}, index = nil, problems = nil, dirs = nil,
                 bundled = true, env = true }
@@ -82,16 +82,22 @@ end
 
 local function is_yaml(name) return name:match "%.ya?ml$" ~= nil end
 
--- appends every YAML file under path (a file or a directory) to files
-local function walk(path, files, depth, problems)
+-- appends every YAML file under path (a file or a directory) to files; each
+-- directory is listed once (seen: its real path), so symlink loops end
+local function walk(path, files, depth, problems, seen)
   if not core.fs_isdir(path) then
     if core.fs_exists(path) then files[#files + 1] = path
     else problems[#problems + 1] = ("%s: no such file or directory"):format(path) end
     return
   end
+  seen = seen or {}
+  local real = core.fs_realpath(path)
+  if real then
+    if seen[real] then return end
+    seen[real] = true
+  end
   if depth > MAX_TREE_DEPTH then
-    problems[#problems + 1] = ("%s: directories nested deeper than %d levels (a symlink loop?)")
-                              :format(path, MAX_TREE_DEPTH)
+    problems[#problems + 1] = ("%s: directories nested deeper than %d levels"):format(path, MAX_TREE_DEPTH)
     return
   end
   local names, err = core.fs_list(path)
@@ -99,7 +105,7 @@ local function walk(path, files, depth, problems)
   for _, n in ipairs(names) do
     if n:sub(1, 1) ~= "." then
       local p = path .. "/" .. n
-      if core.fs_isdir(p) then walk(p, files, depth + 1, problems)
+      if core.fs_isdir(p) then walk(p, files, depth + 1, problems, seen)
       elseif is_yaml(n) then files[#files + 1] = p end
     end
   end
@@ -177,22 +183,33 @@ local function scan_into(idx, problems, trees)
   end
 end
 
--- library.index() -> {kind -> {name -> entry}}; entry = {kind, name, file,
--- tree, doc, marks, overrides = the entry of an earlier search-path directory
--- it replaces}. Scanned once, until reset/add_path.
-function M.index()
+local function scan()
   if not state.index then
     local idx, problems = {}, {}
     state.dirs = M.search_path()
     scan_into(idx, problems, state.dirs)
     state.index, state.problems = idx, problems
   end
+end
+
+-- library.index() -> {kind -> {name -> entry}}; entry = {kind, name, file,
+-- tree, doc, marks, overrides = the entry of an earlier search-path directory
+-- it replaces}. Scanned once, until reset/add_path. Raises when a file of the
+-- library cannot be read (syntax, encoding, size, no kind or name, a
+-- duplicate name): a broken file never leaves a component silently missing or
+-- silently replaced by the one it overrides.
+function M.index()
+  scan()
+  if #state.problems > 0 then
+    error(("the component library cannot be used until %s fixed or removed:\n%s"):format(
+      #state.problems == 1 and "this file is" or "these files are", table.concat(state.problems, "\n")), 0)
+  end
   return state.index
 end
 
 -- library.problems() -> the files the index could not read, one line each
 function M.problems()
-  M.index()
+  scan()
   return state.problems
 end
 
@@ -379,7 +396,8 @@ end
 -- library.check(paths) -> problems: every YAML file under paths (a file or
 -- directory name, or a list of them) is read, merged with its base from the
 -- search path (or from paths, which take precedence) and validated against its
--- kind's schema. Problems are one-line strings with FILE:LINE:COL.
+-- kind's schema; the unreadable files of the search path are problems too.
+-- Problems are one-line strings with FILE:LINE:COL.
 function M.check(paths)
   if type(paths) == "string" then paths = { paths } end
   if type(paths) ~= "table" then error("library.check: expected a path or a list of paths", 2) end
@@ -390,6 +408,13 @@ function M.check(paths)
   local files, walk_problems = {}, {}
   for _, p in ipairs(paths) do walk(p, files, 0, walk_problems) end
   for _, m in ipairs(walk_problems) do problems[#problems + 1] = m end
+  -- the unreadable files of the search path are problems too (unless checked here)
+  local checked_real = {}
+  for _, file in ipairs(files) do checked_real[core.fs_realpath(file) or file] = true end
+  for _, m in ipairs(ignored) do
+    local file = m:match "^(.-):"
+    if not (file and checked_real[core.fs_realpath(file) or file]) then problems[#problems + 1] = m end
+  end
   local here, checked = {}, {}
   for _, file in ipairs(files) do
     local e, err = read_entry(file, "(checked)")

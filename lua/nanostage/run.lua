@@ -231,22 +231,21 @@ function Run:table(cols, signals)
   return table.concat(lines, "\n")
 end
 
--- run:write(dir): timeseries.csv and summary.json, each written to a
--- temporary name, fsynced and renamed; raises on I/O errors
+-- run:write(dir): timeseries.csv and summary.json as one result set
+-- (nanostage.results: both written to temporaries, then renamed in, then
+-- manifest.json naming the model hash); raises on I/O errors and Ctrl-C
 function Run:write(dir)
-  local ok, err = core.fs_mkdir_p(dir)
-  if not ok then error(err, 0) end
   local cols = self.core:columns()
   local header = {}
   for i, c in ipairs(cols) do
     local u = file_unit(c)
     header[i] = u and (c .. " [" .. u .. "]") or c
   end
-  ok, err = self.core:write_csv(dir .. "/timeseries.csv", header)
-  if not ok then error(err, 0) end
-  ok, err = core.fs_write_atomic(dir .. "/summary.json", json.encode(self:summary(), true) .. "\n")
-  if not ok then error(err, 0) end
-  return dir
+  local summary = self:summary()
+  return require("nanostage.results").write(dir, {
+    { "timeseries.csv", function(temp) return self.core:write_csv(temp, header) end },
+    { "summary.json", json.encode(summary, true) .. "\n" },
+  }, { run = summary.model_hash, stage = self.name })
 end
 
 M.Run = Run

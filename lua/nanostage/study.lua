@@ -154,6 +154,8 @@ function M.context(id, stage)
   local dir = o.output or ns.options.output or ("out/studies/" .. id)
   local ok, err = core.fs_mkdir_p(dir)
   if not ok then error(err, 0) end
+  ok, err = core.fs_clean_temps(dir) -- figures and tables a killed run left half-written
+  if not ok then error(err, 0) end
   local ctx = { id = id, quick = quick, dir = dir, workers = o.workers, started = core.proc_clock() }
   if stage then return ctx, ns.stage(stage) end
   return ctx

@@ -10,6 +10,9 @@ local analysis = require "nanostage.study"
 
 local M = {}
 
+-- the format of the sweep manifest (docs/RESULTS.md)
+M.FORMAT = "nanostage-sweep/2"
+
 local function fail(msg) error(msg, 0) end
 
 local function read_file(path)
@@ -69,11 +72,24 @@ local function phase_intervals(t, phase)
 end
 M.phase_intervals = phase_intervals
 
+-- calls the user's callback opts[what](...) and returns its results; a
+-- coroutine.yield inside it is an error (a case cannot be suspended: in a
+-- worker, the yield would resume the caller's coroutine in the worker)
+local function callback(opts, what, ...)
+  local co = coroutine.create(opts[what])
+  local res = table.pack(coroutine.resume(co, ...))
+  if not res[1] then error(res[2], 0) end
+  if coroutine.status(co) ~= "dead" then
+    fail(("sweep: the %s callback called coroutine.yield; a sweep case cannot be suspended"):format(what))
+  end
+  return table.unpack(res, 2, res.n)
+end
+
 -- runs one case in this process and returns its result table
 local function run_case(stage, case, opts)
   local s = stage:copy()
   for _, kv in ipairs(case.set) do s:set(kv[1], kv[2]) end
-  if opts.prepare then opts.prepare(s, case) end
+  if opts.prepare then callback(opts, "prepare", s, case) end
   local run = s:simulate(opts.simulate or {})
   local si = {}
   for _, kv in ipairs(case.set) do
@@ -97,7 +113,7 @@ local function run_case(stage, case, opts)
       res.series[n] = { t = tt, v = xx }
     end
   end
-  if opts.extract then res.extra = opts.extract(run, s, case) end
+  if opts.extract then res.extra = callback(opts, "extract", run, s, case) end
   return res
 end
 
@@ -162,6 +178,15 @@ function M.run(stage, cases, opts)
   if not ok then fail(err) end
   local lock, lerr = core.proc_lock(dir .. "/.lock")
   if not lock then fail(("sweep directory '%s' is in use by another sweep: %s"):format(dir, lerr)) end
+  if lerr then
+    io.stderr:write(("nanostage: sweep directory '%s': taking over its lock from process %d, which ended "
+                     .. "without releasing it\n"):format(dir, lerr))
+  end
+  -- temporaries of writers that died (a SIGKILL mid-write)
+  for _, d in ipairs { dir, dir .. "/cases" } do
+    ok, err = core.fs_clean_temps(d)
+    if not ok then lock:release() fail(err) end
+  end
 
   -- case ids from their computation's hash; identical cases share one
   local order, jobs, by_hash, sis = {}, {}, {}, {}
@@ -174,20 +199,27 @@ function M.run(stage, cases, opts)
     end
   end
 
-  -- the manifest: cases already finished with this hash are reused
-  local manifest = { format = "nanostage-sweep/1", stage = stage.name, cases = {} }
+  -- the manifest: cases already finished with this hash, whose file has the
+  -- recorded size and SHA-256, are reused (others are computed again)
+  local manifest = { format = M.FORMAT, stage = stage.name, cases = {} }
   local mtext = read_file(dir .. "/manifest.json")
   if mtext then
     local m = json.decode(mtext)
-    if type(m) == "table" and type(m.cases) == "table" then manifest.cases = m.cases end
+    if type(m) == "table" and m.format == M.FORMAT and type(m.cases) == "table" then manifest.cases = m.cases end
   end
   local function save_manifest() write(dir .. "/manifest.json", json.encode(manifest, true) .. "\n") end
   local function case_file(id) return dir .. "/cases/" .. id .. ".json" end
+  local function case_done(id)
+    local c = manifest.cases[id]
+    if type(c) ~= "table" then return false end
+    local okd, size, sha = core.fs_digest(case_file(id))
+    return okd and size == c.size and sha == c.sha256
+  end
 
   local pending = {}
   local reused = 0
   for _, j in ipairs(jobs) do
-    if manifest.cases[j.id] and core.fs_exists(case_file(j.id)) then reused = reused + 1
+    if case_done(j.id) then reused = reused + 1
     else pending[#pending + 1] = j end
   end
 
@@ -196,20 +228,22 @@ function M.run(stage, cases, opts)
   if state.tty == nil then state.tty = core.proc_isatty(2) end
   local failed, interrupted = {}, false
   local function finished(j, wall)
-    manifest.cases[j.id] = { label = j.label, file = "cases/" .. j.id .. ".json", wall_s = wall }
+    local okd, size, sha = core.fs_digest(case_file(j.id))
+    if not okd then fail(size) end
+    manifest.cases[j.id] = { label = j.label, file = "cases/" .. j.id .. ".json", wall_s = wall, size = size,
+                             sha256 = sha }
     save_manifest()
     state.done, state.computed = state.done + 1, state.computed + 1
     progress(state)
   end
   local function case_error(j, msg)
     failed[#failed + 1] = { label = j.label, message = msg }
-    os.remove(case_file(j.id) .. ".err")
   end
 
   local workers = opts.workers or core.proc_nproc()
   local limit = opts.stop_after or math.huge
   progress(state)
-  if workers == 0 then
+  local function in_process()
     for _, j in ipairs(pending) do
       if state.computed >= limit then interrupted = true break end
       local t0 = core.proc_clock()
@@ -221,21 +255,21 @@ function M.run(stage, cases, opts)
         case_error(j, tostring(res))
       end
     end
-  else
+  end
+  -- one worker process per case: its result written atomically, or its error
+  -- message sent back (core.proc_fork); a Ctrl-C or the time limit kills them
+  local function in_workers()
     local running, nrun, next_i, started = {}, 0, 1, 0
     while next_i <= #pending or nrun > 0 do
       while nrun < workers and next_i <= #pending and started < limit do
         local j = pending[next_i]
         next_i = next_i + 1
-        local pid, ferr = core.proc_fork()
+        local pid, ferr = core.proc_fork(function()
+          local text = json.encode(run_case(stage, j, opts)) .. "\n"
+          write(case_file(j.id), text)
+          return 0
+        end)
         if not pid then fail(ferr) end
-        if pid == 0 then
-          -- the worker: one case, its result or its error written atomically
-          local okc, res = pcall(run_case, stage, j, opts)
-          local okw = okc and core.fs_write_atomic(case_file(j.id), json.encode(res) .. "\n")
-          if not okc then core.fs_write_atomic(case_file(j.id) .. ".err", tostring(res)) end
-          core.proc_exit((okc and okw) and 0 or 1)
-        end
         running[pid] = { job = j, t0 = core.proc_clock() }
         nrun, started = nrun + 1, started + 1
       end
@@ -243,7 +277,7 @@ function M.run(stage, cases, opts)
         interrupted = next_i <= #pending
         break
       end
-      local pid, how, code = core.proc_wait()
+      local pid, how, code, msg = core.proc_wait()
       if not pid then fail "sweep: lost track of the worker processes" end
       local r = running[pid]
       if r then
@@ -251,12 +285,18 @@ function M.run(stage, cases, opts)
         if how == "exit" and code == 0 and core.fs_exists(case_file(r.job.id)) then
           finished(r.job, core.proc_clock() - r.t0)
         elseif how == "exit" then
-          case_error(r.job, read_file(case_file(r.job.id) .. ".err") or ("worker exited with status " .. code))
+          case_error(r.job, msg or ("worker exited with status " .. code))
         else
           case_error(r.job, ("worker crashed (signal %d)"):format(code))
         end
       end
     end
+  end
+  local okr, rerr = pcall(workers == 0 and in_process or in_workers)
+  if not okr then
+    core.proc_stop_workers()
+    lock:release()
+    error(rerr, 0)
   end
   progress(state, true)
 
@@ -267,7 +307,7 @@ function M.run(stage, cases, opts)
   for i, c in ipairs(cases) do
     local h = order[i]
     if loaded[h] == nil then
-      local text = manifest.cases[h] and read_file(case_file(h))
+      local text = case_done(h) and read_file(case_file(h))
       loaded[h] = text and json.decode(text) or false
     end
     if loaded[h] then

@@ -38,7 +38,7 @@ check.contains(err, { "cannot remove" }, "remove of nothing")
 r, err = core.fs_rename(root .. "/nope", root .. "/nope2")
 check.contains(err, { "cannot rename" }, "rename of nothing")
 for _, n in ipairs(core.fs_list(root .. "/a")) do
-  check.ok(not n:find(".tmp.", 1, true), "temporary file left behind: " .. n)
+  check.ok(not n:find(".tmp.", 1, true) and not n:find "%.tmp$", "temporary file left behind: " .. n)
 end
 
 -- disk full, via ulimit -f in a child process: the nanostage host running this
@@ -67,7 +67,7 @@ io.write(tostring(r), "|", tostring(e))
   check.contains(out, { "nil|cannot write '" .. root .. "/big.bin': File too large" }, "write past ulimit -f")
   check.ok(not core.fs_exists(root .. "/big.bin"), "no partial file after a failed write")
   for _, n in ipairs(core.fs_list(root)) do
-    check.ok(not n:find(".tmp.", 1, true), "temporary file left behind: " .. n)
+    check.ok(not n:find(".tmp.", 1, true) and not n:find "%.tmp$", "temporary file left behind: " .. n)
   end
   assert(core.fs_remove(script_file))
 else

@@ -79,7 +79,7 @@ end
 
 local function no_partial(dir, what)
   for _, n in ipairs(listing(dir)) do
-    check.ok(not n:find("%.tmp%."), what .. ": temporary file left: " .. n)
+    check.ok(not n:find("%.tmp%.") and not n:find("%.tmp$"), what .. ": temporary file left: " .. n)
     if n == "timeseries.csv" then check.ok(csv_complete(dir .. "/" .. n), what .. ": incomplete " .. n) end
     if n == "summary.json" then check.ok(json_complete(dir .. "/" .. n), what .. ": incomplete " .. n) end
   end
@@ -206,7 +206,8 @@ for k, delay in ipairs { 0.6, 0.75, 0.9, 1.05, 1.2 } do
   for _, n in ipairs(listing(dir)) do
     if n == "timeseries.csv" then check.ok(csv_complete(dir .. "/" .. n, 1000), "SIGKILL mid-write: torn " .. n) end
     if n == "summary.json" then check.ok(json_complete(dir .. "/" .. n), "SIGKILL mid-write: torn " .. n) end
-    check.ok(n == "timeseries.csv" or n == "summary.json" or n:find "%.tmp%.%d+$", "unexpected file " .. n)
+    check.ok(n == "timeseries.csv" or n == "summary.json" or n == "manifest.json" or n:find "^%..*%.tmp$",
+      "unexpected file " .. n)
   end
 end
 

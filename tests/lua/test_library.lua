@@ -97,17 +97,26 @@ check.contains(err, { "bad_values.yaml:1:1: missing required key 'stiffness'",
 check.raises({ "bad_ref.yaml:5:6: pad: unknown bearing 'tfx_pad_40m' (did you mean 'tfx_pad_40mm'?)" }, function() library.load("stage", "tfx_bad_ref") end)
 check.raises({ "bad_template.yaml:3:11: template: unknown template 'doubel_axis' (did you mean 'single_axis'?)" }, function() library.load("stage", "tfx_bad_template") end)
 check.raises({ "missing_base.yaml:3:7: base: unknown bearing 'tfx_nope'" }, function() library.load("bearing", "tfx_missing_base") end)
+check.eq(#library.problems(), 0, "lib_bad: every file readable")
+
+-- unreadable files: an error for every use of the library, listing each
+library.add_path "fixtures/lib_broken"
 local probs = library.problems()
-check.has_problem(probs, { "fixtures/lib_bad/syntax.yaml:3:1:", "did not find expected ',' or ']'" })
-check.has_problem(probs, { "fixtures/lib_bad/no_name.yaml:1:1: missing required key 'name'" })
-check.has_problem(probs, { "fixtures/lib_bad/a_list.yaml:1:1: expected a mapping with 'kind' and 'name'" })
+check.has_problem(probs, { "fixtures/lib_broken/syntax.yaml:3:1:", "did not find expected ',' or ']'" })
+check.has_problem(probs, { "fixtures/lib_broken/no_name.yaml:1:1: missing required key 'name'" })
+check.has_problem(probs, { "fixtures/lib_broken/a_list.yaml:1:1: expected a mapping with 'kind' and 'name'" })
+for _, use in ipairs { function() return library.index() end, function() return library.load("bearing", "tfx_pad_40mm") end,
+                       function() return library.get("bearing", "tfx_pad_40mm") end } do
+  check.raises({ "the component library cannot be used until these files are fixed or removed",
+                 "lib_broken/syntax.yaml:3:1:", "lib_broken/no_name.yaml:1:1:", "lib_broken/a_list.yaml:1:1:" }, use)
+end
 
 -- check: every file under the paths
 library.reset { bundled = false, env = false }
 library.add_path "fixtures/lib_a"
 local ps = library.check "fixtures/lib_a"
 check.eq(#ps, 0, "check of a good tree: " .. table.concat(ps, "\n"))
-ps = library.check { "fixtures/lib_bad", "fixtures/lib_cycle/a.yaml", "fixtures/lib_cycle/b.yaml", "fixtures/lib_cycle/c.yaml", "fixtures/nothing.yaml" }
+ps = library.check { "fixtures/lib_bad", "fixtures/lib_broken", "fixtures/lib_cycle/a.yaml", "fixtures/lib_cycle/b.yaml", "fixtures/lib_cycle/c.yaml", "fixtures/nothing.yaml" }
 check.has_problem(ps, { "fixtures/lib_bad/unknown_kind.yaml:1:7: kind: unknown kind 'bearng' (did you mean 'bearing'?)" })
 check.has_problem(ps, { "bad_values.yaml:3:1: unknown key 'stifness'" })
 check.has_problem(ps, { "bad_values.yaml:4:6: gap:" })

@@ -92,7 +92,7 @@ do
   local probs = ns.library.check(f)
   check.ok(#probs == 1 and probs[1]:find("file too large", 1, true) and probs[1]:find("16 MiB", 1, true),
     "huge stage file: " .. tostring(probs[1]))
-  check.raises({ "unknown stage 'huge'" }, ns.stage, "huge") -- left out of the index, the rest still loads
+  check.raises({ f .. ":", "file too large" }, ns.stage, "huge") -- an unreadable file stops every use of the library
   check.ok(#ns.library.problems() == 1, "the huge file is one problem of the index")
   os.remove(f)
 end
