@@ -453,14 +453,14 @@ static long temp_pid(const char* name)
     if (end <= name || *end != '.') return 0;
     const char* p = end;
     while (p > name && p[-1] >= '0' && p[-1] <= '9') p--;
-    if (p == end || p <= name + 1 || p[-1] != '.') return 0;
+    if (p == end || p <= name + 1 || p[-1] != '.' || end - p > 9) return 0;
     return strtol(p, NULL, 10);
   }
   const char* t = strstr(name, ".tmp.");
   if (!t || t == name) return 0;
   char* end;
   long pid = strtol(t + 5, &end, 10);
-  if (end == t + 5) return 0;
+  if (end == t + 5 || end - (t + 5) > 9) return 0; /* a pid has at most 9 digits (pid_max ≤ 2^22) */
   if (!*end) return pid;
   /* "BASE.tmp.PID.EXT": EXT is BASE's own extension */
   size_t ext = strlen(end);
