@@ -211,6 +211,10 @@ static int l_simulate(lua_State* L)
   d->cancel = g_cancel;
   r->status = ns_simulate(m, d, x0, r->rec, &r->st);
   if (r->status) snprintf(r->msg, sizeof r->msg, "%s", d->err.msg);
+  if (r->status == NS_ECANCEL) {
+    nslua_take_interrupt(L); /* the run's message reports it: the count hook must not raise it again */
+    lua_pop(L, 1);
+  }
   ns_data_free(d), free(x0);
   return 1;
 }
