@@ -13,12 +13,11 @@ local core = ns.core
 -- truncated to 32 bits (4294967295 was kill(-1): every process of the user).
 -- Probed safely: 2^32 + the pid of a child of ours wrapped to that child, so
 -- the old code killed only the child (and reaped it with proc_wait).
-local child = assert(core.proc_fork())
-if child == 0 then -- the child waits to be killed, at most 20 s
+local child = assert(core.proc_fork(function() -- the child waits to be killed, at most 20 s
   local t0 = core.proc_clock()
   while core.proc_clock() - t0 < 20 do end
-  core.proc_exit(0)
-end
+  return 0
+end))
 check.raises({ "proc_kill", "pid must be an integer in 1 .. 2147483647" }, core.proc_kill, (1 << 32) + child, "KILL")
 check.raises({ "proc_wait", "pid must be an integer in 1 .. 2147483647" }, core.proc_wait, (1 << 32) + child, true)
 check.eq(core.proc_wait(child, true), nil, "the child was not signalled")
