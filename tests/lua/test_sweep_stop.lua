@@ -124,14 +124,14 @@ do
   check.ok(wgone, "Ctrl-C kills the stuck worker")
   check.contains(read(log), { "sweep.lua:", ": interrupted" }, "Ctrl-C message")
 end
-do
+do -- the limit leaves the worker time to start on a loaded machine (or under ASan)
   local t0 = core.proc_clock()
-  local _, parent, worker, log = start_stuck("timeout", "--timeout 1")
-  local gone, wgone = stopped("timeout", parent, worker, 30)
-  print(("test_sweep_stop: --timeout 1 with a stuck worker: stopped %.2f s after the start"):format(core.proc_clock() - t0))
+  local _, parent, worker, log = start_stuck("timeout", "--timeout 8")
+  local gone, wgone = stopped("timeout", parent, worker, 40)
+  print(("test_sweep_stop: --timeout 8 with a stuck worker: stopped %.2f s after the start"):format(core.proc_clock() - t0))
   check.ok(gone and wgone, "--timeout stops the sweep and kills the stuck worker")
   local text = read(log)
-  check.contains(text, { "sweep.lua:", "time limit of 1.0 s exceeded" }, "timeout message")
+  check.contains(text, { "sweep.lua:", "time limit of 8.0 s exceeded" }, "timeout message")
   check.ok(not text:find("did not stop", 1, true), "stopped by the sweep, not by the host's last resort:\n" .. text)
 end
 
