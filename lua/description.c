@@ -353,7 +353,7 @@ static void read_trajectory(lua_State* L, ns_model* m)
     luaL_error(L, "model description: trajectory: %s", err.msg);
 }
 
-const char* const nslua_integrators[] = {"bdf_dense", "bdf_klu", "adams", "erk", NULL};
+const char* const nslua_integrators[] = {"bdf_dense", "bdf_klu", "adams", "erk", "auto", NULL};
 
 static void read_settings(lua_State* L, ns_model* m)
 {
@@ -373,6 +373,8 @@ static void read_settings(lua_State* L, ns_model* m)
     s->max_step_s = getnum(L, t, "max_step", s->max_step_s, &p);
     s->max_steps = (long)getnum(L, t, "max_steps", (double)s->max_steps, &p);
     s->eq_ftol_N = getnum(L, t, "eq_ftol", s->eq_ftol_N, &p);
+    static const char* const maps[] = {"tabulated", "direct", NULL};
+    s->direct_maps = option(L, getstr(L, t, "maps", maps[s->direct_maps ? 1 : 0], &p), maps, "maps", &p);
   }
   lua_pop(L, 1);
 }

@@ -528,7 +528,8 @@ static const char* const dir_names[NS_VIB_DIRS + 1] = {"x", "y", "z", "rx", "ry"
  *   {preset = "VC-C" | ..., scale = {x=1, y=1, z=1, rx=, ry=, rz=}}  or
  *   {quantity = "displacement"|"velocity"|"acceleration", shape = "white"|"proportional",
  *    f_min=1, f_max=80, rms = {x=, y=, z=, rx=, ry=, rz=}}
- * and for both: n (400), jitter (0.5), seed (1). A preset fills f_min, f_max,
+ * and for both: n (400), jitter (0.5), seed (1), ramp (0 s: the onset window,
+ * ns_vibration_spec.ramp_s). A preset fills f_min, f_max,
  * quantity, shape and rms.x/y/z; scale multiplies the rms per direction
  * (rotations need an explicit rms). 0, or −1 with a message pushed. */
 int nslua_vibration_from_table(lua_State* L, int t, ns_vibration* v)
@@ -545,7 +546,7 @@ int nslua_vibration_from_table(lua_State* L, int t, ns_vibration* v)
   if (preset && ns_vibration_preset(&s, preset, &err)) return lua_pushstring(L, err.msg), -1;
   if (get_whole(L, t, c, "n", s.n_freq, 0, INT_MAX, &n) || get_num(L, t, c, "jitter", s.jitter, &s.jitter) ||
       get_whole(L, t, c, "seed", 1, 0, MAX_SEED, &seed) || get_num(L, t, c, "f_min", s.f_min_hz, &s.f_min_hz) ||
-      get_num(L, t, c, "f_max", s.f_max_hz, &s.f_max_hz))
+      get_num(L, t, c, "f_max", s.f_max_hz, &s.f_max_hz) || get_num(L, t, c, "ramp", s.ramp_s, &s.ramp_s))
     return -1;
   s.n_freq = (int)n;
   s.seed = (uint64_t)seed;

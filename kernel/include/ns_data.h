@@ -21,6 +21,10 @@ typedef struct ns_data {
   const ns_model* m;
   double t;
   int equilibrium; /* 1: velocities zero, ground and trajectory at rest */
+  int piece;       /* ≥ 0: the trajectory piece of the integration segment the
+                      run is in (ns_trajectory_eval_piece), so that the
+                      right-hand side at a stop time keeps the segment's
+                      piece; −1: the piece containing t (half-open) */
 
   /* trajectory at t: position, velocity, acceleration of the axes x, y */
   double s[2], sd[2], sdd[2];
@@ -52,6 +56,13 @@ void ns_data_free(ns_data* d);
 /* Sets time and state x (nstate values: per body δr, θ, δv, ω) and computes
  * every body's pose and velocities, the ground's, and the trajectory. */
 void ns_data_set_state(ns_data* d, double t, const double* x);
+
+/* The static balance at state x: sets d to t = 0 with the ground and the
+ * trajectory at rest (the pose ns_equilibrium solves for, whatever the floor
+ * vibration's u(0)) and evaluates every element's forces, so that reports
+ * read afterwards (ns_element_report_at, ns_motion_errors, ns_sensors_read)
+ * describe the balance. Returns as ns_data_forces. */
+int ns_data_set_rest(ns_data* d, const double* x);
 
 /* Evaluates every element at the current state into force/moment. Returns 0,
  * or a negative status with d->err filled (naming the element and time). */

@@ -49,6 +49,11 @@ typedef struct ns_map {
  * into grad (may be NULL). Allocation-free; safe from many threads on one map. */
 double ns_map_eval(const ns_map* map, double u, double v, double grad[2]);
 
+/* The second derivatives hess = (e_uu, e_uv, e_vv) (1/m) at (u, v): exact for
+ * the cosine kinds (waviness, random), the polynomial and none. NS_EINVAL for
+ * a grid map (its bicubic patches are only C¹ across cells), hess zeroed. */
+int ns_map_hessian(const ns_map* map, double u, double v, double hess[3]);
+
 /* Releases a grid map's node data and resets *map to NS_MAP_NONE. Safe on a
  * zeroed map and twice. */
 void ns_map_free(ns_map* map);

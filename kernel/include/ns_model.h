@@ -65,6 +65,10 @@ typedef enum ns_integrator {
   NS_BDF_KLU,       /* CVODE BDF + Newton, SuiteSparse KLU on the sparse Jacobian */
   NS_ADAMS,         /* CVODE Adams–Moulton + fixed-point iteration */
   NS_ERK,           /* ARKODE explicit Runge–Kutta, Dormand–Prince 5(4) */
+  NS_AUTO,          /* chosen by ns_model_compile: ERK under a sampled servo
+                       (a one-step method loses nothing by the restart at every
+                       controller update, a multistep one restarts at order 1),
+                       else Adams */
   NS_INTEGRATOR_COUNT
 } ns_integrator;
 
@@ -76,6 +80,9 @@ typedef struct ns_settings {
   double max_step_s;     /* 0 = unlimited */
   long max_steps;        /* per output interval */
   double eq_ftol_N;      /* static-equilibrium residual tolerance */
+  int direct_maps;       /* 1: pads evaluate spectral flatness maps directly in
+                            every right-hand side instead of the path table
+                            (pad.c; exact, a few hundred cosines per call) */
 } ns_settings;
 
 /* Where one interferometer channel sits in the model: channels are numbered

@@ -82,6 +82,15 @@ int ns_trajectory_build(ns_trajectory* tr, const ns_segment* seg, int n, double 
  * No allocation; safe to call concurrently on a shared tr. */
 void ns_trajectory_eval(const ns_trajectory* tr, double t, double s[2], double v[2], double a[2]);
 
+/* As ns_trajectory_eval, but with piece k's polynomials whatever interval t
+ * is in: the closed interval [t_s[k], t_s[k+1]] of an integration segment
+ * between two breakpoints, whose right end belongs to the next piece under
+ * the half-open convention. A run that integrates up to a breakpoint holds
+ * the segment's piece so that the right-hand side at the stop time is the
+ * segment's own, not the next piece's (whose acceleration jumps). k out of
+ * range (e.g. −1) falls back to ns_trajectory_eval. */
+void ns_trajectory_eval_piece(const ns_trajectory* tr, int k, double t, double s[2], double v[2], double a[2]);
+
 /* The phase at t (s): pieces are half-open [t0, t1), the final instant
  * belongs to the last piece; rest before 0 and after the end. */
 ns_phase ns_trajectory_phase(const ns_trajectory* tr, double t);

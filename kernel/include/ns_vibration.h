@@ -50,6 +50,10 @@ typedef struct ns_vibration_spec {
   ns_vib_quantity quantity;
   ns_vib_shape shape;
   double rms[NS_VIB_DIRS];
+  double ramp_s; /* onset window (s, ≥ 0; default 0 = none): the signal is
+                    faded in by w(t) = 10τ³ − 15τ⁴ + 6τ⁵, τ = t/ramp_s, so that
+                    u and u̇ start from 0 at t = 0 and reach the spectral sum
+                    with w, w′, w″ continuous at ramp_s */
 } ns_vibration_spec;
 
 /* The realised signal u_j(t) = Σ_k A[j][k] cos(2π f[j][k] t + phi[j][k]):
@@ -64,7 +68,7 @@ typedef struct ns_vibration {
 } ns_vibration;
 
 /* Fills s with defaults: band 1–80 Hz, 400 frequencies, jitter 0.5, seed 1,
- * white displacement, every rms 0. */
+ * white displacement, every rms 0, no onset ramp. */
 void ns_vibration_spec_default(ns_vibration_spec* s);
 
 /* Sets s to a floor criterion: "VC-A" … "VC-E", "workshop", "office",
@@ -86,12 +90,13 @@ double ns_vibration_criterion(const char* name);
  * the displacement; divided by 2πf or (2πf)² for velocity or acceleration),
  * with S normalised so Σ_k S(f_k) Δf = rms² exactly. NS_EINVAL naming the
  * parameter for f_min ≥ f_max, f_min ≤ 0, rms < 0, n_freq or jitter out of
- * range. */
+ * range, a negative or non-finite ramp. */
 int ns_vibration_init(ns_vibration* v, const ns_vibration_spec* s, ns_error* err);
 
 /* Ground displacement u (m, rad) and its exact rate udot at time t: the
  * kernel's ns_ground_fn (ns_model.h) with ctx = a const ns_vibration*.
- * Allocation-free and thread-safe. */
+ * With an onset ramp, u = w(t)·Σ and u̇ = w·Σ̇ + w′·Σ (exact), and the
+ * ground is at rest for t ≤ 0. Allocation-free and thread-safe. */
 void ns_vibration_eval(const void* ctx, double t, double u[6], double udot[6]);
 
 /* The RMS of quantity q in direction j implied by the realised components

@@ -29,6 +29,7 @@ ns_data* ns_data_create(const ns_model* m)
   }
   ns_error_clear(&d->err);
   ns_pose_identity(&d->ground.T);
+  d->piece = -1;
   return d;
 }
 
@@ -81,7 +82,7 @@ void ns_data_set_state(ns_data* d, double t, const double* x)
     memset(d->sd, 0, sizeof d->sd);
     memset(d->sdd, 0, sizeof d->sdd);
   } else {
-    ns_trajectory_eval(&m->traj, t, d->s, d->sd, d->sdd);
+    ns_trajectory_eval_piece(&m->traj, d->piece, t, d->s, d->sd, d->sdd);
   }
   set_ground(d);
   for (int i = 0; i < m->nbody; i++) {
@@ -171,6 +172,16 @@ int ns_data_forces(ns_data* d)
                           "%s '%s' produced a non-finite force at t = %.9g s", e->ops->kind, e->name, d->t);
   }
   return 0;
+}
+
+int ns_data_set_rest(ns_data* d, const double* x)
+{
+  const int saved = d->equilibrium;
+  d->equilibrium = 1;
+  ns_data_set_state(d, 0.0, x);
+  int rc = ns_data_forces(d);
+  d->equilibrium = saved;
+  return rc;
 }
 
 int ns_rhs(ns_data* d, double t, const double* x, double* xdot)

@@ -114,6 +114,29 @@ double ns_map_eval(const ns_map* map, double u, double v, double grad[2])
   }
 }
 
+int ns_map_hessian(const ns_map* map, double u, double v, double hess[3])
+{
+  hess[0] = hess[1] = hess[2] = 0.0;
+  switch (map ? map->kind : NS_MAP_NONE) {
+  case NS_MAP_WAVINESS:
+  case NS_MAP_RANDOM:
+    for (int i = 0; i < map->n; i++) {
+      const ns_map_component* c = &map->c[i];
+      double ac = c->amp_m * cos(c->ku_radpm * u + c->kv_radpm * v + c->phase_rad);
+      hess[0] -= ac * c->ku_radpm * c->ku_radpm;
+      hess[1] -= ac * c->ku_radpm * c->kv_radpm;
+      hess[2] -= ac * c->kv_radpm * c->kv_radpm;
+    }
+    return NS_OK;
+  case NS_MAP_POLYNOMIAL:
+    hess[0] = 2 * map->poly[3], hess[1] = map->poly[5], hess[2] = 2 * map->poly[4];
+    return NS_OK;
+  case NS_MAP_GRID: return NS_EINVAL;
+  case NS_MAP_NONE:
+  default: return NS_OK;
+  }
+}
+
 /* ---- ownership ---- */
 
 void ns_map_free(ns_map* map)

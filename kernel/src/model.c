@@ -225,6 +225,7 @@ int ns_model_compile(ns_model* m, ns_error* err)
   }
   m->nstate = NS_BODY_STATES * m->nbody;
   if ((rc = ns_model_compile_servo(m, err))) return rc;
+  if (m->settings.integrator == NS_AUTO) m->settings.integrator = m->servo.mode == NS_SERVO_SAMPLED ? NS_ERK : NS_ADAMS;
   m->compiled = 1;
   return NS_OK;
 }

@@ -107,9 +107,17 @@ double ns_preload_eval(const ns_pad_params* p, double h, double* dfdh)
 /* The flatness map along the pad's nominal path: a spectral map (waviness,
  * random) costs a few hundred cosines per evaluation, so it is tabulated once
  * along the path p(t) the pad follows at zero deviation (the trajectory's
- * offset between the two bodies): E(t) = e(p(t)) and Ė = ∇e·ṗ for a cubic
- * Hermite in t, and ∇e(p(t)) for the first-order correction ∇e·(p − p(t)).
- * The neglected ½ δᵀ∇²e δ is below 1e-12 m for µm deviations on mm waves. */
+ * offset between the two bodies) and expanded to second order in the
+ * deviation δ = p − p(t):
+ *   e(p) = E(t) + G(t)·δ + ½ δᵀH(t)δ,   ∇e(p) = G(t) + H(t)δ,
+ * E = e(p(t)) and G = ∇e(p(t)) cubic Hermite in t (with Ė = G·ṗ and
+ * Ġ = H·ṗ), H = ∇²e(p(t)) linear in t. The gap rate uses the slope ∇e(p) at
+ * the pad's actual point. The neglected third-order term is |δ|³ Σ A k³ / 6:
+ * 3e-14 m for 1 µm deviations on a 0.5 µm, 2 mm wave. A node interval that
+ * holds a trajectory breakpoint (where p̈ jumps and e(p(t)) is only C¹) is
+ * evaluated directly: a Hermite cell across it would miss by Δp̈·|∇e|·h²/64,
+ * about 1e-12 m at 9.81 m/s². tests/kernel/test_pad_path.c checks the table
+ * against direct evaluation; settings.direct_maps skips the table. */
 #define PATH_RATE_HZ 1e4
 
 typedef struct pad_path {
@@ -118,6 +126,9 @@ typedef struct pad_path {
   double* E;      /* n: e(p(t_i)) */
   double* Et;     /* n: dE/dt */
   double* G;      /* 2n: ∇e(p(t_i)) */
+  double* Gt;     /* 2n: dG/dt = H ṗ */
+  double* H;      /* 3n: (e_uu, e_uv, e_vv) at p(t_i) */
+  unsigned char* kink; /* n: a breakpoint lies inside (t_i, t_i+1): evaluate directly */
 } pad_path;
 
 /* a pad's parameters (first, so e->p is an ns_pad_params*) and its path table */
@@ -135,6 +146,14 @@ static void path_offset(const ns_model* m, const ns_element* e, const double s[2
   off[2] = 0.0;
 }
 
+/* cubic Hermite on node values f0, f1 and rates r0, r1 over a step h, at τ ∈ [0, 1] */
+static double hermite(double tau, double h, double f0, double r0, double f1, double r1)
+{
+  double h00 = (1 + 2 * tau) * (1 - tau) * (1 - tau), h10 = tau * (1 - tau) * (1 - tau);
+  double h01 = tau * tau * (3 - 2 * tau), h11 = tau * tau * (tau - 1);
+  return h00 * f0 + h10 * h * r0 + h01 * f1 + h11 * h * r1;
+}
+
 /* e and ∇e at surface coordinates (u, v) of the pad at time t, trajectory s */
 static double pad_map(const ns_model* m, const ns_element* e, const ns_surface* sf, double t, const double s[2],
                       double u, double v, double grad[2])
@@ -148,22 +167,26 @@ static double pad_map(const ns_model* m, const ns_element* e, const ns_surface* 
   double x = t * PATH_RATE_HZ;
   int i = x <= 0 ? 0 : (int)x;
   if (i > P->n - 2) i = P->n - 2;
+  if (P->kink[i]) return ns_map_eval(&sf->map, u, v, grad);
   double tau = x - i, h = 1.0 / PATH_RATE_HZ;
   if (tau < 0) tau = 0;
   if (tau > 1) tau = 1;
-  double h00 = (1 + 2 * tau) * (1 - tau) * (1 - tau), h10 = tau * (1 - tau) * (1 - tau);
-  double h01 = tau * tau * (3 - 2 * tau), h11 = tau * tau * (tau - 1);
-  double E = h00 * P->E[i] + h10 * h * P->Et[i] + h01 * P->E[i + 1] + h11 * h * P->Et[i + 1];
-  double gu = (1 - tau) * P->G[2 * i] + tau * P->G[2 * i + 2], gv = (1 - tau) * P->G[2 * i + 1] + tau * P->G[2 * i + 3];
-  if (grad) grad[0] = gu, grad[1] = gv;
-  return E + gu * du + gv * dv;
+  double E = hermite(tau, h, P->E[i], P->Et[i], P->E[i + 1], P->Et[i + 1]);
+  double gu = hermite(tau, h, P->G[2 * i], P->Gt[2 * i], P->G[2 * i + 2], P->Gt[2 * i + 2]);
+  double gv = hermite(tau, h, P->G[2 * i + 1], P->Gt[2 * i + 1], P->G[2 * i + 3], P->Gt[2 * i + 3]);
+  const double* H0 = P->H + 3 * i;
+  double huu = (1 - tau) * H0[0] + tau * H0[3], huv = (1 - tau) * H0[1] + tau * H0[4];
+  double hvv = (1 - tau) * H0[2] + tau * H0[5];
+  double su = huu * du + huv * dv, sv = huv * du + hvv * dv; /* Hδ */
+  if (grad) grad[0] = gu + su, grad[1] = gv + sv;
+  return E + gu * du + gv * dv + 0.5 * (du * su + dv * sv);
 }
 
 static int pad_prepare(const ns_model* m, ns_element* e, ns_error* err)
 {
   pad_data* pd = e->p;
   const ns_surface* sf = &m->surface[pd->p.surface];
-  if (sf->map.kind != NS_MAP_WAVINESS && sf->map.kind != NS_MAP_RANDOM) return NS_OK;
+  if (m->settings.direct_maps || (sf->map.kind != NS_MAP_WAVINESS && sf->map.kind != NS_MAP_RANDOM)) return NS_OK;
   static const double zero[3] = {0, 0, 0};
   const double* ra = e->a == NS_GROUND ? zero : m->body[e->a].r0;
   const double* rb = e->b == NS_GROUND ? zero : m->body[e->b].r0;
@@ -171,19 +194,33 @@ static int pad_prepare(const ns_model* m, ns_element* e, ns_error* err)
   pad_path* P = &pd->path;
   for (int i = 0; i < 3; i++) P->K0[i] = (ra[i] - rb[i]) + (c[i] - sf->o[i]);
   int n = (int)ceil(ns_trajectory_duration(&m->traj) * PATH_RATE_HZ) + 2;
-  P->E = malloc(4 * (size_t)n * sizeof(double));
+  P->E = malloc(9 * (size_t)n * sizeof(double) + (size_t)n);
   if (!P->E) return ns_error_set(err, NS_ENOMEM, e->name, NAN, "out of memory tabulating pad '%s'", e->name);
   P->Et = P->E + n;
   P->G = P->E + 2 * n;
+  P->Gt = P->E + 4 * n;
+  P->H = P->E + 6 * n;
+  P->kink = (unsigned char*)(P->E + 9 * n);
+  memset(P->kink, 0, (size_t)n);
+  const double* bp;
+  int nbp = ns_trajectory_breakpoints(&m->traj, &bp);
+  for (int j = 0; j < nbp; j++) {
+    double xb = bp[j] * PATH_RATE_HZ;
+    int i = (int)floor(xb);
+    if (xb > i && i >= 0 && i < n) P->kink[i] = 1;
+  }
   for (int i = 0; i < n; i++) {
-    double t = i / PATH_RATE_HZ, s[2], sd[2], a[2], off[3], offd[3], q[3], g[2];
+    double t = i / PATH_RATE_HZ, s[2], sd[2], a[2], off[3], offd[3], q[3], g[2], *H = P->H + 3 * i;
     ns_trajectory_eval(&m->traj, t, s, sd, a);
     path_offset(m, e, s, off);
     path_offset(m, e, sd, offd);
     ns_v3_add(q, P->K0, off);
-    P->E[i] = ns_map_eval(&sf->map, ns_v3_dot(sf->u, q), ns_v3_dot(sf->v, q), g);
-    P->Et[i] = g[0] * ns_v3_dot(sf->u, offd) + g[1] * ns_v3_dot(sf->v, offd);
+    double qu = ns_v3_dot(sf->u, q), qv = ns_v3_dot(sf->v, q), pu = ns_v3_dot(sf->u, offd), pv = ns_v3_dot(sf->v, offd);
+    P->E[i] = ns_map_eval(&sf->map, qu, qv, g);
+    ns_map_hessian(&sf->map, qu, qv, H);
+    P->Et[i] = g[0] * pu + g[1] * pv;
     P->G[2 * i] = g[0], P->G[2 * i + 1] = g[1];
+    P->Gt[2 * i] = H[0] * pu + H[1] * pv, P->Gt[2 * i + 1] = H[1] * pu + H[2] * pv;
   }
   P->n = n;
   return NS_OK;

@@ -218,6 +218,28 @@ static int find_piece(const ns_trajectory* tr, double t)
   return lo;
 }
 
+/* piece k's polynomials at t (any t: the piece's cubic, continued past its ends) */
+static void eval_piece(const ns_trajectory* tr, int k, double t, double so[2], double vo[2], double ao[2])
+{
+  const ns_traj_piece* p = &tr->piece[k];
+  double tau = t - tr->t_s[k];
+  for (int i = 0; i < 2; i++) {
+    double j = p->j[i], a0 = p->a0[i], v0 = p->v0[i];
+    so[i] = p->s0[i] + tau * (v0 + tau * (0.5 * a0 + tau * (j / 6.0)));
+    vo[i] = v0 + tau * (a0 + tau * (0.5 * j));
+    ao[i] = a0 + tau * j;
+  }
+}
+
+static void put(const double so[2], const double vo[2], const double ao[2], double s[2], double v[2], double a[2])
+{
+  for (int i = 0; i < 2; i++) {
+    if (s) s[i] = so[i];
+    if (v) v[i] = vo[i];
+    if (a) a[i] = ao[i];
+  }
+}
+
 void ns_trajectory_eval(const ns_trajectory* tr, double t, double s[2], double v[2], double a[2])
 {
   double so[2] = { 0, 0 }, vo[2] = { 0, 0 }, ao[2] = { 0, 0 };
@@ -228,21 +250,20 @@ void ns_trajectory_eval(const ns_trajectory* tr, double t, double s[2], double v
     so[0] = tr->s_end[0];
     so[1] = tr->s_end[1];
   } else if (t >= 0) {
-    int k = find_piece(tr, t);
-    const ns_traj_piece* p = &tr->piece[k];
-    double tau = t - tr->t_s[k];
-    for (int i = 0; i < 2; i++) {
-      double j = p->j[i], a0 = p->a0[i], v0 = p->v0[i];
-      so[i] = p->s0[i] + tau * (v0 + tau * (0.5 * a0 + tau * (j / 6.0)));
-      vo[i] = v0 + tau * (a0 + tau * (0.5 * j));
-      ao[i] = a0 + tau * j;
-    }
+    eval_piece(tr, find_piece(tr, t), t, so, vo, ao);
   }
-  for (int i = 0; i < 2; i++) {
-    if (s) s[i] = so[i];
-    if (v) v[i] = vo[i];
-    if (a) a[i] = ao[i];
+  put(so, vo, ao, s, v, a);
+}
+
+void ns_trajectory_eval_piece(const ns_trajectory* tr, int k, double t, double s[2], double v[2], double a[2])
+{
+  if (k < 0 || k >= tr->npieces || isnan(t)) {
+    ns_trajectory_eval(tr, t, s, v, a);
+    return;
   }
+  double so[2], vo[2], ao[2];
+  eval_piece(tr, k, t, so, vo, ao);
+  put(so, vo, ao, s, v, a);
 }
 
 int ns_trajectory_piece_at(const ns_trajectory* tr, double t)

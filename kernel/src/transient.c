@@ -203,7 +203,7 @@ static int check_bounds(const ns_model* m, ns_data* d, double t, const double* x
   return NS_OK;
 }
 
-static int record(const ns_model* m, ns_data* d, ns_recording* r, double t, const double* x)
+static int record_sample(const ns_model* m, ns_data* d, ns_recording* r, double t, const double* x)
 {
   int i = r->n;
   int bound = check_bounds(m, d, t, x);
@@ -232,6 +232,22 @@ static int record(const ns_model* m, ns_data* d, ns_recording* r, double t, cons
   r->n++;
   return NS_OK;
 }
+
+/* a sample reports the instant t under the half-open convention (on a
+ * breakpoint: the piece that starts there, as its phase label does), not the
+ * integration segment's piece */
+static int record(const ns_model* m, ns_data* d, ns_recording* r, double t, const double* x)
+{
+  const int held = d->piece;
+  d->piece = -1;
+  int rc = record_sample(m, d, r, t, x);
+  d->piece = held;
+  return rc;
+}
+
+/* the piece of the segment that starts after the breakpoints before bp[ib]:
+ * piece ib − 1 covers [bp[ib − 1], bp[ib]] */
+static int segment_piece(int ib, int nbp) { return ib >= 1 && ib < nbp ? ib - 1 : -1; }
 
 /* ---- the integrators behind one interface ---------------------------------- */
 
@@ -332,10 +348,6 @@ static int integ_advance(integ* g, double tout, N_Vector y, double* t)
   return flag;
 }
 
-static int integ_reinit(integ* g, double t, N_Vector y)
-{
-  return g->kind == NS_ERK ? ERKStepReset(g->mem, t, y) : CVodeReInit(g->mem, t, y);
-}
 
 static void integ_roots(integ* g, int* info)
 {
@@ -343,7 +355,7 @@ static void integ_roots(integ* g, int* info)
   else CVodeGetRootInfo(g->mem, info);
 }
 
-/* the integrator's counters since its creation or last re-initialization */
+/* the integrator's counters since its creation (ERK) or last re-initialization (CVODE) */
 static void integ_counters(const integ* g, ns_run_stats* st, int nroot)
 {
   memset(st, 0, sizeof *st);
@@ -382,6 +394,15 @@ static void integ_stats(const integ* g, const ns_run_stats* base, ns_run_stats* 
   total->conv_fails = base->conv_fails + now.conv_fails;
   total->root_evals = base->root_evals + now.root_evals;
   total->last_step_s = now.last_step_s;
+}
+
+/* restarts at (t, y) after a discontinuity; base accumulates the counters
+ * that CVodeReInit clears (ERKStepReset keeps counting) */
+static int integ_reinit(integ* g, double t, N_Vector y, ns_run_stats* base, int nroot)
+{
+  if (g->kind == NS_ERK) return ERKStepReset(g->mem, t, y);
+  integ_stats(g, base, base, nroot);
+  return CVodeReInit(g->mem, t, y);
 }
 
 static void integ_free(integ* g)
@@ -507,6 +528,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   const double* bp;
   int nbp = ns_trajectory_breakpoints(&m->traj, &bp), ib = 0;
   while (ib < nbp && bp[ib] <= 0.0) ib++;
+  d->piece = segment_piece(ib, nbp);
   /* sampled servo: controller updates at js / rate are stop times too */
   const int sampled = m->servo.mode == NS_SERVO_SAMPLED;
   const double Tend = ns_trajectory_duration(&m->traj), srate = sampled ? m->servo.rate_hz : 0.0;
@@ -537,7 +559,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
         t = ev;
       }
       int is_b = ib < nbp && bp[ib] <= ev + eps, restart = 0;
-      if (is_b) restart = ib + 1 < nbp, ib++;
+      if (is_b) restart = ib + 1 < nbp, ib++, d->piece = segment_piece(ib, nbp);
       if (js <= nsv && (double)js / srate <= ev + eps) {
         /* the controller's update: the command jumps, the integrator restarts */
         ns_data_set_state(d, t, N_VGetArrayPointer(y));
@@ -545,10 +567,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
         js++;
         restart = 1;
       }
-      if (restart) {
-        integ_stats(&g, &base, &base, c.nroot);
-        if ((flag = integ_reinit(&g, t, y))) { call = "ReInit"; goto sunfail; }
-      }
+      if (restart && (flag = integ_reinit(&g, t, y, &base, c.nroot))) { call = "ReInit"; goto sunfail; }
       if (NEXT_EVENT() < INFINITY && (flag = integ_stop(&g, NEXT_EVENT()))) { call = "SetStopTime"; goto sunfail; }
     }
     if (tk > t + 1e-12 * fmax(1.0, fabs(t))) { /* a sample on a breakpoint takes the state there */
@@ -590,6 +609,7 @@ sunfail:
                       prev[0] ? prev : d->sun_msg);
   }
 done:
+  d->piece = -1;
   if (g.mem) integ_stats(&g, &base, st, c.nroot);
   /* our own counts: ERKStep's counter includes stages it never evaluates */
   st->rhs_evals = c.nrhs;

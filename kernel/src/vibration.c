@@ -108,6 +108,8 @@ int ns_vibration_init(ns_vibration* v, const ns_vibration_spec* s, ns_error* err
   for (int j = 0; j < NS_VIB_DIRS; j++)
     if (!(isfinite(s->rms[j]) && s->rms[j] >= 0))
       return ns_error_set(err, NS_EINVAL, w, NAN, "rms.%s: must be >= 0 (got %g)", dir[j], s->rms[j]);
+  if (!(isfinite(s->ramp_s) && s->ramp_s >= 0))
+    return ns_error_set(err, NS_EINVAL, w, NAN, "ramp: must be a finite time >= 0 s (got %g)", s->ramp_s);
 
   memset(v, 0, sizeof *v);
   v->spec = *s;
@@ -143,15 +145,22 @@ int ns_vibration_init(ns_vibration* v, const ns_vibration_spec* s, ns_error* err
 void ns_vibration_eval(const void* ctx, double t, double u[6], double udot[6])
 {
   const ns_vibration* v = ctx;
+  /* the onset weight w(t) and its rate (smootherstep: C² at both ends) */
+  double w = 1.0, wd = 0.0, T = v->spec.ramp_s;
+  if (T > 0 && t < T) {
+    double tau = t > 0 ? t / T : 0.0;
+    w = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+    wd = 30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / T;
+  }
   for (int j = 0; j < NS_VIB_DIRS; j++) {
     double x = 0.0, xd = 0.0;
-    for (int k = 0; k < v->n[j]; k++) {
-      double w = 2.0 * PI * v->f_hz[j][k], ph = w * t + v->phi_rad[j][k];
+    for (int k = 0; w > 0 && k < v->n[j]; k++) {
+      double om = 2.0 * PI * v->f_hz[j][k], ph = om * t + v->phi_rad[j][k];
       x += v->A[j][k] * cos(ph);
-      xd -= v->A[j][k] * w * sin(ph);
+      xd -= v->A[j][k] * om * sin(ph);
     }
-    u[j] = x;
-    udot[j] = xd;
+    u[j] = w * x;
+    udot[j] = w * xd + wd * x;
   }
 }
 

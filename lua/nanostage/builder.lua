@@ -101,15 +101,17 @@ end
 -- integration settings (the description's `settings`)
 function B.solver()
   return { "table", default = {}, doc = "integration settings", fields = {
-    integrator = { "enum", values = { "bdf_dense", "bdf_klu", "adams", "erk" }, default = "adams",
-                   doc = "SUNDIALS integrator" },
+    integrator = { "enum", values = { "auto", "bdf_dense", "bdf_klu", "adams", "erk" }, default = "auto",
+                   doc = "SUNDIALS integrator; auto: erk under a sampled servo, else adams (docs/TRAJECTORY_AND_METRICS.md)" },
     rtol = { "dimensionless", default = 1e-8, range = { 0 }, open = true, doc = "relative tolerance" },
     atol_pos = { "length", default = "1e-13 m", range = { 0 }, open = true, doc = "absolute tolerance, positions" },
-    atol_ang = { "angle", default = "1e-13 rad", range = { 0 }, open = true, doc = "absolute tolerance, angles" },
+    atol_ang = { "angle", default = "1e-14 rad", range = { 0 }, open = true, doc = "absolute tolerance, angles" },
     atol_vel = { "velocity", default = "1e-10 m/s", range = { 0 }, open = true, doc = "absolute tolerance, velocities" },
-    atol_omega = { "dimensionless", default = 1e-10, range = { 0 }, open = true,
+    atol_omega = { "dimensionless", default = 1e-11, range = { 0 }, open = true,
                    doc = "absolute tolerance, angular velocities (rad/s)" },
     sample_rate = { "frequency", default = "10 kHz", range = { 0 }, open = true, doc = "output sample rate" },
+    maps = { "enum", values = { "tabulated", "direct" }, default = "tabulated",
+             doc = "spectral flatness maps under the pads: tabulated along the nominal path with a second-order expansion in the deviation (fast), or evaluated directly (exact, slower)" },
   } }
 end
 

@@ -29,6 +29,8 @@ local T = {
       n = { "integer", default = 400, range = { 1, 1024 }, doc = "frequencies per direction" },
       jitter = { "number", default = 0.5, range = { 0, 1 }, doc = "frequency jitter, fraction of the spacing" },
       seed = { "integer", default = 1, range = { 0 }, doc = "generator seed (xoshiro256**, docs/GENERATORS.md)" },
+      ramp = { "time", default = "0.1 s", range = { 0 },
+               doc = "onset window: the floor starts at rest at t = 0 and fades in smoothly over this time (0: a step of u(0) at t = 0)" },
     } },
   },
 }
@@ -40,7 +42,7 @@ local UNIT = { displacement = { "m", "rad" }, velocity = { "m/s", "rad/s" }, acc
 function T.describe(env)
   local v = env.vibration or {}
   if v.preset == nil or v.preset == "none" then return nil end
-  local d = { n = v.n, jitter = v.jitter, seed = v.seed }
+  local d = { n = v.n, jitter = v.jitter, seed = v.seed, ramp = v.ramp }
   if v.preset ~= "custom" then
     d.preset = v.preset
   else
