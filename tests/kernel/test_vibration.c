@@ -140,7 +140,46 @@ int main(void)
   printf("velocity vs central difference: max error %.3g of max velocity %.3g\n", maxerr, vmax);
   CHECK(maxerr <= 1e-6 * vmax);
 
+  /* the onset ramp: reference — u = w(t)·Σ, u̇ = w·Σ̇ + ẇ·Σ with the
+   * smootherstep w = 10τ³ − 15τ⁴ + 6τ⁵: the ground starts at rest (u, u̇ = 0
+   * for t ≤ 0), w(½) = ½, the plain sum from the end of the window on, and
+   * u̇ is the derivative of u inside the window (central differences) */
+  ns_vibration_spec_default(&s);
+  for (int j = 0; j < 3; j++) s.rms[j] = 1e-6;
+  CHECK(ns_vibration_init(&vib2, &s, &err) == NS_OK); /* no ramp */
+  s.ramp_s = 0.1;
+  CHECK(ns_vibration_init(&vib, &s, &err) == NS_OK);
+  double u0[6], ud0[6], ua[6], uda[6], ub[6], udb[6], ramp_err = 0, ramp_ref = 0;
+  ns_vibration_eval(&vib, 0.0, u0, ud0);
+  for (int j = 0; j < 6; j++) CHECK(u0[j] == 0.0 && ud0[j] == 0.0);
+  ns_vibration_eval(&vib, -0.5, u0, ud0);
+  for (int j = 0; j < 6; j++) CHECK(u0[j] == 0.0 && ud0[j] == 0.0);
+  ns_vibration_eval(&vib, 0.05, ua, uda);
+  ns_vibration_eval(&vib2, 0.05, ub, udb);
+  for (int j = 0; j < 3; j++) CHECK_NEAR(ua[j], 0.5 * ub[j], 1e-15 * fabs(ub[j]) + 1e-22);
+  for (int i = 0; i < 50; i++) {
+    double t = 0.1 + 0.037 * i;
+    ns_vibration_eval(&vib, t, ua, uda);
+    ns_vibration_eval(&vib2, t, ub, udb);
+    CHECK(memcmp(ua, ub, sizeof ua) == 0 && memcmp(uda, udb, sizeof uda) == 0);
+  }
+  for (int i = 1; i < 100; i++) {
+    double t = 0.001 * i, h = 1e-6, up[6], um[6], d[6];
+    ns_vibration_eval(&vib, t, ua, uda);
+    ns_vibration_eval(&vib, t + h, up, d);
+    ns_vibration_eval(&vib, t - h, um, d);
+    for (int j = 0; j < 3; j++) {
+      ramp_err = fmax(ramp_err, fabs((up[j] - um[j]) / (2 * h) - uda[j]));
+      ramp_ref = fmax(ramp_ref, fabs(uda[j]));
+    }
+  }
+  printf("onset ramp: velocity vs central difference in the window: %.3g of %.3g\n", ramp_err, ramp_ref);
+  CHECK(ramp_err <= 1e-6 * ramp_ref);
+
   /* bad input names the parameter */
+  ns_vibration_spec_default(&s);
+  s.ramp_s = -1;
+  CHECK(ns_vibration_init(&vib, &s, &err) == NS_EINVAL && strstr(err.msg, "ramp"));
   ns_vibration_spec_default(&s);
   s.f_min_hz = 80, s.f_max_hz = 80;
   CHECK(ns_vibration_init(&vib, &s, &err) == NS_EINVAL && strstr(err.msg, "f_max") && strstr(err.msg, "f_min"));

@@ -52,7 +52,8 @@ for _, c in ipairs(cases) do
   print(("%-30s default  max |default - x1e-3| = %.4f nm (%s at t = %.4f s)"):format(c[1], w * 1e9, s, t))
   check.ok(w <= BOUND, ("%s: %.4f nm at t = %.4f s on %s exceeds %.3f nm"):format(c[1], w * 1e9, t, s, BOUND * 1e9))
 end
-for _, integ in ipairs { "adams", "erk", "bdf_dense", "bdf_klu" } do
+-- (adams is the default of the first case above)
+for _, integ in ipairs { "erk", "bdf_dense", "bdf_klu" } do
   local bound = integ:match "^bdf" and BOUND_BDF or BOUND
   local w, s, t = worst(cases[1][2], integ)
   print(("%-30s %-8s max |default - x1e-3| = %.4f nm (%s at t = %.4f s)"):format(cases[1][1], integ, w * 1e9, s, t))
