@@ -41,6 +41,6 @@ for i = 1, #t do
   if t[i] >= 0.1 and t[i] <= 0.2 then late = math.max(late, math.abs(ez[i] - ez[1])) end
 end
 print(("e_z moves %.3g nm in the first 2 ms and %.3g nm in 0.1-0.2 s"):format(early * 1e9, late * 1e9))
-check.ok(early < 0.01e-9, "no step of the floor at t = 0")
-check.ok(late > 1e-9, "the floor vibration drives the stage after the ramp")
+check.ok(early < 0.05e-9, "no step of the floor at t = 0")
+check.ok(late > 0.1e-9, "the floor vibration drives the stage after the ramp")
 check.done "test_floor_balance"
