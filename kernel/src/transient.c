@@ -348,7 +348,6 @@ static int integ_advance(integ* g, double tout, N_Vector y, double* t)
   return flag;
 }
 
-
 static void integ_roots(integ* g, int* info)
 {
   if (g->kind == NS_ERK) ERKStepGetRootInfo(g->mem, info);
