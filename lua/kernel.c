@@ -190,18 +190,42 @@ int nslua_raise_interrupt(lua_State* L)
 }
 
 /* model:simulate(x0) → run (its status tells success; run:error() the message) */
+static int new_block(lua_State* L)
+{
+  lua_newuserdatauv(L, (size_t)lua_tointeger(L, 1), 0);
+  return 1;
+}
+
 static int l_simulate(lua_State* L)
 {
   const ns_model* m = checkmodel(L, 1)->m;
+  luaL_checktype(L, 2, LUA_TTABLE);
+  /* the recording is bounded before the run starts, and its block is a Lua
+   * userdata, counted against the memory cap (--max-memory) like any Lua value */
+  long ns = ns_recording_samples(m);
+  double T = ns_trajectory_duration(&m->traj), fs = m->settings.sample_rate_hz;
+  if (ns > NS_REC_MAX_SAMPLES)
+    return luaL_error(L, "a run of %f s at %f Hz needs more than %d samples, the most a recording holds; "
+                      "shorten the trajectory or lower solver.sample_rate", T, fs, (int)NS_REC_MAX_SAMPLES);
+  size_t bytes = ns_recording_bytes(m);
+  lua_pushcfunction(L, new_block);
+  lua_pushinteger(L, (lua_Integer)bytes);
+  if (lua_pcall(L, 1, 1, 0) != LUA_OK)
+    return luaL_error(L, "the recording of %d samples (%f s at %f Hz) needs %d MiB, more than the memory cap "
+                      "leaves (--max-memory, NANOSTAGE_MAX_MEMORY); shorten the trajectory or lower solver.sample_rate",
+                      (int)ns, T, fs, (int)(bytes >> 20) + 1);
+  int block = lua_gettop(L);
   double* x0 = check_state(L, 2, m);
-  lrun* r = lua_newuserdatauv(L, sizeof *r, 0);
+  lrun* r = lua_newuserdatauv(L, sizeof *r, 1);
   memset(r, 0, sizeof *r);
   r->model_ref = LUA_NOREF;
   luaL_setmetatable(L, RUN_MT);
+  lua_pushvalue(L, block);
+  lua_setiuservalue(L, -2, 1); /* the run owns its recording's block */
+  r->rec = ns_recording_place(m, lua_touserdata(L, block));
   ns_data* d = ns_data_create(m);
-  r->rec = ns_recording_create(m);
-  if (!d || !r->rec) {
-    ns_data_free(d), free(x0);
+  if (!d) {
+    free(x0);
     return luaL_error(L, "out of memory creating a run");
   }
   lua_pushvalue(L, 1);
@@ -233,8 +257,7 @@ static lrun* checkrun(lua_State* L, int i)
 static int l_run_gc(lua_State* L)
 {
   lrun* r = luaL_checkudata(L, 1, RUN_MT);
-  ns_recording_free(r->rec);
-  r->rec = NULL;
+  r->rec = NULL; /* its block is the run's user value, collected with it */
   if (r->model_ref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, r->model_ref);
   r->model_ref = LUA_NOREF;
   return 0;

@@ -3,6 +3,8 @@
 #ifndef NS_SIM_H
 #define NS_SIM_H
 
+#include <stddef.h>
+
 #include "ns_data.h"
 #include "ns_element.h"
 #include "ns_model.h"
@@ -27,7 +29,7 @@ typedef struct ns_run_stats {
 /* Samples of one run, at the model's sample rate, from t = 0 to the
  * trajectory's end. Column arrays of length n (act: nact per sample). */
 typedef struct ns_recording {
-  int n, nact;
+  int n, cap, nact; /* samples written; samples the trajectory needs; actuators */
   double* t;
   unsigned char* phase;
   double* s;     /* 2 per sample: ideal x, y */
@@ -44,7 +46,26 @@ typedef struct ns_recording {
   double* te;    /* nservo per sample: the servo's error e = reference − measured (m, m, rad) */
 } ns_recording;
 
-/* Allocates a recording for the model's trajectory; NULL when out of memory. */
+/* The most samples a recording holds: 5e7 (5000 s at 10 kHz). A longer run
+ * is refused before it starts (ns_recording_samples), never truncated. */
+#define NS_REC_MAX_SAMPLES 50000000L
+
+/* The samples the model's trajectory needs, floor(T·rate) + 1, as a long:
+ * more than NS_REC_MAX_SAMPLES means the run cannot be recorded. */
+long ns_recording_samples(const ns_model* m);
+
+/* Bytes of a recording of m in one block (the struct and every buffer), or 0
+ * when its sample count exceeds NS_REC_MAX_SAMPLES. */
+size_t ns_recording_bytes(const ns_model* m);
+
+/* Lays a recording of m out in mem: ns_recording_bytes(m) bytes, aligned for
+ * double, owned by the caller (who may count it against a memory budget, as
+ * the Lua glue does with a userdata); do not ns_recording_free it. NULL when
+ * the sample count exceeds NS_REC_MAX_SAMPLES or mem is NULL. */
+ns_recording* ns_recording_place(const ns_model* m, void* mem);
+
+/* As ns_recording_place in a block of its own; NULL when out of memory or
+ * too long. Free with ns_recording_free (NULL is fine). */
 ns_recording* ns_recording_create(const ns_model* m);
 void ns_recording_free(ns_recording* r);
 

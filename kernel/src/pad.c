@@ -117,8 +117,11 @@ double ns_preload_eval(const ns_pad_params* p, double h, double* dfdh)
  * holds a trajectory breakpoint (where p̈ jumps and e(p(t)) is only C¹) is
  * evaluated directly: a Hermite cell across it would miss by Δp̈·|∇e|·h²/64,
  * about 1e-12 m at 9.81 m/s². tests/kernel/test_pad_path.c checks the table
- * against direct evaluation; settings.direct_maps skips the table. */
+ * against direct evaluation; settings.direct_maps skips the table, and so
+ * does a trajectory longer than PATH_MAX_NODES nodes (30 s; 22 MB a pad), so
+ * that the table's memory stays bounded: such a run evaluates directly. */
 #define PATH_RATE_HZ 1e4
+#define PATH_MAX_NODES 300000
 
 typedef struct pad_path {
   int n;          /* nodes at t_i = i/PATH_RATE_HZ; 0: evaluate the map directly */
@@ -193,7 +196,9 @@ static int pad_prepare(const ns_model* m, ns_element* e, ns_error* err)
   const double* c = m->marker[pd->p.marker].T.p;
   pad_path* P = &pd->path;
   for (int i = 0; i < 3; i++) P->K0[i] = (ra[i] - rb[i]) + (c[i] - sf->o[i]);
-  int n = (int)ceil(ns_trajectory_duration(&m->traj) * PATH_RATE_HZ) + 2;
+  double nd = ceil(ns_trajectory_duration(&m->traj) * PATH_RATE_HZ) + 2;
+  if (nd > PATH_MAX_NODES) return NS_OK;
+  int n = (int)nd;
   P->E = malloc(9 * (size_t)n * sizeof(double) + (size_t)n);
   if (!P->E) return ns_error_set(err, NS_ENOMEM, e->name, NAN, "out of memory tabulating pad '%s'", e->name);
   P->Et = P->E + n;

@@ -132,54 +132,6 @@ static int jac_cb(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* use
 
 /* ---- recording ------------------------------------------------------------ */
 
-ns_recording* ns_recording_create(const ns_model* m)
-{
-  ns_recording* r = calloc(1, sizeof *r);
-  if (!r) return NULL;
-  double T = ns_trajectory_duration(&m->traj);
-  int n = (int)floor(T * m->settings.sample_rate_hz + 1e-9) + 1;
-  for (int k = 0; k < m->nelement; k++)
-    if (m->element[k].ops == &ns_actuator_ops) r->nact++;
-  size_t N = (size_t)n;
-  r->t = malloc(N * sizeof(double));
-  r->phase = malloc(N);
-  r->s = malloc(2 * N * sizeof(double));
-  r->e = malloc(6 * N * sizeof(double));
-  r->act = malloc((r->nact ? (size_t)r->nact : 1) * N * sizeof(double));
-  r->state = malloc((size_t)m->nstate * N * sizeof(double));
-  r->act_element = malloc((r->nact ? (size_t)r->nact : 1) * sizeof(int));
-  r->nchannel = m->nchannel;
-  r->nmeas = m->solver.n ? m->solver.disp.n_dof : 0;
-  r->ML = malloc((r->nchannel ? (size_t)r->nchannel : 1) * N * sizeof(double));
-  r->meas = malloc((r->nmeas ? (size_t)r->nmeas : 1) * N * sizeof(double));
-  r->em = malloc((r->nmeas ? (size_t)r->nmeas : 1) * N * sizeof(double));
-  r->nservo = m->servo.mode != NS_SERVO_NONE ? NS_SERVO_AXES : 0;
-  r->u = malloc((r->nservo ? (size_t)r->nservo : 1) * N * sizeof(double));
-  r->te = malloc((r->nservo ? (size_t)r->nservo : 1) * N * sizeof(double));
-  if (!r->t || !r->phase || !r->s || !r->e || !r->act || !r->state || !r->act_element || !r->ML || !r->meas ||
-      !r->em || !r->u || !r->te) {
-    ns_recording_free(r);
-    return NULL;
-  }
-  for (int k = 0, j = 0; k < m->nelement; k++)
-    if (m->element[k].ops == &ns_actuator_ops) r->act_element[j++] = k;
-  r->n = 0;
-  return r;
-}
-
-void ns_recording_free(ns_recording* r)
-{
-  if (!r) return;
-  free(r->t), free(r->phase), free(r->s), free(r->e), free(r->act), free(r->state), free(r->act_element);
-  free(r->ML), free(r->meas), free(r->em), free(r->u), free(r->te);
-  free(r);
-}
-
-static int recording_capacity(const ns_model* m)
-{
-  return (int)floor(ns_trajectory_duration(&m->traj) * m->settings.sample_rate_hz + 1e-9) + 1;
-}
-
 /* stores the sample at time t, state x; fails (d->err filled, the sample not
  * counted) when an interferometer cannot read */
 /* Physical bounds on the deviations: a body 0.1 m from its reference has
@@ -462,7 +414,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   ns_error_clear(&d->err);
   rec->n = 0;
   double wall0 = now_s();
-  const int n = m->nstate, nb = m->nbody, ncap = recording_capacity(m);
+  const int n = m->nstate, nb = m->nbody, ncap = rec->cap;
   const double fs = m->settings.sample_rate_hz;
   run_ctx c = {m, d, n, NULL, NULL, NULL, NULL, 0, 0, 0};
   for (int k = 0; k < m->nelement; k++) c.nroot += m->element[k].ops->nroot;

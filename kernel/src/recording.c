@@ -1,0 +1,90 @@
+/* A run's recording: its size, bounded before the run starts, and its
+ * buffers laid out in one block (the caller's, or one of its own). */
+#include <stdint.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "ns_elements.h"
+#include "ns_sim.h"
+
+long ns_recording_samples(const ns_model* m)
+{
+  double n = floor(ns_trajectory_duration(&m->traj) * m->settings.sample_rate_hz + 1e-9) + 1.0;
+  return n > (double)NS_REC_MAX_SAMPLES ? NS_REC_MAX_SAMPLES + 1 : (long)n;
+}
+
+static int count_actuators(const ns_model* m)
+{
+  int n = 0;
+  for (int k = 0; k < m->nelement; k++)
+    if (m->element[k].ops == &ns_actuator_ops) n++;
+  return n;
+}
+
+/* the doubles per sample, and the ints and bytes beside them */
+typedef struct layout {
+  size_t n, nact, nchannel, nmeas, nservo, nstate;
+} layout;
+
+static layout layout_of(const ns_model* m, long n)
+{
+  layout L = {(size_t)n, (size_t)count_actuators(m), (size_t)m->nchannel,
+              (size_t)(m->solver.n ? m->solver.disp.n_dof : 0),
+              (size_t)(m->servo.mode != NS_SERVO_NONE ? NS_SERVO_AXES : 0), (size_t)m->nstate};
+  return L;
+}
+
+static size_t doubles_per_sample(const layout* L)
+{
+  return 1 + 2 + 6 + L->nact + L->nstate + L->nchannel + 2 * L->nmeas + 2 * L->nservo;
+}
+
+static size_t round8(size_t x) { return (x + 7) & ~(size_t)7; }
+
+size_t ns_recording_bytes(const ns_model* m)
+{
+  long n = ns_recording_samples(m);
+  if (n > NS_REC_MAX_SAMPLES) return 0;
+  layout L = layout_of(m, n);
+  /* ≤ 5e7 samples × a few hundred doubles: far from SIZE_MAX on 64 bits */
+  return round8(sizeof(ns_recording)) + L.n * doubles_per_sample(&L) * sizeof(double) +
+         round8(L.nact * sizeof(int)) + round8(L.n);
+}
+
+ns_recording* ns_recording_place(const ns_model* m, void* mem)
+{
+  long n = ns_recording_samples(m);
+  if (!mem || n > NS_REC_MAX_SAMPLES) return NULL;
+  layout L = layout_of(m, n);
+  ns_recording* r = mem;
+  memset(r, 0, sizeof *r);
+  double* p = (double*)((char*)mem + round8(sizeof *r));
+  r->t = p, p += L.n;
+  r->s = p, p += 2 * L.n;
+  r->e = p, p += 6 * L.n;
+  r->act = p, p += L.nact * L.n;
+  r->state = p, p += L.nstate * L.n;
+  r->ML = p, p += L.nchannel * L.n;
+  r->meas = p, p += L.nmeas * L.n;
+  r->em = p, p += L.nmeas * L.n;
+  r->u = p, p += L.nservo * L.n;
+  r->te = p, p += L.nservo * L.n;
+  r->act_element = (int*)p;
+  r->phase = (unsigned char*)((char*)p + round8(L.nact * sizeof(int)));
+  r->cap = (int)n;
+  r->nact = (int)L.nact;
+  r->nchannel = (int)L.nchannel;
+  r->nmeas = (int)L.nmeas;
+  r->nservo = (int)L.nservo;
+  for (int k = 0, j = 0; k < m->nelement; k++)
+    if (m->element[k].ops == &ns_actuator_ops) r->act_element[j++] = k;
+  return r;
+}
+
+ns_recording* ns_recording_create(const ns_model* m)
+{
+  size_t bytes = ns_recording_bytes(m);
+  return bytes ? ns_recording_place(m, malloc(bytes)) : NULL;
+}
+
+void ns_recording_free(ns_recording* r) { free(r); }
