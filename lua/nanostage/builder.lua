@@ -103,7 +103,8 @@ function B.solver()
   return { "table", default = {}, doc = "integration settings", fields = {
     integrator = { "enum", values = { "auto", "bdf_dense", "bdf_klu", "adams", "erk" }, default = "auto",
                    doc = "SUNDIALS integrator; auto: erk under a sampled servo, else adams (docs/TRAJECTORY_AND_METRICS.md)" },
-    rtol = { "dimensionless", default = 1e-8, range = { 0 }, open = true, doc = "relative tolerance" },
+    rtol = { "dimensionless", default = 1e-8, range = { 0, 1e-3 }, open = "lo",
+             doc = "relative tolerance (above 1e-3 the errors are not resolved at all)" },
     atol_pos = { "length", default = "1e-13 m", range = { 0 }, open = true, doc = "absolute tolerance, positions" },
     atol_ang = { "angle", default = "1e-14 rad", range = { 0 }, open = true, doc = "absolute tolerance, angles" },
     atol_vel = { "velocity", default = "1e-10 m/s", range = { 0 }, open = true, doc = "absolute tolerance, velocities" },
@@ -300,11 +301,13 @@ function D:pad_group(tag, g, spec)
   local b = self.ctx.load("bearing", g.bearing)
   local grp = setmetatable({ builder = self, bearing = b, kind = spec.preload, g = g }, G_)
   if spec.preload == "opposed" then
-    grp.rated, grp.h = g.gap, g.gap + g.gap_error / 2
+    grp.rated = A.check_gap(b, g.gap, ("%s (%s)"):format(spec.who or tag, g.bearing))
+    grp.h = g.gap + g.gap_error / 2
   else
     local F = g.preload
     if spec.carries then F = spec.carries * B.G / spec.pads + g.preload end
-    grp.rated = A.rated_gap(A.load(b), F, ("%s (%s)"):format(spec.who or tag, g.bearing))
+    local who = ("%s (%s)"):format(spec.who or tag, g.bearing)
+    grp.rated = A.check_gap(b, A.rated_gap(A.load(b), F, who), who)
     grp.h = grp.rated
   end
   self.rated[tag] = grp.rated

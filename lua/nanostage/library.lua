@@ -15,7 +15,7 @@ M.reserved = RESERVED
 
 local MAX_TREE_DEPTH = 32 -- directory levels below a search-path entry
 
-local state = { extra = {}, kinds = {}, index = nil, problems = nil, dirs = nil,
+local state = { extra = {}, kinds = {}, checks = {}, index = nil, problems = nil, dirs = nil,
                 bundled = true, env = true }
 
 -- read through this field so that tests can substitute the environment
@@ -67,17 +67,21 @@ function M.add_path(dir)
   state.index, state.problems = nil, nil
 end
 
--- library.register_kind(kind, schema_fn): schema_fn(raw) returns the schema a
--- component of that kind is validated against, or nil, message[, key] when
--- raw cannot be validated (key: the offending top-level key, for the
--- position); a plain schema table is also accepted.
-function M.register_kind(kind, schema_fn)
+-- library.register_kind(kind, schema_fn[, check_fn]): schema_fn(raw) returns
+-- the schema a component of that kind is validated against, or nil,
+-- message[, key] when raw cannot be validated (key: the offending top-level
+-- key, for the position); a plain schema table is also accepted. check_fn(v)
+-- runs on a valid component v (SI, defaults filled) for what one field's
+-- schema cannot say (orders, lengths, ranges set by other fields): it returns
+-- a list of {path, message}, path a list of keys into the component.
+function M.register_kind(kind, schema_fn, check_fn)
   if type(kind) ~= "string" then error("library.register_kind: kind must be a string", 2) end
   local t = type(schema_fn)
   if t ~= "function" and t ~= "table" then
     error("library.register_kind: expected a schema function or table", 2)
   end
   state.kinds[kind] = schema_fn
+  state.checks[kind] = check_fn
 end
 
 local function is_yaml(name) return name:match "%.ya?ml$" ~= nil end
@@ -351,7 +355,7 @@ end
 
 -- validates an entry: returns result, problems
 local function validate_entry(idx, dirs, e)
-  local ok, raw, _, marks = pcall(get_from, idx, dirs, e.kind, e.name)
+  local ok, raw, where, marks = pcall(get_from, idx, dirs, e.kind, e.name)
   if not ok then return nil, { tostring(raw) } end
   local sch, err, key = schema_for(e.kind, raw)
   if not sch then
@@ -361,8 +365,21 @@ local function validate_entry(idx, dirs, e)
     end
     return nil, { ("%s: kind: no schema registered for kind '%s'"):format(pos(e.file, e.marks, e.doc, "kind"), e.kind) }
   end
-  return schema.validate(raw, sch, { marks = marks, file = e.file, source = "yaml",
-                                     allow = RESERVED, resolve = resolver(idx, dirs) })
+  local v, problems = schema.validate(raw, sch, { marks = marks, file = e.file, source = "yaml",
+                                                 allow = RESERVED, resolve = resolver(idx, dirs) })
+  local check_fn = state.checks[e.kind]
+  if #problems == 0 and check_fn then
+    for _, c in ipairs(check_fn(v)) do
+      -- the position of the deepest key of the path that the file has
+      local tbl, at = raw, nil
+      for i, k in ipairs(c[1]) do
+        at = where(tbl, k) or at
+        if i < #c[1] then tbl = type(tbl) == "table" and tbl[k] or nil end
+      end
+      problems[#problems + 1] = ("%s: %s: %s"):format(at or e.file, table.concat(c[1], "."), c[2])
+    end
+  end
+  return v, problems
 end
 
 -- library.load(kind, name) -> the validated component (quantities in SI,
@@ -397,7 +414,10 @@ end
 -- directory name, or a list of them) is read, merged with its base from the
 -- search path (or from paths, which take precedence) and validated against its
 -- kind's schema; the unreadable files of the search path are problems too.
--- Problems are one-line strings with FILE:LINE:COL.
+-- Problems are one-line strings with FILE:LINE:COL. The second result lists
+-- the valid entries: {kind, name, file, value, at = "FILE:LINE:COL" of the
+-- entry}, for checks beyond the schema (the CLI's `check` compiles every
+-- valid stage).
 function M.check(paths)
   if type(paths) == "string" then paths = { paths } end
   if type(paths) ~= "table" then error("library.check: expected a path or a list of paths", 2) end
@@ -437,7 +457,7 @@ function M.check(paths)
       end
     end
   end
-  local searched = table.move(dirs, 1, #dirs, 1, {})
+  local searched, valid = table.move(dirs, 1, #dirs, 1, {}), {}
   for _, p in ipairs(paths) do searched[#searched + 1] = p end
   for _, e in ipairs(checked) do
     if not kind_known(e.kind) then
@@ -445,14 +465,18 @@ function M.check(paths)
       problems[#problems + 1] = ("%s: kind: unknown kind '%s'%s"):format(pos(e.file, e.marks, e.doc, "kind"),
         e.kind, s and (" (did you mean '%s'?)"):format(s) or (" (known: %s)"):format(table.concat(all_kinds(), ", ")))
     elseif state.kinds[e.kind] then
-      local _, ps = validate_entry(idx, searched, e)
+      local v, ps = validate_entry(idx, searched, e)
       for _, p in ipairs(ps) do problems[#problems + 1] = p end
+      if #ps == 0 then
+        valid[#valid + 1] = { kind = e.kind, name = e.name, file = e.file, value = v,
+                              at = pos(e.file, e.marks, e.doc, "name", true) }
+      end
     else
       local ok, err = pcall(get_from, idx, searched, e.kind, e.name)
       if not ok then problems[#problems + 1] = tostring(err) end
     end
   end
-  return problems
+  return problems, valid
 end
 
 return M

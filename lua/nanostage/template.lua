@@ -221,17 +221,31 @@ function M.list()
   return names
 end
 
+-- the topology templates (those without a `component` kind), sorted
+function M.topologies()
+  local out = {}
+  for _, n in ipairs(M.list()) do
+    local ok, t = pcall(M.load, n)
+    if ok and not t.component then out[#out + 1] = n end
+  end
+  return out
+end
+
 -- registers the library kinds: a component template (field `component`)
 -- gives its kind's schema; a stage's schema is its topology template's
 function M.register_kinds()
   for _, n in ipairs(M.list()) do
     local ok, t = pcall(M.load, n)
-    if ok and t.component then library.register_kind(t.component, t.params) end
+    if ok and t.component then library.register_kind(t.component, t.params, t.check) end
   end
   library.register_kind("stage", function(raw)
     if type(raw.template) ~= "string" then return nil, "expected the name of a topology template", "template" end
     local ok, t = pcall(M.load, raw.template)
     if not ok then return nil, tostring(t), "template" end
+    if t.component then
+      return nil, ("'%s' is a %s template; a stage needs a topology template (%s)"):format(raw.template,
+        t.component, table.concat(M.topologies(), ", ")), "template"
+    end
     return { template = { "string", required = true, doc = "topology template" },
              params = { "table", fields = t.params, default = {}, doc = "template parameters" } }
   end)

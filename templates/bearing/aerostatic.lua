@@ -12,9 +12,10 @@ local T = {
     model = { "enum", values = { "richards", "linear", "table" }, default = "richards",
               doc = "load model f_air(h)" },
     richards = { "table", optional = true, doc = "f = a/(1 + exp(b - c h/h_unit))^(1/d)", fields = {
-      a = { "force", required = true, doc = "asymptotic load" },
+      a = { "force", required = true, range = { 0 }, open = true, doc = "asymptotic load" },
       b = { "number", required = true, doc = "shape coefficient" },
-      c = { "number", required = true, doc = "gap coefficient per h_unit (< 0: load falls with the gap)" },
+      c = { "number", required = true, range = { hi = 0 }, open = "hi",
+            doc = "gap coefficient per h_unit (< 0: the load falls as the gap grows)" },
       d = { "number", required = true, range = { 0 }, open = true, doc = "asymmetry exponent" },
       h_unit = { "length", default = "1 um", range = { 0 }, open = true, doc = "gap unit of the fit" },
     } },
@@ -35,19 +36,60 @@ local T = {
   },
 }
 
--- the kernel load description of a validated bearing
+local TABLE_MAX = 64 -- NS_TABLE_MAX (kernel/include/ns_elements.h)
+
+-- what one field's schema cannot say (library.register_kind): the model's
+-- table present, a measured table's points, the valid range's order.
+-- Returns {path, message} pairs.
+function T.check(b)
+  local out = {}
+  local function bad(path, msg) out[#out + 1] = { path, msg } end
+  if not b[b.model] then bad({ "model" }, ("model '%s' needs a '%s' table"):format(b.model, b.model)) end
+  local t = b.model == "table" and b.table
+  if t then
+    if #t.h ~= #t.F then
+      bad({ "table", "F" }, ("%d loads for %d gaps: h and F must have the same length"):format(#t.F, #t.h))
+    end
+    if #t.h < 2 or #t.h > TABLE_MAX then
+      bad({ "table", "h" }, ("%d points; a load table needs 2 to %d"):format(#t.h, TABLE_MAX))
+    end
+    for i = 2, #t.h do
+      if not (t.h[i] > t.h[i - 1]) then
+        bad({ "table", "h", i }, ("gaps must increase strictly: point %d (%.4g um) after %.4g um"):format(i,
+          t.h[i] * 1e6, t.h[i - 1] * 1e6))
+        break
+      end
+    end
+    if #t.h > 0 and not (t.h[1] > 0) then bad({ "table", "h", 1 }, "gaps must be positive") end
+  end
+  local v = b.valid
+  if v and not (v[1] > 0 and v[2] > v[1]) then
+    bad({ "valid" }, ("expected [h_lo, h_hi] with 0 < h_lo < h_hi, found [%.4g, %.4g] um"):format(v[1] * 1e6,
+      v[2] * 1e6))
+  end
+  return out
+end
+
+-- the kernel load description of a validated bearing (T.check passed)
 function T.load(b)
   if b.model == "richards" then
-    assert(b.richards, "bearing model 'richards' needs a 'richards' table")
     local r = b.richards
     return { kind = "richards", a = r.a, b = r.b, c = r.c, d = r.d, h_unit = r.h_unit }
   elseif b.model == "linear" then
-    assert(b.linear, "bearing model 'linear' needs a 'linear' table")
     return { kind = "linear", f0 = b.linear.f0, k0 = b.linear.k0, hr = b.linear.hr }
   end
-  assert(b.table, "bearing model 'table' needs a 'table' with h and F")
-  assert(#b.table.h == #b.table.F, "bearing table: h and F must have the same length")
   return { kind = "table", h = b.table.h, F = b.table.F }
+end
+
+-- refuses a design gap h (m) outside the bearing's valid range; `who` names
+-- the pad group
+function T.check_gap(b, h, who)
+  local v = b.valid
+  if v and (h < v[1] or h > v[2]) then
+    error(("%s: the design gap %.4g um is outside the bearing's valid range [%.4g, %.4g] um (its 'valid'); "
+      .. "change the load, the preload or the bearing"):format(who, h * 1e6, v[1] * 1e6, v[2] * 1e6), 0)
+  end
+  return h
 end
 
 -- air load and stiffness of a load description at gap h

@@ -19,6 +19,28 @@ local T = {
   },
 }
 
+local MAX_SEGMENTS = 64 -- NS_TRAJ_MAX_SEGMENTS (kernel/include/ns_trajectory.h)
+
+-- what one field's schema cannot say (library.register_kind): the fields each
+-- segment kind needs, the kernel's segment limit, moves of non-zero length.
+-- Returns {path, message} pairs.
+function T.check(tr)
+  local out = {}
+  if #tr.segments > MAX_SEGMENTS then
+    out[#out + 1] = { { "segments" }, ("%d segments; at most %d"):format(#tr.segments, MAX_SEGMENTS) }
+  end
+  for i, s in ipairs(tr.segments) do
+    local need = s.kind == "move" and { "axis", "distance", "vmax", "amax" } or { "duration" }
+    for _, k in ipairs(need) do
+      if s[k] == nil then out[#out + 1] = { { "segments", i }, ("a %s needs '%s'"):format(s.kind, k) } end
+    end
+    if s.kind == "move" and s.distance == 0 then
+      out[#out + 1] = { { "segments", i, "distance" }, "a move needs a non-zero distance" }
+    end
+  end
+  return out
+end
+
 -- the kernel description of a validated trajectory
 function T.describe(tr)
   local segs = {}
