@@ -118,7 +118,20 @@ function commands.check(argv)
   local paths = table.move(argv, 2, #argv, 1, {})
   if #paths == 0 then paths = { template.root() .. "/library" } end
   template.register_kinds()
-  local problems = library.check(paths)
+  local problems, valid = library.check(paths)
+  -- a valid stage must also build: the same model the run compiles (bodies,
+  -- pads at their design gaps, sensors, trajectory), without integrating
+  for _, p in ipairs(paths) do
+    if require("nanostage.core").fs_isdir(p) then library.add_path(p) end
+  end
+  for _, e in ipairs(valid) do
+    if e.kind == "stage" then
+      local ok, msg = pcall(function()
+        return require("nanostage.stage").from_params(e.name, e.value.template, e.value.params):compile()
+      end)
+      if not ok then problems[#problems + 1] = ("%s: %s"):format(e.at, tostring(msg)) end
+    end
+  end
   for _, p in ipairs(problems) do io.stderr:write(p, "\n") end
   if #problems > 0 then
     err(("%d problem%s"):format(#problems, #problems == 1 and "" or "s"))

@@ -54,6 +54,15 @@ function M.new(spec)
   return self
 end
 
+-- M.from_params(name, template_name, params) -> stage: params already
+-- validated against the template's schema (SI, defaults filled), as
+-- library.check returns them
+function M.from_params(name, template_name, params)
+  template.register_kinds()
+  return setmetatable({ name = name, template_name = template_name, params = params,
+                        template = template.load(template_name) }, Stage)
+end
+
 -- the schema entry and parent table of a dotted parameter path
 local function locate(self, path)
   local fields, tbl, entry = self.template.params, self.params, nil
@@ -119,7 +128,8 @@ end
 function Stage:compile()
   if not self.model then
     -- through pcall, so the message has no position inside this file
-    local ok, m = pcall(core.model, self:description())
+    local ok, m = pcall(self.description, self)
+    if ok then ok, m = pcall(core.model, m) end
     if not ok then error(("stage '%s': %s"):format(self.name, tostring(m)), 2) end
     self.model = m
   end

@@ -61,7 +61,8 @@ check.write(dir .. "/traj.yaml", "kind: trajectory\nname: short\nsegments:\n  - 
 check.write(dir .. "/stage.yaml", stage_yaml "  trajectory: short\n")
 ns.library.reset()
 ns.library.add_path(dir)
-check.raises({ "trajectory segment 1", "a move needs 'amax'" }, function() return ns.stage("bad_stage"):description() end)
+check.raises({ dir .. "/traj.yaml:4:5", "segments.1", "a move needs 'amax'" },
+  function() return ns.stage("bad_stage"):description() end)
 
 -- a missing template name
 f = user_stage "kind: stage\nname: bad_stage\nparams: {}\n"
