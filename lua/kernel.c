@@ -204,16 +204,21 @@ static int l_simulate(lua_State* L)
    * userdata, counted against the memory cap (--max-memory) like any Lua value */
   long ns = ns_recording_samples(m);
   double T = ns_trajectory_duration(&m->traj), fs = m->settings.sample_rate_hz;
-  if (ns > NS_REC_MAX_SAMPLES)
-    return luaL_error(L, "a run of %f s at %f Hz needs more than %d samples, the most a recording holds; "
-                      "shorten the trajectory or lower solver.sample_rate", T, fs, (int)NS_REC_MAX_SAMPLES);
+  /* (lua_error, not luaL_error: the message is the user's, with no position in the package) */
+  if (ns > NS_REC_MAX_SAMPLES) {
+    lua_pushfstring(L, "a run of %f s at %f Hz needs more than %d samples, the most a recording holds; "
+                    "shorten the trajectory or lower solver.sample_rate", T, fs, (int)NS_REC_MAX_SAMPLES);
+    return lua_error(L);
+  }
   size_t bytes = ns_recording_bytes(m);
   lua_pushcfunction(L, new_block);
   lua_pushinteger(L, (lua_Integer)bytes);
-  if (lua_pcall(L, 1, 1, 0) != LUA_OK)
-    return luaL_error(L, "the recording of %d samples (%f s at %f Hz) needs %d MiB, more than the memory cap "
-                      "leaves (--max-memory, NANOSTAGE_MAX_MEMORY); shorten the trajectory or lower solver.sample_rate",
-                      (int)ns, T, fs, (int)(bytes >> 20) + 1);
+  if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
+    lua_pushfstring(L, "the recording of %d samples (%f s at %f Hz) needs %d MiB, more than the memory cap "
+                    "leaves (--max-memory, NANOSTAGE_MAX_MEMORY); shorten the trajectory or lower solver.sample_rate",
+                    (int)ns, T, fs, (int)(bytes >> 20) + 1);
+    return lua_error(L);
+  }
   int block = lua_gettop(L);
   double* x0 = check_state(L, 2, m);
   lrun* r = lua_newuserdatauv(L, sizeof *r, 1);

@@ -22,8 +22,9 @@ dwell_lib("dwell_1s", 1)
 -- 10 000 s at 10 kHz: 1e8 samples, refused by count, at once
 local s = ns.stage "htype_reference"
 s:set("trajectory", "dwell_10000s")
-check.raises({ "10000.0 s at 10000.0 Hz", "more than 50000000 samples", "solver.sample_rate" },
+local msg = check.raises({ "10000.0 s at 10000.0 Hz", "more than 50000000 samples", "solver.sample_rate" },
   function() return s:simulate {} end)
+check.ok(not msg:find(".lua:", 1, true), "no position inside the package: " .. msg)
 
 -- 2000 s: 2e7 samples, within the count but ~9 GB, beyond the 4 GiB default cap
 s:set("trajectory", "dwell_2000s")
