@@ -246,71 +246,105 @@ static void read_load(lua_State* L, int t, ns_load_model* ld, const dpath* p)
   lua_pop(L, 1);
 }
 
+/* The element readers: one per kind, from the description's element table t
+ * (docs/DUMP.md) to the kind's constructor. Each returns the constructor's status. */
+typedef int (*element_reader)(lua_State* L, ns_model* m, int t, const char* name, const dpath* p, ns_error* err);
+
+static int read_gravity(lua_State* L, ns_model* m, int t, const char* name, const dpath* p, ns_error* err)
+{
+  int b = body_ref(L, m, getstr(L, t, "body", NULL, p), "body", p);
+  return ns_model_add_element(m, &ns_gravity_ops, name, b, NS_GROUND, NULL, err);
+}
+
+static int read_pad(lua_State* L, ns_model* m, int t, const char* name, const dpath* p, ns_error* err)
+{
+  static const char* const pre[] = {"none", "constant", "magnet", NULL};
+  static const char* const dirs[] = {"nominal", "surface", NULL};
+  ns_pad_params pp;
+  memset(&pp, 0, sizeof pp);
+  pp.marker = marker_ref(L, m, getstr(L, t, "marker", NULL, p), "marker", p);
+  pp.surface = -1;
+  const char* sname = getstr(L, t, "surface", NULL, p);
+  for (int i = 0; i < m->nsurface; i++)
+    if (strcmp(m->surface[i].name, sname) == 0) pp.surface = i;
+  if (pp.surface < 0) fail(L, p, "surface", lua_pushfstring(L, "no surface named '%s'", sname));
+  read_load(L, t, &pp.load, p);
+  lua_getfield(L, t, "preload");
+  if (lua_istable(L, -1)) {
+    int pt = lua_gettop(L);
+    pp.preload = (ns_preload_kind)option(L, getstr(L, pt, "kind", "none", p), pre, "preload.kind", p);
+    pp.P0_N = getnum(L, pt, "P0", 0.0, p);
+    pp.gm_m = getnum(L, pt, "gm", 0.0, p);
+  }
+  lua_pop(L, 1);
+  pp.c_Nspm = getnum(L, t, "c", 0.0, p);
+  pp.h0_m = getnum(L, t, "h0", NAN, p);
+  pp.hmin_m = getnum(L, t, "hmin", 0.5e-6, p);
+  pp.direction = (ns_pad_direction)option(L, getstr(L, t, "direction", "nominal", p), dirs, "direction", p);
+  return ns_add_pad(m, name, &pp, err);
+}
+
+static int read_bushing(lua_State* L, ns_model* m, int t, const char* name, const dpath* p, ns_error* err)
+{
+  ns_bushing_params bp;
+  memset(&bp, 0, sizeof bp);
+  bp.marker_a = marker_ref(L, m, getstr(L, t, "marker_a", NULL, p), "marker_a", p);
+  bp.marker_b = marker_ref(L, m, getstr(L, t, "marker_b", NULL, p), "marker_b", p);
+  double K[36], C[36] = {0};
+  int nk = getvec(L, t, "K", K, 6, 36, 1, p), nc = getvec(L, t, "C", C, 6, 36, 0, p);
+  for (int i = 0; i < 6; i++) {
+    if (nk == 6) bp.K[7 * i] = K[i];
+    if (nc == 6) bp.C[7 * i] = C[i];
+  }
+  if (nk == 36) memcpy(bp.K, K, sizeof K);
+  if (nc == 36) memcpy(bp.C, C, sizeof C);
+  getvec(L, t, "W0", bp.W0, 6, 0, 0, p);
+  return ns_add_bushing(m, name, &bp, err);
+}
+
+static int read_actuator(lua_State* L, ns_model* m, int t, const char* name, const dpath* p, ns_error* err)
+{
+  static const char* const axes[] = {"x", "y", NULL};
+  static const char* const src[] = {"assign", "constant", NULL};
+  ns_actuator_params ap;
+  memset(&ap, 0, sizeof ap);
+  ap.marker = marker_ref(L, m, getstr(L, t, "marker", NULL, p), "marker", p);
+  ap.stator = body_ref(L, m, getstr(L, t, "stator", NULL, p), "stator", p);
+  getvec(L, t, "dir", ap.dir, 3, 0, 1, p);
+  ap.axis = option(L, getstr(L, t, "axis", NULL, p), axes, "axis", p);
+  ap.source = (ns_act_source)option(L, getstr(L, t, "source", "assign", p), src, "source", p);
+  ap.constant_N = getnum(L, t, "force", 0.0, p);
+  ap.limit_N = getnum(L, t, "limit", 0.0, p);
+  return ns_add_actuator(m, name, &ap, err);
+}
+
+/* the element kinds of a description: kind name → reader (a new kind: its
+ * reader above and one row here) */
+static const struct {
+  const char* kind;
+  element_reader read;
+} element_kinds[] = {
+  {"gravity", read_gravity},
+  {"pad", read_pad},
+  {"bushing", read_bushing},
+  {"actuator", read_actuator},
+};
+#define NKINDS (sizeof element_kinds / sizeof element_kinds[0])
+
 static void add_element(lua_State* L, ns_model* m, int t, const dpath* p)
 {
-  static const char* const kinds[] = {"gravity", "pad", "bushing", "actuator", NULL};
   ns_error err;
   const char* name = getstr(L, t, "name", NULL, p);
-  int kind = option(L, getstr(L, t, "kind", NULL, p), kinds, "kind", p);
-  int rc = 0;
-  if (kind == 0) {
-    int b = body_ref(L, m, getstr(L, t, "body", NULL, p), "body", p);
-    rc = ns_model_add_element(m, &ns_gravity_ops, name, b, NS_GROUND, NULL, &err);
-  } else if (kind == 1) {
-    static const char* const pre[] = {"none", "constant", "magnet", NULL};
-    static const char* const dirs[] = {"nominal", "surface", NULL};
-    ns_pad_params pp;
-    memset(&pp, 0, sizeof pp);
-    pp.marker = marker_ref(L, m, getstr(L, t, "marker", NULL, p), "marker", p);
-    pp.surface = -1;
-    const char* sname = getstr(L, t, "surface", NULL, p);
-    for (int i = 0; i < m->nsurface; i++)
-      if (strcmp(m->surface[i].name, sname) == 0) pp.surface = i;
-    if (pp.surface < 0) fail(L, p, "surface", lua_pushfstring(L, "no surface named '%s'", sname));
-    read_load(L, t, &pp.load, p);
-    lua_getfield(L, t, "preload");
-    if (lua_istable(L, -1)) {
-      int pt = lua_gettop(L);
-      pp.preload = (ns_preload_kind)option(L, getstr(L, pt, "kind", "none", p), pre, "preload.kind", p);
-      pp.P0_N = getnum(L, pt, "P0", 0.0, p);
-      pp.gm_m = getnum(L, pt, "gm", 0.0, p);
+  const char* kind = getstr(L, t, "kind", NULL, p);
+  const char* names[NKINDS + 1] = {NULL};
+  for (size_t i = 0; i < NKINDS; i++) {
+    if (strcmp(kind, element_kinds[i].kind) == 0) {
+      check_rc(L, element_kinds[i].read(L, m, t, name, p, &err), &err);
+      return;
     }
-    lua_pop(L, 1);
-    pp.c_Nspm = getnum(L, t, "c", 0.0, p);
-    pp.h0_m = getnum(L, t, "h0", NAN, p);
-    pp.hmin_m = getnum(L, t, "hmin", 0.5e-6, p);
-    pp.direction = (ns_pad_direction)option(L, getstr(L, t, "direction", "nominal", p), dirs, "direction", p);
-    rc = ns_add_pad(m, name, &pp, &err);
-  } else if (kind == 2) {
-    ns_bushing_params bp;
-    memset(&bp, 0, sizeof bp);
-    bp.marker_a = marker_ref(L, m, getstr(L, t, "marker_a", NULL, p), "marker_a", p);
-    bp.marker_b = marker_ref(L, m, getstr(L, t, "marker_b", NULL, p), "marker_b", p);
-    double K[36], C[36] = {0};
-    int nk = getvec(L, t, "K", K, 6, 36, 1, p), nc = getvec(L, t, "C", C, 6, 36, 0, p);
-    for (int i = 0; i < 6; i++) {
-      if (nk == 6) bp.K[7 * i] = K[i];
-      if (nc == 6) bp.C[7 * i] = C[i];
-    }
-    if (nk == 36) memcpy(bp.K, K, sizeof K);
-    if (nc == 36) memcpy(bp.C, C, sizeof C);
-    getvec(L, t, "W0", bp.W0, 6, 0, 0, p);
-    rc = ns_add_bushing(m, name, &bp, &err);
-  } else {
-    static const char* const axes[] = {"x", "y", NULL};
-    static const char* const src[] = {"assign", "constant", NULL};
-    ns_actuator_params ap;
-    memset(&ap, 0, sizeof ap);
-    ap.marker = marker_ref(L, m, getstr(L, t, "marker", NULL, p), "marker", p);
-    ap.stator = body_ref(L, m, getstr(L, t, "stator", NULL, p), "stator", p);
-    getvec(L, t, "dir", ap.dir, 3, 0, 1, p);
-    ap.axis = option(L, getstr(L, t, "axis", NULL, p), axes, "axis", p);
-    ap.source = (ns_act_source)option(L, getstr(L, t, "source", "assign", p), src, "source", p);
-    ap.constant_N = getnum(L, t, "force", 0.0, p);
-    ap.limit_N = getnum(L, t, "limit", 0.0, p);
-    rc = ns_add_actuator(m, name, &ap, &err);
+    names[i] = element_kinds[i].kind;
   }
-  check_rc(L, rc, &err);
+  option(L, kind, names, "kind", p); /* raises: "expected one of gravity, pad, …" */
 }
 
 static void read_trajectory(lua_State* L, ns_model* m)

@@ -226,12 +226,12 @@ static int l_frf(lua_State* L)
   const char* name = luaL_checkstring(L, 2);
   luaL_checktype(L, 3, LUA_TTABLE);
   int k = ns_model_find_element(m, name);
-  if (k < 0 || m->element[k].ops != &ns_actuator_ops) {
+  if (k < 0 || !ns_element_motor(&m->element[k], NULL)) {
     luaL_Buffer b;
     luaL_buffinit(L, &b);
     int n = 0;
     for (int e = 0; e < m->nelement; e++)
-      if (m->element[e].ops == &ns_actuator_ops) {
+      if (ns_element_motor(&m->element[e], NULL)) {
         luaL_addstring(&b, n++ ? ", " : "");
         luaL_addstring(&b, m->element[e].name);
       }

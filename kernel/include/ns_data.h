@@ -64,7 +64,14 @@ void ns_data_set_state(ns_data* d, double t, const double* x);
  * describe the balance. Returns as ns_data_forces. */
 int ns_data_set_rest(ns_data* d, const double* x);
 
-/* Evaluates every element at the current state into force/moment. Returns 0,
+/* Runs the model's steps before the element loop (ns_step_fn: the servo's
+ * command, the motors' force assignment) at the state in d; x and xdot as
+ * for ns_step_fn (NULL: no ODE state, no rates). Returns 0 or the first
+ * step's failure (d->err filled). */
+int ns_data_steps(ns_data* d, const double* x, double* xdot);
+
+/* Runs the steps without the ODE's state (x NULL: no controller command) and
+ * evaluates every element at the current state into force/moment. Returns 0,
  * or a negative status with d->err filled (naming the element and time). */
 int ns_data_forces(ns_data* d);
 

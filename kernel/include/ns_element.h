@@ -14,22 +14,81 @@ typedef struct ns_element_report {
   double wrench_A[6];   /* force (W) and moment about A's CoM (W) applied to A */
 } ns_element_report;
 
+/* What guard j of an element watches, for the touch-down messages of the
+ * equilibrium and the transient ("bearing touch-down: pad 'p' gap 0.4 µm
+ * reached h_min 0.5 µm"): the event, the watched quantity and its limit, in
+ * SI units, and how to print them (value·scale, unit). */
+typedef struct ns_guard {
+  const char* event;      /* "bearing touch-down" */
+  const char* quantity;   /* "gap" */
+  const char* limit_name; /* "h_min" */
+  double value, limit;    /* SI */
+  double scale;           /* printed value = SI value · scale */
+  const char* unit;       /* "µm" */
+} ns_guard;
+
+/* A motor: an element whose scalar force d->act_force[k] is set by the step
+ * before the element loop (the ideal-joint assignment, docs/MODEL.md §4.2), or is
+ * constant. */
+typedef struct ns_motor {
+  int axis;       /* motion axis its force is assigned along (0 = x, 1 = y), or −1: a constant force */
+  double limit_N; /* > 0: the force saturates at ±limit_N; 0 = none */
+} ns_motor;
+
+/* Analytic Jacobian of one element at the state in d: adds −∂F/∂q into K and
+ * −∂F/∂u into C (nq×nq, row-major, nq = 6·nbody), where F is the element's
+ * generalized force per body [ΣF (W); ΣM (body frame)], q the position
+ * deviations (δr, θ) and u the velocities (δv, ω) of the state. Returns 0, or
+ * a negative status with d->err filled. */
+typedef int (*ns_element_jacobian_fn)(const ns_model* m, ns_data* d, const ns_element* e, int nq, double* K,
+                                      double* C);
+
+#define NS_ELEMENT_ROOTS_MAX 8
+
+/* An element kind: its behaviour (force) and its capabilities, each optional
+ * slot NULL (or 0) when the kind has no such capability. Written with
+ * designated initializers; the kernel asks a capability, never a kind. */
 typedef struct ns_element_ops {
   const char* kind;
   /* Adds the element's wrench to d->force/d->moment of bodies a and b, using
    * the poses in d. Returns 0, or a negative status with d->err filled. */
-  int (*force)(const ns_model* m, const ns_element* e, ns_data* d);
-  /* Optional: number of root functions (touch-down guards) and their values
-   * (g < 0 means the guarded limit is crossed). */
+  int (*force)(const ns_model* m, ns_data* d, const ns_element* e);
+  /* Optional: number of touch-down guards (≤ NS_ELEMENT_ROOTS_MAX) and their
+   * values at the state in d (g ≤ 0 means the guarded limit is reached): root
+   * functions of the transient, and the check of the static equilibrium. */
   int nroot;
-  void (*roots)(const ns_model* m, const ns_element* e, const ns_data* d, double* g);
+  void (*roots)(const ns_model* m, const ns_data* d, const ns_element* e, double* g);
+  /* Optional, with roots: what guard j watches, at the state in d. */
+  void (*touchdown_guard)(const ns_model* m, const ns_data* d, const ns_element* e, int j, ns_guard* gd);
   /* Optional: fills r (fields that do not apply are NaN). */
-  void (*report)(const ns_model* m, const ns_element* e, const ns_data* d, ns_element_report* r);
+  void (*report)(const ns_model* m, const ns_data* d, const ns_element* e, ns_element_report* r);
+  /* Optional: the element is a motor; fills mo. */
+  void (*motor)(const ns_element* e, ns_motor* mo);
+  /* Optional (motors): the world acting point and unit direction of its force
+   * at the state in d (the force is d->act_force[k] along dir at p). */
+  void (*motor_line)(const ns_model* m, const ns_data* d, const ns_element* e, double p[3], double dir[3]);
+  /* Optional: the kind's step of the right-hand side before the element loop
+   * (e.g. the motors' force assignment), run once per evaluation when the
+   * model has an element of this kind (ns_model_compile collects them). */
+  ns_step_fn step;
+  /* Optional: the analytic Jacobian (ns_element_jacobian_fn); the
+   * linearization and the BDF integrators use it instead of differences when
+   * the settings ask for analytic Jacobians. */
+  ns_element_jacobian_fn jacobian;
   void (*free)(void* p);
   /* Optional: called once by ns_model_compile, when the trajectory and every
    * body are known (e.g. to tabulate what depends only on them). */
   int (*prepare)(const ns_model* m, ns_element* e, ns_error* err);
 } ns_element_ops;
+
+/* Whether element e is a motor (fills mo when it is and mo is not NULL). */
+static inline int ns_element_motor(const ns_element* e, ns_motor* mo)
+{
+  ns_motor tmp;
+  if (!e->ops->motor) return 0;
+  e->ops->motor(e, mo ? mo : &tmp);
+  return 1;
+}
 
 /* Applies force f (W) at world point x to body `body` (ground: ignored) and
  * adds |f|₁ to the current element's contribution magnitude. */

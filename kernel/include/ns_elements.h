@@ -78,8 +78,17 @@ typedef struct ns_actuator_params {
 
 int ns_add_actuator(ns_model* m, const char* name, const ns_actuator_params* p, ns_error* err);
 
-/* Computes every assigned actuator's scalar force into d->act_force from the
- * ideal accelerations in d (ideal-joint rule, docs/MODEL.md §4.2, §8). */
-void ns_assign_forces(const ns_model* m, ns_data* d);
+/* Assigned motors per motion axis, at most (ns_add_actuator refuses more). */
+#define NS_AXIS_MOTORS_MAX 16
+
+/* The ideal-joint share rule (docs/MODEL.md §4.2; its step before the element loop
+ * gives every assigned actuator its force): n ≥ 1 motors driving one axis at
+ * coordinates c[j] across it (m), the moved group's CoM at cg, the total force
+ * F along the axis (N) and, when Mz is not NULL, a yaw moment *Mz (N·m, the
+ * servo's θz command; x axis: forces along x at y = c give −c·F). Writes the
+ * shares s[j] along the axis: the least-norm Σ s_j² solution of Σ s_j = F and
+ * Σ c_j s_j = cg F − M_z. n = 1: s = F; n = 2 (c distinct): the unique
+ * solution, the lever rule; all c equal: no moment can be steered, s_j = F/n. Pure. */
+void ns_actuator_shares(int n, const double* c, double cg, double F, const double* Mz, double* s);
 
 #endif

@@ -11,17 +11,6 @@
  * body order; NS_LINEAR_DOFS per body. */
 #define NS_LINEAR_DOFS 6
 
-/* Optional analytic Jacobian of one element at the state in d: adds
- * −∂F/∂q into K and −∂F/∂u into C (nq×nq, row-major), where F is the
- * element's generalized force per body [ΣF (W); ΣM (body frame)], q the
- * position deviations (δr, θ) and u the velocities (δv, ω) of the state.
- * Returns 0, or a negative status with d->err filled. An element kind that
- * provides one is excluded from the central differences. (The natural home of
- * this hook is a `jacobian` field of ns_element_ops; until it is there,
- * ns_linear_opts.jacobian_for supplies it.) */
-typedef int (*ns_element_jacobian_fn)(const ns_model* m, const ns_element* e, ns_data* d, int nq, double* K,
-                                      double* C);
-
 /* Steps of the central differences and the source of analytic Jacobians. */
 typedef struct ns_linear_opts {
   double step_pos_m, step_ang_rad;       /* position steps (default 1e-9 m, 1e-9 rad) */

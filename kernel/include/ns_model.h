@@ -47,6 +47,18 @@ typedef struct ns_surface {
 } ns_surface;
 
 struct ns_element_ops;
+struct ns_model;
+struct ns_data;
+
+/* A step of the right-hand side before the element loop (ns_data_steps): the
+ * servo's command, the motors' force assignment. x and xdot are the full state
+ * and its derivative (a step with states of its own writes their rates there);
+ * x is NULL when forces are evaluated without the ODE's state (equilibrium,
+ * linearization, recording), and a step that needs it does nothing then; xdot
+ * may be NULL (no rates wanted). Returns 0, NS_ENONFINITE (recoverable) or
+ * another negative status, with d->err filled. */
+typedef int (*ns_step_fn)(const struct ns_model* m, struct ns_data* d, const double* x, double* xdot);
+#define NS_STEP_MAX 8
 
 /* A force element joining body a to body b (b may be NS_GROUND). */
 typedef struct ns_element {
@@ -133,6 +145,11 @@ typedef struct ns_model {
 
   ns_settings settings;
   ns_servo servo; /* docs/MODEL.md §4.5; mode NS_SERVO_NONE (zeroed) = open loop */
+
+  /* the steps before the element loop, in order (ns_model_compile): the
+   * servo's command (continuous mode), then each element kind's step */
+  int nstep;
+  ns_step_fn step[NS_STEP_MAX];
   int compiled;
 } ns_model;
 
@@ -175,9 +192,13 @@ int ns_model_compile_sensors(ns_model* m, ns_error* err);
 
 /* The servo part of ns_model_compile (servo.c): checks the motors of every
  * controlled axis, the measurement and the rate, fills each axis's plant and
- * (bandwidth given) its gains, and appends the controller states; not called
- * on its own. Returns NS_OK or NS_EINVAL. */
+ * (bandwidth given) its gains, appends the controller states and (continuous
+ * mode) its command step; not called on its own. Returns NS_OK or NS_EINVAL. */
 int ns_model_compile_servo(ns_model* m, ns_error* err);
+
+/* Appends a step before the element loop (compile time; ns_step_fn).
+ * NS_EINVAL when NS_STEP_MAX are already there. */
+int ns_model_add_step(ns_model* m, ns_step_fn step, ns_error* err);
 
 /* Index of the named body, NS_GROUND for "ground", or -2 when there is none. */
 int ns_model_find_body(const ns_model* m, const char* name);

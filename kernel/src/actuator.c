@@ -15,7 +15,7 @@ static void actuator_wrench(const ns_model* m, const ns_element* e, const ns_dat
   ns_v3_scale(f, dW, d->act_force[e - m->element]);
 }
 
-static int actuator_force(const ns_model* m, const ns_element* e, ns_data* d)
+static int actuator_force(const ns_model* m, ns_data* d, const ns_element* e)
 {
   double f[3], p[3], nf[3];
   actuator_wrench(m, e, d, f, p);
@@ -25,7 +25,7 @@ static int actuator_force(const ns_model* m, const ns_element* e, ns_data* d)
   return 0;
 }
 
-static void actuator_report(const ns_model* m, const ns_element* e, const ns_data* d, ns_element_report* r)
+static void actuator_report(const ns_model* m, const ns_data* d, const ns_element* e, ns_element_report* r)
 {
   double p[3], arm[3];
   actuator_wrench(m, e, d, r->wrench_A, p);
@@ -35,9 +35,33 @@ static void actuator_report(const ns_model* m, const ns_element* e, const ns_dat
   r->force_N = d->act_force[e - m->element];
 }
 
+static void actuator_motor(const ns_element* e, ns_motor* mo)
+{
+  const ns_actuator_params* a = e->p;
+  mo->axis = a->source == NS_ACT_ASSIGN ? a->axis : -1;
+  mo->limit_N = a->limit_N;
+}
+
+static void actuator_line(const ns_model* m, const ns_data* d, const ns_element* e, double p[3], double dir[3])
+{
+  const ns_actuator_params* a = e->p;
+  ns_m3_mul_v(dir, ns_body_state_of(d, e->b)->T.R, a->dir);
+  ns_point_state(d, e->a, m->marker[a->marker].T.p, p, NULL);
+}
+
 static void actuator_free(void* p) { free(p); }
 
-const ns_element_ops ns_actuator_ops = {"actuator", actuator_force, 0, NULL, actuator_report, actuator_free, NULL};
+static int assign_step(const ns_model* m, ns_data* d, const double* x, double* xdot);
+
+const ns_element_ops ns_actuator_ops = {
+  .kind = "actuator",
+  .force = actuator_force,
+  .report = actuator_report,
+  .motor = actuator_motor,
+  .motor_line = actuator_line,
+  .step = assign_step,
+  .free = actuator_free,
+};
 
 int ns_add_actuator(ns_model* m, const char* name, const ns_actuator_params* in, ns_error* err)
 {
@@ -53,6 +77,16 @@ int ns_add_actuator(ns_model* m, const char* name, const ns_actuator_params* in,
   if (in->source == NS_ACT_ASSIGN && fabs(in->dir[in->axis]) < 1e-6 * n)
     return ns_error_set(err, NS_EINVAL, name, NAN,
                         "actuator '%s': direction has no component along its axis %c", name, in->axis ? 'y' : 'x');
+  if (in->source == NS_ACT_ASSIGN) {
+    int nm = 0;
+    for (int k = 0; k < m->nelement; k++) {
+      ns_motor mo;
+      if (ns_element_motor(&m->element[k], &mo) && mo.axis == in->axis) nm++;
+    }
+    if (nm >= NS_AXIS_MOTORS_MAX)
+      return ns_error_set(err, NS_EINVAL, name, NAN, "actuator '%s': axis %c has %d motors already, the most there can be",
+                          name, in->axis ? 'y' : 'x', NS_AXIS_MOTORS_MAX);
+  }
   ns_actuator_params* p = malloc(sizeof *p);
   if (!p) return ns_error_set(err, NS_ENOMEM, name, NAN, "out of memory adding actuator '%s'", name);
   *p = *in;
@@ -76,24 +110,57 @@ static double acting_coord(const ns_model* m, const ns_data* d, const ns_element
   return r;
 }
 
-/* F = m_axis·a_axis, shared by the lever rule about the moved group's CoM
- * (the coordinate across the axis) so that the net yaw moment is zero. */
-void ns_assign_forces(const ns_model* m, ns_data* d)
+void ns_actuator_shares(int n, const double* c, double cg, double F, const double* Mz, double* s)
 {
+  if (n == 1) {
+    s[0] = F;
+    return;
+  }
+  if (n == 2 && c[1] != c[0]) {
+    /* the unique solution, as the lever rule: the shares' moment about the
+     * CoM is zero, and ±M_z/(c2 − c1) adds the yaw moment */
+    s[0] = F * (c[1] - cg) / (c[1] - c[0]);
+    s[1] = F * (cg - c[0]) / (c[1] - c[0]);
+    if (Mz) {
+      double dF = *Mz / (c[1] - c[0]);
+      s[0] += dF;
+      s[1] -= dF;
+    }
+    return;
+  }
+  /* least norm: s_j = F/n + (c_j − c̄) (T − c̄ F)/Σ(c_j − c̄)², T = cg F − M_z */
+  double cm = 0.0, ss = 0.0, cc = 0.0;
+  for (int j = 0; j < n; j++) cm += c[j];
+  cm /= n;
+  for (int j = 0; j < n; j++) ss += (c[j] - cm) * (c[j] - cm), cc += c[j] * c[j];
+  /* all on one line (a spread below 1e-12 of the coordinates): no moment to steer, equal shares */
+  double lam = ss > 1e-24 * cc ? ((cg - cm) * F - (Mz ? *Mz : 0.0)) / ss : 0.0;
+  for (int j = 0; j < n; j++) s[j] = F / n + (c[j] - cm) * lam;
+}
+
+/* The ideal-joint force assignment (docs/MODEL.md §4.2, §8), the step before the
+ * element loop: per motion axis F = m_axis·a_axis (plus the servo's command),
+ * shared among the axis's n motors by ns_actuator_shares so that the net yaw
+ * moment about the moved group's CoM is zero (plus the servo's θz command
+ * through the x motors); constant motors get their constant. */
+static int assign_step(const ns_model* m, ns_data* d, const double* x, double* xdot)
+{
+  (void)x, (void)xdot;
+  int idx[NS_AXIS_MOTORS_MAX];
+  double c[NS_AXIS_MOTORS_MAX], share[NS_AXIS_MOTORS_MAX];
   for (int axis = 0; axis < 2; axis++) {
     int mask = axis ? NS_RIDES_Y : NS_RIDES_X, across = 1 - axis;
-    int idx[2], n = 0;
+    int n = 0;
     for (int k = 0; k < m->nelement; k++) {
       const ns_element* e = &m->element[k];
-      if (e->ops != &ns_actuator_ops) continue;
+      if (e->ops != &ns_actuator_ops) continue; /* this kind's own elements */
       const ns_actuator_params* a = e->p;
       if (a->source == NS_ACT_CONSTANT) {
         d->act_force[k] = a->constant_N;
         continue;
       }
       if (a->axis != axis) continue;
-      if (n < 2) idx[n] = k;
-      n++;
+      idx[n++] = k; /* n ≤ NS_AXIS_MOTORS_MAX: checked by ns_add_actuator */
       d->act_force[k] = 0.0;
     }
     if (n == 0) continue;
@@ -101,28 +168,21 @@ void ns_assign_forces(const ns_model* m, ns_data* d)
     for (int i = 0; i < m->nbody; i++) {
       const ns_body* b = &m->body[i];
       if (!(b->rides & mask)) continue;
-      double c = b->r0[across];
-      if (across == 1 && (b->rides & NS_RIDES_Y)) c += d->s[1];
-      if (across == 0 && (b->rides & NS_RIDES_X)) c += d->s[0];
+      double cb = b->r0[across];
+      if (across == 1 && (b->rides & NS_RIDES_Y)) cb += d->s[1];
+      if (across == 0 && (b->rides & NS_RIDES_X)) cb += d->s[0];
       mass += b->mass_kg;
-      mc += b->mass_kg * c;
+      mc += b->mass_kg * cb;
     }
-    double F = mass * d->sdd[axis], share[2] = {F, 0.0};
-    if (m->servo.mode != NS_SERVO_NONE) F += d->servo_u[axis], share[0] = F; /* feedforward + feedback */
-    if (n >= 2) {
-      double c1 = acting_coord(m, d, &m->element[idx[0]], across);
-      double c2 = acting_coord(m, d, &m->element[idx[1]], across), cg = mass > 0 ? mc / mass : 0.0;
-      share[0] = F * (c2 - cg) / (c2 - c1);
-      share[1] = F * (cg - c1) / (c2 - c1);
-      /* the servo's yaw moment M_z through the x pair: forces along x at y = c1 < c2 give
-       * M_z = −c1 ΔF1 − c2 ΔF2, so ΔF1 = +M_z/(c2 − c1), ΔF2 = −M_z/(c2 − c1) */
-      if (axis == 0 && m->servo.mode != NS_SERVO_NONE) {
-        double dF = d->servo_u[NS_SERVO_THZ] / (c2 - c1);
-        share[0] += dF;
-        share[1] -= dF;
-      }
+    double F = mass * d->sdd[axis];
+    const double* Mz = NULL;
+    if (m->servo.mode != NS_SERVO_NONE) {
+      F += d->servo_u[axis]; /* feedforward + feedback */
+      if (axis == 0) Mz = &d->servo_u[NS_SERVO_THZ]; /* the servo's yaw moment through the x motors */
     }
-    for (int j = 0; j < (n < 2 ? n : 2); j++) {
+    for (int j = 0; j < n; j++) c[j] = acting_coord(m, d, &m->element[idx[j]], across);
+    ns_actuator_shares(n, c, mass > 0 ? mc / mass : 0.0, F, Mz, share);
+    for (int j = 0; j < n; j++) {
       const ns_actuator_params* a = m->element[idx[j]].p;
       double f = share[j] / a->dir[axis];
       /* per-motor force limit: saturation of the total force */
@@ -130,4 +190,5 @@ void ns_assign_forces(const ns_model* m, ns_data* d)
       d->act_force[idx[j]] = f;
     }
   }
+  return 0;
 }

@@ -45,7 +45,7 @@ static void bushing_wrench(const ns_model* m, const ns_element* e, const ns_data
   ns_m3_mul_v(mW, RB, w + 3);
 }
 
-static int bushing_force(const ns_model* m, const ns_element* e, ns_data* d)
+static int bushing_force(const ns_model* m, ns_data* d, const ns_element* e)
 {
   double f[3], mo[3], pA[3], nf[3], nm[3];
   bushing_wrench(m, e, d, f, mo, pA);
@@ -58,7 +58,7 @@ static int bushing_force(const ns_model* m, const ns_element* e, ns_data* d)
   return 0;
 }
 
-static void bushing_report(const ns_model* m, const ns_element* e, const ns_data* d, ns_element_report* r)
+static void bushing_report(const ns_model* m, const ns_data* d, const ns_element* e, ns_element_report* r)
 {
   double f[3], mo[3], pA[3], arm[3], t3[3];
   bushing_wrench(m, e, d, f, mo, pA);
@@ -72,7 +72,12 @@ static void bushing_report(const ns_model* m, const ns_element* e, const ns_data
 
 static void bushing_free(void* p) { free(p); }
 
-const ns_element_ops ns_bushing_ops = {"bushing", bushing_force, 0, NULL, bushing_report, bushing_free, NULL};
+const ns_element_ops ns_bushing_ops = {
+  .kind = "bushing",
+  .force = bushing_force,
+  .report = bushing_report,
+  .free = bushing_free,
+};
 
 int ns_add_bushing(ns_model* m, const char* name, const ns_bushing_params* in, ns_error* err)
 {

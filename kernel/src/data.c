@@ -4,9 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "ns_elements.h"
 #include "ns_element.h"
-#include "ns_sim.h"
 
 ns_data* ns_data_create(const ns_model* m)
 {
@@ -155,17 +153,27 @@ void ns_apply_moment(ns_data* d, int body, const double mo[3])
   ns_v3_add(d->moment + 3 * body, d->moment + 3 * body, mo);
 }
 
-int ns_data_forces(ns_data* d)
+int ns_data_steps(ns_data* d, const double* x, double* xdot)
+{
+  const ns_model* m = d->m;
+  for (int j = 0; j < m->nstep; j++) {
+    int rc = m->step[j](m, d, x, xdot);
+    if (rc) return rc;
+  }
+  return 0;
+}
+
+/* the element loop: every element's wrench into force/moment */
+static int element_forces(ns_data* d)
 {
   const ns_model* m = d->m;
   memset(d->force, 0, 3 * (size_t)m->nbody * sizeof(double));
   memset(d->moment, 0, 3 * (size_t)m->nbody * sizeof(double));
-  ns_assign_forces(m, d);
   for (int k = 0; k < m->nelement; k++) {
     const ns_element* e = &m->element[k];
     d->current = k;
     d->magnitude[k] = 0.0;
-    int rc = e->ops->force(m, e, d);
+    int rc = e->ops->force(m, d, e);
     if (rc) return rc;
     if (!isfinite(d->magnitude[k]))
       return ns_error_set(&d->err, NS_ENONFINITE, e->name, d->t,
@@ -184,16 +192,20 @@ int ns_data_set_rest(ns_data* d, const double* x)
   return rc;
 }
 
+int ns_data_forces(ns_data* d)
+{
+  int rc = ns_data_steps(d, NULL, NULL);
+  return rc ? rc : element_forces(d);
+}
+
 int ns_rhs(ns_data* d, double t, const double* x, double* xdot)
 {
   const ns_model* m = d->m;
   ns_data_set_state(d, t, x);
-  if (m->servo.mode == NS_SERVO_CONTINUOUS) {
-    /* the controller's command and its states' rates, before the forces */
-    int sc = ns_servo_continuous(m, d, x + m->servo.state0, xdot + m->servo.state0);
-    if (sc) return sc == NS_ENONFINITE ? 1 : -1;
-  }
-  int rc = ns_data_forces(d);
+  /* the steps (the controller's command and its states' rates, the force
+   * assignment), then the elements */
+  int rc = ns_data_steps(d, x, xdot);
+  if (!rc) rc = element_forces(d);
   if (rc == NS_ENONFINITE) return 1;
   if (rc) return -1;
   for (int i = 0; i < m->nbody; i++) {

@@ -9,7 +9,6 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-#include "ns_elements.h"
 #include "ns_sim.h"
 
 typedef struct eq_ctx {
@@ -27,9 +26,8 @@ static void held_dofs(const ns_model* m, unsigned char* held)
   memset(held, 0, 6 * (size_t)m->nbody);
   for (int k = 0; k < m->nelement; k++) {
     const ns_element* e = &m->element[k];
-    if (e->ops != &ns_actuator_ops || e->a == NS_GROUND) continue;
-    const ns_actuator_params* a = e->p;
-    if (a->source == NS_ACT_ASSIGN) held[6 * e->a + a->axis] = 1;
+    ns_motor mo;
+    if (e->a != NS_GROUND && ns_element_motor(e, &mo) && mo.axis >= 0) held[6 * e->a + mo.axis] = 1;
   }
 }
 
@@ -135,16 +133,19 @@ int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep)
   for (int i = 0; i < m->nbody; i++)
     for (int k = 0; k < 2; k++)
       if (held[6 * i + k]) rep->hold_N[k] -= d->force[3 * i + k];
-  for (int k = 0; k < m->nelement; k++) {
+  /* every element's touch-down guards at the solution */
+  for (int k = 0; k < m->nelement && !rc; k++) {
     const ns_element* e = &m->element[k];
-    if (e->ops != &ns_pad_ops) continue;
-    ns_element_report r;
-    ns_element_report_at(m, d, k, &r);
-    const ns_pad_params* p = e->p;
-    if (!(r.gap_m > p->hmin_m)) {
-      rc = ns_error_set(&d->err, NS_ETOUCHDOWN, e->name, 0.0,
-                        "bearing touch-down in the static equilibrium: pad '%s' gap %.4g µm ≤ h_min %.4g µm",
-                        e->name, r.gap_m * 1e6, p->hmin_m * 1e6);
+    double g[NS_ELEMENT_ROOTS_MAX];
+    if (!e->ops->nroot) continue;
+    e->ops->roots(m, d, e, g);
+    for (int j = 0; j < e->ops->nroot; j++) {
+      if (g[j] > 0) continue;
+      ns_guard gd;
+      e->ops->touchdown_guard(m, d, e, j, &gd);
+      rc = ns_error_set(&d->err, NS_ETOUCHDOWN, e->name, 0.0, "%s in the static equilibrium: %s '%s' %s %.4g %s ≤ %s %.4g %s",
+                        gd.event, e->ops->kind, e->name, gd.quantity, gd.value * gd.scale, gd.unit, gd.limit_name,
+                        gd.limit * gd.scale, gd.unit);
       break;
     }
   }

@@ -42,5 +42,5 @@ void ns_element_report_at(const ns_model* m, ns_data* d, int k, ns_element_repor
   const ns_element* e = &m->element[k];
   for (int i = 0; i < 6; i++) r->wrench_A[i] = NAN;
   r->gap_m = r->force_N = r->stiffness_Npm = NAN;
-  if (e->ops->report) e->ops->report(m, e, d, r);
+  if (e->ops->report) e->ops->report(m, d, e, r);
 }

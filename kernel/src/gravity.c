@@ -6,7 +6,7 @@
 static const double G_W[3] = {0.0, 0.0, -9.80665};
 
 /* gravity: m g at the CoM */
-static int gravity_force(const ns_model* m, const ns_element* e, ns_data* d)
+static int gravity_force(const ns_model* m, ns_data* d, const ns_element* e)
 {
   double f[3];
   ns_v3_scale(f, G_W, m->body[e->a].mass_kg);
@@ -14,7 +14,7 @@ static int gravity_force(const ns_model* m, const ns_element* e, ns_data* d)
   return 0;
 }
 
-static void gravity_report(const ns_model* m, const ns_element* e, const ns_data* d, ns_element_report* r)
+static void gravity_report(const ns_model* m, const ns_data* d, const ns_element* e, ns_element_report* r)
 {
   (void)d;
   r->gap_m = r->stiffness_Npm = NAN;
@@ -23,4 +23,8 @@ static void gravity_report(const ns_model* m, const ns_element* e, const ns_data
   r->wrench_A[2] = r->force_N;
 }
 
-const ns_element_ops ns_gravity_ops = {"gravity", gravity_force, 0, NULL, gravity_report, NULL, NULL};
+const ns_element_ops ns_gravity_ops = {
+  .kind = "gravity",
+  .force = gravity_force,
+  .report = gravity_report,
+};

@@ -7,7 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "ns_elements.h"
 #include "ns_sim.h"
 
 #define NQ NS_LINEAR_DOFS
@@ -89,14 +88,14 @@ static int gen_forces(const ns_model* m, ns_data* d, const double* x, const unsi
   ns_data_set_state(d, 0.0, x);
   memset(d->force, 0, 3 * (size_t)m->nbody * sizeof(double));
   memset(d->moment, 0, 3 * (size_t)m->nbody * sizeof(double));
-  ns_assign_forces(m, d);
+  int rc = ns_data_steps(d, NULL, NULL);
+  if (rc) return rc;
   for (int k = 0; k < m->nelement; k++) {
     const ns_element* e = &m->element[k];
     if (skip[k]) continue;
     d->current = k;
     d->magnitude[k] = 0.0;
-    int rc = e->ops->force(m, e, d);
-    if (rc) return rc;
+    if ((rc = e->ops->force(m, d, e))) return rc;
   }
   for (int i = 0; i < m->nbody; i++) {
     const ns_body_state* s = &d->bs[i];
@@ -218,7 +217,7 @@ int ns_linearize(const ns_model* m, ns_data* d, const double* x0, const ns_linea
   ns_data_set_state(d, 0.0, x0);
   for (int k = 0; k < m->nelement; k++) {
     if (!jac[k]) continue;
-    rc = jac[k](m, &m->element[k], d, nq, Kq, Cu);
+    rc = jac[k](m, d, &m->element[k], nq, Kq, Cu);
     if (rc) goto done;
     lin->analytic++;
   }
@@ -333,14 +332,12 @@ void ns_linear_point_force(const ns_model* m, const ns_data* d, const ns_linear*
 
 int ns_linear_actuator_input(const ns_model* m, ns_data* d, const ns_linear* lin, int k, double* b, ns_error* err)
 {
-  if (k < 0 || k >= m->nelement || m->element[k].ops != &ns_actuator_ops)
+  if (k < 0 || k >= m->nelement || !ns_element_motor(&m->element[k], NULL))
     return ns_error_set(err, NS_EINVAL, "frf", NAN, "element %d is not an actuator", k);
   const ns_element* e = &m->element[k];
-  const ns_actuator_params* a = e->p;
   double dir[3], p[3];
   ns_data_set_state(d, 0.0, lin->x0);
-  ns_m3_mul_v(dir, ns_body_state_of(d, e->b)->T.R, a->dir);
-  ns_point_state(d, e->a, m->marker[a->marker].T.p, p, NULL);
+  e->ops->motor_line(m, d, e, p, dir);
   ns_linear_point_force(m, d, lin, e->a, e->b, p, dir, b);
   return NS_OK;
 }
@@ -381,9 +378,8 @@ static int align_rigid(const ns_model* m, ns_data* d, const ns_linear* lin, doub
       /* a motion axis: the sum of its motors' inputs; coefficients φᵀ b */
       int any = 0;
       for (int k = 0; k < m->nelement; k++) {
-        const ns_element* e = &m->element[k];
-        if (e->ops != &ns_actuator_ops || ((const ns_actuator_params*)e->p)->axis != cand) continue;
-        if (((const ns_actuator_params*)e->p)->source != NS_ACT_ASSIGN) continue;
+        ns_motor mo;
+        if (!ns_element_motor(&m->element[k], &mo) || mo.axis != cand) continue;
         ns_linear_actuator_input(m, d, lin, k, bk, err);
         for (int j = 0; j < nq; j++) c[j] += bk[j];
         any = 1;

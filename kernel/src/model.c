@@ -189,6 +189,12 @@ int ns_model_add_element(ns_model* m, const ns_element_ops* ops, const char* nam
     rc = ns_error_set(err, NS_EINVAL, name, NAN, "element '%s' is defined twice", name);
   else if (a == b)
     rc = ns_error_set(err, NS_EINVAL, name, NAN, "element '%s' joins body '%s' to itself", name, ns_model_body_name(m, a));
+  else if (!ops || !ops->force || ops->nroot < 0 || ops->nroot > NS_ELEMENT_ROOTS_MAX ||
+           (ops->nroot && (!ops->roots || !ops->touchdown_guard)) || (ops->motor && !ops->motor_line))
+    rc = ns_error_set(err, NS_EINVAL, name, NAN,
+                      "element '%s': its kind's ops table needs a force, at most %d guards each with roots and "
+                      "a touchdown_guard, and a motor_line with a motor",
+                      name, NS_ELEMENT_ROOTS_MAX);
   else if (grow((void**)&m->element, &m->cap_element, m->nelement, sizeof *m->element))
     rc = ns_error_set(err, NS_ENOMEM, name, NAN, "out of memory adding element '%s'", name);
   if (rc) {
@@ -224,9 +230,25 @@ int ns_model_compile(ns_model* m, ns_error* err)
     if (e->ops->prepare && (rc = e->ops->prepare(m, e, err))) return rc;
   }
   m->nstate = NS_BODY_STATES * m->nbody;
+  m->nstep = 0;
   if ((rc = ns_model_compile_servo(m, err))) return rc;
   if (m->settings.integrator == NS_AUTO) m->settings.integrator = m->servo.mode == NS_SERVO_SAMPLED ? NS_ERK : NS_ADAMS;
+  /* each kind's step once, in the order the kinds first appear */
+  for (int k = 0; k < m->nelement; k++) {
+    ns_step_fn st = m->element[k].ops->step;
+    int seen = 0;
+    for (int j = 0; st && j < m->nstep; j++) seen |= m->step[j] == st;
+    if (st && !seen && (rc = ns_model_add_step(m, st, err))) return rc;
+  }
   m->compiled = 1;
+  return NS_OK;
+}
+
+int ns_model_add_step(ns_model* m, ns_step_fn step, ns_error* err)
+{
+  if (m->nstep >= NS_STEP_MAX)
+    return ns_error_set(err, NS_EINVAL, "model", NAN, "more than %d steps before the element loop", NS_STEP_MAX);
+  m->step[m->nstep++] = step;
   return NS_OK;
 }
 

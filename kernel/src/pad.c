@@ -269,7 +269,7 @@ static double pad_scalar_force(const ns_pad_params* p, double h, double hdot, do
   return f;
 }
 
-static int pad_force(const ns_model* m, const ns_element* e, ns_data* d)
+static int pad_force(const ns_model* m, ns_data* d, const ns_element* e)
 {
   pad_kin k;
   pad_kinematics(m, e, d, &k);
@@ -282,7 +282,7 @@ static int pad_force(const ns_model* m, const ns_element* e, ns_data* d)
 }
 
 /* the gap alone, for the touch-down guard */
-static void pad_roots(const ns_model* m, const ns_element* e, const ns_data* d, double* g)
+static void pad_roots(const ns_model* m, const ns_data* d, const ns_element* e, double* g)
 {
   const ns_pad_params* p = e->p;
   const ns_surface* s = &m->surface[p->surface];
@@ -292,7 +292,7 @@ static void pad_roots(const ns_model* m, const ns_element* e, const ns_data* d, 
   g[0] = h - p->hmin_m;
 }
 
-static void pad_report(const ns_model* m, const ns_element* e, const ns_data* d, ns_element_report* r)
+static void pad_report(const ns_model* m, const ns_data* d, const ns_element* e, ns_element_report* r)
 {
   pad_kin k;
   pad_kinematics(m, e, d, &k);
@@ -311,7 +311,26 @@ static void pad_free(void* p)
   free(p);
 }
 
-const ns_element_ops ns_pad_ops = {"pad", pad_force, 1, pad_roots, pad_report, pad_free, pad_prepare};
+/* the guard: the gap against h_min */
+static void pad_guard(const ns_model* m, const ns_data* d, const ns_element* e, int j, ns_guard* gd)
+{
+  (void)j;
+  pad_kin k;
+  pad_kinematics(m, e, d, &k);
+  *gd = (ns_guard){.event = "bearing touch-down", .quantity = "gap", .limit_name = "h_min", .value = k.h,
+                   .limit = ((const ns_pad_params*)e->p)->hmin_m, .scale = 1e6, .unit = "µm"};
+}
+
+const ns_element_ops ns_pad_ops = {
+  .kind = "pad",
+  .force = pad_force,
+  .nroot = 1,
+  .roots = pad_roots,
+  .touchdown_guard = pad_guard,
+  .report = pad_report,
+  .free = pad_free,
+  .prepare = pad_prepare,
+};
 
 static int check_load(const ns_load_model* L, const char* name, ns_error* err)
 {

@@ -4,7 +4,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "ns_elements.h"
 #include "ns_sim.h"
 
 long ns_recording_samples(const ns_model* m)
@@ -17,7 +16,7 @@ static int count_actuators(const ns_model* m)
 {
   int n = 0;
   for (int k = 0; k < m->nelement; k++)
-    if (m->element[k].ops == &ns_actuator_ops) n++;
+    if (ns_element_motor(&m->element[k], NULL)) n++;
   return n;
 }
 
@@ -77,7 +76,7 @@ ns_recording* ns_recording_place(const ns_model* m, void* mem)
   r->nmeas = (int)L.nmeas;
   r->nservo = (int)L.nservo;
   for (int k = 0, j = 0; k < m->nelement; k++)
-    if (m->element[k].ops == &ns_actuator_ops) r->act_element[j++] = k;
+    if (ns_element_motor(&m->element[k], NULL)) r->act_element[j++] = k;
   return r;
 }
 

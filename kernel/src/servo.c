@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "ns_elements.h"
+#include "ns_element.h"
 #include "ns_sim.h"
 
 const char* ns_servo_axis_name(int i)
@@ -54,17 +54,23 @@ int ns_servo_design(double plant, double bandwidth_hz, double pm_rad, double bet
   return NS_OK;
 }
 
-/* assigned actuators along motion axis a (0 = x, 1 = y) */
+/* assigned motors along motion axis a (0 = x, 1 = y) */
 static int count_motors(const ns_model* m, int a)
 {
   int n = 0;
   for (int k = 0; k < m->nelement; k++) {
-    const ns_element* e = &m->element[k];
-    if (e->ops != &ns_actuator_ops) continue;
-    const ns_actuator_params* p = e->p;
-    if (p->source == NS_ACT_ASSIGN && p->axis == a) n++;
+    ns_motor mo;
+    if (ns_element_motor(&m->element[k], &mo) && mo.axis == a) n++;
   }
   return n;
+}
+
+/* the continuous controller's step before the element loop: its command
+ * from its states, and their rates */
+static int servo_step(const ns_model* m, ns_data* d, const double* x, double* xdot)
+{
+  if (!x) return 0;
+  return ns_servo_continuous(m, d, x + m->servo.state0, xdot ? xdot + m->servo.state0 : NULL);
 }
 
 /* rigid-body mass moved along axis a, or (a = 2) the x group's yaw inertia
@@ -115,15 +121,15 @@ int ns_model_compile_servo(ns_model* m, ns_error* err)
     if (!x->on) continue;
     non++;
     const char* an = ns_servo_axis_name(a);
-    /* motors: x and y need one along their axis, θz the pair of x motors */
+    /* motors: x and y need one along their axis, θz two x motors or more */
     int nm = count_motors(m, a == NS_SERVO_Y ? 1 : 0);
     if (a != NS_SERVO_THZ && nm == 0)
       return ns_error_set(err, NS_EINVAL, "servo", NAN,
                           "servo on axis %s: the model has no motor along %s (an actuator with source 'assign')", an,
                           an);
-    if (a == NS_SERVO_THZ && nm != 2)
+    if (a == NS_SERVO_THZ && nm < 2)
       return ns_error_set(err, NS_EINVAL, "servo", NAN,
-                          "servo on axis θz: the yaw moment is the difference of two x motors, the model has %d", nm);
+                          "servo on axis θz: the yaw moment is steered by two x motors or more, the model has %d", nm);
     /* the measurement */
     x->meas_row = -1;
     if (sv->source == NS_SERVO_MEAS_IFM) {
@@ -168,7 +174,10 @@ int ns_model_compile_servo(ns_model* m, ns_error* err)
   double sd[2], sdd[2];
   ns_trajectory_eval(&m->traj, 0.0, sv->s0, sd, sdd);
   sv->state0 = m->nstate;
-  if (sv->mode == NS_SERVO_CONTINUOUS) m->nstate += NS_SERVO_STATES * NS_SERVO_AXES;
+  if (sv->mode == NS_SERVO_CONTINUOUS) {
+    m->nstate += NS_SERVO_STATES * NS_SERVO_AXES;
+    return ns_model_add_step(m, servo_step, err);
+  }
   return NS_OK;
 }
 
@@ -296,10 +305,10 @@ int ns_servo_check(const ns_model* m, ns_data* d, const double e[3])
       char sat[160] = "";
       for (int k = 0; k < m->nelement; k++) {
         const ns_element* el = &m->element[k];
-        if (el->ops != &ns_actuator_ops) continue;
-        const ns_actuator_params* p = el->p;
-        if (p->limit_N > 0 && fabs(d->act_force[k]) >= p->limit_N * (1 - 1e-9)) {
-          snprintf(sat, sizeof sat, "; motor '%s' is saturated at its %.4g N limit", el->name, p->limit_N);
+        ns_motor mo;
+        if (!ns_element_motor(el, &mo)) continue;
+        if (mo.limit_N > 0 && fabs(d->act_force[k]) >= mo.limit_N * (1 - 1e-9)) {
+          snprintf(sat, sizeof sat, "; motor '%s' is saturated at its %.4g N limit", el->name, mo.limit_N);
           break;
         }
       }

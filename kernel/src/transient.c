@@ -16,7 +16,6 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include <time.h>
 
-#include "ns_elements.h"
 #include "ns_sim.h"
 
 typedef struct run_ctx {
@@ -56,7 +55,7 @@ static int root_cb(sunrealtype t, N_Vector y, sunrealtype* g, void* user)
   for (int k = 0; k < m->nelement; k++) {
     const ns_element* e = &m->element[k];
     if (e->ops->nroot) {
-      e->ops->roots(m, e, c->d, g);
+      e->ops->roots(m, c->d, e, g);
       g += e->ops->nroot;
     }
   }
@@ -170,7 +169,8 @@ static int record_sample(const ns_model* m, ns_data* d, ns_recording* r, double 
     memcpy(r->u + NS_SERVO_AXES * i, d->servo_u, sizeof d->servo_u);
     memcpy(r->te + NS_SERVO_AXES * i, d->servo_e, sizeof d->servo_e);
   }
-  ns_assign_forces(m, d);
+  int rc = ns_data_steps(d, NULL, NULL); /* the motors' forces (the command is set above) */
+  if (rc) return rc;
   r->t[i] = t;
   r->phase[i] = (unsigned char)ns_trajectory_phase(&m->traj, t);
   r->s[2 * i] = d->s[0];
@@ -178,8 +178,8 @@ static int record_sample(const ns_model* m, ns_data* d, ns_recording* r, double 
   ns_motion_errors(m, d, r->e + 6 * i);
   for (int j = 0; j < r->nact; j++) r->act[(size_t)r->nact * i + j] = d->act_force[r->act_element[j]];
   memcpy(r->state + (size_t)m->nstate * i, x, (size_t)m->nstate * sizeof(double));
-  int rc = ns_sensors_read(m, d, r->ML + (size_t)r->nchannel * i, r->meas + (size_t)r->nmeas * i,
-                           r->em + (size_t)r->nmeas * i);
+  rc = ns_sensors_read(m, d, r->ML + (size_t)r->nchannel * i, r->meas + (size_t)r->nmeas * i,
+                       r->em + (size_t)r->nmeas * i);
   if (rc) return rc;
   r->n++;
   return NS_OK;
@@ -389,7 +389,7 @@ static const char* worst_element(const ns_model* m, ns_data* d, double t, const 
   return w >= 0 ? m->element[w].name : "none";
 }
 
-/* touch-down: the first pad whose root fired */
+/* touch-down: the first guard that fired */
 static int touchdown(const ns_model* m, ns_data* d, const int* info, double t, const double* x)
 {
   ns_data_set_state(d, t, x);
@@ -398,11 +398,11 @@ static int touchdown(const ns_model* m, ns_data* d, const int* info, double t, c
     const ns_element* e = &m->element[k];
     for (int j = 0; j < e->ops->nroot; j++, r++) {
       if (!info[r]) continue;
-      ns_element_report rep;
-      ns_element_report_at(m, d, k, &rep);
-      return ns_error_set(&d->err, NS_ETOUCHDOWN, e->name, t,
-                          "bearing touch-down: pad '%s' gap %.4g µm reached h_min %.4g µm at t = %.6f s", e->name,
-                          rep.gap_m * 1e6, ((const ns_pad_params*)e->p)->hmin_m * 1e6, t);
+      ns_guard gd;
+      e->ops->touchdown_guard(m, d, e, j, &gd);
+      return ns_error_set(&d->err, NS_ETOUCHDOWN, e->name, t, "%s: %s '%s' %s %.4g %s reached %s %.4g %s at t = %.6f s",
+                          gd.event, e->ops->kind, e->name, gd.quantity, gd.value * gd.scale, gd.unit, gd.limit_name,
+                          gd.limit * gd.scale, gd.unit, t);
     }
   }
   return ns_error_set(&d->err, NS_ETOUCHDOWN, "root", t, "a guard root fired at t = %.6f s", t);

@@ -122,7 +122,7 @@ static void test_momentum_balance(void)
     memset(d->moment, 0, 6 * sizeof(double));
     d->act_force[k] = 12.5;
     d->current = k;
-    CHECK(m->element[k].ops->force(m, &m->element[k], d) == 0);
+    CHECK(m->element[k].ops->force(m, d, &m->element[k]) == 0);
     double F[3] = {0, 0, 0}, L[3] = {0, 0, 0}, scale = 0;
     for (int i = 0; i < 2; i++) {
       double rxf[3];

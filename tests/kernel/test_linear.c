@@ -200,7 +200,7 @@ static ns_load_model richards(void)
 
 /* analytic Jacobian of a pad under its body's CoM on a ground plane (the
  * configuration of test_richards): only K_zz = k(h) − dP/dh and C_zz = c */
-static int pad_jacobian(const ns_model* m, const ns_element* e, ns_data* d, int nq, double* K, double* C)
+static int pad_jacobian(const ns_model* m, ns_data* d, const ns_element* e, int nq, double* K, double* C)
 {
   const ns_pad_params* p = e->p;
   ns_element_report r;

@@ -286,7 +286,7 @@ static void test_bad_input(void)
   m = mass_model(0.1, 1e4, NS_SERVO_CONTINUOUS, 0, 1, 0, 0, 0, 0);
   m->servo.axis[NS_SERVO_THZ].on = 1, m->servo.axis[NS_SERVO_THZ].kp = 1;
   CHECK(ns_model_compile(m, &err) == NS_EINVAL);
-  CHECK(strstr(err.msg, "servo on axis θz: the yaw moment is the difference of two x motors, the model has 1") != NULL);
+  CHECK(strstr(err.msg, "servo on axis θz: the yaw moment is steered by two x motors or more, the model has 1") != NULL);
   printf("bad input: %s\n", err.msg);
   ns_model_free(m);
   /* interferometer feedback without a solver */

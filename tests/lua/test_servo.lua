@@ -144,7 +144,7 @@ check.raises({ "servo on axis y: the model has no motor along y" }, function()
   s:set("servo_options", { axes = { y = { control = "on" } } })
   s:compile()
 end)
-check.raises({ "servo on axis θz: the yaw moment is the difference of two x motors, the model has 1" }, function()
+check.raises({ "servo on axis θz: the yaw moment is steered by two x motors or more, the model has 1" }, function()
   local s = ns.stage "stacked_xy_reference"
   s:set("servo", "servo_50hz")
   s:set("servo_options", { axes = { thz = { control = "on" } } })
