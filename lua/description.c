@@ -409,6 +409,8 @@ static void read_settings(lua_State* L, ns_model* m)
     s->eq_ftol_N = getnum(L, t, "eq_ftol", s->eq_ftol_N, &p);
     static const char* const maps[] = {"tabulated", "direct", NULL};
     s->direct_maps = option(L, getstr(L, t, "maps", maps[s->direct_maps ? 1 : 0], &p), maps, "maps", &p);
+    static const char* const jac[] = {"differences", "analytic", NULL};
+    s->analytic_jacobian = option(L, getstr(L, t, "jacobian", jac[s->analytic_jacobian], &p), jac, "jacobian", &p);
   }
   lua_pop(L, 1);
 }

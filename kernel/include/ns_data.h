@@ -15,6 +15,7 @@ typedef struct ns_body_state {
   double v[3];  /* CoM velocity, W */
   double w[3];  /* angular velocity, W */
   double wb[3]; /* angular velocity, body frame */
+  double th[3]; /* Cardan angles of the deviation (bodies; zero for the ground) */
 } ns_body_state;
 
 typedef struct ns_data {
@@ -25,6 +26,8 @@ typedef struct ns_data {
                       run is in (ns_trajectory_eval_piece), so that the
                       right-hand side at a stop time keeps the segment's
                       piece; −1: the piece containing t (half-open) */
+  const unsigned char* skip; /* NULL, or per element: 1 leaves it out of the element loop (the
+                              * part of a Jacobian that is analytic) */
 
   /* trajectory at t: position, velocity, acceleration of the axes x, y */
   double s[2], sd[2], sdd[2];

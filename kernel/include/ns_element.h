@@ -81,6 +81,41 @@ typedef struct ns_element_ops {
   int (*prepare)(const ns_model* m, ns_element* e, ns_error* err);
 } ns_element_ops;
 
+/* ---- analytic Jacobians by tangents (jacobian.c) ----
+ * The tangent of one body's kinematics along one state direction: position
+ * δp (W), body-frame rotation η (δR = R [η]×), velocity δv (W) and
+ * body-frame angular velocity δω. */
+typedef struct ns_tangent {
+  double dp[3], eta[3], dv[3], dw[3];
+} ns_tangent;
+
+/* A kind's force law differentiated along one state direction: from the
+ * tangents of bodies a and b (t[0], t[1]; zero for the body the direction is
+ * not of) at the state in d, the tangent of the element's generalized forces
+ * g = [F_a (W); M_a (a's frame, about its CoM); F_b; M_b]. */
+typedef void (*ns_tangent_fn)(const ns_model* m, const ns_data* d, const ns_element* e, const ns_tangent t[2],
+                              double dg[12]);
+
+/* An ns_element_jacobian_fn from a kind's tangent: one direction per state
+ * entry (δr, θ, δv, ω) of each of the element's bodies (not the ground). */
+int ns_jacobian_by_tangents(const ns_model* m, ns_data* d, const ns_element* e, int nq, double* K, double* C,
+                            ns_tangent_fn tangent);
+
+/* The analytic part of the ODE's Jacobian ∂ẋ/∂x at the state in d: the
+ * elements k with skip[k] (each kind's jacobian) in the rows of δv̇ and ω̇
+ * (ns_rhs: δv̇ = ΣF/m, ω̇ = J⁻¹(ΣM − ω × Jω)). A is n×n (n = m->nstate),
+ * row-major, zeroed first; Kq and Cu are nq×nq scratch (nq = 6·nbody).
+ * Returns 0 or an element's failure (d->err filled). */
+int ns_jacobian_analytic_part(const ns_model* m, ns_data* d, const unsigned char* skip, double* A, double* Kq,
+                              double* Cu);
+
+/* The kinematics of point c (body a's frame) relative to body b, shared by
+ * the kinds: ρ = R_bᵀ(p_a(c) − p_b) and its velocity in b's frame
+ * vr = R_bᵀ(v_a(c) − v_b) − ω_b × ρ, and (t not NULL) their tangents along
+ * the bodies' tangents t. */
+void ns_relative_kinematics(const ns_model* m, const ns_data* d, int a, const double c[3], int b,
+                            const ns_tangent* t, double rho[3], double vr[3], double drho[3], double dvr[3]);
+
 /* Whether element e is a motor (fills mo when it is and mo is not NULL). */
 static inline int ns_element_motor(const ns_element* e, ns_motor* mo)
 {

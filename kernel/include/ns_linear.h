@@ -11,13 +11,15 @@
  * body order; NS_LINEAR_DOFS per body. */
 #define NS_LINEAR_DOFS 6
 
-/* Steps of the central differences and the source of analytic Jacobians. */
+/* Steps of the central differences, and whether analytic Jacobians are used. */
 typedef struct ns_linear_opts {
   double step_pos_m, step_ang_rad;       /* position steps (default 1e-9 m, 1e-9 rad) */
   double step_vel_mps, step_omega_radps; /* velocity steps (default 1e-6 m/s, 1e-6 rad/s: the forces are linear in the rates) */
   int richardson;                        /* 1 (default): Richardson-extrapolated, O(h⁴) */
-  /* NULL, or a lookup of an element kind's analytic Jacobian (NULL: none) */
-  ns_element_jacobian_fn (*jacobian_for)(const ns_element_ops* ops);
+  /* 1: an element whose kind has an analytic Jacobian (ns_element_ops.jacobian:
+   * pads, bushings) takes it, and is left out of the differences; 0 (the
+   * default): differences for every element */
+  int analytic;
 } ns_linear_opts;
 
 /* The linearized model. Matrices are row-major. M, C, K and inputs are in the

@@ -51,6 +51,9 @@ void ns_cardan_to_R(double* R, const double* th);
 /* dR = R − I for Cardan angles th, computed without cancellation, so that
  * (R − I)·c keeps full relative precision for small rotations. */
 void ns_cardan_to_dR(double* dR, const double* th);
+/* E(θ), row-major: the body-frame angular velocity ω = E θ̇, and the
+ * body-frame rotation δR = R [E δθ]× of a change δθ of the angles. */
+void ns_cardan_E(double E[9], const double th[3]);
 /* The Cardan rates (α̇, β̇, ψ̇) for body-frame angular velocity w at angles
  * th (docs/MODEL.md §1); valid for |β| < 90°. */
 void ns_cardan_rates(double* thdot, const double* th, const double* w);

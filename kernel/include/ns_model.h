@@ -95,6 +95,8 @@ typedef struct ns_settings {
   int direct_maps;       /* 1: pads evaluate spectral flatness maps directly in
                             every right-hand side instead of the path table
                             (pad.c; exact, a few hundred cosines per call) */
+  int analytic_jacobian; /* BDF: 1 = an element whose kind has an analytic Jacobian (pads, bushings)
+                          * takes it, the rest by differences; 0 (default) = differences throughout */
 } ns_settings;
 
 /* Where one interferometer channel sits in the model: channels are numbered

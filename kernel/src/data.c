@@ -99,6 +99,7 @@ void ns_data_set_state(ns_data* d, double t, const double* x)
     }
     ns_v3_add(s->T.p, b->r0, s->dp);
     ns_cardan_to_dR(s->dR, xi + 3);
+    ns_v3_copy(s->th, xi + 3);
     for (int k = 0; k < 9; k++) s->T.R[k] = s->dR[k] + (k % 4 == 0 ? 1.0 : 0.0);
     ns_v3_copy(s->wb, xi + 9);
     ns_m3_mul_v(s->w, s->T.R, s->wb);
@@ -173,6 +174,7 @@ static int element_forces(ns_data* d)
     const ns_element* e = &m->element[k];
     d->current = k;
     d->magnitude[k] = 0.0;
+    if (d->skip && d->skip[k]) continue;
     int rc = e->ops->force(m, d, e);
     if (rc) return rc;
     if (!isfinite(d->magnitude[k]))

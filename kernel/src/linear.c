@@ -19,7 +19,7 @@ void ns_linear_opts_default(ns_linear_opts* o)
   o->step_vel_mps = 1e-6;
   o->step_omega_radps = 1e-6;
   o->richardson = 1;
-  o->jacobian_for = NULL;
+  o->analytic = 0;
 }
 
 void ns_linear_free(ns_linear* lin)
@@ -47,14 +47,6 @@ const char* ns_linear_dof_name(int k)
 static int q_state(int j) { return NS_BODY_STATES * (j / NQ) + j % NQ; }
 static int u_state(int j) { return NS_BODY_STATES * (j / NQ) + 6 + j % NQ; }
 
-/* E(θ): ω = E θ̇ for R = Rz(ψ)Ry(β)Rx(α) (docs/MODEL.md §1), row-major */
-static void cardan_E(double E[9], const double th[3])
-{
-  double ca = cos(th[0]), sa = sin(th[0]), cb = cos(th[1]), sb = sin(th[1]);
-  const double e[9] = {1, 0, -sb, 0, ca, sa * cb, 0, -sa, ca * cb};
-  memcpy(E, e, sizeof e);
-}
-
 /* the block-diagonal map E' = blockdiag(I, E_i) of every body, nq×nq */
 static void build_Ep(const ns_linear* lin, double* Ep)
 {
@@ -62,7 +54,7 @@ static void build_Ep(const ns_linear* lin, double* Ep)
   memset(Ep, 0, (size_t)nq * (size_t)nq * sizeof(double));
   for (int i = 0; i < lin->nbody; i++) {
     double E[9];
-    cardan_E(E, lin->x0 + NS_BODY_STATES * i + 3);
+    ns_cardan_E(E, lin->x0 + NS_BODY_STATES * i + 3);
     for (int r = 0; r < 3; r++) {
       Ep[(size_t)(NQ * i + r) * (size_t)nq + (size_t)(NQ * i + r)] = 1.0;
       for (int c = 0; c < 3; c++) Ep[(size_t)(NQ * i + 3 + r) * (size_t)nq + (size_t)(NQ * i + 3 + c)] = E[3 * r + c];
@@ -192,7 +184,7 @@ int ns_linearize(const ns_model* m, ns_data* d, const double* x0, const ns_linea
 
   /* elements with an analytic Jacobian stay out of the differences */
   for (int k = 0; k < m->nelement; k++) {
-    jac[k] = opts->jacobian_for ? opts->jacobian_for(m->element[k].ops) : NULL;
+    jac[k] = opts->analytic ? m->element[k].ops->jacobian : NULL;
     skip[k] = jac[k] != NULL;
   }
 
@@ -237,7 +229,7 @@ int ns_linearize(const ns_model* m, ns_data* d, const double* x0, const ns_linea
   for (int i = 0; i < nb; i++) {
     const ns_body* b = &m->body[i];
     double E[9], Einv[9];
-    cardan_E(E, x0 + NS_BODY_STATES * i + 3);
+    ns_cardan_E(E, x0 + NS_BODY_STATES * i + 3);
     double det = E[4] * E[8] - E[5] * E[7]; /* E is upper block triangular in its first column */
     /* inverse of [[1, 0, e02], [0, e11, e12], [0, e21, e22]] */
     Einv[0] = 1, Einv[3] = 0, Einv[6] = 0;
@@ -323,7 +315,7 @@ void ns_linear_point_force(const ns_model* m, const ns_data* d, const ns_linear*
     ns_m3_mul_tv(raw + 3, st->T.R, mo);
     /* rotational rows premultiplied by Eᵀ */
     double E[9];
-    cardan_E(E, lin->x0 + NS_BODY_STATES * i + 3);
+    ns_cardan_E(E, lin->x0 + NS_BODY_STATES * i + 3);
     double t[3];
     ns_m3_mul_tv(t, E, raw + 3);
     for (int k = 0; k < 3; k++) g[NQ * i + k] += raw[k], g[NQ * i + 3 + k] += t[k];

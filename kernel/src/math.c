@@ -64,6 +64,13 @@ void ns_cardan_to_dR(double* dR, const double* th)
 }
 
 /* inverse of ω = [α̇ − ψ̇ sβ; β̇ cα + ψ̇ sα cβ; −β̇ sα + ψ̇ cα cβ] */
+void ns_cardan_E(double E[9], const double th[3])
+{
+  double ca = cos(th[0]), sa = sin(th[0]), cb = cos(th[1]), sb = sin(th[1]);
+  const double e[9] = {1, 0, -sb, 0, ca, sa * cb, 0, -sa, ca * cb};
+  memcpy(E, e, sizeof e);
+}
+
 void ns_cardan_rates(double* thdot, const double* th, const double* w)
 {
   double ca = cos(th[0]), sa = sin(th[0]);

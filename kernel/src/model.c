@@ -18,6 +18,7 @@ void ns_settings_default(ns_settings* s)
   s->max_step_s = 0.0;
   s->max_steps = 100000;
   s->eq_ftol_N = 1e-10;
+  s->analytic_jacobian = 0;
 }
 
 ns_model* ns_model_create(void)

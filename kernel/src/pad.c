@@ -231,9 +231,10 @@ static int pad_prepare(const ns_model* m, ns_element* e, ns_error* err)
   return NS_OK;
 }
 
-/* gap h, its rate, the world force direction and the acting point */
+/* gap h, its rate, the world force direction, the acting point and the
+ * map's gradient there */
 typedef struct pad_kin {
-  double h, hdot, nW[3], pF[3];
+  double h, hdot, nW[3], pF[3], grad[2];
 } pad_kin;
 
 static void pad_kinematics(const ns_model* m, const ns_element* e, const ns_data* d, pad_kin* k)
@@ -251,7 +252,8 @@ static void pad_kinematics(const ns_model* m, const ns_element* e, const ns_data
   ns_v3_sub(vrel, vF, B->v);
   ns_v3_sub(vrel, vrel, t3);
   ns_m3_mul_tv(vB, B->T.R, vrel);
-  double u = ns_v3_dot(s->u, pB), v = ns_v3_dot(s->v, pB), grad[2];
+  double u = ns_v3_dot(s->u, pB), v = ns_v3_dot(s->v, pB);
+  double* grad = k->grad;
   double e_s = pad_map(m, e, s, d->t, d->s, u, v, grad);
   k->h = ns_v3_dot(s->n, pB) - e_s;
   k->hdot = ns_v3_dot(s->n, vB) - grad[0] * ns_v3_dot(s->u, vB) - grad[1] * ns_v3_dot(s->v, vB);
@@ -311,6 +313,62 @@ static void pad_free(void* p)
   free(p);
 }
 
+/* The tangent of the pad's generalized forces (ns_tangent_fn): with
+ * a = n − ∇e_u u − ∇e_v v the gap's gradient in B's frame, δh = a·δρ,
+ * δḣ = a·δv_r, δf = −k δh − c δḣ (k = −d(f_air − f_pre)/dh), the direction's
+ * turn with B (surface direction), and the moment arms. Exact for a flat
+ * guide and for a tabulated map (linear in the deviation along the path); for
+ * a directly evaluated map (grid, polynomial) the map's curvature ∇²e is left
+ * out of δh and δḣ. */
+static void pad_tangent(const ns_model* m, const ns_data* d, const ns_element* e, const ns_tangent t[2], double dg[12])
+{
+  const ns_pad_params* p = e->p;
+  const ns_surface* s = &m->surface[p->surface];
+  const double* c = m->marker[p->marker].T.p;
+  const ns_body_state* A = ns_body_state_of(d, e->a);
+  const ns_body_state* B = ns_body_state_of(d, e->b);
+  pad_kin k;
+  pad_kinematics(m, e, d, &k);
+  double rho[3], vr[3], drho[3], dvr[3], a[3], kk;
+  ns_relative_kinematics(m, d, e->a, c, e->b, t, rho, vr, drho, dvr);
+  for (int i = 0; i < 3; i++) a[i] = s->n[i] - k.grad[0] * s->u[i] - k.grad[1] * s->v[i];
+  double f = pad_scalar_force(p, k.h, k.hdot, &kk);
+  double df = -kk * ns_v3_dot(a, drho) - p->c_Nspm * ns_v3_dot(a, dvr);
+  /* F_a = f n_W (n_W = R_b n turns with B for the surface direction) */
+  double dnW[3] = {0, 0, 0}, FA[3], dFA[3], q[3], u3[3];
+  if (p->direction == NS_DIR_SURFACE) {
+    ns_v3_cross(q, t[1].eta, s->n);
+    ns_m3_mul_v(dnW, B->T.R, q);
+  }
+  ns_v3_scale(FA, k.nW, f);
+  for (int i = 0; i < 3; i++) dFA[i] = df * k.nW[i] + f * dnW[i];
+  /* M_a = c × R_aᵀ F_a: δ(R_aᵀ F_a) = −η_a × R_aᵀ F_a + R_aᵀ δF_a */
+  double RF[3], dRF[3];
+  ns_m3_mul_tv(RF, A->T.R, FA);
+  ns_m3_mul_tv(dRF, A->T.R, dFA);
+  ns_v3_cross(q, t[0].eta, RF);
+  ns_v3_sub(dRF, dRF, q);
+  ns_v3_copy(dg, dFA);
+  ns_v3_cross(dg + 3, c, dRF);
+  /* F_b = −F_a, M_b = ρ × R_bᵀ F_b */
+  double FB[3], dFB[3];
+  ns_v3_scale(FB, FA, -1.0);
+  ns_v3_scale(dFB, dFA, -1.0);
+  ns_m3_mul_tv(RF, B->T.R, FB);
+  ns_m3_mul_tv(dRF, B->T.R, dFB);
+  ns_v3_cross(q, t[1].eta, RF);
+  ns_v3_sub(dRF, dRF, q);
+  ns_v3_copy(dg + 6, dFB);
+  ns_v3_cross(dg + 9, drho, RF);
+  ns_v3_cross(u3, rho, dRF);
+  ns_v3_add(dg + 9, dg + 9, u3);
+}
+
+static int pad_jacobian(const ns_model* m, ns_data* d, const ns_element* e, int nq, double* K, double* C)
+{
+  return ns_jacobian_by_tangents(m, d, e, nq, K, C, pad_tangent);
+}
+
 /* the guard: the gap against h_min */
 static void pad_guard(const ns_model* m, const ns_data* d, const ns_element* e, int j, ns_guard* gd)
 {
@@ -328,6 +386,7 @@ const ns_element_ops ns_pad_ops = {
   .roots = pad_roots,
   .touchdown_guard = pad_guard,
   .report = pad_report,
+  .jacobian = pad_jacobian,
   .free = pad_free,
   .prepare = pad_prepare,
 };

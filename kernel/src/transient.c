@@ -28,6 +28,10 @@ typedef struct run_ctx {
   unsigned char* conn; /* nbody × nbody: bodies joined by an element */
   int nroot;
   long nrhs, njac_rhs; /* right-hand sides by the integrator, and inside FD Jacobians */
+  /* settings.analytic_jacobian: the elements with an analytic Jacobian (skip),
+   * its part of ∂ẋ/∂x (A, n×n) and scratch; all NULL otherwise */
+  unsigned char* skip;
+  double *A, *Kq, *Cu;
 } run_ctx;
 
 /* ---- callbacks ------------------------------------------------------------ */
@@ -96,6 +100,7 @@ static int fd_jacobian(run_ctx* c, double t, const double* x, const double* fx, 
       for (int k = 0; k < NS_BODY_STATES; k++) {
         int i = NS_BODY_STATES * bi + k;
         double v = (c->f1[i] - fx[i]) / dx;
+        if (c->A) v += c->A[(size_t)i * n + j];
         if (sparse) {
           rowval[nz] = i;
           val[nz++] = v;
@@ -124,9 +129,22 @@ static int jac_cb(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* use
 {
   (void)t1, (void)t2, (void)t3;
   run_ctx* c = user;
-  int sparse = SUNMatGetID(J) == SUNMATRIX_SPARSE;
+  int sparse = SUNMatGetID(J) == SUNMATRIX_SPARSE, rc = 0;
   if (!sparse) SUNMatZero(J);
-  return fd_jacobian(c, t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy), J, sparse);
+  const double* x = N_VGetArrayPointer(y);
+  const double* fx = N_VGetArrayPointer(fy);
+  if (c->A) {
+    /* the analytic elements' part, and the differences of the rest */
+    ns_data_set_state(c->d, t, x);
+    rc = ns_jacobian_analytic_part(c->m, c->d, c->skip, c->A, c->Kq, c->Cu);
+    c->d->skip = c->skip;
+    c->njac_rhs++;
+    if (!rc) rc = ns_rhs(c->d, t, x, c->f0);
+    fx = c->f0;
+  }
+  if (!rc) rc = fd_jacobian(c, t, x, fx, J, sparse);
+  c->d->skip = NULL;
+  return rc < 0 ? -1 : rc;
 }
 
 /* ---- recording ------------------------------------------------------------ */
@@ -416,13 +434,28 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   double wall0 = now_s();
   const int n = m->nstate, nb = m->nbody, ncap = rec->cap;
   const double fs = m->settings.sample_rate_hz;
-  run_ctx c = {m, d, n, NULL, NULL, NULL, NULL, 0, 0, 0};
+  run_ctx c = {m, d, n, NULL, NULL, NULL, NULL, 0, 0, 0, NULL, NULL, NULL, NULL};
   for (int k = 0; k < m->nelement; k++) c.nroot += m->element[k].ops->nroot;
   c.f0 = malloc((size_t)n * sizeof(double));
   c.f1 = malloc((size_t)n * sizeof(double));
   c.xp = malloc((size_t)n * sizeof(double));
   c.conn = calloc((size_t)nb * (size_t)nb, 1);
   int* info = malloc((size_t)(c.nroot ? c.nroot : 1) * sizeof(int));
+  if (m->settings.analytic_jacobian && (m->settings.integrator == NS_BDF_DENSE || m->settings.integrator == NS_BDF_KLU)) {
+    int any = 0;
+    c.skip = calloc((size_t)(m->nelement > 0 ? m->nelement : 1), 1);
+    for (int k = 0; c.skip && k < m->nelement; k++) any |= c.skip[k] = m->element[k].ops->jacobian != NULL;
+    if (any) {
+      size_t nq = 6 * (size_t)nb;
+      c.A = malloc((size_t)n * (size_t)n * sizeof(double));
+      c.Kq = malloc(nq * nq * sizeof(double));
+      c.Cu = malloc(nq * nq * sizeof(double));
+    }
+    if (!c.skip || (any && (!c.A || !c.Kq || !c.Cu))) {
+      free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(info), free(c.skip), free(c.A), free(c.Kq), free(c.Cu);
+      return ns_error_set(&d->err, NS_ENOMEM, "transient", 0.0, "out of memory setting up the analytic Jacobian");
+    }
+  }
   SUNContext ctx = NULL;
   N_Vector y = NULL, atol = NULL;
   integ g = {m->settings.integrator, NULL, NULL, NULL, NULL};
@@ -569,6 +602,6 @@ done:
   integ_free(&g);
   N_VDestroy(y), N_VDestroy(atol);
   SUNContext_Free(&ctx);
-  free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(info);
+  free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(info), free(c.skip), free(c.A), free(c.Kq), free(c.Cu);
   return rc;
 }

@@ -113,6 +113,8 @@ function B.solver()
     sample_rate = { "frequency", default = "10 kHz", range = { 0 }, open = true, doc = "output sample rate" },
     maps = { "enum", values = { "tabulated", "direct" }, default = "tabulated",
              doc = "spectral flatness maps under the pads: tabulated along the nominal path with a second-order expansion in the deviation (fast), or evaluated directly (exact, slower)" },
+    jacobian = { "enum", values = { "differences", "analytic" }, optional = true,
+                 doc = "BDF Jacobians: differences (the default), or the pads' and bushings' analytic ones" },
   } }
 end
 

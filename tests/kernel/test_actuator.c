@@ -6,6 +6,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "kit.h"
 #include "ns_elements.h"
 #include "ns_sim.h"
 
@@ -71,15 +72,6 @@ static void test_shares(void)
   ns_actuator_shares(3, c5, 0.0, 9.0, NULL, s);
   for (int j = 0; j < 3; j++) CHECK_NEAR(s[j], 3.0, 1e-15);
   printf("shares: n = 1, 2, 3 as the analytic least-norm solution\n");
-}
-
-static int marker_at(ns_model* m, const char* name, int body, double x, double y, double z)
-{
-  ns_pose T;
-  ns_pose_identity(&T);
-  ns_v3_set(T.p, x, y, z);
-  ns_error err;
-  return ns_model_add_marker(m, name, body, &T, &err);
 }
 
 /* A 5 kg carriage riding x, driven by three x motors at y = −0.1, 0.05, 0.2 m
@@ -151,9 +143,7 @@ static void test_wrench_and_limits(void)
   CHECK(k >= 0);
   ns_motor mo;
   CHECK(ns_element_motor(&m->element[k], &mo) && mo.axis == -1 && mo.limit_N == 25.0);
-  ns_segment seg = {0};
-  seg.kind = NS_SEG_DWELL, seg.duration_s = 0.1;
-  CHECK(ns_trajectory_build(&m->traj, &seg, 1, 0.0, &err) == NS_OK);
+  dwell(m, 0.1);
   CHECK(ns_model_compile(m, &err) == NS_OK);
   ns_data* d = ns_data_create(m);
   double x[24] = {0};

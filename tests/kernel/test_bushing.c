@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "kit.h"
 #include "ns_elements.h"
 #include "ns_sim.h"
 
@@ -32,9 +33,7 @@ static ns_model* model(int* k, const double arm[3], const double r0[3])
   *k = ns_add_bushing(m, "mount", &p, &err);
   CHECK(*k >= 0);
   ns_model_add_element(m, &ns_gravity_ops, "gravity", b, NS_GROUND, NULL, &err);
-  ns_segment seg = {0};
-  seg.kind = NS_SEG_DWELL, seg.duration_s = 0.1;
-  CHECK(ns_trajectory_build(&m->traj, &seg, 1, 0.0, &err) == NS_OK);
+  dwell(m, 0.1);
   CHECK(ns_model_compile(m, &err) == NS_OK);
   return m;
 }

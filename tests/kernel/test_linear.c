@@ -5,29 +5,12 @@
 #include <string.h>
 
 #include "check.h"
+#include "kit.h"
 #include "ns_elements.h"
 #include "ns_linear.h"
 #include "ns_sim.h"
 
 static const double J1[9] = {0.2, 0, 0, 0, 0.3, 0, 0, 0, 0.4};
-
-static void dwell(ns_model* m, double T)
-{
-  ns_segment s = {0};
-  s.kind = NS_SEG_DWELL;
-  s.duration_s = T;
-  ns_error err;
-  CHECK(ns_trajectory_build(&m->traj, &s, 1, 0.0, &err) == NS_OK);
-}
-
-static int marker_at(ns_model* m, const char* name, int body, double x, double y, double z)
-{
-  ns_pose T;
-  ns_pose_identity(&T);
-  ns_v3_set(T.p, x, y, z);
-  ns_error err;
-  return ns_model_add_marker(m, name, body, &T, &err);
-}
 
 /* a vertical pad from body a's point (x, y, z in a's frame) onto a z-up
  * surface of body b (origin in b's frame) */
@@ -198,28 +181,10 @@ static ns_load_model richards(void)
   return L;
 }
 
-/* analytic Jacobian of a pad under its body's CoM on a ground plane (the
- * configuration of test_richards): only K_zz = k(h) − dP/dh and C_zz = c */
-static int pad_jacobian(const ns_model* m, ns_data* d, const ns_element* e, int nq, double* K, double* C)
-{
-  const ns_pad_params* p = e->p;
-  ns_element_report r;
-  ns_element_report_at(m, d, (int)(e - m->element), &r);
-  int j = NS_LINEAR_DOFS * e->a + 2;
-  K[(size_t)j * nq + j] += r.stiffness_Npm;
-  C[(size_t)j * nq + j] += p->c_Nspm;
-  return 0;
-}
-
-static ns_element_jacobian_fn pad_lookup(const ns_element_ops* ops)
-{
-  return ops == &ns_pad_ops ? pad_jacobian : NULL;
-}
-
 /* A body under gravity on one Richards pad with a constant preload, at its
  * static equilibrium gap h: the linearized vertical stiffness equals
- * k(h) = −df_air/dh from ns_load_eval (1e-7 relative), and the analytic-Jacobian
- * hook gives the same linearization. */
+ * k(h) = −df_air/dh from ns_load_eval (1e-7 relative), and the analytic
+ * Jacobians (pad and restraint bushing) give the same linearization. */
 static void test_richards(void)
 {
   ns_error err;
@@ -254,9 +219,9 @@ static void test_richards(void)
          fabs(lin.K[14] / k - 1));
   ns_linear_opts o2;
   ns_linear_opts_default(&o2);
-  o2.jacobian_for = pad_lookup;
+  o2.analytic = 1;
   CHECK(ns_linearize(m, d, x0, &o2, &lin2) == NS_OK);
-  CHECK(lin2.analytic == 1);
+  CHECK(lin2.analytic == 2);
   for (int i = 0; i < lin.nq * lin.nq; i++) CHECK_NEAR(lin2.K[i], lin.K[i], 1e-7 * k);
   for (int i = 0; i < lin.nx * lin.nx; i++) CHECK_NEAR(lin2.A[i], lin.A[i], 1e-7 * k / mass);
   ns_linear_free(&lin);
@@ -469,6 +434,174 @@ static void test_free_decay(void)
   ns_model_free(m);
 }
 
+/* K and C of the linearization at x0 with analytic Jacobians against the
+ * central differences: every entry within tol of the largest */
+static void compare_jacobians(const ns_model* m, const double* x0, int nanalytic, double tol, const char* what)
+{
+  ns_data* d = ns_data_create(m);
+  ns_linear fd, an;
+  ns_linear_opts o2;
+  ns_linear_opts_default(&o2);
+  o2.analytic = 1;
+  CHECK(ns_linearize(m, d, x0, NULL, &fd) == NS_OK);
+  CHECK(ns_linearize(m, d, x0, &o2, &an) == NS_OK);
+  CHECK(an.analytic == nanalytic);
+  double kmax = 0, cmax = 0, ke = 0, ce = 0;
+  for (int i = 0; i < fd.nq * fd.nq; i++) kmax = fmax(kmax, fabs(fd.K[i])), cmax = fmax(cmax, fabs(fd.C[i]));
+  for (int i = 0; i < fd.nq * fd.nq; i++) {
+    ke = fmax(ke, fabs(an.K[i] - fd.K[i]) / kmax);
+    ce = fmax(ce, fabs(an.C[i] - fd.C[i]) / cmax);
+    CHECK_MSG(fabs(an.K[i] - fd.K[i]) <= tol * kmax, "%s: K[%d][%d]: analytic %.10g, differences %.10g", what,
+              i / fd.nq, i % fd.nq, an.K[i], fd.K[i]);
+    CHECK_MSG(fabs(an.C[i] - fd.C[i]) <= tol * cmax, "%s: C[%d][%d]: analytic %.10g, differences %.10g", what,
+              i / fd.nq, i % fd.nq, an.C[i], fd.C[i]);
+  }
+  printf("analytic Jacobians, %s: max |K − K_fd| = %.2e max|K|, max |C − C_fd| = %.2e max|C|\n", what, ke, ce);
+  ns_linear_free(&fd);
+  ns_linear_free(&an);
+  ns_data_free(d);
+}
+
+/* a bushing between markers of b1 and b2 at the same nominal point, the
+ * markers turned by tha and thb; K coupled (translations kt, rotations kr) */
+static void coupled_bushing(ns_model* m, int b1, int b2, const double pa[3], const double tha[3], const double thb[3],
+                            double kt, double kr)
+{
+  ns_error err;
+  ns_bushing_params bp = {0};
+  ns_pose Ta, Tb;
+  ns_cardan_to_R(Ta.R, tha);
+  ns_cardan_to_R(Tb.R, thb);
+  ns_v3_copy(Ta.p, pa);
+  for (int i = 0; i < 3; i++) Tb.p[i] = m->body[b1].r0[i] + pa[i] - m->body[b2].r0[i];
+  bp.marker_a = ns_model_add_marker(m, "Ba", b1, &Ta, &err);
+  bp.marker_b = ns_model_add_marker(m, "Bb", b2, &Tb, &err);
+  for (int i = 0; i < 6; i++)
+    for (int j = 0; j < 6; j++) {
+      double k = i < 3 && j < 3 ? kt : (i >= 3 && j >= 3 ? kr : sqrt(kt * kr) * 1e-2);
+      bp.K[6 * i + j] = i == j ? k * (i % 3 + 1) : 0.02 * k * (i + 2 * j + 1) * (i < j ? 1 : -1);
+      bp.C[6 * i + j] = 1e-3 * bp.K[6 * i + j];
+    }
+  for (int i = 0; i < 6; i++) bp.W0[i] = 3.0 * (i - 2);
+  CHECK(ns_add_bushing(m, "mount12", &bp, &err) >= 0);
+}
+
+/* The analytic Jacobians of the pad and the bushing (ns_element_ops.jacobian)
+ * against the central differences, at a general state: two bodies displaced,
+ * tilted about every axis and moving. (1) A pad with the surface direction
+ * from one onto a tilted guide of two, each body on a pad to the floor, a
+ * stiff coupled bushing between them and a restraint to the ground: every
+ * entry of K and C within 1e-8 of the largest. (2) A soft bushing whose
+ * markers are turned 0.5 rad against each other (the rotation vector's
+ * Jacobian J_r⁻¹ far from I): within 1e-7. The differences' own error is
+ * 1e-10 to 1e-9 here. */
+static void test_analytic_jacobians(void)
+{
+  ns_error err;
+  ns_model* m = ns_model_create();
+  double J[9] = {0.2, 0.01, 0, 0.01, 0.3, 0.02, 0, 0.02, 0.4};
+  double r1[3] = {0.05, -0.02, 0.1}, r2[3] = {-0.1, 0.08, 0.25};
+  int b1 = ns_model_add_body(m, "one", 5.0, J, r1, 0, &err);
+  int b2 = ns_model_add_body(m, "two", 3.0, J, r2, 0, &err);
+  ns_load_model L = richards();
+  /* a pad from one (at c) onto a tilted guide of two 8 µm below it, the force along the guide's normal */
+  const double c[3] = {0.1, 0.05, 0.0};
+  double o[3], u[3] = {1, 0, 0.01}, n[3] = {-0.01, 0.02, 1};
+  ns_v3_scale(n, n, 1 / ns_v3_norm(n));
+  double uu[3];
+  ns_v3_axpy(u, -ns_v3_dot(u, n), n);
+  ns_v3_scale(uu, u, 1 / ns_v3_norm(u));
+  for (int i = 0; i < 3; i++) o[i] = r1[i] + c[i] - r2[i] - 8e-6 * n[i];
+  int sf = ns_model_add_surface(m, "guide", b2, o, uu, n, &err);
+  ns_pad_params p = {0};
+  p.marker = marker_at(m, "F12", b1, c[0], c[1], c[2]);
+  p.surface = sf, p.h0_m = 8e-6, p.hmin_m = 0.5e-6, p.c_Nspm = 300, p.load = L, p.direction = NS_DIR_SURFACE;
+  p.preload = NS_PRELOAD_MAGNET, p.P0_N = 30, p.gm_m = 1e-4;
+  CHECK(ns_add_pad(m, "pad12", &p, &err) >= 0);
+  /* each body on a pad to the ground plane z = 0 */
+  double oz[3] = {0, 0, 0}, ux[3] = {1, 0, 0}, nz[3] = {0, 0, 1};
+  int g = ns_model_add_surface(m, "floor", NS_GROUND, oz, ux, nz, &err);
+  const double pa1[3] = {0.02, 0.01, -r1[2] + 8e-6}, pa2[3] = {-0.01, 0.03, -r2[2] + 9e-6};
+  ns_pad_params q = p;
+  q.surface = g, q.direction = NS_DIR_NOMINAL, q.preload = NS_PRELOAD_CONSTANT;
+  q.marker = marker_at(m, "F1", b1, pa1[0], pa1[1], pa1[2]);
+  CHECK(ns_add_pad(m, "pad1", &q, &err) >= 0);
+  q.marker = marker_at(m, "F2", b2, pa2[0], pa2[1], pa2[2]);
+  CHECK(ns_add_pad(m, "pad2", &q, &err) >= 0);
+  const double pb[3] = {0.01, 0.02, 0.03}, th1[3] = {0.1, -0.2, 0.3};
+  coupled_bushing(m, b1, b2, pb, th1, th1, 2e6, 2e4);
+  const double kr[6] = {1e5, 2e5, 3e5, 1e3, 2e3, 3e3};
+  restraint(m, "ground1", b1, NS_GROUND, kr);
+  dwell(m, 0.1);
+  CHECK(ns_model_compile(m, &err) == NS_OK);
+  const double x0[24] = {1e-6, -2e-6, 0.5e-6, 2e-4, -3e-4, 1e-4, 1e-3, -2e-3, 3e-4, 0.02, -0.01, 0.03,
+                         -1e-6, 3e-6, -0.3e-6, -1e-4, 2e-4, 3e-4, -2e-3, 1e-3, -1e-4, -0.03, 0.02, 0.01};
+  compare_jacobians(m, x0, 5, 1e-8, "3 pads, 2 bushings");
+  ns_model_free(m);
+
+  m = ns_model_create();
+  b1 = ns_model_add_body(m, "one", 5.0, J, r1, 0, &err);
+  b2 = ns_model_add_body(m, "two", 3.0, J, r2, 0, &err);
+  const double tha[3] = {0.1, -0.2, 0.3}, thb[3] = {-0.05, 0.15, 0.4};
+  coupled_bushing(m, b1, b2, pb, tha, thb, 1e3, 10.0);
+  dwell(m, 0.1);
+  CHECK(ns_model_compile(m, &err) == NS_OK);
+  compare_jacobians(m, x0, 1, 1e-7, "a bushing turned 0.5 rad");
+  ns_model_free(m);
+}
+
+/* The BDF integrators with the analytic element Jacobians
+ * (settings.analytic_jacobian) against the differences: the stack's free
+ * motion from the equilibrium plus a 10 nm / 1 µrad kick, dense and KLU; the
+ * states agree within 1e-8 of the motion (both within tolerances 1e-10 /
+ * 1e-16 m of the exact solution; the Newton iterations differ). */
+static void test_bdf_analytic(void)
+{
+  double ref[24 * 200];
+  int nref = 0;
+  for (int run = 0; run < 3; run++) {
+    ns_model* m = stack_model(0.01);
+    dwell(m, 0.02);
+    m->settings.integrator = run == 2 ? NS_BDF_KLU : NS_BDF_DENSE;
+    m->settings.analytic_jacobian = run > 0;
+    m->settings.sample_rate_hz = 1e4;
+    m->settings.rtol = 1e-10;
+    m->settings.atol_pos_m = m->settings.atol_ang_rad = 1e-16;
+    m->settings.atol_vel_mps = m->settings.atol_omega_radps = 1e-13;
+    ns_error err;
+    CHECK(ns_model_compile(m, &err) == NS_OK);
+    ns_data* d = ns_data_create(m);
+    double x0[24], x[24];
+    CHECK(equilibrium(m, d, x0) == NS_OK);
+    memcpy(x, x0, sizeof x);
+    x[2] += 1e-8, x[3] += 1e-6, x[12 + 1] -= 1e-8, x[12 + 5] += 1e-6;
+    ns_recording* rec = ns_recording_create(m);
+    ns_run_stats st;
+    int rc = ns_simulate(m, d, x, rec, &st);
+    CHECK(rc == NS_OK);
+    if (rc) fprintf(stderr, "%s\n", d->err.msg);
+    CHECK(rec->n <= 200);
+    double amp = 0, dev = 0;
+    for (int s = 0; s < rec->n && s < 200; s++)
+      for (int j = 0; j < 24; j++) {
+        double v = rec->state[24 * s + j] - x0[j];
+        if (run == 0) ref[24 * s + j] = v;
+        amp = fmax(amp, fabs(ref[24 * s + j]));
+        if (run > 0) dev = fmax(dev, fabs(v - ref[24 * s + j]));
+      }
+    if (run == 0) nref = rec->n;
+    else CHECK(rec->n == nref);
+    if (run > 0) CHECK_MSG(dev <= 1e-8 * amp, "run %d: deviation %.3g of %.3g", run, dev, amp);
+    printf("BDF %s, %s Jacobian: %ld steps, %ld Jacobians, %ld RHS in them; max deviation from the differences %.2e of "
+           "the motion\n",
+           run == 2 ? "KLU" : "dense", run ? "analytic" : "difference", st.steps, st.jac_evals, st.jac_rhs_evals,
+           amp > 0 ? dev / amp : 0.0);
+    ns_recording_free(rec);
+    ns_data_free(d);
+    ns_model_free(m);
+  }
+}
+
 int main(void)
 {
   test_one_dof();
@@ -478,5 +611,7 @@ int main(void)
   test_static_compliance();
   test_A_against_rhs();
   test_free_decay();
+  test_analytic_jacobians();
+  test_bdf_analytic();
   CHECK_DONE();
 }

@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "kit.h"
 #include "ns_elements.h"
 #include "ns_sim.h"
 
@@ -44,9 +45,7 @@ static void run_case(const pad_case* pc)
   p.preload = pc->preload, p.P0_N = 40.0, p.gm_m = 200e-6;
   int k = ns_add_pad(m, "pad", &p, &err);
   CHECK(k >= 0);
-  ns_segment seg = {0};
-  seg.kind = NS_SEG_DWELL, seg.duration_s = 0.1;
-  CHECK(ns_trajectory_build(&m->traj, &seg, 1, 0.0, &err) == NS_OK);
+  dwell(m, 0.1);
   CHECK(ns_model_compile(m, &err) == NS_OK);
   ns_data* d = ns_data_create(m);
   double x[12] = {0};
@@ -120,9 +119,7 @@ static void test_equilibrium_guard(void)
   bp.marker_b = ns_model_add_marker(m, "Bg", NS_GROUND, &T, &err);
   for (int i = 0; i < 6; i++) bp.K[7 * i] = i == 2 ? 0.0 : 1e4;
   CHECK(ns_add_bushing(m, "restraint", &bp, &err) >= 0);
-  ns_segment seg = {0};
-  seg.kind = NS_SEG_DWELL, seg.duration_s = 0.1;
-  CHECK(ns_trajectory_build(&m->traj, &seg, 1, 0.0, &err) == NS_OK);
+  dwell(m, 0.1);
   CHECK(ns_model_compile(m, &err) == NS_OK);
   ns_data* d = ns_data_create(m);
   double x[12];
