@@ -143,9 +143,10 @@ int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep)
       if (g[j] > 0) continue;
       ns_guard gd;
       e->ops->touchdown_guard(m, d, e, j, &gd);
-      rc = ns_error_set(&d->err, NS_ETOUCHDOWN, e->name, 0.0, "%s in the static equilibrium: %s '%s' %s %.4g %s ≤ %s %.4g %s",
-                        gd.event, e->ops->kind, e->name, gd.quantity, gd.value * gd.scale, gd.unit, gd.limit_name,
-                        gd.limit * gd.scale, gd.unit);
+      rc = ns_error_set(&d->err, NS_ETOUCHDOWN, e->name, 0.0,
+                        "%s in the static equilibrium: %s '%s' %s %.4g %s ≤ %s %.4g %s", gd.event, e->ops->kind,
+                        e->name, gd.quantity, gd.value * gd.scale, gd.unit, gd.limit_name, gd.limit * gd.scale,
+                        gd.unit);
       break;
     }
   }
