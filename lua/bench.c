@@ -39,7 +39,7 @@ static int l_bench_rhs(lua_State* L)
   }
   double t0 = now_s(), sink = 0;
   for (lua_Integer k = 0; k < n; k++) {
-    ns_rhs(d, t, x, x + m->nstate);
+    ns_rhs(m, d, t, x, x + m->nstate);
     sink += x[m->nstate];
   }
   double rhs = (now_s() - t0) / (double)n;

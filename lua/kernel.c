@@ -105,7 +105,7 @@ static int l_equilibrium(lua_State* L)
   lua_pushnumber(L, rep.hold_N[1]), lua_setfield(L, -2, "hold_y");
   lua_pushinteger(L, rep.iterations), lua_setfield(L, -2, "iterations");
   lua_pushinteger(L, rep.fevals), lua_setfield(L, -2, "fevals");
-  ns_data_set_rest(d, x); /* the balance with the floor at rest, as solved */
+  ns_data_set_rest(m, d, x); /* the balance with the floor at rest, as solved */
   lua_createtable(L, m->nelement, 0);
   for (int k = 0; k < m->nelement; k++) {
     ns_element_report r;

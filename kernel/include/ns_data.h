@@ -1,5 +1,6 @@
 /* One run's mutable state and scratch for a compiled model. Two threads may
- * simulate one model with two ns_data. */
+ * simulate one model with two ns_data. ns_data keeps no pointer to its model:
+ * every function takes the model it was created for (m, d, ...). */
 #ifndef NS_DATA_H
 #define NS_DATA_H
 
@@ -19,7 +20,6 @@ typedef struct ns_body_state {
 } ns_body_state;
 
 typedef struct ns_data {
-  const ns_model* m;
   double t;
   int equilibrium; /* 1: velocities zero, ground and trajectory at rest */
   int piece;       /* ≥ 0: the trajectory piece of the integration segment the
@@ -52,35 +52,36 @@ typedef struct ns_data {
   volatile int* cancel; /* optional: non-zero stops a run between steps */
 } ns_data;
 
-/* Creates run data for a compiled model; NULL when out of memory. */
+/* Creates run data for a compiled model (sized for it: use it with m only);
+ * NULL when out of memory. */
 ns_data* ns_data_create(const ns_model* m);
 void ns_data_free(ns_data* d);
 
 /* Sets time and state x (nstate values: per body δr, θ, δv, ω) and computes
  * every body's pose and velocities, the ground's, and the trajectory. */
-void ns_data_set_state(ns_data* d, double t, const double* x);
+void ns_data_set_state(const ns_model* m, ns_data* d, double t, const double* x);
 
 /* The static balance at state x: sets d to t = 0 with the ground and the
  * trajectory at rest (the pose ns_equilibrium solves for, whatever the floor
  * vibration's u(0)) and evaluates every element's forces, so that reports
  * read afterwards (ns_element_report_at, ns_motion_errors, ns_sensors_read)
  * describe the balance. Returns as ns_data_forces. */
-int ns_data_set_rest(ns_data* d, const double* x);
+int ns_data_set_rest(const ns_model* m, ns_data* d, const double* x);
 
 /* Runs the model's steps before the element loop (ns_step_fn: the servo's
  * command, the motors' force assignment) at the state in d; x and xdot as
  * for ns_step_fn (NULL: no ODE state, no rates). Returns 0 or the first
  * step's failure (d->err filled). */
-int ns_data_steps(ns_data* d, const double* x, double* xdot);
+int ns_data_steps(const ns_model* m, ns_data* d, const double* x, double* xdot);
 
 /* Runs the steps without the ODE's state (x NULL: no controller command) and
  * evaluates every element at the current state into force/moment. Returns 0,
  * or a negative status with d->err filled (naming the element and time). */
-int ns_data_forces(ns_data* d);
+int ns_data_forces(const ns_model* m, ns_data* d);
 
 /* The full right-hand side ẋ = f(t, x). Returns 0, > 0 for a recoverable
  * failure (non-finite value), < 0 for a fatal one; d->err says which. */
-int ns_rhs(ns_data* d, double t, const double* x, double* xdot);
+int ns_rhs(const ns_model* m, ns_data* d, double t, const double* x, double* xdot);
 
 /* World position and velocity of a point fixed on a body, given in the
  * body frame (ground included). */

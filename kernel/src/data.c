@@ -11,7 +11,6 @@ ns_data* ns_data_create(const ns_model* m)
   if (!m || !m->compiled) return NULL;
   ns_data* d = calloc(1, sizeof *d);
   if (!d) return NULL;
-  d->m = m;
   size_t nb = (size_t)m->nbody, ne = (size_t)(m->nelement > 0 ? m->nelement : 1);
   d->bs = calloc(nb, sizeof *d->bs);
   d->force = calloc(3 * nb, sizeof(double));
@@ -44,9 +43,8 @@ void ns_data_free(ns_data* d)
 }
 
 /* the ground's pose Trans(u)·Rz·Ry·Rx and its velocities */
-static void set_ground(ns_data* d)
+static void set_ground(const ns_model* m, ns_data* d)
 {
-  const ns_model* m = d->m;
   ns_body_state* g = &d->ground;
   if (!m->ground_fn || d->equilibrium) {
     ns_pose_identity(&g->T);
@@ -71,9 +69,8 @@ static void set_ground(ns_data* d)
   ns_m3_mul_v(g->w, g->T.R, g->wb);
 }
 
-void ns_data_set_state(ns_data* d, double t, const double* x)
+void ns_data_set_state(const ns_model* m, ns_data* d, double t, const double* x)
 {
-  const ns_model* m = d->m;
   d->t = t;
   if (d->equilibrium) {
     memset(d->s, 0, sizeof d->s);
@@ -82,7 +79,7 @@ void ns_data_set_state(ns_data* d, double t, const double* x)
   } else {
     ns_trajectory_eval_piece(&m->traj, d->piece, t, d->s, d->sd, d->sdd);
   }
-  set_ground(d);
+  set_ground(m, d);
   for (int i = 0; i < m->nbody; i++) {
     const ns_body* b = &m->body[i];
     const double* xi = x + NS_BODY_STATES * i;
@@ -154,9 +151,8 @@ void ns_apply_moment(ns_data* d, int body, const double mo[3])
   ns_v3_add(d->moment + 3 * body, d->moment + 3 * body, mo);
 }
 
-int ns_data_steps(ns_data* d, const double* x, double* xdot)
+int ns_data_steps(const ns_model* m, ns_data* d, const double* x, double* xdot)
 {
-  const ns_model* m = d->m;
   for (int j = 0; j < m->nstep; j++) {
     int rc = m->step[j](m, d, x, xdot);
     if (rc) return rc;
@@ -165,9 +161,8 @@ int ns_data_steps(ns_data* d, const double* x, double* xdot)
 }
 
 /* the element loop: every element's wrench into force/moment */
-static int element_forces(ns_data* d)
+static int element_forces(const ns_model* m, ns_data* d)
 {
-  const ns_model* m = d->m;
   memset(d->force, 0, 3 * (size_t)m->nbody * sizeof(double));
   memset(d->moment, 0, 3 * (size_t)m->nbody * sizeof(double));
   for (int k = 0; k < m->nelement; k++) {
@@ -184,30 +179,29 @@ static int element_forces(ns_data* d)
   return 0;
 }
 
-int ns_data_set_rest(ns_data* d, const double* x)
+int ns_data_set_rest(const ns_model* m, ns_data* d, const double* x)
 {
   const int saved = d->equilibrium;
   d->equilibrium = 1;
-  ns_data_set_state(d, 0.0, x);
-  int rc = ns_data_forces(d);
+  ns_data_set_state(m, d, 0.0, x);
+  int rc = ns_data_forces(m, d);
   d->equilibrium = saved;
   return rc;
 }
 
-int ns_data_forces(ns_data* d)
+int ns_data_forces(const ns_model* m, ns_data* d)
 {
-  int rc = ns_data_steps(d, NULL, NULL);
-  return rc ? rc : element_forces(d);
+  int rc = ns_data_steps(m, d, NULL, NULL);
+  return rc ? rc : element_forces(m, d);
 }
 
-int ns_rhs(ns_data* d, double t, const double* x, double* xdot)
+int ns_rhs(const ns_model* m, ns_data* d, double t, const double* x, double* xdot)
 {
-  const ns_model* m = d->m;
-  ns_data_set_state(d, t, x);
+  ns_data_set_state(m, d, t, x);
   /* the steps (the controller's command and its states' rates, the force
    * assignment), then the elements */
-  int rc = ns_data_steps(d, x, xdot);
-  if (!rc) rc = element_forces(d);
+  int rc = ns_data_steps(m, d, x, xdot);
+  if (!rc) rc = element_forces(m, d);
   if (rc == NS_ENONFINITE) return 1;
   if (rc) return -1;
   for (int i = 0; i < m->nbody; i++) {

@@ -51,8 +51,8 @@ static int eq_residual(N_Vector z, N_Vector fz, void* user)
   const double* zv = N_VGetArrayPointer(z);
   double* fv = N_VGetArrayPointer(fz);
   for (int j = 0; j < c->n; j++) c->x[c->map[j]] = zv[j] * 1e-6;
-  ns_data_set_state(c->d, 0.0, c->x);
-  int rc = ns_data_forces(c->d);
+  ns_data_set_state(c->m, c->d, 0.0, c->x);
+  int rc = ns_data_forces(c->m, c->d);
   if (rc == NS_ENONFINITE) return 1;
   if (rc) return -1;
   for (int j = 0; j < c->n; j++) {

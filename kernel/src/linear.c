@@ -77,10 +77,10 @@ static void matmul(double* O, const double* A, const double* B, int n, int trans
  * every element not in skip */
 static int gen_forces(const ns_model* m, ns_data* d, const double* x, const unsigned char* skip, double* F)
 {
-  ns_data_set_state(d, 0.0, x);
+  ns_data_set_state(m, d, 0.0, x);
   memset(d->force, 0, 3 * (size_t)m->nbody * sizeof(double));
   memset(d->moment, 0, 3 * (size_t)m->nbody * sizeof(double));
-  int rc = ns_data_steps(d, NULL, NULL);
+  int rc = ns_data_steps(m, d, NULL, NULL);
   if (rc) return rc;
   for (int k = 0; k < m->nelement; k++) {
     const ns_element* e = &m->element[k];
@@ -137,7 +137,7 @@ static int difference(const ns_model* m, ns_data* d, double* x, int s, double h,
 static int motion_errors(const ns_model* m, ns_data* d, const double* x, const unsigned char* skip, double* e)
 {
   (void)skip;
-  ns_data_set_state(d, 0.0, x);
+  ns_data_set_state(m, d, 0.0, x);
   ns_motion_errors(m, d, e);
   for (int i = 0; i < 6; i++)
     if (m->op_marker < 0) e[i] = 0.0; /* no operating point: no outputs */
@@ -206,7 +206,7 @@ int ns_linearize(const ns_model* m, ns_data* d, const double* x0, const ns_linea
   }
 
   /* the analytic contributions, at x0 */
-  ns_data_set_state(d, 0.0, x0);
+  ns_data_set_state(m, d, 0.0, x0);
   for (int k = 0; k < m->nelement; k++) {
     if (!jac[k]) continue;
     rc = jac[k](m, d, &m->element[k], nq, Kq, Cu);
@@ -290,7 +290,7 @@ int ns_linearize(const ns_model* m, ns_data* d, const double* x0, const ns_linea
 
 done:
   d->equilibrium = saved_eq;
-  if (lin->x0) ns_data_set_state(d, 0.0, lin->x0);
+  if (lin->x0) ns_data_set_state(m, d, 0.0, lin->x0);
   free(Kq), free(Cu), free(Ep), free(T), free(x), free(col), free(tmp), free(skip), free(jac);
   return rc;
 }
@@ -328,7 +328,7 @@ int ns_linear_actuator_input(const ns_model* m, ns_data* d, const ns_linear* lin
     return ns_error_set(err, NS_EINVAL, "frf", NAN, "element %d is not an actuator", k);
   const ns_element* e = &m->element[k];
   double dir[3], p[3];
-  ns_data_set_state(d, 0.0, lin->x0);
+  ns_data_set_state(m, d, 0.0, lin->x0);
   e->ops->motor_line(m, d, e, p, dir);
   ns_linear_point_force(m, d, lin, e->a, e->b, p, dir, b);
   return NS_OK;

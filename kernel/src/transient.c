@@ -48,14 +48,14 @@ static int rhs_cb(sunrealtype t, N_Vector y, N_Vector ydot, void* user)
 {
   run_ctx* c = user;
   c->nrhs++;
-  return ns_rhs(c->d, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+  return ns_rhs(c->m, c->d, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
 }
 
 static int root_cb(sunrealtype t, N_Vector y, sunrealtype* g, void* user)
 {
   run_ctx* c = user;
   const ns_model* m = c->m;
-  ns_data_set_state(c->d, t, N_VGetArrayPointer(y));
+  ns_data_set_state(c->m, c->d, t, N_VGetArrayPointer(y));
   for (int k = 0; k < m->nelement; k++) {
     const ns_element* e = &m->element[k];
     if (e->ops->nroot) {
@@ -90,7 +90,7 @@ static int fd_jacobian(run_ctx* c, double t, const double* x, const double* fx, 
     double dx = 1.4901161193847656e-08 * fmax(fabs(x[j]), typical(c->m, j));
     c->xp[j] = x[j] + dx;
     c->njac_rhs++;
-    int rc = ns_rhs(c->d, t, c->xp, c->f1);
+    int rc = ns_rhs(c->m, c->d, t, c->xp, c->f1);
     c->xp[j] = x[j];
     if (rc) return rc;
     int bj = j < nbs ? j / NS_BODY_STATES : -1; /* -1: a controller state reaches every body */
@@ -135,11 +135,11 @@ static int jac_cb(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix J, void* use
   const double* fx = N_VGetArrayPointer(fy);
   if (c->A) {
     /* the analytic elements' part, and the differences of the rest */
-    ns_data_set_state(c->d, t, x);
+    ns_data_set_state(c->m, c->d, t, x);
     rc = ns_jacobian_analytic_part(c->m, c->d, c->skip, c->A, c->Kq, c->Cu);
     c->d->skip = c->skip;
     c->njac_rhs++;
-    if (!rc) rc = ns_rhs(c->d, t, x, c->f0);
+    if (!rc) rc = ns_rhs(c->m, c->d, t, x, c->f0);
     fx = c->f0;
   }
   if (!rc) rc = fd_jacobian(c, t, x, fx, J, sparse);
@@ -177,7 +177,7 @@ static int record_sample(const ns_model* m, ns_data* d, ns_recording* r, double 
   int i = r->n;
   int bound = check_bounds(m, d, t, x);
   if (bound) return bound;
-  ns_data_set_state(d, t, x);
+  ns_data_set_state(m, d, t, x);
   if (m->servo.mode != NS_SERVO_NONE) {
     /* the command in force at t (continuous: from the states; sampled: the
      * held one), the error measured now, and the divergence check */
@@ -187,7 +187,7 @@ static int record_sample(const ns_model* m, ns_data* d, ns_recording* r, double 
     memcpy(r->u + NS_SERVO_AXES * i, d->servo_u, sizeof d->servo_u);
     memcpy(r->te + NS_SERVO_AXES * i, d->servo_e, sizeof d->servo_e);
   }
-  int rc = ns_data_steps(d, NULL, NULL); /* the motors' forces (the command is set above) */
+  int rc = ns_data_steps(m, d, NULL, NULL); /* the motors' forces (the command is set above) */
   if (rc) return rc;
   r->t[i] = t;
   r->phase[i] = (unsigned char)ns_trajectory_phase(&m->traj, t);
@@ -395,8 +395,8 @@ static double now_s(void)
 /* the element with the largest force magnitude at the last state */
 static const char* worst_element(const ns_model* m, ns_data* d, double t, const double* x, double* mag)
 {
-  ns_data_set_state(d, t, x);
-  ns_data_forces(d);
+  ns_data_set_state(m, d, t, x);
+  ns_data_forces(m, d);
   int w = -1;
   *mag = 0.0;
   for (int k = 0; k < m->nelement; k++)
@@ -410,7 +410,7 @@ static const char* worst_element(const ns_model* m, ns_data* d, double t, const 
 /* touch-down: the first guard that fired */
 static int touchdown(const ns_model* m, ns_data* d, const int* info, double t, const double* x)
 {
-  ns_data_set_state(d, t, x);
+  ns_data_set_state(m, d, t, x);
   int r = 0;
   for (int k = 0; k < m->nelement; k++) {
     const ns_element* e = &m->element[k];
@@ -520,7 +520,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
 #define NEXT_EVENT() fmin(ib < nbp ? bp[ib] : INFINITY, js <= nsv ? (double)js / srate : INFINITY)
   double t = 0.0;
   if (m->servo.mode != NS_SERVO_NONE) {
-    ns_data_set_state(d, 0.0, x0);
+    ns_data_set_state(m, d, 0.0, x0);
     if ((rc = ns_servo_start(m, d, NULL))) goto done;
     if (sampled && (rc = ns_servo_sample(m, d))) goto done;
   }
@@ -546,7 +546,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
       if (is_b) restart = ib + 1 < nbp, ib++, d->piece = segment_piece(ib, nbp);
       if (js <= nsv && (double)js / srate <= ev + eps) {
         /* the controller's update: the command jumps, the integrator restarts */
-        ns_data_set_state(d, t, N_VGetArrayPointer(y));
+        ns_data_set_state(m, d, t, N_VGetArrayPointer(y));
         if ((rc = ns_servo_sample(m, d))) goto done;
         js++;
         restart = 1;

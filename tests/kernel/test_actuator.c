@@ -102,8 +102,8 @@ static void test_three_motors(void)
   CHECK(ns_model_compile(m, &err) == NS_OK);
   ns_data* d = ns_data_create(m);
   double x[12] = {0};
-  ns_data_set_state(d, 0.02, x);
-  CHECK(ns_data_forces(d) == 0);
+  ns_data_set_state(m, d, 0.02, x);
+  CHECK(ns_data_forces(m, d) == 0);
   const double F = mass * d->sdd[0];
   CHECK_NEAR(d->sdd[0], 2.0, 1e-12); /* in the acceleration */
   double s[3], sum = 0, yaw = 0;
@@ -147,8 +147,8 @@ static void test_wrench_and_limits(void)
   CHECK(ns_model_compile(m, &err) == NS_OK);
   ns_data* d = ns_data_create(m);
   double x[24] = {0};
-  ns_data_set_state(d, 0.0, x);
-  CHECK(ns_data_forces(d) == 0);
+  ns_data_set_state(m, d, 0.0, x);
+  CHECK(ns_data_forces(m, d) == 0);
   /* f = 10 N along (0.6, 0.8, 0) at P = r_a + (0.05, −0.04, 0.02) */
   const double f[3] = {6.0, 8.0, 0.0}, arm_a[3] = {0.05, -0.04, 0.02};
   double arm_b[3], mA[3], mB[3];

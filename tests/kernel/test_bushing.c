@@ -58,8 +58,8 @@ static void test_translation(void)
   const double dr[3] = {2e-6, -1e-6, 3e-6}, dv[3] = {1e-4, 2e-4, -3e-4};
   ns_v3_copy(x, dr);
   ns_v3_copy(x + 6, dv);
-  ns_data_set_state(d, 0.0, x);
-  CHECK(ns_data_forces(d) == 0);
+  ns_data_set_state(m, d, 0.0, x);
+  CHECK(ns_data_forces(m, d) == 0);
   double q[6] = {dr[0], dr[1], dr[2], 0, 0, 0}, qd[6] = {dv[0], dv[1], dv[2], 0, 0, 0}, w[6], mo[3];
   wrench(p, q, qd, w);
   ns_v3_cross(mo, arm, w);
@@ -96,8 +96,8 @@ static void test_rotation(void)
   ns_data* d = ns_data_create(m);
   double x[12] = {0};
   x[5] = g, x[11] = wz;
-  ns_data_set_state(d, 0.0, x);
-  CHECK(ns_data_forces(d) == 0);
+  ns_data_set_state(m, d, 0.0, x);
+  CHECK(ns_data_forces(m, d) == 0);
   double cg = cos(g), sg = sin(g);
   double Ra[3] = {cg * arm[0] - sg * arm[1], sg * arm[0] + cg * arm[1], arm[2]};
   double q[6] = {Ra[0] - arm[0], Ra[1] - arm[1], 0, 0, 0, g};

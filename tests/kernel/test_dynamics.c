@@ -116,7 +116,7 @@ static void test_momentum_balance(void)
   ns_data* d = ns_data_create(m);
   double x[24];
   for (int i = 0; i < 24; i++) x[i] = 1e-5 * urand();
-  ns_data_set_state(d, 0.3, x);
+  ns_data_set_state(m, d, 0.3, x);
   for (int k = 0; k < m->nelement; k++) {
     memset(d->force, 0, 6 * sizeof(double));
     memset(d->moment, 0, 6 * sizeof(double));

@@ -351,8 +351,8 @@ static void test_A_against_rhs(void)
   for (int j = 0; j < 24; j++) {
     memcpy(xp, x0, sizeof xp), memcpy(xm, x0, sizeof xm);
     xp[j] += 1e-10, xm[j] -= 1e-10;
-    ns_rhs(d, 0.0, xp, fp);
-    ns_rhs(d, 0.0, xm, fm);
+    ns_rhs(m, d, 0.0, xp, fp);
+    ns_rhs(m, d, 0.0, xm, fm);
     for (int i = 0; i < 24; i++) worst = fmax(worst, fabs((fp[i] - fm[i]) / 2e-10 - lin.A[i * 24 + j]));
   }
   d->equilibrium = 0;
@@ -557,7 +557,7 @@ static void test_analytic_jacobians(void)
  * 1e-16 m of the exact solution; the Newton iterations differ). */
 static void test_bdf_analytic(void)
 {
-  double ref[24 * 200];
+  double ref[24 * 256];
   int nref = 0;
   for (int run = 0; run < 3; run++) {
     ns_model* m = stack_model(0.01);
@@ -580,9 +580,9 @@ static void test_bdf_analytic(void)
     int rc = ns_simulate(m, d, x, rec, &st);
     CHECK(rc == NS_OK);
     if (rc) fprintf(stderr, "%s\n", d->err.msg);
-    CHECK(rec->n <= 200);
+    CHECK(rec->n == 201); /* 0.02 s at 10 kHz */
     double amp = 0, dev = 0;
-    for (int s = 0; s < rec->n && s < 200; s++)
+    for (int s = 0; s < rec->n && s < 256; s++)
       for (int j = 0; j < 24; j++) {
         double v = rec->state[24 * s + j] - x0[j];
         if (run == 0) ref[24 * s + j] = v;

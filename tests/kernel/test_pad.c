@@ -50,8 +50,8 @@ static void run_case(const pad_case* pc)
   ns_data* d = ns_data_create(m);
   double x[12] = {0};
   x[2] = pc->z, x[3] = pc->alpha, x[8] = pc->zdot;
-  ns_data_set_state(d, 0.0, x);
-  CHECK(ns_data_forces(d) == 0);
+  ns_data_set_state(m, d, 0.0, x);
+  CHECK(ns_data_forces(m, d) == 0);
 
   /* analytic: R = Rx(α), F = r0 + δz + R c, h = F_z − o_z = h0 + δz + (R c − c)_z, ḣ = ż (no rotation
    * rate); cos α − 1 = −2 sin²(α/2) */

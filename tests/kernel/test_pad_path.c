@@ -58,7 +58,7 @@ static double urand(void) { return 2.0 * rand() / (double)RAND_MAX - 1.0; }
 /* gap and gap rate of the pad at (t, x): force = K0 (H0 − h) − C0 ḣ */
 static void gap(const ns_model* m, ns_data* d, double t, const double* x, double* h, double* hdot)
 {
-  ns_data_set_state(d, t, x);
+  ns_data_set_state(m, d, t, x);
   ns_element_report r;
   ns_element_report_at(m, d, 0, &r);
   *h = r.gap_m;

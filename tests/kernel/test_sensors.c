@@ -92,7 +92,7 @@ static int read_at(const ns_model* m, ns_data* d, double t, const double* dr, co
   double x[NS_BODY_STATES] = {0};
   ns_v3_copy(x, dr);
   ns_v3_copy(x + 3, th);
-  ns_data_set_state(d, t, x);
+  ns_data_set_state(m, d, t, x);
   int rc = ns_sensors_read(m, d, ML, meas, em);
   ns_true_displacement(m, d, tr);
   return rc;

@@ -53,7 +53,7 @@ static ns_recording* run(ns_model* m, char* msg, size_t len)
   ns_recording* rec = ns_recording_create(m);
   double* x = calloc((size_t)m->nstate, sizeof(double));
   x[0] = -A0;
-  ns_data_set_state(d, 0.0, x);
+  ns_data_set_state(m, d, 0.0, x);
   if (m->servo.mode == NS_SERVO_CONTINUOUS) ns_servo_start(m, d, x + m->servo.state0);
   ns_run_stats st;
   int rc = ns_simulate(m, d, x, rec, &st);
