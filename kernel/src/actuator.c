@@ -51,6 +51,23 @@ static void actuator_line(const ns_model* m, const ns_data* d, const ns_element*
 
 static void actuator_free(void* p) { free(p); }
 
+/* at compile time: at most NS_AXIS_MOTORS_MAX assigned motors on its axis
+ * (also for an element added by ns_model_add_element, past ns_add_actuator) */
+static int actuator_prepare(const ns_model* m, ns_element* e, ns_error* err)
+{
+  const ns_actuator_params* a = e->p;
+  if (a->source != NS_ACT_ASSIGN) return NS_OK;
+  int n = 0;
+  for (int k = 0; k < m->nelement; k++) {
+    ns_motor mo;
+    if (ns_element_motor(&m->element[k], &mo) && mo.axis == a->axis) n++;
+  }
+  if (n > NS_AXIS_MOTORS_MAX)
+    return ns_error_set(err, NS_EINVAL, e->name, NAN, "actuator '%s': axis %c has %d motors, at most %d", e->name,
+                        a->axis ? 'y' : 'x', n, NS_AXIS_MOTORS_MAX);
+  return NS_OK;
+}
+
 static int assign_step(const ns_model* m, ns_data* d, const double* x, double* xdot);
 
 const ns_element_ops ns_actuator_ops = {
@@ -61,6 +78,7 @@ const ns_element_ops ns_actuator_ops = {
   .motor_line = actuator_line,
   .step = assign_step,
   .free = actuator_free,
+  .prepare = actuator_prepare,
 };
 
 int ns_add_actuator(ns_model* m, const char* name, const ns_actuator_params* in, ns_error* err)

@@ -185,6 +185,13 @@ static void test_wrench_and_limits(void)
     if (j < NS_AXIS_MOTORS_MAX) CHECK(rc >= 0);
   }
   CHECK(rc == NS_EINVAL && strstr(err.msg, "axis y has 16 motors already"));
+  /* past the constructor, straight through ns_model_add_element: refused at compile time */
+  ns_actuator_params* extra = calloc(1, sizeof *extra);
+  extra->marker = marker_at(m, "m_extra", a, 0.5, 0, 0);
+  extra->stator = NS_GROUND, extra->dir[1] = 1.0, extra->axis = 1, extra->source = NS_ACT_ASSIGN;
+  CHECK(ns_model_add_element(m, &ns_actuator_ops, "m_extra", a, NS_GROUND, extra, &err) >= 0);
+  dwell(m, 0.1);
+  CHECK(ns_model_compile(m, &err) == NS_EINVAL && strstr(err.msg, "axis y has 17 motors, at most 16"));
   ns_model_free(m);
 }
 
