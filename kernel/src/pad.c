@@ -317,9 +317,10 @@ static void pad_free(void* p)
  * a = n − ∇e_u u − ∇e_v v the gap's gradient in B's frame, δh = a·δρ,
  * δḣ = a·δv_r, δf = −k δh − c δḣ (k = −d(f_air − f_pre)/dh), the direction's
  * turn with B (surface direction), and the moment arms. Exact for a flat
- * guide and for a tabulated map (linear in the deviation along the path); for
- * a directly evaluated map (grid, polynomial) the map's curvature ∇²e is left
- * out of δh and δḣ. */
+ * guide; with a flatness map the curvature term of the gap rate,
+ * −(∇²e δ(u, v))·v_r(u, v), is left out of δḣ (relative to the film
+ * stiffness it is c |∇²e| |v_r| / k, about 1e-6 for 0.25 µm waves of 5 mm
+ * at 0.4 m/s). */
 static void pad_tangent(const ns_model* m, const ns_data* d, const ns_element* e, const ns_tangent t[2], double dg[12])
 {
   const ns_pad_params* p = e->p;
