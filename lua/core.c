@@ -20,6 +20,7 @@ static const struct part {
     {"fs", {nslua_register_fs}},
     {"proc", {nslua_register_proc}},
     {"plot", {nslua_register_plot}},
+    {"httpd", {nslua_register_httpd}}, /* the GUI's loopback server */
     {"bench", {nslua_register_bench}},
     {"sandbox", {nslua_register_sandbox}},
 };

@@ -17,6 +17,7 @@ void nslua_register_metrics(lua_State* L); /* metrics.c: metrics_* (phase metric
 void nslua_register_proc(lua_State* L);    /* proc.c: proc_* (worker processes, lock files) */
 void nslua_register_plot(lua_State* L);    /* plot.c: plot (PLplot figures) */
 void nslua_register_sandbox(lua_State* L); /* sandbox.c: sandbox_call (a memory-capped call) */
+void nslua_register_httpd(lua_State* L);   /* httpd.c: httpd (the GUI's loopback server) */
 
 /* Description readers of the generators (fit.c): fill a map or a vibration
  * from the table at index idx (SI); 0, or −1 with a message pushed. */

@@ -46,3 +46,20 @@ if((NS_SANITIZE OR NS_FUZZ) AND LUA54)
   set_property(TEST lua/stock_lua54 APPEND PROPERTY ENVIRONMENT
     "LD_PRELOAD=${NS_LIBASAN};ASAN_OPTIONS=detect_leaks=0")
 endif()
+
+# The GUI (tests/gui/, docs/GUI.md): the API over loopback and the vendored
+# files with node's test runner; the workflow in headless Chromium with
+# puppeteer-core. The last two need `npm ci --prefix tests/gui` (.ci/run does
+# it) and skip without it; the screenshots go to build/tests/gui-screens.
+find_program(NODE node)
+if(NODE)
+  foreach(t api vendor browser)
+    add_test(NAME gui/${t} COMMAND ${NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/gui/${t}.test.js
+             WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/gui)
+    set_tests_properties(gui/${t} PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT
+      "NANOSTAGE=$<TARGET_FILE:nanostage>;NS_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;NS_GUI_OUT=${CMAKE_CURRENT_BINARY_DIR}/gui-screens")
+  endforeach()
+  set_tests_properties(gui/browser PROPERTIES TIMEOUT 900)
+else()
+  message(STATUS "node not found: the GUI tests are left out")
+endif()

@@ -19,6 +19,9 @@ usage: nanostage COMMAND [ARGS]
   study S<N>|all [--quick] [-o DIR] [--workers N]
                                   run a bundled study (examples/studies/); its
                                   report goes to DIR (default out/studies/S<N>)
+  gui [--port N] [--library DIR] [--open]
+                                  the design GUI in the browser (docs/GUI.md)
+  gui-spec [-o DIR]               regenerate gui-spec/forms from the templates
   --help, --version
 ]]
 
@@ -222,6 +225,16 @@ function commands.study(argv)
   end
   study.options = nil
   if #chosen > 1 then say(("%d studies in %.1f s\n"):format(#chosen, require("nanostage.core").proc_clock() - t0)) end
+  return 0
+end
+
+function commands.gui(argv)
+  return require("nanostage.gui").main(table.move(argv, 2, #argv, 1, {}))
+end
+
+commands["gui-spec"] = function(argv)
+  local _, opt = parse(argv, 2, { output = true })
+  for _, f in ipairs(require("nanostage.guispec").write(opt.output)) do say("wrote ", f, "\n") end
   return 0
 end
 

@@ -203,30 +203,44 @@ function Run:slit_metrics(opts)
   return out
 end
 
--- run:table([cols[, signals]]) -> a text table of the phase metrics in nm /
--- nrad: the motion errors, then (with a solver) the measurement errors
-function Run:table(cols, signals)
+-- run:table_rows([cols[, signals]]) -> header, rows: the phase-metric table
+-- as cells (the terminal's text, the GUI's table): header = {"signal", "SB
+-- mean", ...}; rows = {{"e_x [nm]", "0.0000", ...}, ...} in nm / nrad, "-"
+-- where a group has no samples; the motion errors, then (with a solver) the
+-- measurement errors
+function Run:table_rows(cols, signals)
   cols = cols or { { "SB", "mean" }, { "Sca", "maxabs" }, { "Scw", "maxabs" }, { "St", "maxabs" },
                    { "PE", "mean" }, { "PE", "std" }, { "AL", "maxabs" } }
   local m = self:metrics()
-  local out = { string.format("%-12s", "signal") }
+  local header = { "signal" }
   for _, c in ipairs(cols) do
-    local label = c[2] == "maxabs" and (c[1] .. " max|.|") or (c[1] .. " " .. c[2])
-    out[#out + 1] = string.format("%12s", label)
+    header[#header + 1] = c[2] == "maxabs" and (c[1] .. " max|.|") or (c[1] .. " " .. c[2])
   end
-  local lines = { table.concat(out) }
   if not signals then
     signals = table.move(M.signals, 1, #M.signals, 1, {})
     for _, n in ipairs(self:measurement_errors()) do signals[#signals + 1] = n end
   end
+  local rows = {}
   for _, sname in ipairs(signals) do
     local scale, unit = display(sname)
-    local row = { string.format("%-12s", sname .. " [" .. unit .. "]") }
+    local row = { sname .. " [" .. unit .. "]" }
     for _, c in ipairs(cols) do
       local v = m[sname][c[1]][c[2]]
-      row[#row + 1] = v and string.format("%12.4f", v * scale) or string.format("%12s", "-")
+      row[#row + 1] = v and string.format("%.4f", v * scale) or "-"
     end
-    lines[#lines + 1] = table.concat(row)
+    rows[#rows + 1] = row
+  end
+  return header, rows
+end
+
+-- run:table([cols[, signals]]) -> the text table of run:table_rows
+function Run:table(cols, signals)
+  local header, rows = self:table_rows(cols, signals)
+  local lines = {}
+  for _, r in ipairs { header, table.unpack(rows) } do
+    local out = { string.format("%-12s", r[1]) }
+    for i = 2, #r do out[i] = string.format("%12s", r[i]) end
+    lines[#lines + 1] = table.concat(out)
   end
   return table.concat(lines, "\n")
 end
