@@ -11,8 +11,8 @@ local check = require "check"
 local root = "../.."                               -- the test runs in tests/lua
 check.ok(core.fs_exists(root .. "/docs/MODEL.md"), "docs/MODEL.md exists")
 
--- directories that hold no cited text of the project: build trees, outputs, git
-local SKIP_DIR = { [".git"] = true, out = true }
+-- directories that hold no cited text of the project: build trees, outputs, git, npm packages
+local SKIP_DIR = { [".git"] = true, out = true, node_modules = true }
 local function skipped_dir(name) return SKIP_DIR[name] or name:match "^build" end
 local TEXT = { c = true, h = true, lua = true, md = true, yaml = true, yml = true, txt = true, cmake = true, sh = true }
 -- placeholders in usage lines, not citations
