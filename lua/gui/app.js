@@ -235,7 +235,8 @@ panels.job = async (p, el) => {
     const es = new EventSource(withToken("/api/events?id=" + encodeURIComponent(id)));
     const show = (ev) => {
       const v = JSON.parse(ev.data);
-      status.textContent = id + ": " + v.state + (v.progress ? " (" + v.progress + ")" : "") + ((performance.now() - t0) / 1000).toFixed(1).replace(/^/, ", ") + " s";
+      const secs = ((performance.now() - t0) / 1000).toFixed(1);
+      status.textContent = `${id}: ${v.state}${v.progress ? " (" + v.progress + ")" : ""}, ${secs} s`;
       return v;
     };
     es.addEventListener("progress", show);

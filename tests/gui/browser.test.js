@@ -71,14 +71,20 @@ test("the paper's workflow in the browser", { timeout: 600000 }, async (t) => {
   await page.$eval("#screen-editor .panel-save", (e) => e.scrollIntoView({ block: "center" }));
   await shot("editor.png");
 
-  // Run: the saved stage; the phase table against the CLI's
+  // Run: htype_reference, then the saved stage; the phase table against the CLI's
   await screen("run");
   const runPanel = "#screen-run .panel-job";
-  await page.select(runPanel + " .job-target", "htype_dz5");
-  const t0 = Date.now();
-  await page.click(runPanel + " .job-run");
-  await page.waitForSelector("#screen-run .phase-table table");
-  const clickToTable = (Date.now() - t0) / 1000;
+  const timedRun = async (stage) => {
+    await page.select(runPanel + " .job-target", stage);
+    const t0 = Date.now();
+    await page.click(runPanel + " .job-run");
+    await page.waitForFunction((s) => { const c = document.querySelector("#screen-run .panel-phase-table h2"); return c && c.textContent.includes(": " + s + " ("); },
+      { timeout: 120000 }, stage);
+    await page.waitForSelector("#screen-run .phase-table table");
+    return (Date.now() - t0) / 1000;
+  };
+  const refTime = await timedRun("htype_reference");
+  const clickToTable = await timedRun("htype_dz5");
   const gui = await page.$$eval("#screen-run .phase-table tr", (rows) => rows.map((r) => [...r.children].map((c) => c.textContent)));
   const cli = execFileSync(NANOSTAGE, ["simulate", "htype_dz5", "-o", path.join(srv.tmp, "cli")],
     { env: { ...process.env, NANOSTAGE_PATH: srv.userdir } }).toString();
@@ -86,23 +92,19 @@ test("the paper's workflow in the browser", { timeout: 600000 }, async (t) => {
   const col = header.indexOf("PE std");
   const cliRow = cli.split("\n").find((l) => l.startsWith("e_x [nm]")).split(/\s+/).slice(2);
   assert.strictEqual(ex[col], cliRow[col - 1], "PE std of e_x: GUI vs CLI");
-  console.log(`PE std e_x: GUI ${ex[col]} nm, CLI ${cliRow[col - 1]} nm; click to table ${clickToTable.toFixed(2)} s`);
-  fs.writeFileSync(path.join(OUT, "timing.txt"), `click "Run" to the phase table (htype_dz5): ${clickToTable.toFixed(2)} s\n`);
+  console.log(`PE std e_x: GUI ${ex[col]} nm, CLI ${cliRow[col - 1]} nm; click to table ${refTime.toFixed(2)} s (htype_reference), ${clickToTable.toFixed(2)} s (htype_dz5)`);
+  fs.writeFileSync(path.join(OUT, "timing.txt"), `click "Run" to the phase table: htype_reference ${refTime.toFixed(2)} s, htype_dz5 ${clickToTable.toFixed(2)} s\n`);
   await page.waitForSelector("#screen-run .panel-series .uplot");
   await shot("run.png");
   await page.$eval("#screen-run .panel-equilibrium", (e) => e.scrollIntoView({ block: "start" }));
   await shot("run_equilibrium.png");
 
-  // Compare with htype_reference
+  // Compare with htype_reference (both runs are done; the compare screen's own run panel is the Run screen's type)
   await screen("compare");
-  const cmpJob = "#screen-compare .panel-job";
-  await page.select(cmpJob + " .job-target", "htype_reference");
-  await page.click(cmpJob + " .job-run");
-  await page.waitForFunction((s) => document.querySelector(s).dataset.state === "done", { timeout: 120000 }, cmpJob + " .progress");
   await page.waitForFunction(() => document.querySelectorAll("#screen-compare .panel-run-select input").length >= 2);
   const boxes = await page.$$("#screen-compare .panel-run-select input");
-  await boxes[1].click(); // the reference first: htype_reference
-  await boxes[0].click();
+  await boxes[0].click(); // the reference first: htype_reference (simulate-1)
+  await boxes[1].click();
   await page.click("#compare-go");
   await page.waitForSelector("#screen-compare .diff-table table");
   const diff = await page.$$eval("#screen-compare .diff-table tr", (rows) => rows.map((r) => [...r.children].map((c) => c.textContent)));
