@@ -2,8 +2,9 @@
  * threads, so every request is answered by Lua on the thread that calls
  * server:step). The GUI (lua/nanostage/gui.lua) decides what each request
  * gets; this file only moves bytes, bounds request bodies and streams. */
-#define _GNU_SOURCE /* closefrom */
+#define _DEFAULT_SOURCE /* dirfd */
 #include <arpa/inet.h>
+#include <dirent.h>
 #include <errno.h>
 #include <microhttpd.h>
 #include <netinet/in.h>
@@ -13,6 +14,7 @@
 #include <string.h>
 #include <sys/random.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include "ns_lua.h"
@@ -26,7 +28,10 @@ typedef struct server {
   size_t max_body;      /* bytes; a longer body gets 413 without reaching Lua */
   int interrupted;      /* the handler raised "interrupted" (Ctrl-C): step re-raises */
   char* error;          /* a handler error to re-raise from step (malloc'd) */
+  pid_t owner;          /* the process that started it; a forked copy never stops it */
 } server;
+
+static pid_t g_owner; /* the process that started a server (0: none yet) */
 
 /* per request: the body so far */
 typedef struct request {
@@ -256,6 +261,7 @@ static int l_httpd(lua_State* L)
   addr.sin_port = htons((uint16_t)port);
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   s->L = L;
+  s->owner = g_owner = getpid();
   s->d = MHD_start_daemon(MHD_USE_ERROR_LOG, (uint16_t)port, NULL, NULL, on_request, s,
                           MHD_OPTION_SOCK_ADDR, (struct sockaddr*)&addr,
                           MHD_OPTION_NOTIFY_COMPLETED, on_completed, s,
@@ -312,10 +318,8 @@ static int l_close(lua_State* L)
 {
   server* s = luaL_checkudata(L, 1, HTTPD_MT);
   s->L = L;
-  if (s->d) {
-    MHD_stop_daemon(s->d);
-    s->d = NULL;
-  }
+  if (s->d && s->owner == getpid()) MHD_stop_daemon(s->d); /* a worker's copy is left alone */
+  s->d = NULL;
   if (s->handler != LUA_NOREF) {
     luaL_unref(L, LUA_REGISTRYINDEX, s->handler);
     s->handler = LUA_NOREF;
@@ -325,14 +329,31 @@ static int l_close(lua_State* L)
   return 0;
 }
 
-/* core.httpd_after_fork(): in a worker process forked from a server, closes
- * every descriptor above stderr (the listening socket, the connections), so
- * the worker holds none of the server's sockets */
+/* core.httpd_after_fork() -> n: in a worker process forked from a server,
+ * closes every socket descriptor (the listening socket, the connections), so
+ * the worker holds none of the server's sockets; files and pipes stay open.
+ * Returns how many it closed; raises in the process that started the server
+ * (or where none was started). */
 static int l_after_fork(lua_State* L)
 {
-  (void)L;
-  closefrom(3);
-  return 0;
+  if (g_owner == 0 || g_owner == getpid())
+    return luaL_error(L, "httpd_after_fork: only in a worker forked from a server");
+  DIR* d = opendir("/proc/self/fd");
+  int n = 0;
+  if (d) {
+    int own = dirfd(d);
+    struct dirent* e;
+    while ((e = readdir(d))) {
+      char* end;
+      long fd = strtol(e->d_name, &end, 10);
+      struct stat st;
+      if (*end || end == e->d_name || fd <= 2 || fd == own) continue;
+      if (fstat((int)fd, &st) == 0 && S_ISSOCK(st.st_mode) && close((int)fd) == 0) n++;
+    }
+    closedir(d);
+  }
+  lua_pushinteger(L, n);
+  return 1;
 }
 
 /* core.httpd_token() -> 32 hex digits from the kernel's random source */
