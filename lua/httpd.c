@@ -27,7 +27,6 @@ typedef struct server {
   int handler;          /* registry ref of the Lua handler */
   size_t max_body;      /* bytes; a longer body gets 413 without reaching Lua */
   int interrupted;      /* the handler raised "interrupted" (Ctrl-C): step re-raises */
-  char* error;          /* a handler error to re-raise from step (malloc'd) */
   pid_t owner;          /* the process that started it; a forked copy never stops it */
 } server;
 
@@ -141,7 +140,7 @@ static enum MHD_Result answer(server* s, struct MHD_Connection* c, const char* u
   if (lua_pcall(L, 1, 3, 0) != LUA_OK) {
     const char* msg = lua_tostring(L, -1);
     if (msg && strstr(msg, "interrupted")) s->interrupted = 1;
-    else if (!s->error) s->error = strdup(msg ? msg : "(error object is not a string)");
+    else fprintf(stderr, "nanostage gui: %s %s: %s\n", method, url, msg ? msg : "(error object is not a string)");
     lua_settop(L, top);
     return queue_text(c, MHD_HTTP_INTERNAL_SERVER_ERROR, "internal error\n");
   }
@@ -293,7 +292,8 @@ static int l_port(lua_State* L)
 }
 
 /* server:step(ms): waits up to ms milliseconds for activity and answers what
- * is ready. Raises "interrupted" or the handler's error after answering. */
+ * is ready. A handler that raises gets 500 and its message on stderr (the
+ * server goes on); "interrupted" (Ctrl-C) is raised again after answering. */
 static int l_step(lua_State* L)
 {
   server* s = check_open(L);
@@ -303,12 +303,6 @@ static int l_step(lua_State* L)
   if (s->interrupted) {
     s->interrupted = 0;
     return luaL_error(L, "interrupted");
-  }
-  if (s->error) {
-    lua_pushstring(L, s->error);
-    free(s->error);
-    s->error = NULL;
-    return lua_error(L);
   }
   return 0;
 }
@@ -324,8 +318,6 @@ static int l_close(lua_State* L)
     luaL_unref(L, LUA_REGISTRYINDEX, s->handler);
     s->handler = LUA_NOREF;
   }
-  free(s->error);
-  s->error = NULL;
   return 0;
 }
 

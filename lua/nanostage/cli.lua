@@ -92,9 +92,7 @@ function commands.simulate(argv)
   local dir = opt.output or ("out/" .. (pos[1]:match "([^/]-)%.json$" or pos[1]))
   r:write(dir)
   say(r:table(), "\n")
-  local st = r:stats()
-  say(("%s: %d samples, %d steps, %d RHS evaluations, %.3f s (%s); wrote %s/\n"):format(
-    r.name, st.samples, st.steps, st.rhs_evals + st.jac_rhs_evals, st.wall_s, st.integrator, dir))
+  say(r:stats_line(), "; wrote ", dir, "/\n")
   return 0
 end
 

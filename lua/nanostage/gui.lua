@@ -288,11 +288,8 @@ function work.simulate(job, dir)
       series.signals[#series.signals + 1] = { name = n, unit = unit, t = tt, v = vv }
     end
   end
-  local st = r:stats()
   return { stage = job.target, header = header, rows = rows, text = r:table(), series = series,
-           equilibrium = r:equilibrium_report(), stats = st,
-           line = ("%s: %d samples, %d steps, %d RHS evaluations, %.3f s (%s)"):format(
-             r.name, st.samples, st.steps, st.rhs_evals + st.jac_rhs_evals, st.wall_s, st.integrator) }
+           equilibrium = r:equilibrium_report(), stats = r:stats(), line = r:stats_line() }
 end
 
 function work.modes(job, dir)
@@ -351,7 +348,7 @@ end
 -- reaps finished workers (no zombies), records their outcome
 local function reap()
   while true do
-    local pid, how, code = core.proc_wait(-1, true)
+    local pid, how, code = core.proc_wait(nil, true)
     if not pid then break end
     local job = S.pids[pid]
     if job then

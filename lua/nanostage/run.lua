@@ -233,6 +233,14 @@ function Run:table_rows(cols, signals)
   return header, rows
 end
 
+-- run:stats_line() -> "NAME: N samples, N steps, N RHS evaluations, T s
+-- (INTEGRATOR)", the line under the table
+function Run:stats_line()
+  local st = self:stats()
+  return ("%s: %d samples, %d steps, %d RHS evaluations, %.3f s (%s)"):format(
+    self.name, st.samples, st.steps, st.rhs_evals + st.jac_rhs_evals, st.wall_s, st.integrator)
+end
+
 -- run:table([cols[, signals]]) -> the text table of run:table_rows
 function Run:table(cols, signals)
   local header, rows = self:table_rows(cols, signals)
