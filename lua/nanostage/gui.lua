@@ -328,15 +328,14 @@ local function start_jobs()
     local job = table.remove(S.queue, 1)
     local dir = job_dir(job.id)
     core.fs_mkdir_p(dir)
-    local pid, err = core.proc_fork()
+    local pid, err = core.proc_fork(function()
+      core.httpd_after_fork()
+      local ok, werr = core.fs_write_atomic(dir .. "/result.json", json.encode(work[job.kind](job, dir)))
+      if not ok then error(werr, 0) end
+      return 0
+    end)
     if not pid then
       job.state, job.message = "failed", err
-    elseif pid == 0 then
-      core.httpd_after_fork()
-      local ok, res = pcall(work[job.kind], job, dir)
-      if ok then ok = core.fs_write_atomic(dir .. "/result.json", json.encode(res)) end
-      if not ok then core.fs_write_atomic(dir .. "/error.txt", tostring(res)) end
-      core.proc_exit(ok and 0 or 1)
     else
       job.pid, job.state, job.started = pid, "running", core.proc_clock()
       S.running = S.running + 1
@@ -348,7 +347,7 @@ end
 -- reaps finished workers (no zombies), records their outcome
 local function reap()
   while true do
-    local pid, how, code = core.proc_wait(nil, true)
+    local pid, how, code, msg = core.proc_wait(nil, true)
     if not pid then break end
     local job = S.pids[pid]
     if job then
@@ -360,8 +359,8 @@ local function reap()
         job.state = "done"
       else
         job.state = "failed"
-        job.message = read_file(job_dir(job.id) .. "/error.txt") or
-          (how == "signal" and ("the worker ended on signal %d"):format(code) or ("the worker exited with status %d"):format(code))
+        job.message = msg or (how == "signal" and ("the worker ended on signal %d"):format(code)
+                              or ("the worker exited with status %d"):format(code))
       end
     end
   end
@@ -670,8 +669,7 @@ function M.main(args)
       reap()
     end
   end)
-  for pid in pairs(S.pids) do core.proc_kill(pid, "TERM") end
-  for pid in pairs(S.pids) do core.proc_wait(pid) end
+  core.proc_stop_workers()
   srv:close()
   if not ok and not tostring(e):match "interrupted" then error(e, 0) end
   io.stdout:write "nanostage gui: stopped\n"

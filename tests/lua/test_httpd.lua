@@ -15,13 +15,12 @@ check.raises({ "only in a worker forked from a server" }, core.httpd_after_fork)
 
 -- a worker closes the server's sockets (not its files) and may drop its copy
 local f = assert(io.open(check.tmpdir "test_httpd" .. "/kept.txt", "w"))
-local pid = assert(core.proc_fork())
-if pid == 0 then
+local pid = assert(core.proc_fork(function()
   local n = core.httpd_after_fork()
   local ok = n >= 1 and f:write "file still open" and f:flush()
   s:close() -- the worker's copy: not stopped (the parent's sockets stay)
-  core.proc_exit(ok and 0 or 1)
-end
+  return ok and 0 or 1
+end))
 local _, how, code = core.proc_wait(pid)
 check.ok(how == "exit" and code == 0, "the worker closed the sockets and kept its file")
 check.eq(s:port(), port, "the parent's server still listens")
