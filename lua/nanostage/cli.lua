@@ -125,14 +125,7 @@ function commands.check(argv)
   for _, p in ipairs(paths) do
     if require("nanostage.core").fs_isdir(p) then library.add_path(p) end
   end
-  for _, e in ipairs(valid) do
-    if e.kind == "stage" then
-      local ok, msg = pcall(function()
-        return require("nanostage.stage").from_params(e.name, e.value.template, e.value.params):compile()
-      end)
-      if not ok then problems[#problems + 1] = ("%s: %s"):format(e.at, tostring(msg)) end
-    end
-  end
+  require("nanostage.stage").check_builds(valid, problems)
   for _, p in ipairs(problems) do io.stderr:write(p, "\n") end
   if #problems > 0 then
     err(("%d problem%s"):format(#problems, #problems == 1 and "" or "s"))

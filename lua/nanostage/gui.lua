@@ -111,7 +111,8 @@ end
 local function api_entry(req)
   local e, real, msg = entry_of(req.args)
   if not e then return refuse(real, msg) end
-  local problems = library.check { real }
+  local problems, valid = library.check { real }
+  require("nanostage.stage").check_builds(valid, problems) -- as `nanostage check` does
   return reply(200, { kind = e.doc.kind, name = e.doc.name, file = e.file, yaml = read_file(real),
                       sources = e.doc.sources or e.doc.source, base_chain = base_chain(e.doc.kind, e.doc.name),
                       problems = problems, ok = #problems == 0 })
@@ -218,8 +219,9 @@ local function check_stage(b)
   local file = dir .. "/" .. b.name .. ".yaml"
   local ok, err = core.fs_write_atomic(file, text)
   if not ok then error(err, 0) end
-  local problems = {}
-  for _, p in ipairs(library.check { file }) do
+  local problems, found, valid = {}, library.check { file }
+  require("nanostage.stage").check_builds(valid, found) -- as `nanostage check` does
+  for _, p in ipairs(found) do
     local line, msg = p:match "^[^:]*:(%d+):%d+: (.*)$"
     local path = line and at[tonumber(line)]
     if not path and msg then path = msg:match "^params%.([%w_.]+):" end
@@ -270,11 +272,8 @@ end
 function work.simulate(job, dir)
   local ns = require "nanostage"
   local sweep = require "nanostage.sweep"
-  progress(dir, "compiling")
-  local stage = ns.stage(job.target)
-  stage:compile()
-  progress(dir, "equilibrium and transient")
-  local r = stage:simulate()
+  progress(dir, "compile, equilibrium and transient")
+  local r = ns.stage(job.target):simulate() -- as `nanostage simulate` does: the same messages
   progress(dir, "metrics and files")
   r:write(dir)
   local header, rows = r:table_rows()

@@ -148,5 +148,19 @@ function Stage:simulate(opts)
   return require("nanostage.run").simulate(self, opts or {})
 end
 
+-- stage.check_builds(valid, problems): for each valid stage entry of
+-- library.check (its second result), builds the model the run compiles
+-- (bodies, pads at their design gaps, sensors, trajectory) without
+-- integrating; appends "FILE:LINE:COL: message" to problems for each that fails
+function M.check_builds(valid, problems)
+  for _, e in ipairs(valid) do
+    if e.kind == "stage" then
+      local ok, msg = pcall(function() return M.from_params(e.name, e.value.template, e.value.params):compile() end)
+      if not ok then problems[#problems + 1] = ("%s: %s"):format(e.at, tostring(msg)) end
+    end
+  end
+  return problems
+end
+
 M.Stage = Stage
 return M

@@ -224,7 +224,14 @@ test("the GUI server", { timeout: 600000 }, async (t) => {
   });
 
   await t.test("a failing run: the terminal's message, the server lives on", async () => {
-    await request(srv, "/api/save", { body: { name: "too_heavy", base: "htype_reference", changes: { "bb_v.preload": "5000 N" } } });
+    // `check` (and so the editor) refuses it; a user can still write it into the library
+    const bad = { name: "too_heavy", base: "htype_reference", changes: { "bb_v.preload": "5000 N" } };
+    const refused = await request(srv, "/api/save", { body: bad });
+    assert.strictEqual(refused.status, 422);
+    assert.match(refused.json.problems[0].message, /too weak/);
+    fs.writeFileSync(path.join(srv.userdir, "stages", "too_heavy.yaml"),
+      "kind: stage\nname: too_heavy\nbase: htype_reference\nparams:\n  bb_v:\n    preload: 5000 N\n");
+    await request(srv, "/api/save", { body: { name: "rescan2", base: "htype_reference", changes: {} } });
     const r = await request(srv, "/api/jobs", { body: { kind: "simulate", target: "too_heavy" } });
     const j = await finish(srv, r.json.id);
     assert.strictEqual(j.state, "failed");
