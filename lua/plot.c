@@ -549,7 +549,7 @@ static void draw_legend(const panel* p, int in_band)
   plschr(0, 1.0); /* pllegend measures its text at the unscaled height */
   if (in_band)
     pllegend(&lw_out, &lh_out, PL_LEGEND_ROW_MAJOR, PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 0.0, 0.0, 0.03, 0, 1,
-             1, n > 4 ? 2 : 1, n > 4 ? (n + 1) / 2 : n, n,
+             1, n > 3 ? 2 : 1, n > 3 ? (n + 1) / 2 : n, n,
              opt, 0.6, 0.85 * font_scale, 1.3, 0.0, tcol, text, bcol, bpat, bsc, blw, lcol, lsty, lw, scol, ssc, snum,
              sym);
   else
