@@ -43,20 +43,38 @@ int luaopen_nanostage_core(lua_State* L)
   lua_setfield(L, -2, "parts");
   lua_pushliteral(L, NS_VERSION);
   lua_setfield(L, -2, "version");
+  /* the installation layout, relative to the prefix (CMakeLists.txt) */
+  lua_createtable(L, 0, 3);
+  lua_pushliteral(L, NS_LUADIR);
+  lua_setfield(L, -2, "lua");
+  lua_pushliteral(L, NS_LUACDIR);
+  lua_setfield(L, -2, "lua_c");
+  lua_pushliteral(L, NS_DATADIR);
+  lua_setfield(L, -2, "data");
+  lua_setfield(L, -2, "layout");
   return 1;
 }
 
-void nslua_open_package(lua_State* L, const char* root)
+/* drops the relative entries (./?.lua, ./?.so, ...) of package.path and
+ * package.cpath, then puts the package directory first */
+static const char SET_PATHS[] =
+  "local dir = ...\n"
+  "local function absolute(p)\n"
+  "  local t = {}\n"
+  "  for e in p:gmatch '[^;]+' do if e:sub(1, 1) == '/' then t[#t + 1] = e end end\n"
+  "  return table.concat(t, ';')\n"
+  "end\n"
+  "package.path = dir .. '/?.lua;' .. dir .. '/?/init.lua;' .. absolute(package.path)\n"
+  "package.cpath = absolute(package.cpath)\n";
+
+void nslua_open_package(lua_State* L, const char* prefix)
 {
+  if (luaL_loadbufferx(L, SET_PATHS, sizeof SET_PATHS - 1, "=(paths)", "t") != LUA_OK) lua_error(L);
+  lua_pushfstring(L, "%s/" NS_LUADIR, prefix);
+  lua_call(L, 1, 0);
   lua_getglobal(L, "package");
-  lua_pushfstring(L, "%s/lua/?.lua;%s/lua/?/init.lua;", root, root);
-  lua_getfield(L, -2, "path");
-  lua_concat(L, 2);
-  lua_setfield(L, -2, "path");
   lua_getfield(L, -1, "preload");
   lua_pushcfunction(L, luaopen_nanostage_core);
   lua_setfield(L, -2, "nanostage.core");
   lua_pop(L, 2);
-  lua_pushstring(L, root);
-  lua_setglobal(L, "NANOSTAGE_ROOT");
 }

@@ -1,8 +1,11 @@
 /* The nanostage host: Lua 5.4 with the nanostage package preloaded, run with
  * a memory cap, a time limit and Ctrl-C handling; the subcommands themselves
- * live in lua/nanostage/cli.lua. */
-#define _POSIX_C_SOURCE 200809L
+ * (and the help text of the host options parsed here) live in
+ * lua/nanostage/cli.lua. */
+#define _XOPEN_SOURCE 700 /* realpath */
 #include <errno.h>
+#include <libgen.h>
+#include <limits.h>
 #include <lualib.h>
 #include <signal.h>
 #include <stdint.h>
@@ -13,11 +16,6 @@
 #include <unistd.h>
 
 #include "ns_lua.h"
-
-static const char USAGE_OPTIONS[] =
-  "host options (before COMMAND):\n"
-  "  --max-memory SIZE   cap on the Lua heap, e.g. 512M, 4G (default 4G; env NANOSTAGE_MAX_MEMORY)\n"
-  "  --timeout SECONDS   stop the script after this wall time (default: none; env NANOSTAGE_TIMEOUT)\n";
 
 /* --- the allocator: a cap on the bytes Lua holds ---------------------------- */
 
@@ -159,7 +157,9 @@ static void count_hook(lua_State* L, lua_Debug* ar)
 
 /* --- the Lua state --------------------------------------------------------- */
 
-/* message handler: append a traceback to string errors */
+static int show_traceback; /* --traceback */
+
+/* message handler: the message, with a traceback under --traceback */
 static int traceback(lua_State* L)
 {
   const char* msg = lua_tostring(L, 1);
@@ -167,16 +167,35 @@ static int traceback(lua_State* L)
     if (luaL_callmeta(L, 1, "__tostring") && lua_type(L, -1) == LUA_TSTRING) return 1;
     msg = lua_pushfstring(L, "(error object is a %s value)", luaL_typename(L, 1));
   }
-  luaL_traceback(L, L, msg, 1);
+  if (show_traceback) luaL_traceback(L, L, msg, 1);
   return 1;
 }
 
-/* sets package.path so that the bundled package is found from any directory */
-static void set_paths(lua_State* L)
+/* Pushes the installation prefix, the one place the host looks for its own
+ * files: NANOSTAGE_ROOT if set, else the directory above the one holding the
+ * executable (/proc/self/exe is PREFIX/bin/nanostage; the build tree has the
+ * same layout). Raises if PREFIX holds no nanostage package: nothing is then
+ * searched elsewhere (the working directory, a compiled-in path). */
+static void push_prefix(lua_State* L)
 {
-  const char* root = getenv("NANOSTAGE_ROOT");
-  if (!root || !*root) root = NS_SOURCE_ROOT;
-  nslua_open_package(L, root);
+  const char* env = getenv("NANOSTAGE_ROOT");
+  const char* from = "NANOSTAGE_ROOT";
+  if (env && *env) {
+    lua_pushstring(L, env);
+  } else {
+    char exe[PATH_MAX];
+    if (!realpath("/proc/self/exe", exe))
+      luaL_error(L, "cannot find the executable's location (/proc/self/exe: %s); set NANOSTAGE_ROOT "
+                    "to the installation prefix", strerror(errno));
+    lua_pushfstring(L, "the executable %s", exe);
+    from = lua_tostring(L, -1);
+    lua_pushstring(L, dirname(dirname(exe)));
+  }
+  const char* prefix = lua_tostring(L, -1);
+  const char* cli = lua_pushfstring(L, "%s/" NS_LUADIR "/nanostage/cli.lua", prefix);
+  if (access(cli, R_OK) != 0)
+    luaL_error(L, "no nanostage installation at %s (from %s): %s: %s", prefix, from, cli, strerror(errno));
+  lua_pop(L, 1);
 }
 
 /* load, loadfile, dofile and require's Lua-file searcher accept text only:
@@ -214,7 +233,9 @@ static int pmain(lua_State* L)
   int argc = (int)lua_tointeger(L, 1);
   char** argv = (char**)lua_touserdata(L, 2);
   luaL_openlibs(L);
-  set_paths(L);
+  push_prefix(L);
+  nslua_open_package(L, lua_tostring(L, -1));
+  lua_pop(L, 1);
   if (luaL_loadbufferx(L, TEXT_ONLY, sizeof TEXT_ONLY - 1, "=(host)", "t") != LUA_OK) lua_error(L);
   lua_call(L, 0, 0);
   lua_getglobal(L, "require");
@@ -226,7 +247,10 @@ static int pmain(lua_State* L)
     lua_pushstring(L, argv[i]);
     lua_rawseti(L, -2, i);
   }
-  lua_call(L, 1, 1);
+  lua_createtable(L, 0, 1);
+  lua_pushboolean(L, show_traceback);
+  lua_setfield(L, -2, "traceback");
+  lua_call(L, 2, 1);
   return 1;
 }
 
@@ -246,25 +270,29 @@ int main(int argc, char** argv)
 
   /* host options come before the command; the rest goes to the CLI */
   int first = 1;
-  while (first < argc && (!strcmp(argv[first], "--max-memory") || !strcmp(argv[first], "--timeout"))) {
+  while (first < argc && (!strcmp(argv[first], "--max-memory") || !strcmp(argv[first], "--timeout") ||
+                          !strcmp(argv[first], "--traceback"))) {
     const char* opt = argv[first];
+    if (!strcmp(opt, "--traceback")) {
+      show_traceback = 1;
+      first += 1;
+      continue;
+    }
     const char* val = first + 1 < argc ? argv[first + 1] : NULL;
     if (!val) {
-      fprintf(stderr, "nanostage: option %s needs a value\n%s", opt, USAGE_OPTIONS);
+      fprintf(stderr, "nanostage: option %s needs a value (see nanostage --help)\n", opt);
       return 2;
     }
     if (opt[2] == 'm' && !(cap.limit = parse_size(val))) {
       fprintf(stderr, "nanostage: --max-memory: invalid size '%s' (e.g. 512M, 4G; at least 1M)\n", val);
       return 2;
     }
-    if (opt[2] == 't' && (timeout_s = parse_seconds(val)) <= 0) {
+    if (opt[3] == 'i' && (timeout_s = parse_seconds(val)) <= 0) {
       fprintf(stderr, "nanostage: --timeout: invalid number of seconds '%s'\n", val);
       return 2;
     }
     first += 2;
   }
-  if (first < argc && (!strcmp(argv[first], "--help") || !strcmp(argv[first], "-h")))
-    fputs(USAGE_OPTIONS, stdout); /* the CLI prints the commands after this */
   argv[first - 1] = argv[0];
   argc -= first - 1;
   argv += first - 1;

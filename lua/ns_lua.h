@@ -76,10 +76,12 @@ int nslua_temp_fd(lua_State* L, int idx, const char** target);
 int nslua_temp_commit(lua_State* L, int idx);
 void nslua_temp_discard(lua_State* L, int idx);
 
-/* Makes the nanostage package of the source tree at root loadable in L
- * (package.path, the preloaded nanostage.core, the global NANOSTAGE_ROOT);
- * for hosts that embed Lua (the nanostage program, the fuzz targets). */
-void nslua_open_package(lua_State* L, const char* root);
+/* Makes the nanostage package of the installation at prefix loadable in L
+ * (standard libraries open): package.path starts with prefix/share/lua/5.4,
+ * package.path and package.cpath keep only absolute entries (the working
+ * directory is never searched), nanostage.core is preloaded. For hosts that
+ * embed Lua (the nanostage program, the fuzz targets); raises on out of memory. */
+void nslua_open_package(lua_State* L, const char* prefix);
 
 /* luaopen for "nanostage.core" (core.c): every function of the parts units,
  * laws, metrics (pure: no file, no process), yaml, model, fit, fs, proc,

@@ -8,14 +8,16 @@ foreach(src ${NS_KERNEL_TESTS})
   add_test(NAME kernel/${name} COMMAND ${name})
 endforeach()
 
-# Lua tests: each tests/lua/test_*.lua runs in the nanostage host.
+# Lua tests: each tests/lua/test_*.lua runs in the nanostage host; `require
+# "check"` finds tests/lua/check.lua through LUA_PATH (the host never searches
+# the working directory).
 file(GLOB NS_LUA_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/lua/test_*.lua)
 foreach(src ${NS_LUA_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_test(NAME lua/${name} COMMAND nanostage run ${src}
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/lua)
   set_tests_properties(lua/${name} PROPERTIES ENVIRONMENT
-    "NS_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;NANOSTAGE_EXE=$<TARGET_FILE:nanostage>")
+    "NS_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;NANOSTAGE_EXE=$<TARGET_FILE:nanostage>;LUA_PATH=${CMAKE_CURRENT_SOURCE_DIR}/lua/?.lua\;\;")
 endforeach()
 
 # The package from a stock lua5.4: `require "nanostage"` with the module built here.
@@ -24,7 +26,22 @@ if(LUA54)
   add_test(NAME lua/stock_lua54 COMMAND ${LUA54} -e
     "local ns = require 'nanostage'; local eq = ns.stage('htype_reference'):equilibrium(); assert(eq.residual < 1e-9, eq.residual); print('stock lua5.4: equilibrium residual', eq.residual)")
   set_tests_properties(lua/stock_lua54 PROPERTIES ENVIRONMENT
-    "LUA_PATH=${CMAKE_SOURCE_DIR}/lua/?.lua\;${CMAKE_SOURCE_DIR}/lua/?/init.lua\;\;;LUA_CPATH=${CMAKE_BINARY_DIR}/lib/?.so\;\;")
+    "LUA_PATH=${CMAKE_BINARY_DIR}/share/lua/5.4/?.lua\;${CMAKE_BINARY_DIR}/share/lua/5.4/?/init.lua\;\;;LUA_CPATH=${CMAKE_BINARY_DIR}/lib/lua/5.4/?.so\;\;")
+endif()
+
+# The installation (docs/INSTALL.md): install into a temporary prefix, move
+# it, use it from there; a stock lua5.4 on the build tree through `env`; the
+# Debian package installed and run from /usr (as root; a skip otherwise).
+add_test(NAME install/relocated COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/test_install.sh
+         ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/install)
+if(LUA54)
+  add_test(NAME install/build_env COMMAND sh -c
+    "eval \"$($<TARGET_FILE:nanostage> env)\" && cd / && ${LUA54} -e \"local ns = require 'nanostage'; assert(ns.library.root() == '${CMAKE_BINARY_DIR}/share/nanostage', ns.library.root()); assert(ns.library.index().stage.htype_reference)\"")
+endif()
+if(NOT (NS_SANITIZE OR NS_FUZZ))
+  add_test(NAME install/deb COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/install/test_deb.sh
+           ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/deb)
+  set_tests_properties(install/deb PROPERTIES SKIP_RETURN_CODE 77)
 endif()
 
 # Fuzz corpora as regression tests (NS_FUZZ=ON, clang-14): each target runs
@@ -43,8 +60,10 @@ endif()
 if((NS_SANITIZE OR NS_FUZZ) AND LUA54)
   execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so
                   OUTPUT_VARIABLE NS_LIBASAN OUTPUT_STRIP_TRAILING_WHITESPACE)
-  set_property(TEST lua/stock_lua54 APPEND PROPERTY ENVIRONMENT
+  set_property(TEST lua/stock_lua54 install/build_env lua/test_docs APPEND PROPERTY ENVIRONMENT
     "LD_PRELOAD=${NS_LIBASAN};ASAN_OPTIONS=detect_leaks=0")
+  set_property(TEST install/relocated APPEND PROPERTY ENVIRONMENT
+    "NS_LUA_PRELOAD=${NS_LIBASAN};NS_SANITIZE_FLAGS=-fsanitize=address,undefined")
 endif()
 
 # The GUI (tests/gui/, docs/GUI.md): the API over loopback and the vendored

@@ -21,18 +21,30 @@ local state = { extra = {}, kinds = {}, checks = {}, index = nil, problems = nil
 -- read through this field so that tests can substitute the environment
 M.getenv = os.getenv
 
--- the framework's root: NANOSTAGE_ROOT, or two directories above this file
-local function root()
-  local r = rawget(_G, "NANOSTAGE_ROOT")
-  if type(r) == "string" and r ~= "" then return r end
+-- installation() -> {prefix, lua, lua_c, root}: the installation this package
+-- was loaded from, <prefix>/share/lua/5.4/nanostage/ (the nanostage host puts
+-- its own prefix first on package.path; a stock lua5.4 finds the package on
+-- LUA_PATH or its default paths): lua and lua_c are the directories for
+-- LUA_PATH and LUA_CPATH, root the framework's root (templates/, library/,
+-- examples/). The one home of this lookup; the layout is core.layout
+-- (docs/INSTALL.md).
+function M.installation()
   local src = debug.getinfo(1, "S").source
-  local file = src:sub(1, 1) == "@" and src:sub(2) or "lua/nanostage/library.lua"
-  local dir = file:match "^(.*)/[^/]*$" or "."
-  local up = dir:match "^(.*)/[^/]+/[^/]+$"
-  if up then return up == "" and "/" or up end
-  if dir == "." then return "../.." end
-  return dir:match "/" and "." or ".."
+  local lua = src:sub(1, 1) == "@" and ("/" .. src:sub(2)):match "^(.*)/nanostage/[^/]*$"
+  local prefix = lua and lua:sub(1, -#core.layout.lua - 2)
+  if not prefix or lua:sub(-#core.layout.lua - 1) ~= "/" .. core.layout.lua then
+    error(("nanostage: the package was loaded from %s, not from an installation's %s "
+      .. "(install it, or use the paths `nanostage env` prints)"):format(src:sub(2), core.layout.lua), 0)
+  end
+  prefix = prefix:sub(2)
+  if prefix == "" then prefix = src:sub(2, 2) == "/" and "/" or "." end
+  local function at(rel) return (prefix == "/" and "" or prefix) .. "/" .. rel end
+  return { prefix = prefix, lua = at(core.layout.lua), lua_c = at(core.layout.lua_c), root = at(core.layout.data) }
 end
+
+-- the framework's root directory (installation().root)
+function M.root() return M.installation().root end
+local root = M.root
 
 -- the search path, in priority order (later overrides earlier)
 function M.search_path()
@@ -82,6 +94,16 @@ function M.register_kind(kind, schema_fn, check_fn)
   end
   state.kinds[kind] = schema_fn
   state.checks[kind] = check_fn
+end
+
+-- set by nanostage.template: registers the templates' kinds, run once, on
+-- the first load or check (so library.load works without a stage first)
+M.kinds_provider = nil
+local function ensure_kinds()
+  if not state.kinds_provided and M.kinds_provider then
+    state.kinds_provided = true
+    M.kinds_provider()
+  end
 end
 
 local function is_yaml(name) return name:match "%.ya?ml$" ~= nil end
@@ -387,6 +409,7 @@ end
 -- each with FILE:LINE:COL.
 function M.load(kind, name)
   if type(kind) ~= "string" then error("library.load: kind must be a string", 2) end
+  ensure_kinds()
   local idx = M.index()
   local e = idx[kind] and idx[kind][name]
   if not e then error(unknown_msg(idx, kind, name, state.dirs), 0) end
@@ -421,6 +444,7 @@ end
 function M.check(paths)
   if type(paths) == "string" then paths = { paths } end
   if type(paths) ~= "table" then error("library.check: expected a path or a list of paths", 2) end
+  ensure_kinds()
   local dirs = M.search_path()
   local idx, problems, ignored = {}, {}, {}
   scan_into(idx, ignored, dirs)

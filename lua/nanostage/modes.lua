@@ -239,54 +239,27 @@ function M.write(dir, result)
   return files
 end
 
-M.usage = [[
-usage: nanostage modes STAGE [-o DIR] [-n N] [--fmin HZ] [--fmax HZ] [--no-frf]
-
-  the modes of a library stage at its static equilibrium (open loop): a mode
-  table on the terminal, and DIR/modes.csv, DIR/modes.json, and per actuator
-  DIR/frf_<actuator>.csv and DIR/bode_<actuator>.svg, .png (DIR: out/<STAGE>-modes)
-]]
-
--- main(args) -> exit status, for `nanostage modes STAGE [-o DIR] ...`; args
--- are the words after `modes`. Errors are one message on stderr (status 1);
--- a usage error prints the usage (status 2).
-function M.main(args)
-  local stage, o = nil, {}
-  local i = 1
-  while i <= #args do
-    local a = args[i]
-    if a == "-h" or a == "--help" then io.stdout:write(M.usage) return 0
-    elseif a == "-o" or a == "--output" or a == "-n" or a == "--fmin" or a == "--fmax" then
-      if args[i + 1] == nil then io.stderr:write(("nanostage modes: option %s needs a value\n"):format(a)) return 2 end
-      o[a] = args[i + 1]
-      i = i + 1
-    elseif a == "--no-frf" then o.nofrf = true
-    elseif a:sub(1, 1) == "-" then io.stderr:write(("nanostage modes: unknown option %s\n%s"):format(a, M.usage)) return 2
-    elseif stage then io.stderr:write(("nanostage modes: one stage at a time (got '%s' and '%s')\n"):format(stage, a)) return 2
-    else stage = a end
-    i = i + 1
-  end
-  if not stage then io.stderr:write(M.usage) return 2 end
-  local fmin, fmax = tonumber(o["--fmin"] or 1), tonumber(o["--fmax"] or 5000)
+-- command(stage, opt) -> 0, for `nanostage modes STAGE` (lua/nanostage/cli.lua
+-- parses the options: output, n, fmin, fmax, no-frf); raises on bad input
+function M.command(stage, opt)
+  local fmin, fmax = tonumber(opt.fmin or 1), tonumber(opt.fmax or 5000)
   if not fmin or not fmax or fmin <= 0 or fmax <= fmin then
-    io.stderr:write("nanostage modes: --fmin and --fmax must be frequencies 0 < fmin < fmax (Hz)\n")
-    return 2
+    error(("modes: --fmin and --fmax must be frequencies 0 < fmin < fmax (Hz), got %s and %s")
+      :format(opt.fmin or 1, opt.fmax or 5000), 0)
   end
-  local ok, err = pcall(function()
-    local aopts = { freqs = M.logspace(fmin, fmax, 200) }
-    if o.nofrf then aopts.frf = false end
-    local result = M.analyze(stage, aopts)
-    local dir = o["-o"] or o["--output"] or ("out/" .. stage .. "-modes")
-    local files = M.write(dir, result)
-    io.stdout:write(("%s: %d modes (%d rigid) at the static equilibrium, open loop\n"):format(stage, #result.modes,
-                                                                                              result.info.nrigid))
-    io.stdout:write(M.table(result.modes, tonumber(o["-n"] or "")), "\n")
-    io.stdout:write(("wrote %s/{%s}\n"):format(dir, table.concat(files, ",")))
-  end)
-  if not ok then
-    io.stderr:write("nanostage: ", tostring(err), "\n")
-    return 1
+  local n = opt.n and tonumber(opt.n)
+  if opt.n and not (n and n >= 1 and n % 1 == 0) then
+    error(("modes: -n expects a whole number of modes >= 1, got '%s'"):format(opt.n), 0)
   end
+  local aopts = { freqs = M.logspace(fmin, fmax, 200) }
+  if opt["no-frf"] then aopts.frf = false end
+  local result = M.analyze(stage, aopts)
+  local dir = opt.output or ("out/" .. stage .. "-modes")
+  local files = M.write(dir, result)
+  io.stdout:write(("%s: %d modes (%d rigid) at the static equilibrium, open loop\n"):format(stage, #result.modes,
+                                                                                            result.info.nrigid))
+  io.stdout:write(M.table(result.modes, n), "\n")
+  io.stdout:write(("wrote %s/{%s}\n"):format(dir, table.concat(files, ",")))
   return 0
 end
 

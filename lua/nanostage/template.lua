@@ -8,13 +8,8 @@ local M = {}
 local loaded = {}   -- name -> template
 local extra = {}    -- directories added with add_path
 
--- the framework's root directory
-function M.root()
-  local r = rawget(_G, "NANOSTAGE_ROOT")
-  if type(r) == "string" and r ~= "" then return r end
-  local src = debug.getinfo(1, "S").source:sub(2)
-  return (src:match "^(.*)/lua/nanostage/[^/]*$") or "."
-end
+-- the framework's root directory (library.root)
+M.root = library.root
 
 -- template directories in priority order: bundled, then each NANOSTAGE_PATH
 -- entry's templates/ folder, then add_path directories (later wins)
@@ -250,5 +245,6 @@ function M.register_kinds()
              params = { "table", fields = t.params, default = {}, doc = "template parameters" } }
   end)
 end
+library.kinds_provider = M.register_kinds
 
 return M

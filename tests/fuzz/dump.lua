@@ -4,7 +4,7 @@
 local core = require "nanostage.core"
 local cjson = require "cjson.safe"
 
-local fuzz = dofile(NANOSTAGE_ROOT .. "/tests/fuzz/messages.lua")
+local fuzz = dofile(NS_FUZZ_DIR .. "/messages.lua")
 
 return function(input)
   local desc = cjson.decode(input)

@@ -36,13 +36,13 @@ static int driver_ref;
 /* a Lua state with the package on its path and the driver loaded; exits on failure */
 static void open_state(void)
 {
-  const char* root = getenv("NANOSTAGE_ROOT");
-  if (!root || !*root) root = NS_SOURCE_ROOT;
   L = lua_newstate(cap_alloc, NULL);
   if (!L) abort();
   luaL_openlibs(L);
-  nslua_open_package(L, root);
-  lua_pushfstring(L, "%s/tests/fuzz/%s.lua", root, NS_FUZZ_DRIVER);
+  nslua_open_package(L, NS_BUILD_PREFIX); /* the build tree is laid out as a prefix */
+  lua_pushliteral(L, NS_SOURCE_ROOT "/tests/fuzz");
+  lua_setglobal(L, "NS_FUZZ_DIR");
+  lua_pushfstring(L, "%s/tests/fuzz/%s.lua", NS_SOURCE_ROOT, NS_FUZZ_DRIVER);
   if (luaL_loadfilex(L, lua_tostring(L, -1), "t") != LUA_OK || lua_pcall(L, 0, 1, 0) != LUA_OK ||
       !lua_isfunction(L, -1)) {
     fprintf(stderr, "fuzz_%s: cannot load the driver: %s\n", NS_FUZZ_DRIVER, lua_tostring(L, -1));

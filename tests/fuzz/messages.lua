@@ -1,4 +1,4 @@
--- Shared by the fuzz drivers (loaded with dofile from NANOSTAGE_ROOT).
+-- Shared by the fuzz drivers (loaded with dofile from NS_FUZZ_DIR).
 local M = {}
 
 -- msg must be a string and not a run-time error inside our Lua code

@@ -16,7 +16,7 @@ local function resolve(kind, name)
   return nil, ("unknown %s '%s'"):format(kind, tostring(name))
 end
 
-local fuzz = dofile(NANOSTAGE_ROOT .. "/tests/fuzz/messages.lua")
+local fuzz = dofile(NS_FUZZ_DIR .. "/messages.lua")
 
 return function(input)
   local f = assert(io.open(path, "wb"))

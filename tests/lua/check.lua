@@ -106,9 +106,11 @@ function M.tmpdir(tag)
   return dir
 end
 
--- removes path and, for a directory, everything below it
+-- removes path and, for a directory, everything below it; a symbolic link is
+-- removed, never followed (os.remove unlinks it, or removes an empty directory)
 function M.rmtree(path)
   local core = require "nanostage.core"
+  if os.remove(path) then return end
   if core.fs_isdir(path) then
     for _, name in ipairs(core.fs_list(path) or {}) do M.rmtree(path .. "/" .. name) end
   end

@@ -13,7 +13,7 @@ if not exe then
   return
 end
 local tmp = check.tmpdir "host"
-local abs_fixtures = ns.template.root() .. "/tests/lua/fixtures/reliability"
+local abs_fixtures = arg[0]:match "^(.*)/[^/]*$" .. "/fixtures/reliability"
 
 local function q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
 
@@ -266,7 +266,7 @@ end
 -- help names the host options
 case()
 out, code = sh(("%s --help"):format(q(exe)))
-has(out, { "--max-memory SIZE", "--timeout SECONDS", "usage: nanostage COMMAND" }, "--help")
+has(out, { "--max-memory SIZE", "--timeout SECONDS", "usage: nanostage [HOST OPTIONS] COMMAND", "--traceback" }, "--help")
 
 check.bad = check.bad + cases
 print(("test_host: %d child-process cases"):format(cases))

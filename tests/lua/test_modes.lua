@@ -138,7 +138,8 @@ end
 -- ---- nanostage modes STAGE --------------------------------------------------
 do
   local dir = tmp .. "/htype"
-  check.ok(modes.main { "htype_reference", "-o", dir, "-n", "4", "--fmin", "10", "--fmax", "1000" } == 0, "modes.main runs")
+  local cli = require "nanostage.cli"
+  check.ok(cli.main { "modes", "htype_reference", "-o", dir, "-n", "4", "--fmin", "10", "--fmax", "1000" } == 0, "modes runs")
   local f = assert(io.open(dir .. "/modes.json"))
   local j = ns.json.decode(f:read "a")
   f:close()
@@ -149,9 +150,9 @@ do
   for _, a in ipairs { "motor_x1", "motor_x2", "motor_y" } do
     check.ok(io.open(dir .. "/frf_" .. a .. ".csv") ~= nil and io.open(dir .. "/bode_" .. a .. ".svg") ~= nil, "FRF files of " .. a)
   end
-  check.ok(modes.main {} == 2, "modes.main without a stage: usage")
-  check.ok(modes.main { "htype_reference", "--bogus" } == 2, "modes.main with an unknown option")
-  check.ok(modes.main { "no_such_stage", "-o", dir .. "-bad" } == 1, "modes.main with an unknown stage")
+  check.ok(cli.main { "modes" } == 2, "modes without a stage: usage")
+  check.ok(cli.main { "modes", "htype_reference", "--bogus" } == 2, "modes with an unknown option")
+  check.ok(cli.main { "modes", "no_such_stage", "-o", dir .. "-bad" } == 1, "modes with an unknown stage")
 end
 
 check.done "test_modes"
