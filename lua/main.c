@@ -171,31 +171,33 @@ static int traceback(lua_State* L)
   return 1;
 }
 
-/* Pushes the installation prefix, the one place the host looks for its own
- * files: NANOSTAGE_ROOT if set, else the directory above the one holding the
- * executable (/proc/self/exe is PREFIX/bin/nanostage; the build tree has the
- * same layout). Raises if PREFIX holds no nanostage package: nothing is then
- * searched elsewhere (the working directory, a compiled-in path). */
+/* Pushes the installation prefix (an absolute path), the one place the host
+ * looks for its own files: NANOSTAGE_ROOT if set, else the directory above
+ * the one holding the executable (/proc/self/exe is PREFIX/bin/nanostage;
+ * the build tree has the same layout). Raises if PREFIX holds no nanostage
+ * package: nothing is then searched elsewhere (the working directory, a
+ * compiled-in path). */
 static void push_prefix(lua_State* L)
 {
   const char* env = getenv("NANOSTAGE_ROOT");
-  const char* from = "NANOSTAGE_ROOT";
-  if (env && *env) {
-    lua_pushstring(L, env);
+  int from_env = env && *env;
+  char path[PATH_MAX];
+  const char* prefix = path;
+  if (from_env) {
+    if (!realpath(env, path))
+      luaL_error(L, "no nanostage installation at %s (from NANOSTAGE_ROOT): %s", env, strerror(errno));
   } else {
-    char exe[PATH_MAX];
-    if (!realpath("/proc/self/exe", exe))
+    if (!realpath("/proc/self/exe", path))
       luaL_error(L, "cannot find the executable's location (/proc/self/exe: %s); set NANOSTAGE_ROOT "
                     "to the installation prefix", strerror(errno));
-    lua_pushfstring(L, "the executable %s", exe);
-    from = lua_tostring(L, -1);
-    lua_pushstring(L, dirname(dirname(exe)));
+    prefix = dirname(dirname(path));
   }
-  const char* prefix = lua_tostring(L, -1);
   const char* cli = lua_pushfstring(L, "%s/" NS_LUADIR "/nanostage/cli.lua", prefix);
   if (access(cli, R_OK) != 0)
-    luaL_error(L, "no nanostage installation at %s (from %s): %s: %s", prefix, from, cli, strerror(errno));
+    luaL_error(L, "no nanostage installation at %s (from %s): %s: %s", prefix,
+               from_env ? "NANOSTAGE_ROOT" : "the executable's location", cli, strerror(errno));
   lua_pop(L, 1);
+  lua_pushstring(L, prefix);
 }
 
 /* load, loadfile, dofile and require's Lua-file searcher accept text only:

@@ -67,8 +67,8 @@ end
 for _, stale in ipairs { tmp .. "/no_such_prefix", tmp } do
   local out, code = sh(("NANOSTAGE_ROOT=%s %s list"):format(q(stale), q(exe)))
   check.eq(code, 1, "stale NANOSTAGE_ROOT: status")
-  check.contains(out, { "no nanostage installation at " .. stale, "from NANOSTAGE_ROOT",
-                        stale .. "/share/lua/5.4/nanostage/cli.lua" }, "stale NANOSTAGE_ROOT")
+  check.contains(out, { "no nanostage installation at " .. stale, "(from NANOSTAGE_ROOT)" }, "stale NANOSTAGE_ROOT")
+  if stale == tmp then check.contains(out, { stale .. "/share/lua/5.4/nanostage/cli.lua" }, "the file looked for") end
   check.eq(planted_ran(), nil, "stale NANOSTAGE_ROOT: planted code ran")
 end
 
