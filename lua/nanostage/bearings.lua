@@ -124,6 +124,46 @@ function M.read_csv(path)
   return h, F
 end
 
+-- bearings.yaml(name, h, F, opts) -> text, fit: the library YAML of a bearing
+-- from measured points (h in m, F in N, gaps increasing): opts.model =
+-- "richards" (default: the least-squares fit, its residuals as comments) or
+-- "table" (the points themselves, PCHIP between them); opts.source (text),
+-- opts.h_unit (m, of the fit). valid is the points' gap range. Raises when
+-- the fit does not converge or the points are unusable.
+function M.yaml(name, h, F, opts)
+  opts = opts or {}
+  local model = opts.model or "richards"
+  if model ~= "richards" and model ~= "table" then
+    error(("bearings.yaml: model must be 'richards' or 'table', got '%s'"):format(tostring(model)), 2)
+  end
+  if type(name) ~= "string" or not name:match "^[%w_.-]+$" then
+    error(("bearings.yaml: the name must be letters, digits, '_', '.', '-', got '%s'"):format(tostring(name)), 2)
+  end
+  local function um(x) return ("%.6g um"):format(x * 1e6) end
+  local fit, err = core.fit_richards(h, F, { h_unit = opts.h_unit })
+  if model == "richards" and not fit then error("the Richards fit failed: " .. tostring(err), 0) end
+  local out = {
+    ("# %d load-gap points, %s to %s%s"):format(#h, um(h[1]), um(h[#h]),
+      fit and (": Richards fit RMS residual %.4g N, largest %.4g N"):format(fit.rms_residual, fit.max_residual) or ""),
+    "kind: bearing", "name: " .. name, ("source: %q"):format(opts.source or "measured points"), "model: " .. model,
+  }
+  if fit and fit.warning then out[1] = out[1] .. "\n# warning: " .. fit.warning end
+  if model == "richards" then
+    out[#out + 1] = "richards:"
+    out[#out + 1] = ("  a: %.10g N"):format(fit.a)
+    for _, k in ipairs { "b", "c", "d" } do out[#out + 1] = ("  %s: %.10g"):format(k, fit[k]) end
+    out[#out + 1] = "  h_unit: " .. um(fit.h_unit)
+  else
+    local hs, Fs = {}, {}
+    for i = 1, #h do hs[i], Fs[i] = um(h[i]), ("%.10g N"):format(F[i]) end
+    out[#out + 1] = "table:"
+    out[#out + 1] = "  h: [" .. table.concat(hs, ", ") .. "]"
+    out[#out + 1] = "  F: [" .. table.concat(Fs, ", ") .. "]"
+  end
+  out[#out + 1] = ("valid: [%s, %s]"):format(um(h[1]), um(h[#h]))
+  return table.concat(out, "\n") .. "\n", fit
+end
+
 -- air load (N) and stiffness −df/dh (N/m) of a kernel load description
 function M.eval(load, h) return core.load_eval(load, h) end
 

@@ -331,26 +331,139 @@ command {
   end,
 }
 
+-- prints the parameters of a schema: path, type [unit], value or default, doc
+local function describe_rows(rows, value_of)
+  for _, r in ipairs(rows) do
+    local def = value_of and value_of(r.path)
+    if def == nil then def = r.default end
+    if r.type == "table" then def = nil end
+    if type(def) == "table" then
+      local parts = {}
+      for _, v in ipairs(def) do parts[#parts + 1] = tostring(v) end
+      def = next(def) and ("[" .. table.concat(parts, ", ") .. "]") or nil
+    end
+    say(("  %-28s %-14s %-22s %s\n"):format(r.path, r.type .. (r.unit and (" [" .. r.unit .. "]") or ""),
+      def ~= nil and tostring(def) or (r.required and "(required)" or ""), r.doc or ""))
+  end
+end
+
+-- the load curve of a bearing: load and stiffness across its valid range,
+-- and its stiffest point there
+local function describe_bearing(pad)
+  local bearings = require "nanostage.bearings"
+  local load = require("nanostage.template").load("aerostatic").load(pad)
+  local lo, hi = table.unpack(pad.valid or { 3e-6, 15e-6 })
+  say(("\n  load curve (%s model, %s %.4g-%.4g um):\n"):format(pad.model, pad.valid and "valid" or "shown",
+    lo * 1e6, hi * 1e6))
+  say(("  %10s %12s %16s\n"):format("gap [um]", "load [N]", "stiffness [N/um]"))
+  for i = 0, 4 do
+    local h = lo + (hi - lo) * i / 4
+    local F, k = bearings.eval(load, h)
+    say(("  %10.4g %12.4g %16.4g\n"):format(h * 1e6, F, k * 1e-6))
+  end
+  local h, k = bearings.peak_stiffness(load, lo, hi)
+  local F = bearings.eval(load, h)
+  say(("  stiffest point: %.4g um, %.4g N, %.4g N/um\n"):format(h * 1e6, F, k * 1e-6))
+end
+
+-- a library component: its file, source, every parameter with its value
+-- (as written, or the default), and a bearing's load curve
+local function describe_component(kind, name)
+  local library = require "nanostage.library"
+  local schema = require "nanostage.schema"
+  local raw, where = library.get(kind, name)
+  local value = library.load(kind, name)
+  local src = raw.source or raw.sources or ""
+  if type(src) == "table" then
+    local parts = {}
+    for _, v in ipairs(src) do parts[#parts + 1] = tostring(v) end
+    src = table.concat(parts, "; ")
+  end
+  say(("%s %s: %s\n  (%s)\n\n"):format(kind, name, src, (where(raw, "kind"))))
+  local function raw_at(path)
+    local v = raw
+    for k in path:gmatch "[^.]+" do
+      if type(v) ~= "table" then return nil end
+      v = v[k]
+    end
+    return v
+  end
+  local rows = {} -- the parameters of sub-tables the component does not have are left out
+  for _, r in ipairs(schema.describe(assert(library.schema(kind, raw)))) do
+    local parent = r.path:match "^(.*)%.[^.]+$"
+    if (not parent or raw_at(parent) ~= nil) and (r.type ~= "table" or raw_at(r.path) ~= nil) then
+      rows[#rows + 1] = r
+    end
+  end
+  describe_rows(rows, raw_at)
+  if kind == "bearing" then describe_bearing(value) end
+end
+
 command {
-  "describe", summary = "the parameters of a template",
+  "describe", summary = "the parameters of a template or a library component",
   doc = "Lists the parameters of a template (nanostage list templates): path, type and unit, default, "
-    .. "and what it means.",
-  args = { { "TEMPLATE", "a template name, e.g. htype or aerostatic" } },
-  example = "nanostage describe htype",
+    .. "and what it means; or of a library component (nanostage list): its file and source, every "
+    .. "parameter with its value, and for a bearing its load curve over the valid range and its "
+    .. "stiffest point. A misspelt name gets a suggestion.",
+  args = { { "NAME", "a template name (htype, aerostatic, ...) or a component name (orifice_40mm_5bar, ...)" } },
+  example = "nanostage describe orifice_40mm_5bar",
   run = function(pos)
     local template = require "nanostage.template"
+    local library = require "nanostage.library"
     local schema = require "nanostage.schema"
-    local t = template.load(pos[1])
-    say(t.name, ": ", t.doc, "\n  (", t.file, ")\n\n")
-    for _, r in ipairs(schema.describe(t.params)) do
-      local def = r.default
-      if type(def) == "table" then
-        local parts = {}
-        for _, v in ipairs(def) do parts[#parts + 1] = tostring(v) end
-        def = next(def) and ("[" .. table.concat(parts, ", ") .. "]") or nil
+    local name, names = pos[1], template.list()
+    for _, n in ipairs(names) do
+      if n == name then
+        local t = template.load(name)
+        say(t.name, ": ", t.doc, "\n  (", t.file, ")\n\n")
+        describe_rows(schema.describe(t.params))
+        return 0
       end
-      say(("  %-28s %-14s %-22s %s\n"):format(r.path, r.type .. (r.unit and (" [" .. r.unit .. "]") or ""),
-        def ~= nil and tostring(def) or (r.required and "(required)" or ""), r.doc or ""))
+    end
+    local idx = library.index()
+    local kinds = {}
+    for k, entries in pairs(idx) do
+      if entries[name] then kinds[#kinds + 1] = k end
+      for n in pairs(entries) do names[#names + 1] = n end
+    end
+    table.sort(kinds)
+    for i, k in ipairs(kinds) do
+      if i > 1 then say "\n" end
+      describe_component(k, name)
+    end
+    if #kinds > 0 then return 0 end
+    local s = schema.suggest(name, names)
+    error(("describe: no template or library component '%s'%s"):format(name,
+      s and (" (did you mean '%s'?)"):format(s) or " (nanostage list; nanostage list templates)"), 0)
+  end,
+}
+
+command {
+  "bearing", summary = "fit a bearing's measured load-gap points and write its library YAML",
+  doc = "`bearing fit POINTS.csv --name NAME`: the least-squares Richards fit (GSL Levenberg-Marquardt) "
+    .. "of measured load-gap points, written as the YAML of a library bearing (with the fit's residuals as "
+    .. "a comment), or with --model table the points themselves; `nanostage check` accepts the file as it is.",
+  args = { { "fit", "the action" }, { "POINTS.csv", "a CSV with the header gap_um,load_N (or gap_mm, gap_m)" } },
+  options = {
+    { "--name", arg = "NAME", default = "required", doc = "the component's name" },
+    { "--model", arg = "MODEL", default = "richards", doc = "richards (the fit) or table (the points)" },
+    { "--source", arg = "TEXT", default = "the CSV's file name", doc = "where the points come from" },
+    { "-o", "--output", arg = "FILE", default = "standard output", doc = "the YAML file" },
+  },
+  example = "nanostage bearing fit pad.csv --name my_pad -o mylib/bearings/my_pad.yaml",
+  run = function(pos, opt)
+    if pos[1] ~= "fit" then usage_error("bearing", ("unknown action '%s' (actions: fit)"):format(pos[1])) end
+    if not opt.name then usage_error("bearing", "which name? (--name NAME)") end
+    local bearings = require "nanostage.bearings"
+    local ok, h, F = pcall(bearings.read_csv, pos[2])
+    if not ok then error(h, 0) end
+    local text = bearings.yaml(opt.name, h, F, { model = opt.model, source = opt.source or pos[2] })
+    if opt.output then
+      local done, e = require("nanostage.core").fs_write_atomic(opt.output, text)
+      if not done then error(e, 0) end
+      say(("wrote %s\n"):format(opt.output))
+    else
+      say(text)
     end
     return 0
   end,

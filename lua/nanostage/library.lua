@@ -364,6 +364,15 @@ local function schema_for(kind, raw)
   return s
 end
 
+-- library.schema(kind, raw) -> the schema a raw component of that kind is
+-- validated against, or nil, message (the kind's templates registered first)
+function M.schema(kind, raw)
+  ensure_kinds()
+  local sch, err = schema_for(kind, raw)
+  if not sch then return nil, err or ("no schema registered for kind '%s'"):format(kind) end
+  return sch
+end
+
 local function resolver(idx, dirs)
   return function(kind, v)
     if type(v) ~= "string" then

@@ -42,7 +42,7 @@ LUA_PATH="$P/share/lua/5.4/?.lua;$P/share/lua/5.4/?/init.lua;;" LUA_CPATH="$P/li
 # the man page, and the help of every command
 man=$P/share/man/man1/nanostage.1
 test -s "$man" || fail "no man page at $man"
-for c in run simulate dump check describe modes list study env help; do
+for c in run simulate dump check describe bearing modes list study env help; do
   grep -q "^\.SS nanostage $c" "$man" || fail "the man page lacks the command $c"
   "$P/bin/nanostage" "$c" --help | grep -q "^usage: nanostage $c" || fail "$c --help"
 done

@@ -77,4 +77,49 @@ out = sh(("%s run %s"):format(q(exe), q(inner)))
 check.contains(out, { "inner.lua:1: attempt to perform arithmetic" }, "a script's own error")
 check.ok(not out:find("stack traceback", 1, true), "no traceback by default")
 
+-- describe COMPONENT: the parameters as written, the load curve, the stiffest
+-- point (analytic for a Richards curve F = a/(1 + exp(b - c h))^(1/d): the
+-- inflection at exp(b - c h) = d, h = (b - ln d)/c), a suggestion for a typo
+out, code = sh(q(exe) .. " describe orifice_40mm_5bar")
+check.eq(code, 0, "describe a bearing\n" .. out)
+check.contains(out, { "bearing orifice_40mm_5bar", "orifice_40mm_5bar.yaml:", "richards.a", "212.70 N", "load curve" },
+  "describe orifice_40mm_5bar")
+local h_peak = tonumber(out:match "stiffest point: ([%d.]+) um")
+check.near(h_peak, (-6.723 - math.log(5.384)) / -1.085, 1e-3, "stiffest point of orifice_40mm_5bar (um)")
+out, code = sh(q(exe) .. " describe orifice_40mm_5bra")
+check.ok(code == 1 and out:find("no template or library component 'orifice_40mm_5bra' (did you mean 'orifice_40mm_5bar'?)",
+  1, true), "describe with a typo\n" .. out)
+check.contains(sh(q(exe) .. " describe htype"), { "htype: ", "drive.y.dx" }, "describe a template")
+
+-- bearing fit: points of a known Richards curve give back its coefficients,
+-- and the YAML written is a library bearing as it is
+local lib = tmp .. "/lib"
+check.ok(require("nanostage.core").fs_mkdir_p(lib), "mkdir")
+local rows = { "gap_um,load_N" }
+local A, B, C, D = 212.7, -6.723, -1.085, 5.384
+for h = 3, 15, 0.5 do rows[#rows + 1] = ("%.17g,%.17g"):format(h, A / (1 + math.exp(B - C * h)) ^ (1 / D)) end
+local csv = check.write(tmp .. "/points.csv", table.concat(rows, "\n") .. "\n")
+out, code = sh(("%s bearing fit %s --name fitted_pad -o %s"):format(q(exe), q(csv), q(lib .. "/fitted_pad.yaml")))
+check.eq(code, 0, "bearing fit\n" .. out)
+out, code = sh(("%s bearing fit %s --name fitted_table --model table -o %s"):format(q(exe), q(csv),
+  q(lib .. "/fitted_table.yaml")))
+check.eq(code, 0, "bearing fit --model table\n" .. out)
+out, code = sh(("%s check %s"):format(q(exe), q(lib)))
+check.eq(code, 0, "the fitted YAML passes check\n" .. out)
+local library = require("nanostage").library
+library.add_path(lib)
+local fitted = library.load("bearing", "fitted_pad")
+for k, want in pairs { a = A, b = B, c = C, d = D } do
+  check.rel(fitted.richards[k], want, 1e-6, "fitted " .. k)
+end
+check.near(fitted.valid[1], 3e-6, 1e-15, "valid from the points")
+local tab = library.load("bearing", "fitted_table")
+check.eq(#tab.table.h, #rows - 1, "table points")
+check.rel(tab.table.F[1], A / (1 + math.exp(B - C * 3)) ^ (1 / D), 1e-9, "table load at 3 um")
+out, code = sh(("%s bearing fit %s"):format(q(exe), q(csv)))
+check.ok(code == 2 and out:find("which name? (--name NAME)", 1, true), "bearing fit without --name\n" .. out)
+local bad = check.write(tmp .. "/bad.csv", "gap,load\n1,2\n")
+out, code = sh(("%s bearing fit %s --name x"):format(q(exe), q(bad)))
+check.ok(code == 1 and out:find("bad.csv:1:1: expected the header 'gap_um,load_N'", 1, true), "a bad CSV\n" .. out)
+
 check.done "test_cli"
