@@ -97,12 +97,16 @@ function M.register_kind(kind, schema_fn, check_fn)
 end
 
 -- set by nanostage.template: registers the templates' kinds, run once, on
--- the first load or check (so library.load works without a stage first)
+-- the first load or check (so library.load works without a stage first); a
+-- kind registered before keeps its schema
 M.kinds_provider = nil
 local function ensure_kinds()
   if not state.kinds_provided and M.kinds_provider then
     state.kinds_provided = true
+    local before = {}
+    for k, v in pairs(state.kinds) do before[k] = v end
     M.kinds_provider()
+    for k, v in pairs(before) do state.kinds[k] = v end
   end
 end
 

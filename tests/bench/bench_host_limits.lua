@@ -5,7 +5,8 @@
 -- Run: nanostage run tests/bench/bench_host_limits.lua (NANOSTAGE_EXE or build/nanostage)
 local ns = require "nanostage"
 local core = ns.core
-local root = ns.template.root()
+local root = arg[0]:match "^(.-)/?tests/bench/[^/]*$" -- the source tree
+root = root == "" and "." or root
 local exe = os.getenv "NANOSTAGE_EXE" or (root .. "/build/nanostage")
 local clock = core.proc_clock
 

@@ -7,7 +7,7 @@ local ns = require "nanostage"
 local core = ns.core
 local sweep = require "nanostage.sweep"
 
-local exe = os.getenv "NANOSTAGE_EXE" or (rawget(_G, "NANOSTAGE_ROOT") .. "/build/nanostage")
+local exe = os.getenv "NANOSTAGE_EXE" or (ns.library.installation().prefix .. "/bin/nanostage")
 local base = ns.output(("/tmp/nanostage-bench-sweep.%d"):format(core.proc_getpid()))
 assert(core.fs_mkdir_p(base))
 
