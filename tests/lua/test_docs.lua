@@ -8,6 +8,7 @@
 --   ```yaml  a first line `# PATH` of a file of the source tree: the block is
 --            an excerpt of that file (its lines in order); `# ~/PATH`: written
 --            there; otherwise written to a file and `nanostage check`ed
+--   ```json  must parse (nanostage.json)
 --   ```      (no language) output or a diagram, not code
 -- An HTML comment on the line before a fence changes that:
 --   <!-- doctest: skip REASON -->      not run; the test prints the reason
@@ -170,6 +171,10 @@ local function run_doc(doc)
       local out, status = in_dir("sh " .. q(file))
       check.ok(status == 0, ("%s: the example fails (status %s):\n%s"):format(where, status, out))
       stats.run = stats.run + 1
+    elseif b.lang == "json" then
+      local v, e = ns.json.decode(b.text)
+      check.ok(v ~= nil, ("%s: the JSON example does not parse: %s"):format(where, tostring(e)))
+      stats.checked = stats.checked + 1
     elseif b.lang == "yaml" then
       local first = b.text:match "^#%s*(%S+)"
       if first and first:match "^~/" then
