@@ -98,15 +98,15 @@ end
 
 -- set by nanostage.template: registers the templates' kinds, run once, on
 -- the first load or check (so library.load works without a stage first); a
--- kind registered before keeps its schema
+-- kind registered before keeps its schema and check
 M.kinds_provider = nil
 local function ensure_kinds()
   if not state.kinds_provided and M.kinds_provider then
     state.kinds_provided = true
     local before = {}
-    for k, v in pairs(state.kinds) do before[k] = v end
+    for k, v in pairs(state.kinds) do before[k] = { v, state.checks[k] } end
     M.kinds_provider()
-    for k, v in pairs(before) do state.kinds[k] = v end
+    for k, v in pairs(before) do state.kinds[k], state.checks[k] = v[1], v[2] end
   end
 end
 
