@@ -84,7 +84,7 @@ add_custom_command(TARGET nanostage POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E create_symlink bin/nanostage ${CMAKE_BINARY_DIR}/nanostage)
 file(MAKE_DIRECTORY ${CMAKE_BINARY_DIR}/${NS_LUADIR} ${CMAKE_BINARY_DIR}/${NS_DATADIR})
 file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/lua/nanostage ${CMAKE_BINARY_DIR}/${NS_LUADIR}/nanostage SYMBOLIC)
-foreach(d templates library examples)
+foreach(d templates library examples gui-spec lua) # lua: the GUI's static files, lua/gui
   file(CREATE_LINK ${CMAKE_CURRENT_SOURCE_DIR}/${d} ${CMAKE_BINARY_DIR}/${NS_DATADIR}/${d} SYMBOLIC)
 endforeach()
 

@@ -572,7 +572,7 @@ command {
 command {
   "gui-spec", summary = "regenerate gui-spec/forms from the templates",
   doc = "Regenerates the GUI's forms (gui-spec/forms) from the templates' schemas (docs/GUI.md).",
-  options = { { "-o", "--output", arg = "DIR", default = "gui-spec/forms", doc = "the forms directory" } },
+  options = { { "-o", "--output", arg = "DIR", default = "<root>/gui-spec/forms", doc = "the forms directory" } },
   example = "nanostage gui-spec",
   run = function(_, opt)
     for _, f in ipairs(require("nanostage.guispec").write(opt.output)) do say("wrote ", f, "\n") end

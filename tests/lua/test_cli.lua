@@ -37,7 +37,7 @@ for _, name in ipairs(names) do
   check.eq(code, 2, name .. " --no-such-option: status\n" .. out)
   check.contains(out, { ("nanostage: %s: unknown option '--no-such-option' (valid: "):format(name), "--help" },
     name .. " --no-such-option")
-  check.contains(man, { ".SS nanostage " .. name }, "man page")
+  check.contains(man, { ".SS nanostage " .. name:gsub("%-", "\\-") }, "man page")
 end
 -- the options with values list their defaults
 local out = sh(q(exe) .. " simulate --help")
