@@ -561,8 +561,10 @@ command {
   "gui", summary = "the design GUI in the browser (docs/GUI.md)",
   doc = "Serves the design GUI on the loopback interface (docs/GUI.md).",
   options = {
-    { "--port", arg = "N", doc = "the port" },
-    { "--library", arg = "DIR", doc = "a user library directory" },
+    { "--port", arg = "N", default = "8470", doc = "the loopback port (0: any free one)" },
+    { "--library", arg = "DIR", doc = "the user library directory" },
+    { "--runs", arg = "DIR", default = "a fresh directory under $TMPDIR", doc = "the run directory" },
+    { "--max-runs", arg = "N", default = "the number of processors", doc = "jobs run at once" },
     { "--open", doc = "open the browser" },
   },
   example = "nanostage gui --open",
