@@ -54,12 +54,12 @@ for _, r in ipairs {
   print(("synthetic a=%g: recovered a %.9g b %.9g c %.9g d %.9g in %d iterations"):format(r.a, fit.a, fit.b, fit.c, fit.d, fit.iterations))
 end
 
--- 2. the shared 4/5/6 bar CSVs (reference: RMS residual < 1 N, issue 4;
+-- 2. the 4/5/6 bar load-gap CSVs (fixtures/fit: points of the lumped orifice model) (reference: RMS residual < 1 N, issue 4;
 -- the coefficients of docs/PARAMETERS.md to 0.1 %)
 local want = { ["4"] = { 164.93, -6.583, -0.992, 5.004 }, ["5"] = { 212.70, -6.723, -1.085, 5.384 },
                ["6"] = { 261.21, -6.895, -1.180, 5.795 } }
 for _, bar in ipairs { "4", "5", "6" } do
-  local h, F = bearings.read_csv(("/work/shared/data/orifice40_%sbar.csv"):format(bar))
+  local h, F = bearings.read_csv(("fixtures/fit/orifice40_%sbar.csv"):format(bar))
   local fit = assert(bearings.fit({ h = h, F = F }))
   print(("%s bar CSV: a %.3f b %.4f c %.4f d %.4f, RMS residual %.3f N, max %.3f N"):format(bar, fit.a, fit.b, fit.c, fit.d, fit.rms_residual, fit.max_residual))
   ok(fit.rms_residual < 1.0, bar .. " bar CSV: RMS residual < 1 N")
@@ -67,7 +67,7 @@ for _, bar in ipairs { "4", "5", "6" } do
 end
 
 -- 3. bad fits and bad data
-local h5, F5 = bearings.read_csv "/work/shared/data/orifice40_5bar.csv"
+local h5, F5 = bearings.read_csv "fixtures/fit/orifice40_5bar.csv"
 local r, err = core.fit_richards(h5, F5, { max_iter = 2 })
 ok(r == nil, "max_iter 2 must not converge")
 contains(err, "non-convergence", "fit did not converge after 2 iterations: ")
