@@ -124,6 +124,27 @@ function M.write(path, text)
   return path
 end
 
+-- q(s): s quoted for a POSIX shell
+function M.q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
+
+-- sh(cmd) -> output (stdout and stderr), exit status of a shell command
+function M.sh(cmd)
+  local p = io.popen("( " .. cmd .. " ) 2>&1; echo \"rc=$?\"")
+  local out = p:read "a"
+  p:close()
+  local code = tonumber(out:match "rc=(%d+)\n?$")
+  return out:gsub("rc=%d+\n?$", ""), code
+end
+
+-- read(path) -> the file's bytes, or nil when it cannot be opened
+function M.read(path)
+  local f = io.open(path, "rb")
+  if not f then return nil end
+  local s = f:read "a"
+  f:close()
+  return s
+end
+
 function M.done(name)
   for _, dir in ipairs(made) do M.rmtree(dir) end
   print(("%s: %d checks passed (%d bad-input cases)"):format(name, M.checks, M.bad))

@@ -15,7 +15,6 @@ if not exe then
   return
 end
 local tmp = check.tmpdir "chk"
-local function q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
 
 local BEARING = [[
 kind: bearing
@@ -32,10 +31,8 @@ local function refused(files, subs)
   assert(ns.core.fs_mkdir_p(dir))
   local first
   for name, text in pairs(files) do first = first or (dir .. "/" .. name); check.write(dir .. "/" .. name, text) end
-  local p = io.popen(("NANOSTAGE_NO_TRACEBACK=1 %s check %s 2>&1; echo rc=$?"):format(q(exe), q(dir)))
-  local out = p:read "a"
-  p:close()
-  check.ok(out:find("rc=1", 1, true), ("case %d: exit status 1 expected:\n%s"):format(case, out))
+  local out, code = check.sh(("NANOSTAGE_NO_TRACEBACK=1 %s check %s"):format(check.q(exe), check.q(dir)))
+  check.ok(code == 1, ("case %d: exit status 1 expected (got %s):\n%s"):format(case, tostring(code), out))
   for _, s in ipairs(subs) do
     s = s:gsub("^@", first)
     check.ok(out:find(s, 1, true), ("case %d: output lacks %q:\n%s"):format(case, s, out))

@@ -5,27 +5,13 @@
 -- temporaries of dead writers are removed; a Ctrl-C stops a large write.
 local ns = require "nanostage"
 local check = require "check"
+local q, sh, read = check.q, check.sh, check.read
 local results = require "nanostage.results"
 local core = ns.core
 
 local tmp = check.tmpdir "files"
 local pid = core.proc_getpid()
 
-local function q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
-local function sh(cmd)
-  local p = io.popen("( " .. cmd .. " ) 2>&1; echo \"rc=$?\"")
-  local out = p:read "a"
-  p:close()
-  local code = tonumber(out:match "rc=(%d+)\n?$")
-  return out:gsub("rc=%d+\n?$", ""), code
-end
-local function read(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local s = f:read "a"
-  f:close()
-  return s
-end
 local function mode(path) return (sh("stat -c %a " .. q(path)):match "%d+") end
 local function is_link(path) return sh("test -L " .. q(path) .. " && echo link"):find "link" ~= nil end
 local umask = tonumber(sh("umask"):match "%d+", 8)

@@ -5,6 +5,7 @@
 -- and that no partial result file is left (docs/RELIABILITY.md).
 local ns = require "nanostage"
 local check = require "check"
+local q, sh, read = check.q, check.sh, check.read
 local core = ns.core
 
 local exe = os.getenv "NANOSTAGE_EXE"
@@ -15,16 +16,8 @@ end
 local tmp = check.tmpdir "host"
 local abs_fixtures = arg[0]:match "^(.*)/[^/]*$" .. "/fixtures/reliability"
 
-local function q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
 
 -- runs a shell command; returns its output (stdout and stderr) and exit status
-local function sh(cmd)
-  local p = io.popen("( " .. cmd .. " ) 2>&1; echo \"rc=$?\"")
-  local out = p:read "a"
-  p:close()
-  local code = tonumber(out:match "rc=(%d+)\n?$")
-  return out:gsub("rc=%d+\n?$", ""), code
-end
 
 local function script(name, text) return check.write(tmp .. "/" .. name, text) end
 
@@ -50,13 +43,6 @@ local function listing(dir)
   return out
 end
 
-local function read(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local s = f:read "a"
-  f:close()
-  return s
-end
 
 -- a timeseries.csv is complete when every line has the header's column count
 -- and the file ends with a newline

@@ -6,17 +6,10 @@
 -- ends, listing every directory once.
 local ns = require "nanostage"
 local check = require "check"
+local q, sh = check.q, check.sh
 local core = ns.core
 
 local tmp = check.tmpdir "libfiles"
-local function q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
-local function sh(cmd)
-  local p = io.popen("( " .. cmd .. " ) 2>&1; echo \"rc=$?\"")
-  local out = p:read "a"
-  p:close()
-  local code = tonumber(out:match "rc=(%d+)\n?$")
-  return out:gsub("rc=%d+\n?$", ""), code
-end
 
 -- a broken override of the bundled htype_reference, and a broken new stage
 local broken = tmp .. "/broken"

@@ -7,6 +7,7 @@
 -- measured times are printed.
 local ns = require "nanostage"
 local check = require "check"
+local q, sh, read = check.q, check.sh, check.read
 local sweep = require "nanostage.sweep"
 local core = ns.core
 
@@ -14,21 +15,6 @@ local exe = os.getenv "NANOSTAGE_EXE"
 local tmp = check.tmpdir "sweep_stop"
 local stage = ns.stage "htype_reference"
 
-local function q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
-local function sh(cmd)
-  local p = io.popen("( " .. cmd .. " ) 2>&1; echo \"rc=$?\"")
-  local out = p:read "a"
-  p:close()
-  local code = tonumber(out:match "rc=(%d+)\n?$")
-  return out:gsub("rc=%d+\n?$", ""), code
-end
-local function read(path)
-  local f = io.open(path, "rb")
-  if not f then return nil end
-  local s = f:read "a"
-  f:close()
-  return s
-end
 -- whether process pid runs (a zombie, ended but not yet reaped by init, does not)
 local function alive(pid)
   local stat = read("/proc/" .. pid .. "/stat")
