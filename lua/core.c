@@ -1,5 +1,7 @@
 /* The nanostage.core Lua module: the kernel and the I/O helpers, as one table,
  * assembled from parts that are modules of their own. */
+#include <string.h>
+
 #include "ns_lua.h"
 
 /* The parts, each a table of its own in core.parts (core.parts.units, ...)
@@ -53,6 +55,22 @@ int luaopen_nanostage_core(lua_State* L)
   lua_setfield(L, -2, "data");
   lua_setfield(L, -2, "layout");
   return 1;
+}
+
+const char* nslua_excerpt(const char* s, nslua_excerpt_buf buf)
+{
+  if (strlen(s) <= NSLUA_EXCERPT) return s;
+  memcpy(buf, s, NSLUA_EXCERPT);
+  memcpy(buf + NSLUA_EXCERPT, "...", 4);
+  return buf;
+}
+
+int nslua_checkoption(lua_State* L, int arg, const char* def, const char* const lst[])
+{
+  const char* name = def ? luaL_optstring(L, arg, def) : luaL_checkstring(L, arg);
+  for (int i = 0; lst[i]; i++)
+    if (strcmp(lst[i], name) == 0) return i;
+  return luaL_argerror(L, arg, lua_pushfstring(L, "invalid option '%s'", NSLUA_EXCERPT_OF(name)));
 }
 
 /* drops the relative entries (./?.lua, ./?.so, ...) of package.path and

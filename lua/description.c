@@ -98,7 +98,7 @@ static int option(lua_State* L, const char* s, const char* const* names, const c
     luaL_addstring(&b, i ? ", " : " ");
     luaL_addstring(&b, names[i]);
   }
-  lua_pushfstring(L, "; got '%s'", s);
+  lua_pushfstring(L, "; got '%s'", NSLUA_EXCERPT_OF(s));
   luaL_addvalue(&b);
   luaL_pushresult(&b);
   return fail(L, p, key, lua_tostring(L, -1));
@@ -107,14 +107,14 @@ static int option(lua_State* L, const char* s, const char* const* names, const c
 static int body_ref(lua_State* L, const ns_model* m, const char* name, const char* key, const dpath* p)
 {
   int b = ns_model_find_body(m, name);
-  if (b < NS_GROUND) fail(L, p, key, lua_pushfstring(L, "no body named '%s'", name));
+  if (b < NS_GROUND) fail(L, p, key, lua_pushfstring(L, "no body named '%s'", NSLUA_EXCERPT_OF(name)));
   return b;
 }
 
 static int marker_ref(lua_State* L, const ns_model* m, const char* name, const char* key, const dpath* p)
 {
   int k = ns_model_find_marker(m, name);
-  if (k < 0) fail(L, p, key, lua_pushfstring(L, "no marker named '%s'", name));
+  if (k < 0) fail(L, p, key, lua_pushfstring(L, "no marker named '%s'", NSLUA_EXCERPT_OF(name)));
   return k;
 }
 
@@ -267,7 +267,7 @@ static int read_pad(lua_State* L, ns_model* m, int t, const char* name, const dp
   const char* sname = getstr(L, t, "surface", NULL, p);
   for (int i = 0; i < m->nsurface; i++)
     if (strcmp(m->surface[i].name, sname) == 0) pp.surface = i;
-  if (pp.surface < 0) fail(L, p, "surface", lua_pushfstring(L, "no surface named '%s'", sname));
+  if (pp.surface < 0) fail(L, p, "surface", lua_pushfstring(L, "no surface named '%s'", NSLUA_EXCERPT_OF(sname)));
   read_load(L, t, &pp.load, p);
   lua_getfield(L, t, "preload");
   if (lua_istable(L, -1)) {
@@ -641,7 +641,7 @@ static void read_sensors(lua_State* L, ns_model* m)
       const char* cn = lua_tostring(L, -1);
       if (!cn) luaL_error(L, "model description: sensors.solver.channels[%d]: expected a channel name", j + 1);
       ch[j] = ns_model_find_channel(m, cn);
-      if (ch[j] < 0) luaL_error(L, "model description: sensors.solver.channels[%d]: no channel named '%s'", j + 1, cn);
+      if (ch[j] < 0) luaL_error(L, "model description: sensors.solver.channels[%d]: no channel named '%s'", j + 1, NSLUA_EXCERPT_OF(cn));
       lua_pop(L, 1);
     }
     lua_pop(L, 1);

@@ -304,7 +304,7 @@ static int l_orifice_curve(lua_State* L)
 static char* read_file(lua_State* L, const char* path)
 {
   FILE* f = fopen(path, "rb");
-  if (!f) return lua_pushfstring(L, "map: cannot open '%s': %s", path, strerror(errno)), NULL;
+  if (!f) return lua_pushfstring(L, "map: cannot open '%s': %s", NSLUA_EXCERPT_OF(path), strerror(errno)), NULL;
   size_t cap = 1 << 16, n = 0;
   char* buf = malloc(cap);
   while (buf) {
@@ -316,7 +316,7 @@ static char* read_file(lua_State* L, const char* path)
   }
   int bad = ferror(f);
   fclose(f);
-  if (!buf || bad) return free(buf), lua_pushfstring(L, "map: cannot read '%s'", path), NULL;
+  if (!buf || bad) return free(buf), lua_pushfstring(L, "map: cannot read '%s'", NSLUA_EXCERPT_OF(path)), NULL;
   buf[n] = 0;
   return buf;
 }
@@ -437,7 +437,7 @@ int nslua_map_from_table(lua_State* L, int t, ns_map* map)
     lua_pop(L, 1);
     rc = ns_map_polynomial(map, coef, c[0], c[1], &err);
   } else {
-    lua_pushfstring(L, "map: unknown kind '%s' (none, waviness, random, grid, polynomial)", kind);
+    lua_pushfstring(L, "map: unknown kind '%s' (none, waviness, random, grid, polynomial)", NSLUA_EXCERPT_OF(kind));
     return -1;
   }
   if (rc) return lua_pushfstring(L, "map %s: %s", kind, err.msg), -1;
@@ -559,12 +559,12 @@ int nslua_vibration_from_table(lua_State* L, int t, ns_vibration* v)
     if (strcmp(q, "displacement") == 0) s.quantity = NS_VIB_DISPLACEMENT;
     else if (strcmp(q, "velocity") == 0) s.quantity = NS_VIB_VELOCITY;
     else if (strcmp(q, "acceleration") == 0) s.quantity = NS_VIB_ACCELERATION;
-    else return lua_pushfstring(L, "vibration: quantity '%s' (displacement, velocity, acceleration)", q), -1;
+    else return lua_pushfstring(L, "vibration: quantity '%s' (displacement, velocity, acceleration)", NSLUA_EXCERPT_OF(q)), -1;
   }
   if (sh) {
     if (strcmp(sh, "white") == 0) s.shape = NS_VIB_WHITE;
     else if (strcmp(sh, "proportional") == 0) s.shape = NS_VIB_PROPORTIONAL;
-    else return lua_pushfstring(L, "vibration: shape '%s' (white, proportional)", sh), -1;
+    else return lua_pushfstring(L, "vibration: shape '%s' (white, proportional)", NSLUA_EXCERPT_OF(sh)), -1;
   }
   for (int pass = 0; pass < 2; pass++) {
     if (lua_getfield(L, t, pass ? "scale" : "rms") == LUA_TTABLE) {
@@ -635,8 +635,8 @@ static int l_vib_rms(lua_State* L)
 {
   const ns_vibration* v = luaL_checkudata(L, 1, VIB_MT);
   static const char* const qs[] = {"displacement", "velocity", "acceleration", NULL};
-  int j = luaL_checkoption(L, 2, NULL, dir_names);
-  int q = luaL_checkoption(L, 3, "displacement", qs);
+  int j = nslua_checkoption(L, 2, NULL, dir_names);
+  int q = nslua_checkoption(L, 3, "displacement", qs);
   lua_pushnumber(L, ns_vibration_rms(v, j, (ns_vib_quantity)q));
   return 1;
 }

@@ -20,7 +20,7 @@
 static int fail_errno(lua_State* L, const char* what, const char* path, int err)
 {
   luaL_pushfail(L);
-  lua_pushfstring(L, "%s '%s': %s", what, path, strerror(err));
+  lua_pushfstring(L, "%s '%s': %s", what, NSLUA_EXCERPT_OF(path), strerror(err));
   return 2;
 }
 
@@ -286,7 +286,7 @@ int nslua_temp_new(lua_State* L, const char* path)
   if (stat(path, &st) == 0 && S_ISDIR(st.st_mode)) return fail_errno(L, "cannot write", path, EISDIR);
   if (stat(path, &st) == 0 && !S_ISREG(st.st_mode)) {
     luaL_pushfail(L);
-    lua_pushfstring(L, "cannot write '%s': not a regular file", path);
+    lua_pushfstring(L, "cannot write '%s': not a regular file", NSLUA_EXCERPT_OF(path));
     return 2;
   }
   size_t n = strlen(path);
@@ -512,7 +512,7 @@ static int l_fs_rename(lua_State* L)
   if (rename(from, to) != 0) {
     int err = errno;
     luaL_pushfail(L);
-    lua_pushfstring(L, "cannot rename '%s' to '%s': %s", from, to, strerror(err));
+    lua_pushfstring(L, "cannot rename '%s' to '%s': %s", NSLUA_EXCERPT_OF(from), NSLUA_EXCERPT_OF(to), strerror(err));
     return 2;
   }
   lua_pushboolean(L, 1);

@@ -370,7 +370,7 @@ static int l_run_column(lua_State* L)
   if (!buf) return luaL_error(L, "out of memory");
   if (!column(r, name, buf)) {
     free(buf);
-    return luaL_argerror(L, 2, lua_pushfstring(L, "no column named '%s'", name));
+    return luaL_argerror(L, 2, lua_pushfstring(L, "no column named '%s'", NSLUA_EXCERPT_OF(name)));
   }
   lua_createtable(L, n, 0);
   for (int i = 0; i < n; i++) lua_pushnumber(L, buf[i]), lua_rawseti(L, -2, i + 1);
@@ -407,7 +407,7 @@ static int l_run_metrics(lua_State* L)
     }
     if (!name || !column(r, name, buf)) {
       free(buf);
-      return luaL_argerror(L, 2, lua_pushfstring(L, "no column named '%s'", name ? name : "?"));
+      return luaL_argerror(L, 2, lua_pushfstring(L, "no column named '%s'", name ? NSLUA_EXCERPT_OF(name) : "?"));
     }
     ns_stats tab[NS_GROUP_COUNT];
     ns_metrics_table(buf, r->rec->phase, n, tab);
@@ -511,7 +511,7 @@ static int l_run_write_csv(lua_State* L)
   }
   if (!ok) {
     lua_pushnil(L);
-    lua_pushfstring(L, "cannot write '%s': %s", path, strerror(e));
+    lua_pushfstring(L, "cannot write '%s': %s", NSLUA_EXCERPT_OF(path), strerror(e));
     return 2;
   }
   lua_pushboolean(L, 1);

@@ -236,7 +236,7 @@ static int l_frf(lua_State* L)
         luaL_addstring(&b, m->element[e].name);
       }
     luaL_pushresult(&b);
-    return luaL_argerror(L, 2, lua_pushfstring(L, "no actuator named '%s' (actuators: %s)", name, lua_tostring(L, -1)));
+    return luaL_argerror(L, 2, lua_pushfstring(L, "no actuator named '%s' (actuators: %s)", NSLUA_EXCERPT_OF(name), lua_tostring(L, -1)));
   }
   if (m->op_marker < 0) return luaL_error(L, "frf: the model has no operating point");
   lua_Integer len = luaL_len(L, 3);

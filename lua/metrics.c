@@ -41,7 +41,7 @@ static int phase_code(const char* s)
 static int bad_phase(lua_State* L, int arg, const char* s)
 {
   return luaL_argerror(L, arg, lua_pushfstring(L, "unknown phase '%s' (rest, scan_accel, scan_work, "
-                                                  "scan_decel, step, settle)", s));
+                                                  "scan_decel, step, settle)", NSLUA_EXCERPT_OF(s)));
 }
 
 /* the array of phase names at arg (n entries expected) into a scratch buffer */

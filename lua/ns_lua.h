@@ -43,6 +43,16 @@ extern const char* const nslua_error_names[6];    /* e_x … e_thz */
 extern const char* const nslua_dof_names[6];      /* x … thz */
 extern const char* const nslua_servo_axes[3];     /* x, y, thz */
 
+/* An input a message quotes: s itself, or its first NSLUA_EXCERPT bytes and
+ * "..." copied into buf (core.c). */
+#define NSLUA_EXCERPT 1024
+typedef char nslua_excerpt_buf[NSLUA_EXCERPT + 4];
+const char* nslua_excerpt(const char* s, nslua_excerpt_buf buf);
+#define NSLUA_EXCERPT_OF(s) nslua_excerpt((s), (char[NSLUA_EXCERPT + 4]){0}) /* buffer of the block */
+
+/* luaL_checkoption whose message quotes an excerpt of a wrong name (core.c) */
+int nslua_checkoption(lua_State* L, int arg, const char* def, const char* const lst[]);
+
 /* Pushes an array of n numbers (kernel.c). */
 void nslua_push_array(lua_State* L, const double* x, int n);
 

@@ -683,7 +683,7 @@ static int l_plot(lua_State* L)
   if (ext && strcmp(ext, ".png") == 0) f.device = "pngcairo";
   else if (ext && strcmp(ext, ".svg") == 0) f.device = "svgcairo";
   else if (ext && strcmp(ext, ".pdf") == 0) f.device = "pdfcairo";
-  else perr(L, "spec", lua_pushfstring(L, "'%s': the file must end in .png, .svg or .pdf", f.file));
+  else perr(L, "spec", lua_pushfstring(L, "'%s': the file must end in .png, .svg or .pdf", NSLUA_EXCERPT_OF(f.file)));
   f.title = text_field(L, 1, "title", "spec");
   f.width = (int)num_field(L, 1, "width", 1600, 100, 10000, "spec");
   f.height = (int)num_field(L, 1, "height", 1000, 100, 10000, "spec");
@@ -722,7 +722,7 @@ static int l_plot(lua_State* L)
     if (dfd >= 0) close(dfd);
     nslua_temp_discard(L, tmp);
     luaL_pushfail(L);
-    lua_pushfstring(L, "cannot write '%s': %s", final, strerror(e));
+    lua_pushfstring(L, "cannot write '%s': %s", NSLUA_EXCERPT_OF(final), strerror(e));
     return 2;
   }
   plot_msg[0] = 0;
@@ -733,7 +733,7 @@ static int l_plot(lua_State* L)
   } else {
     nslua_temp_discard(L, tmp);
     luaL_pushfail(L);
-    lua_pushfstring(L, "cannot draw '%s': %s", final, plot_msg);
+    lua_pushfstring(L, "cannot draw '%s': %s", NSLUA_EXCERPT_OF(final), plot_msg);
     return 2;
   }
   int n = nslua_temp_commit(L, tmp);

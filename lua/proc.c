@@ -208,7 +208,7 @@ static int l_proc_kill(lua_State* L)
   static const char* const names[] = {"TERM", "KILL", "INT", NULL};
   static const int sigs[] = {SIGTERM, SIGKILL, SIGINT};
   pid_t pid = checkpid(L, 1);
-  int s = luaL_checkoption(L, 2, "TERM", names);
+  int s = nslua_checkoption(L, 2, "TERM", names);
   if (kill(pid, sigs[s]) != 0) {
     luaL_pushfail(L);
     lua_pushfstring(L, "cannot signal process %d: %s", (int)pid, strerror(errno));
@@ -317,13 +317,13 @@ static int l_proc_lock(lua_State* L)
   if (fd >= 0 && (fstat(fd, &st) != 0 || !S_ISREG(st.st_mode))) {
     close(fd);
     luaL_pushfail(L);
-    lua_pushfstring(L, "cannot open the lock file '%s': not a regular file", path);
+    lua_pushfstring(L, "cannot open the lock file '%s': not a regular file", NSLUA_EXCERPT_OF(path));
     return 2;
   }
   if (fd < 0) {
     int e = errno;
     luaL_pushfail(L);
-    lua_pushfstring(L, "cannot open the lock file '%s': %s", path,
+    lua_pushfstring(L, "cannot open the lock file '%s': %s", NSLUA_EXCERPT_OF(path),
                     e == ELOOP ? "it is a symbolic link" : strerror(e));
     return 2;
   }
@@ -333,11 +333,11 @@ static int l_proc_lock(lua_State* L)
     close(fd);
     luaL_pushfail(L);
     if (err == EWOULDBLOCK && owner)
-      lua_pushfstring(L, "'%s' is held by another process (pid %d)", path, (int)owner);
+      lua_pushfstring(L, "'%s' is held by another process (pid %d)", NSLUA_EXCERPT_OF(path), (int)owner);
     else if (err == EWOULDBLOCK)
-      lua_pushfstring(L, "'%s' is held by another process", path);
+      lua_pushfstring(L, "'%s' is held by another process", NSLUA_EXCERPT_OF(path));
     else
-      lua_pushfstring(L, "cannot lock '%s': %s", path, strerror(err));
+      lua_pushfstring(L, "cannot lock '%s': %s", NSLUA_EXCERPT_OF(path), strerror(err));
     return 2;
   }
   long before = lock_owner(fd);

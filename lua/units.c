@@ -159,7 +159,7 @@ static int l_units_to_si(lua_State* L)
   }
   if (!trim_copy(text_in, tn, text) || memchr(text_in, 0, tn)) {
     luaL_pushfail(L);
-    lua_pushfstring(L, "'%s' is not a quantity (too long or contains NUL)", text_in);
+    lua_pushfstring(L, "'%s' is not a quantity (too long or contains NUL)", NSLUA_EXCERPT_OF(text_in));
     return 2;
   }
   if (!trim_copy(target_in, gn, target) || memchr(target_in, 0, gn)) {

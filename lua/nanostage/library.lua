@@ -2,6 +2,7 @@
 -- `base:` inheritance, and validates them against their kind's schema.
 local core = require "nanostage.core"
 local schema = require "nanostage.schema"
+local api = require "nanostage.api"
 
 local M = {}
 
@@ -62,7 +63,7 @@ end
 -- add_path (registered kinds stay). opts.bundled = false leaves the bundled
 -- library out of the search path, opts.env = false ignores NANOSTAGE_PATH.
 function M.reset(opts)
-  opts = opts or {}
+  opts = api.options("library.reset", opts, { "bundled", "env" })
   state.extra, state.index, state.problems = {}, nil, nil
   state.bundled = opts.bundled ~= false
   state.env = opts.env ~= false
@@ -73,7 +74,7 @@ end
 function M.add_path(dir)
   if type(dir) ~= "string" then error("library.add_path: expected a directory name", 2) end
   if not core.fs_isdir(dir) then
-    error(("library.add_path: '%s' is not a directory"):format(dir), 2)
+    error(("library.add_path: '%s' is not a directory"):format(api.excerpt(dir)), 2)
   end
   state.extra[#state.extra + 1] = dir
   state.index, state.problems = nil, nil
@@ -253,8 +254,9 @@ end
 -- "unknown bearing 'abc' (did you mean 'ab_40mm_5bar'?); searched: ..."
 local function unknown_msg(idx, kind, name, dirs)
   local s = schema.suggest(name, names_of(idx[kind]))
-  local dym = s and (" (did you mean '%s'?)"):format(s) or (idx[kind] and "" or (" (no %s in the library)"):format(kind))
-  return ("unknown %s '%s'%s; searched: %s"):format(kind, tostring(name), dym, table.concat(dirs, ", "))
+  local k = api.excerpt(kind)
+  local dym = s and (" (did you mean '%s'?)"):format(s) or (idx[kind] and "" or (" (no %s in the library)"):format(k))
+  return ("unknown %s '%s'%s; searched: %s"):format(k, api.excerpt(name), dym, table.concat(dirs, ", "))
 end
 
 local function is_list(v)

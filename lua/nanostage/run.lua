@@ -2,6 +2,7 @@
 -- (timeseries.csv, summary.json) written atomically.
 local core = require "nanostage.core"
 local json = require "nanostage.json"
+local api = require "nanostage.api"
 
 local M = {}
 local Run = {}
@@ -28,7 +29,15 @@ M.display = display
 -- simulate(stage, opts) -> run; opts: trajectory (library name), integrator,
 -- tol_scale (multiplies every tolerance), sample_rate (Hz). Raises a Lua
 -- error with the kernel's message when the equilibrium or the run fails.
+local SIMULATE_OPTIONS = { "integrator", "sample_rate", "tol_scale", "trajectory" }
 function M.simulate(stage, opts)
+  if getmetatable(stage) ~= require("nanostage.stage").Stage then
+    error(("run.simulate: bad argument #1 'stage' (expected a stage, got %s)"):format(type(stage)), 2)
+  end
+  opts = api.options("stage:simulate", opts, SIMULATE_OPTIONS)
+  if opts.tol_scale ~= nil and not (type(opts.tol_scale) == "number" and opts.tol_scale > 0 and opts.tol_scale < math.huge) then
+    error(("stage:simulate: tol_scale must be a finite number > 0, got %s"):format(api.excerpt(opts.tol_scale)), 2)
+  end
   local s = stage
   if opts.trajectory or opts.integrator or opts.tol_scale or opts.sample_rate then
     s = stage:copy()
@@ -49,6 +58,7 @@ end
 -- from_model(model, name, template) -> run of a compiled model (e.g. loaded
 -- from a dump): equilibrium, then the transient
 function M.from_model(model, name, template_name)
+  api.arg("run.from_model", 1, "model", model, "userdata")
   local eq, err = model:equilibrium()
   if not eq then error(("stage '%s': %s"):format(name, err), 0) end
   local r = model:simulate(eq.x)
@@ -209,6 +219,16 @@ end
 -- where a group has no samples; the motion errors, then (with a solver) the
 -- measurement errors
 function Run:table_rows(cols, signals)
+  api.arg("run:table", 1, "cols", cols, "table", true)
+  api.arg("run:table", 2, "signals", signals, "table", true)
+  for i, c in ipairs(cols or {}) do
+    if type(c) ~= "table" or type(c[1]) ~= "string" or type(c[2]) ~= "string" then
+      error(("run:table: cols[%d] must be a pair {group, statistic} of strings"):format(i), 2)
+    end
+  end
+  for i, n in ipairs(signals or {}) do
+    if type(n) ~= "string" then error(("run:table: signals[%d] must be a signal name"):format(i), 2) end
+  end
   cols = cols or { { "SB", "mean" }, { "Sca", "maxabs" }, { "Scw", "maxabs" }, { "St", "maxabs" },
                    { "PE", "mean" }, { "PE", "std" }, { "AL", "maxabs" } }
   local m = self:metrics()
@@ -270,5 +290,6 @@ function Run:write(dir)
   }, { run = summary.model_hash, stage = self.name })
 end
 
+api.methods(Run, "run")
 M.Run = Run
 return M

@@ -4,6 +4,7 @@ local core = require "nanostage.core"
 local library = require "nanostage.library"
 local schema = require "nanostage.schema"
 local template = require "nanostage.template"
+local api = require "nanostage.api"
 
 local M = {}
 local Stage = {}
@@ -65,6 +66,9 @@ end
 
 -- the schema entry and parent table of a dotted parameter path
 local function locate(self, path)
+  if type(path) ~= "string" then
+    error(("stage '%s': expected a parameter path (a string), got %s"):format(self.name, type(path)), 3)
+  end
   local fields, tbl, entry = self.template.params, self.params, nil
   local parts = {}
   for part in path:gmatch "[^.]+" do parts[#parts + 1] = part end
@@ -74,7 +78,7 @@ local function locate(self, path)
       local cands = {}
       for k in pairs(fields or {}) do cands[#cands + 1] = k end
       local s = schema.suggest(part, cands)
-      error(("stage '%s': no parameter '%s'%s"):format(self.name, table.concat(parts, ".", 1, i),
+      error(("stage '%s': no parameter '%s'%s"):format(self.name, api.excerpt(table.concat(parts, ".", 1, i)),
         s and (" (did you mean '%s'?)"):format(table.concat(parts, ".", 1, i - 1) .. (i > 1 and "." or "") .. s) or ""), 3)
     end
     if i < #parts then
@@ -162,5 +166,6 @@ function M.check_builds(valid, problems)
   return problems
 end
 
+api.methods(Stage, "stage")
 M.Stage = Stage
 return M

@@ -70,6 +70,8 @@ end
 -- overrides slit/speed), settle_window = {length = 10e-9 m, angle = 50e-9
 -- rad} (|e| must stay inside until the settle phase ends), signals (names).
 function M.metrics(src, opts)
+  if type(src) ~= "table" then error(("analysis.metrics: expected a run or a table, got %s"):format(type(src)), 2) end
+  if opts ~= nil and type(opts) ~= "table" then error(("analysis.metrics: expected a table of options, got %s"):format(type(opts)), 2) end
   opts = opts or {}
   local is_run = type(src.column) == "function"
   local t = is_run and src:column "t" or src.t

@@ -59,4 +59,46 @@ check.raises({ "x0 must be a state of" }, m.linearize, m, { x0 = long })
 check.raises({ "1 .. 1000000 frequencies" }, m.frf, m, "motor_x", {})
 check.raises({ "1 .. 1000000 frequencies" }, m.frf, m, "motor_x", long)
 
+-- 5. the classes: unknown option names and wrong option values refused, a
+-- method called on something else than its object, a wrong argument type
+-- named with its function and argument, a huge input quoted as an excerpt
+local stage = ns.stage "single_axis_reference"
+check.raises({ "stage:simulate: unknown option 'bogus_option' (options: integrator, sample_rate, tol_scale, trajectory)" },
+  stage.simulate, stage, { bogus_option = 1 })
+check.raises({ "stage:simulate: expected a table of options, got number" }, stage.simulate, stage, 5)
+check.raises({ "stage:simulate: tol_scale must be a finite number > 0, got x" }, stage.simulate, stage, { tol_scale = "x" })
+check.raises({ "stage:get: called on number, not on a stage (use stage:get(...))" }, stage.get, 5, "x")
+check.raises({ "expected a parameter path (a string), got nil" }, stage.get, stage)
+check.raises({ "run.simulate: bad argument #1 'stage' (expected a stage, got table)" }, require("nanostage.run").simulate, {})
+check.raises({ "run.from_model: bad argument #1 'model' (expected userdata, got nil)" }, require("nanostage.run").from_model)
+check.raises({ "library.reset: unknown option 'bundeld'" }, ns.library.reset, { bundeld = false })
+local huge = ("A"):rep(1 << 20)
+for _, call in ipairs {
+  function() return ns.stage(huge) end, function() return stage:get(huge) end,
+  function() return ns.library.load("bearing", huge) end, function() return ns.add_path(huge) end,
+  function() return v:rms(huge) end, function() return m:frf(huge, { 1 }) end,
+  function() return core.metrics_runs({ huge }, huge) end } do
+  local msg = check.raises({ "AAAA" }, call)
+  check.ok(#msg < 4096, "a bounded excerpt: " .. #msg .. " bytes")
+end
+local _, msg = core.fs_mkdir_p(huge)
+check.ok(#msg < 4096 and msg:find("AAAA...", 1, true), "fs: a bounded excerpt: " .. #msg .. " bytes")
+
+-- 6. the randomized fuzzer (tests/fuzz/api.lua), in a scratch working
+-- directory with a time limit (300 s: slow sanitizer builds); NS_FUZZ_SEED / NS_FUZZ_CALLS pass through
+local exe = os.getenv "NANOSTAGE_EXE"
+if exe then
+  local dir = check.tmpdir "api_fuzz"
+  local root = ns.template.root()
+  local function q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
+  local p = io.popen(("cd %s && %s --timeout 300 run %s 2>&1; echo \"rc=$?\""):format(q(dir), q(exe),
+    q(root .. "/tests/fuzz/api.lua")))
+  local out = p:read "a"
+  p:close()
+  io.write(out)
+  check.ok(out:find("\nrc=0\n?$") ~= nil, "the API fuzzer ended cleanly (the seed is above)")
+else
+  print "test_api_fuzz: NANOSTAGE_EXE not set, the fuzzer skipped"
+end
+
 check.done "test_api_fuzz"

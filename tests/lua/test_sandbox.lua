@@ -125,6 +125,7 @@ refused({ "raised a table as its error" }, "error({})")
 
 -- 6. template names are names: a stage whose template walks out of the
 -- library is refused with the YAML file:line and the key, and nothing runs
+check.rmtree(tdir .. "/topology") -- the templates above are not the library's
 local payload_dir = tmp .. "/x"
 assert(core.fs_mkdir_p(payload_dir .. "/topology"))
 local marker = tmp .. "/payload_ran"
