@@ -89,14 +89,10 @@ check.ok(#msg < 4096 and msg:find("AAAA...", 1, true), "fs: a bounded excerpt: "
 local exe = os.getenv "NANOSTAGE_EXE"
 if exe then
   local dir = check.tmpdir "api_fuzz"
-  local root = ns.template.root()
-  local function q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
-  local p = io.popen(("cd %s && %s --timeout 300 run %s 2>&1; echo \"rc=$?\""):format(q(dir), q(exe),
-    q(root .. "/tests/fuzz/api.lua")))
-  local out = p:read "a"
-  p:close()
+  local fuzzer = arg[0]:gsub("/lua/[^/]*$", "/fuzz/api.lua") -- beside this file in the source tree
+  local out, code = check.sh(("cd %s && %s --timeout 300 run %s"):format(check.q(dir), check.q(exe), check.q(fuzzer)))
   io.write(out)
-  check.ok(out:find("\nrc=0\n?$") ~= nil, "the API fuzzer ended cleanly (the seed is above)")
+  check.eq(code, 0, "the API fuzzer ended cleanly (the seed is above)")
 else
   print "test_api_fuzz: NANOSTAGE_EXE not set, the fuzzer skipped"
 end
