@@ -20,6 +20,11 @@ foreach(src ${NS_LUA_TESTS})
     "NS_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;NANOSTAGE_EXE=$<TARGET_FILE:nanostage>;LUA_PATH=${CMAKE_CURRENT_SOURCE_DIR}/lua/?.lua\;\;")
 endforeach()
 
+# The golden outputs (tests/golden/golden.sh, docs/RELIABILITY.md): dumps,
+# summaries, modes and the quick studies S0, S5 byte for byte as saved.
+add_test(NAME golden/outputs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.sh check
+         $<TARGET_FILE:nanostage> ${CMAKE_CURRENT_BINARY_DIR}/tmp/golden)
+
 # The package from a stock lua5.4: `require "nanostage"` with the module built here.
 find_program(LUA54 lua5.4)
 if(LUA54)
