@@ -4,6 +4,7 @@
 
 #include <errno.h>
 #include <lapacke.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -27,7 +28,7 @@ typedef struct lrun {
   int model_ref;
   const ns_model* m;
   int status;
-  char msg[640];
+  ns_error err; /* the failure when status != 0 */
 } lrun;
 
 static lmodel* checkmodel(lua_State* L, int i)
@@ -77,9 +78,22 @@ static void push_report(lua_State* L, const ns_model* m, int k, const ns_element
   lua_setfield(L, -2, "wrench");
 }
 
+/* pushes a failure's message, kind, code, what and time (nil when it does
+ * not apply): the fields of the glue's error object (nanostage.errors) */
+static int push_error(lua_State* L, int code, const ns_error* e)
+{
+  lua_pushstring(L, e->msg);
+  lua_pushstring(L, ns_error_kind(code));
+  lua_pushinteger(L, code);
+  lua_pushstring(L, e->what);
+  if (isnan(e->t_s)) lua_pushnil(L);
+  else lua_pushnumber(L, e->t_s);
+  return 5;
+}
+
 /* model:equilibrium() → report {x, residual, hold_x, hold_y, iterations,
  * elements = {{name, kind, gap, force, stiffness, wrench}...}, errors = {6}}
- * or nil, message */
+ * or nil, message, kind, code, what, t (the failure: push_error) */
 static int l_equilibrium(lua_State* L)
 {
   const ns_model* m = checkmodel(L, 1)->m;
@@ -93,9 +107,9 @@ static int l_equilibrium(lua_State* L)
   int rc = ns_equilibrium(m, d, x, &rep);
   if (rc) {
     lua_pushnil(L);
-    lua_pushstring(L, d->err.msg);
+    int n = push_error(L, rc, &d->err);
     ns_data_free(d), free(x);
-    return 2;
+    return 1 + n;
   }
   lua_createtable(L, 0, 8);
   nslua_push_array(L, x, m->nstate);
@@ -238,7 +252,7 @@ static int l_simulate(lua_State* L)
   r->m = m;
   d->cancel = g_cancel;
   r->status = ns_simulate(m, d, x0, r->rec, &r->st);
-  if (r->status) snprintf(r->msg, sizeof r->msg, "%s", d->err.msg);
+  if (r->status) r->err = d->err;
   if (r->status == NS_ECANCEL) {
     nslua_take_interrupt(L); /* the run's message reports it: the count hook must not raise it again */
     lua_pop(L, 1);
@@ -268,15 +282,13 @@ static int l_run_gc(lua_State* L)
   return 0;
 }
 
-/* run:ok() → true or false, message */
+/* run:ok() → true, or false, message, kind, code, what, t (push_error) */
 static int l_run_ok(lua_State* L)
 {
   lrun* r = checkrun(L, 1);
   lua_pushboolean(L, r->status == 0);
   if (r->status == 0) return 1;
-  lua_pushstring(L, r->msg);
-  lua_pushstring(L, ns_error_name(r->status));
-  return 3;
+  return 1 + push_error(L, r->status, &r->err);
 }
 
 /* the samples of one named column into buf (n values); 0 if unknown */

@@ -35,4 +35,10 @@ void ns_error_clear(ns_error* e);
 /* A short stable name for a code ("touch-down", "solver failure", ...). */
 const char* ns_error_name(int code);
 
+/* The kind of failure a code is, one of "input" (EINVAL, ESTATE: the caller's
+ * data or call order), "solver" (ESOLVER, ENOMEM), "touch-down", "divergence"
+ * (ENONFINITE), "cancelled"; "" for NS_OK. The glue's error object carries it
+ * (docs/API.md, "Errors"); "io" is the glue's own kind (files). */
+const char* ns_error_kind(int code);
+
 #endif

@@ -40,3 +40,16 @@ const char* ns_error_name(int code)
   default: return "unknown error";
   }
 }
+
+const char* ns_error_kind(int code)
+{
+  switch (code) {
+  case NS_OK: return "";
+  case NS_ETOUCHDOWN: return "touch-down";
+  case NS_ESOLVER:
+  case NS_ENOMEM: return "solver";
+  case NS_ENONFINITE: return "divergence";
+  case NS_ECANCEL: return "cancelled";
+  default: return "input";
+  }
+}

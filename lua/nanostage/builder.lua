@@ -15,15 +15,15 @@
 -- Every position given to the builder is a world point of the nominal pose;
 -- the builder stores markers and surfaces in their body's frame (each body's
 -- frame at its CoM, axes parallel to W).
-local template = require "nanostage.template"
+local components = require "nanostage.components"
 
 local B = {}
 
 B.G = 9.80665
 
--- bundled templates, looked up when used (a user's template of the same name
--- overrides them, as for `require "nanostage.templates.<name>"`)
-local function T(name) return template.load(name) end
+-- the template of a component kind (nanostage.components), looked up when
+-- used: the bundled one, or a user's template declaring the same kind
+local function T(kind) return components.template(kind) end
 
 -- ---- schema fragments ------------------------------------------------------
 
@@ -299,7 +299,7 @@ G_.__index = G_
 -- `load` (the kernel load, the constant equivalent at `rated` when
 -- pads.model = "constant"). spec.who names the group in errors (default tag).
 function D:pad_group(tag, g, spec)
-  local A = T("aerostatic")
+  local A = T("bearing")
   local b = self.ctx.load("bearing", g.bearing)
   local grp = setmetatable({ builder = self, bearing = b, kind = spec.preload, g = g }, G_)
   if spec.preload == "opposed" then
@@ -510,7 +510,7 @@ function D:metrology(m, spec)
     else
       at[a] = o[a] + g.mirror_offset + g.distance
     end
-    ifms[i] = T("plane_mirror").interferometer(products[i], {
+    ifms[i] = T("interferometer").interferometer(products[i], {
       name = s.name, names = s.channels, beam = s.beam, distance = g.distance, at = at,
       mirror_half = { g.mirror_length / 2, g.mirror_height / 2 }, D_b = g.beam_spacing,
       body = body, body_origin = self:origin(body), mirror_body = spec.mirror_body,

@@ -351,7 +351,7 @@ end
 -- and its stiffest point there
 local function describe_bearing(pad)
   local bearings = require "nanostage.bearings"
-  local load = require("nanostage.template").load("aerostatic").load(pad)
+  local load = require("nanostage.components").template("bearing").load(pad)
   local lo, hi = table.unpack(pad.valid or { 3e-6, 15e-6 })
   say(("\n  load curve (%s model, %s %.4g-%.4g um):\n"):format(pad.model, pad.valid and "valid" or "shown",
     lo * 1e6, hi * 1e6))

@@ -58,7 +58,7 @@ local function inside(path, roots)
   return false
 end
 
-local function library_roots() return { template.root() .. "/library", S.userdir } end
+local function library_roots() return { library.root() .. "/library", S.userdir } end
 
 -- the library as the GUI sees it: the bundled tree and the user directory
 local function refresh_library()
@@ -329,7 +329,9 @@ local function start_jobs()
     core.fs_mkdir_p(dir)
     local pid, err = core.proc_fork(function()
       core.httpd_after_fork()
-      local ok, werr = core.fs_write_atomic(dir .. "/result.json", json.encode(work[job.kind](job, dir)))
+      local okw, res = pcall(work[job.kind], job, dir)
+      if not okw then error(tostring(res), 0) end -- the pipe carries text: the error object's message
+      local ok, werr = core.fs_write_atomic(dir .. "/result.json", json.encode(res))
       if not ok then error(werr, 0) end
       return 0
     end)
@@ -500,7 +502,7 @@ local function api_bearing(req)
   if type(name) ~= "string" or not name:match(ID) then return refuse(400, "name must be a plain name") end
   local ok, b = pcall(library.load, "bearing", name)
   if not ok then return refuse(404, tostring(b)) end
-  local aero = template.load "aerostatic"
+  local aero = require("nanostage.components").template "bearing"
   local load = aero.load(b)
   local lo, hi = 2e-6, 20e-6
   if b.valid then lo, hi = b.valid[1], b.valid[2] end
@@ -535,7 +537,7 @@ end
 
 -- --- the page, the spec, routing ----------------------------------------------
 
-local function gui_root() return template.root() .. "/lua/gui" end
+local function gui_root() return library.root() .. "/lua/gui" end
 
 local function asset(name)
   if type(name) ~= "string" or not name:match "^[%w_%-]+%.%a+$" and not name:match "^vendor/[%w_%-%.]+%.%a+$" then
@@ -546,7 +548,7 @@ local function asset(name)
 end
 
 local function api_spec()
-  local dir = template.root() .. "/gui-spec"
+  local dir = library.root() .. "/gui-spec"
   local screens, forms = {}, {}
   for _, n in ipairs(core.fs_list(dir .. "/screens") or {}) do
     if n:match "%.json$" then screens[#screens + 1] = json.decode(read_file(dir .. "/screens/" .. n)) end

@@ -4,6 +4,7 @@
 -- gui-spec` writes them to gui-spec/forms/; tests/gui/test_forms.lua fails
 -- when the committed files differ from what the schemas give (drift check).
 local json = require "nanostage.json"
+local library = require "nanostage.library"
 local schema = require "nanostage.schema"
 local template = require "nanostage.template"
 
@@ -85,7 +86,7 @@ function M.text(name) return json.encode(M.form(name), true) .. "\n" end
 -- (default <root>/gui-spec/forms)
 function M.write(dir)
   local core = require "nanostage.core"
-  dir = dir or (template.root() .. "/gui-spec/forms")
+  dir = dir or (library.root() .. "/gui-spec/forms")
   local ok, err = core.fs_mkdir_p(dir)
   if not ok then error(err, 0) end
   local files = {}

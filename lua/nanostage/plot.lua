@@ -8,7 +8,7 @@
 --   local plot = require "nanostage.plot"
 --   plot.time_history(result.cases, "out/fig8.png", { title = "Δz_Fx" })
 local core = require "nanostage.core"
-local analysis = require "nanostage.study"
+local analysis = require "nanostage.analysis"
 
 local M = {}
 
@@ -21,7 +21,7 @@ M.phase_style = {
 -- the display scale and unit for a signal whose largest magnitude is peak
 -- (SI): the finest prefix that keeps it below 1000 — fm … mm, frad … mrad
 function M.display_unit(signal, peak)
-  local base = signal:match "th" and "rad" or "m"
+  local base = analysis.si_unit(signal)
   local ladder = { { 1e15, "f" }, { 1e12, "p" }, { 1e9, "n" }, { 1e6, "µ" }, { 1e3, "m" } }
   local pick = ladder[3]
   if peak > 0 then
@@ -40,7 +40,7 @@ M.FLOOR = 1e-11
 -- a panel for a signal whose whole range is below the floor: no curve, no
 -- y scale, the note
 local function roundoff_panel(label, signal, xlim, shade, xlabel)
-  local unit = signal:match "th" and "nrad" or "nm"
+  local _, unit = analysis.unit(signal)
   return { ylabel = label, xlabel = xlabel, ylim = { -1, 1 }, xlim = xlim, yticks = false,
            shade = shade, note = ("below 0.01 %s (round-off)"):format(unit), legend = "none" }
 end
@@ -51,7 +51,7 @@ local function constant_panel(label, signal, lo, hi, xlim, shade, xlabel)
   local mid = 0.5 * (lo + hi)
   local scale, unit = M.display_unit(signal, math.abs(mid))
   local p = roundoff_panel(label, signal, xlim, shade, xlabel)
-  p.note = ("%.4g %s, varies < 0.01 %s"):format(mid * scale, unit, signal:match "th" and "nrad" or "nm")
+  p.note = ("%.4g %s, varies < 0.01 %s"):format(mid * scale, unit, select(2, analysis.unit(signal)))
   return p
 end
 
@@ -234,7 +234,7 @@ function M.bars(items, file, opts)
       end
     end
     if peak < M.FLOOR then
-      local unit = s:match "th" and "nrad" or "nm"
+      local _, unit = analysis.unit(s)
       panels[k] = { title = analysis.label(s), ylabel = (opts.ylabel or "max|e|"), xlim = { 0, 1 }, ylim = { 0, 1 },
                     xticks = false, yticks = false, note = ("below 0.01 %s (round-off)"):format(unit), legend = "none" }
       goto next_signal

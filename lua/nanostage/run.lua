@@ -2,36 +2,36 @@
 -- (timeseries.csv, summary.json) written atomically.
 local core = require "nanostage.core"
 local json = require "nanostage.json"
+local analysis = require "nanostage.analysis"
 local api = require "nanostage.api"
+local errors = require "nanostage.errors"
 
 local M = {}
 local Run = {}
 Run.__index = Run
 
--- the motion errors every model has; a run's signals() adds its sensors'
--- columns: readings (channel names), measured DOFs m_*, measurement errors e_m*
-M.signals = { "e_x", "e_y", "e_z", "e_thx", "e_thy", "e_thz" }
-M.groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" }
+-- the motion errors every model has (analysis.motions); a run's signals()
+-- adds its sensors' columns: readings (channel names), measured DOFs m_*,
+-- measurement errors e_m*
+M.signals = analysis.motions
+M.groups = analysis.groups
 
 -- unit of a column in files, and its display scale/unit in tables
 local function file_unit(c)
   if c == "t" then return "s" elseif c == "phase" then return nil
-  elseif c:match "^F_" then return "N" elseif c == "u_thz" then return "N.m" elseif c:match "^u_" then return "N"
-  elseif c:match "^e_m?th" or c:match "^m_th" or c:match "^te_th" then return "rad" end
-  return "m"
+  elseif c:match "^F_" then return "N" elseif c == "u_thz" then return "N.m" elseif c:match "^u_" then return "N" end
+  return analysis.si_unit(c)
 end
-local function display(c)
-  if c:match "^e_m?th" or c:match "^m_th" or c:match "^te_th" then return 1e9, "nrad" end
-  return 1e9, "nm"
-end
-M.display = display
+M.display = analysis.unit
 
 -- simulate(stage, opts) -> run; opts: trajectory (library name), integrator,
--- tol_scale (multiplies every tolerance), sample_rate (Hz). Raises a Lua
--- error with the kernel's message when the equilibrium or the run fails.
+-- tol_scale (multiplies every tolerance), sample_rate (Hz). Raises an error
+-- object (nanostage.errors: the kernel's kind, code, what, t; the message
+-- "stage 'NAME': ...") when the equilibrium or the run fails.
 local SIMULATE_OPTIONS = { "integrator", "sample_rate", "tol_scale", "trajectory" }
 function M.simulate(stage, opts)
-  if getmetatable(stage) ~= require("nanostage.stage").Stage then
+  -- a stage by what it does (run sits below nanostage.stage: no require of it here)
+  if type(stage) ~= "table" or type(stage.compile) ~= "function" or type(stage.copy) ~= "function" then
     error(("run.simulate: bad argument #1 'stage' (expected a stage, got %s)"):format(type(stage)), 2)
   end
   opts = api.options("stage:simulate", opts, SIMULATE_OPTIONS)
@@ -56,14 +56,16 @@ function M.simulate(stage, opts)
 end
 
 -- from_model(model, name, template) -> run of a compiled model (e.g. loaded
--- from a dump): equilibrium, then the transient
+-- from a dump): equilibrium, then the transient; raises the kernel's error
+-- object (errors.kernel)
 function M.from_model(model, name, template_name)
   api.arg("run.from_model", 1, "model", model, "userdata")
-  local eq, err = model:equilibrium()
-  if not eq then error(("stage '%s': %s"):format(name, err), 0) end
+  local eq, msg, kind, code, what, t = model:equilibrium()
+  if not eq then error(errors.kernel(("stage '%s': "):format(name), msg, kind, code, what, t), 0) end
   local r = model:simulate(eq.x)
-  local ok, msg = r:ok()
-  if not ok then error(("stage '%s': %s"):format(name, msg), 0) end
+  local ok
+  ok, msg, kind, code, what, t = r:ok()
+  if not ok then error(errors.kernel(("stage '%s': "):format(name), msg, kind, code, what, t), 0) end
   return setmetatable({ name = name, template_name = template_name, model = model, eq = eq, core = r }, Run)
 end
 
@@ -205,9 +207,9 @@ end
 -- run:slit_metrics([opts]) -> {signal = {PE0, MA, MSD}, window_s, speed}: the
 -- settle-window statistics with the static value removed, and the moving
 -- average and moving std over one exposure-slit time during scan_work (slit
--- 8 mm at the measured scan speed unless opts say otherwise; study.metrics)
+-- 8 mm at the measured scan speed unless opts say otherwise; analysis.metrics)
 function Run:slit_metrics(opts)
-  local m = require("nanostage.study").metrics(self, opts)
+  local m = analysis.metrics(self, opts)
   local out = { window_s = m._info.window_s, speed = m._info.speed }
   for _, name in ipairs(m._info.signals) do out[name] = { PE0 = m[name].PE0, MA = m[name].MA, MSD = m[name].MSD } end
   return out
@@ -242,7 +244,7 @@ function Run:table_rows(cols, signals)
   end
   local rows = {}
   for _, sname in ipairs(signals) do
-    local scale, unit = display(sname)
+    local scale, unit = analysis.unit(sname)
     local row = { sname .. " [" .. unit .. "]" }
     for _, c in ipairs(cols) do
       local v = m[sname][c[1]][c[2]]

@@ -1,6 +1,7 @@
 -- Stage instances: a topology template with its parameters (from the library
 -- or a script), set by path with units, compiled to a kernel model.
 local core = require "nanostage.core"
+local errors = require "nanostage.errors"
 local library = require "nanostage.library"
 local schema = require "nanostage.schema"
 local template = require "nanostage.template"
@@ -140,10 +141,11 @@ function Stage:compile()
   return self.model
 end
 
--- stage:equilibrium() -> the static-equilibrium report; raises on failure
+-- stage:equilibrium() -> the static-equilibrium report; raises an error
+-- object (nanostage.errors) on failure
 function Stage:equilibrium()
-  local eq, err = self:compile():equilibrium()
-  if not eq then error(("stage '%s': %s"):format(self.name, err), 2) end
+  local eq, msg, kind, code, what, t = self:compile():equilibrium()
+  if not eq then error(errors.kernel(("stage '%s': "):format(self.name), msg, kind, code, what, t), 0) end
   return eq
 end
 

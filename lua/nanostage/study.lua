@@ -1,139 +1,27 @@
--- Analysis of runs and the bundled studies: the summary metrics of a run
--- (phase statistics, PE without the static value, MA/MSD over the exposure
--- slit, settling times after each step), and the context a study script gets
--- (quick mode, report directory).
---   local analysis = require "nanostage.study"
---   local m = analysis.metrics(run, { slit = 8e-3 })
---   print(m.e_x.Sca.maxabs, m.e_x.MSD.max, m.e_x.settle[1])
+-- The study-script helpers (examples/studies/*.lua; docs/STUDIES_GUIDE.md):
+-- the context a study script gets (quick mode, report directory), batches of
+-- sweeps, trend sections beside the paper's tables, figures, closed-loop
+-- variants and the report's end. It sits on top of the package: the analysis
+-- layer (nanostage.analysis, whose signal facts and metrics it also hands
+-- out under the same names), sweep, trend and rule.
+--   local study = require "nanostage.study"
+--   local ctx, stage = study.context("S1", "htype_reference")
+--   local res = study.batch(ctx, stage, { { name = "dx", path = "drive.y.dx", values = { "0 mm", "10 mm" } } })
+--   print(study.fmt(res.dx.cases[1].metrics.e_x.St.maxabs, "e_x"))
 local core = require "nanostage.core"
+local analysis = require "nanostage.analysis"
+local library = require "nanostage.library"
+local ns = require "nanostage"
+local rule = require "nanostage.rule"
+local sweep = require "nanostage.sweep"
+local trend = require "nanostage.trend"
 
 local M = {}
 
--- the order of the paper's Fig. 8 and Tables 1-4
-M.paper_order = { "e_x", "e_y", "e_thz", "e_z", "e_thx", "e_thy", "e_mx", "e_my", "e_mthz" }
--- the phase groups of the kernel, then the derived ones
-M.groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" }
-M.derived = { "PE0", "MA", "MSD" }
-
--- display scale and unit of a signal: nm or nrad
-function M.unit(signal)
-  if signal:match "th" then return 1e9, "nrad" end
-  return 1e9, "nm"
-end
-
--- a readable signal name: e_thz -> e_θz
-function M.label(signal) return (signal:gsub("th", "θ")) end
-
--- the error signals of a run in the paper's order, then any others it has
-function M.signals(run)
-  local have, out, seen = {}, {}, {}
-  local list = run.signals and type(run.signals) == "function" and run:signals() or require("nanostage.run").signals
-  for _, s in ipairs(list) do have[s] = true end
-  for _, s in ipairs(M.paper_order) do
-    if have[s] then out[#out + 1], seen[s] = s, true end
-  end
-  for _, s in ipairs(list) do
-    if not seen[s] and s:match "^e_" then out[#out + 1] = s end
-  end
-  return out
-end
-
--- the PE statistics with the static value sb removed
-local function without_sb(pe, sb)
-  if not pe or not pe.mean or not sb then return nil end
-  local lo, hi, mean = pe.min - sb, pe.max - sb, pe.mean - sb
-  return { n = pe.n, min = lo, max = hi, mean = mean, std = pe.std, p2p = pe.p2p,
-           maxabs = math.max(math.abs(lo), math.abs(hi)), rms = math.sqrt(pe.std ^ 2 + mean ^ 2) }
-end
-
--- the scan speed: the median |dx/dt| over the scan_work samples
-local function scan_speed(t, x, phase)
-  local v = {}
-  for i = 2, #t do
-    if phase[i] == "scan_work" and phase[i - 1] == "scan_work" then
-      v[#v + 1] = math.abs((x[i] - x[i - 1]) / (t[i] - t[i - 1]))
-    end
-  end
-  if #v == 0 then return nil end
-  table.sort(v)
-  return v[(#v + 1) // 2]
-end
-
--- analysis.metrics(run | data, opts) -> {signal = {Sca = stats, ..., AL,
--- PE0 = PE with the SB value removed, MA = stats of the moving average over
--- scan_work, MSD = stats of the moving std, settle = {seconds | false per
--- step}}, _info = {signals, fs, window_s, speed, settle_window}}; stats =
--- {n, min, max, maxabs, p2p, mean, std, rms} in SI (m, rad).
--- data = {t = {...}, phase = {...}, x = {...} (optional), signals = {name =
--- samples}} for synthetic signals. opts: slit (m, default 8 mm), speed (m/s;
--- default the measured scan_work speed of x, else 0.25 m/s), window (s;
--- overrides slit/speed), settle_window = {length = 10e-9 m, angle = 50e-9
--- rad} (|e| must stay inside until the settle phase ends), signals (names).
-function M.metrics(src, opts)
-  if type(src) ~= "table" then error(("analysis.metrics: expected a run or a table, got %s"):format(type(src)), 2) end
-  if opts ~= nil and type(opts) ~= "table" then error(("analysis.metrics: expected a table of options, got %s"):format(type(opts)), 2) end
-  opts = opts or {}
-  local is_run = type(src.column) == "function"
-  local t = is_run and src:column "t" or src.t
-  local phase = is_run and src:column "phase" or src.phase
-  if type(t) ~= "table" or type(phase) ~= "table" or #t ~= #phase or #t < 2 then
-    error("analysis.metrics: expected a run or {t = ..., phase = ..., signals = ...} of equal lengths", 2)
-  end
-  local names = opts.signals
-  if not names then
-    if is_run then names = M.signals(src)
-    else
-      names = {}
-      for k in pairs(src.signals or {}) do names[#names + 1] = k end
-      table.sort(names)
-    end
-  end
-  local fs = (#t - 1) / (t[#t] - t[1])
-  local x = is_run and src:column "x" or src.x
-  local speed = opts.speed or (x and scan_speed(t, x, phase)) or 0.25
-  local window = opts.window or (opts.slit or 8e-3) / speed
-  local sw = opts.settle_window or {}
-  local wlen, wang = sw.length or 10e-9, sw.angle or 50e-9
-
-  -- the settle window of each step: from its first settle sample to the end of the settle
-  local steps = core.metrics_runs(phase, "step")
-  local settles = core.metrics_runs(phase, "settle")
-
-  local tables = is_run and src.core:metrics(names) or nil
-  local out = { _info = { signals = names, fs = fs, window_s = window, speed = speed,
-                          settle_window = { length = wlen, angle = wang } } }
-  for _, name in ipairs(names) do
-    local xs = is_run and src:column(name) or src.signals[name]
-    if type(xs) ~= "table" then error(("analysis.metrics: no signal '%s'"):format(name), 2) end
-    local m = tables and tables[name] or core.metrics_table(xs, phase)
-    m.PE0 = without_sb(m.PE, m.SB and m.SB.mean)
-    local ok, ma, msd = pcall(core.metrics_moving, xs, phase, fs, window)
-    if ok then
-      m.MA, m.MSD = core.metrics_stats(ma), core.metrics_stats(msd)
-    else
-      m.MA, m.MSD = { n = 0 }, { n = 0 }
-    end
-    m.settle = {}
-    local w = name:match "th" and wang or wlen
-    for k, st in ipairs(steps) do
-      local s_end
-      for _, r in ipairs(settles) do
-        if r[1] == st[2] then s_end = r[2] - 1 end
-      end
-      local v = false
-      if s_end and st[2] <= s_end then v = core.metrics_settling(xs, fs, st[2], w, s_end) or false end
-      m.settle[k] = v
-    end
-    out[name] = m
-  end
-  return out
-end
-
--- the value of one metric: metric(m, "e_x", "Sca", "maxabs") (nil if absent)
-function M.value(m, signal, group, stat)
-  local s = m[signal]
-  s = s and s[group]
-  return s and s[stat]
+-- the analysis layer's names study scripts use as study.X
+for _, k in ipairs { "paper_order", "motions", "groups", "derived", "is_angle", "si_unit", "unit", "label",
+                     "signals", "metrics", "value", "spread", "largest_difference", "decay", "explain" } do
+  M[k] = analysis[k]
 end
 
 -- ---- the context of a study script ---------------------------------------
@@ -144,7 +32,6 @@ end
 -- name, also that stage: local ctx, stage = study.context("S1", "htype_reference")
 M.options = nil
 function M.context(id, stage)
-  local ns = require "nanostage"
   local o = M.options or {}
   local quick = o.quick
   if quick == nil then
@@ -166,7 +53,7 @@ end
 -- study.find(root) -> {{id = "S1", n = 1, file = path}, ...}: the scripts
 -- examples/studies/s<N>_*.lua, by N
 function M.find(root)
-  local dir = (root or require("nanostage.template").root()) .. "/examples/studies"
+  local dir = (root or library.root()) .. "/examples/studies"
   local out = {}
   for _, f in ipairs(core.fs_list(dir) or {}) do
     local n = f:match "^s(%d+)_.*%.lua$"
@@ -236,7 +123,6 @@ end
 
 -- the trend section of a report: the computed table, the paper's, and their agreement
 function M.trend_section(r, t, title, paper_md, paper)
-  local trend = require "nanostage.trend"
   r:para("Computed from the sweep (threshold %.0f %%; the metric of each phase is its largest |error|; "
     .. "↑*/↓* non-monotone with a net change, ↕ non-monotone without one; empty: no substantial effect):",
     100 * t.threshold)
@@ -285,7 +171,6 @@ end
 -- writes the trend CSVs of a study: trend<suffix>.csv (open loop) and, if
 -- given, trend<suffix>_closed.csv (suffix e.g. "_stiffness", default "")
 function M.write_trends(ctx, open, closed, suffix)
-  local trend = require "nanostage.trend"
   suffix = suffix or ""
   M.write(ctx, "trend" .. suffix .. ".csv", trend.csv(open))
   if closed then M.write(ctx, "trend" .. suffix .. "_closed.csv", trend.csv(closed)) end
@@ -338,7 +223,7 @@ function M.library(ctx, files)
     ok, err = core.fs_write_atomic(dir .. "/" .. name .. ".yaml", text)
     if not ok then error(err, 0) end
   end
-  require("nanostage").add_path(dir)
+  ns.add_path(dir)
   return dir
 end
 
@@ -346,8 +231,6 @@ end
 -- returns the trend table over all rows, the results by row name, and the
 -- trend CSV written to ctx.dir/trend.csv; opts go to every sweep
 function M.sweep_rows(ctx, stage, rows, opts)
-  local sweep = require "nanostage.sweep"
-  local trend = require "nanostage.trend"
   local results, trows = {}, {}
   for _, row in ipairs(rows) do
     local o = M.sweep_opts(ctx, row.file or row.path, opts)
@@ -385,7 +268,6 @@ end
 -- decreasing"), value}, ...} over the batch results all[prefix .. name];
 -- returns the table and the results by row name. opts go to trend.table.
 function M.trend_of(all, prefix, rows, opts)
-  local trend = require "nanostage.trend"
   local res, trows = {}, {}
   for _, row in ipairs(rows) do
     res[row.name] = all[prefix .. row.name]
@@ -400,7 +282,6 @@ end
 -- own (the numbers) and why[i](f, o) (what the loop changes), or the whole
 -- reason where why[i] is nil. f and o carry their verdicts as f.result, o.result.
 function M.closed_findings(r, open_f, closed_f, why)
-  local rule = require "nanostage.rule"
   for i, f in ipairs(closed_f) do
     local w, o = why[i], open_f[i]
     f.result, o.result = rule.verdict(f), o.result or rule.verdict(o)
@@ -428,10 +309,10 @@ end
 -- suffix: appended to the group's case labels (e.g. ", closed loop").
 -- opts go to the sweep (series, extract, ...), opts.csv names the combined CSV;
 -- opts.tolerate: a case that fails (touch-down, divergence) is left out and
--- listed in its group's failed = {{label, message}} instead of raising.
+-- listed in its group's failed = {{label, message, error}} (error: the
+-- nanostage.errors object) instead of raising.
 function M.batch(ctx, stage, groups, opts)
   opts = opts or {}
-  local sweep = require "nanostage.sweep"
   local cases, owner = {}, {}
   for gi, g in ipairs(groups) do
     local list = {}
@@ -468,28 +349,18 @@ function M.batch(ctx, stage, groups, opts)
   local o = {}
   for k, v in pairs(opts) do o[k] = v end
   local sopts = M.sweep_opts(ctx, o.csv and o.csv:gsub("%.csv$", "") or "all", o)
-  local ok, res = pcall(sweep.run, stage, ordered, sopts)
-  local failed = {}
-  if not ok and opts.tolerate then
-    -- cases that fail (a touch-down, a divergence) are results too: run the rest (finished cases are reused)
-    local msg, keep, kidx = tostring(res), {}, {}
-    for k, c in ipairs(ordered) do
-      local at = msg:find("\n  " .. c.label .. ": ", 1, true)
-      if at then
-        local line = msg:sub(at + 3 + #c.label + 2):match "^[^\n]*"
-        failed[#failed + 1] = { label = c.label, message = line, group = groups[owner[idx[k]]].name }
-      else
-        keep[#keep + 1], kidx[#kidx + 1] = c, idx[k]
-      end
-    end
-    if #failed == 0 then error(res, 0) end
-    ordered, idx = keep, kidx
-    res = sweep.run(stage, ordered, sopts)
-  elseif not ok then
-    error(res, 0)
+  local res = sweep.run(stage, ordered, sopts)
+  -- cases that fail (a touch-down, a divergence) are results too with opts.tolerate
+  local failed, lost = {}, {}
+  for _, f in ipairs(res.failed) do
+    lost[f.index] = true
+    failed[#failed + 1] = { label = f.label, message = f.message:match "^[^\n]*", error = f.error,
+                            group = groups[owner[idx[f.index]]].name }
   end
-  local by = {}
-  for k, i in ipairs(idx) do by[i] = res.cases[k] end
+  local by, k = {}, 0
+  for j, i in ipairs(idx) do
+    if not lost[j] then k = k + 1 by[i] = res.cases[k] end
+  end
   local out = {}
   for _, g in ipairs(groups) do out[g.name] = { cases = {}, dir = res.dir, failed = {} } end
   for _, f in ipairs(failed) do table.insert(out[f.group].failed, f) end
@@ -516,7 +387,6 @@ end
 -- cells that change from open loop. Returns the totals against the paper and
 -- {same, changed, list} against open loop.
 function M.closed_trend_section(r, t_open, t_closed, title, paper, note)
-  local trend = require "nanostage.trend"
   r:para("Closed loop (%s), computed the same way:", note or "base on its isolators, `servo_150hz` on the "
     .. "interferometer-measured x, y and θz")
   r:raw(trend.markdown(t_closed, title))
@@ -552,18 +422,6 @@ function M.closed_trend_section(r, t_open, t_closed, title, paper, note)
   return tot, all
 end
 
--- the relative change (max − min)/max of a metric across cases, min, max;
--- 0 when the metric stays below 1e-11 (0.01 nm or nrad: below convergence)
-function M.spread(cases, signal, group, stat)
-  local lo, hi = math.huge, -math.huge
-  for _, c in ipairs(cases) do
-    local v = M.value(c.metrics, signal, group, stat or "maxabs")
-    if v then lo, hi = math.min(lo, v), math.max(hi, v) end
-  end
-  if hi <= 1e-11 or hi == -math.huge then return 0, lo, hi end
-  return (hi - lo) / hi, lo, hi
-end
-
 -- a rule check (nanostage.rule) on the largest spread (study.spread) of a
 -- metric over signals: {what, value, op, ref, fmt = "pct", at = the signal (nil when nothing changes),
 -- from = how to recompute it from the sweep's CSV sweeps/<csv>}
@@ -584,7 +442,7 @@ end
 function M.samples(run, signals, every)
   every = every or 4
   local t = run:column "t"
-  local out = { t = {}, phases = require("nanostage.sweep").phase_intervals(t, run:column "phase") }
+  local out = { t = {}, phases = sweep.phase_intervals(t, run:column "phase") }
   for i = 1, #t, every do out.t[#out.t + 1] = t[i] end
   for _, name in ipairs(signals) do
     local x, y = run:column(name), {}
@@ -592,68 +450,6 @@ function M.samples(run, signals, every)
     out[name] = y
   end
   return out
-end
-
--- study.decay(run, signals) -> {signal = σ}: the envelope decay rate (1/s) of
--- each signal's vibration in the scan's working phases. Each scan_work
--- interval, less its least-squares line, is cut into 8 equal windows; the peak
--- |e − line| of each window against the window's centre time is fitted as
--- log(peak) = c − σ·t (least squares), and σ is the mean over the intervals
--- (> 0: the vibration decays; the larger, the faster). A signal whose windows
--- fall to 0.01 nm / 0.01 nrad (round-off) gets no value.
-local DECAY_WINDOWS = 8
-function M.decay(run, signals)
-  local t, phase = run:column "t", run:column "phase"
-  local out = {}
-  for _, name in ipairs(signals) do
-    local x = run:column(name)
-    local sum, n = 0, 0
-    for _, iv in ipairs(core.metrics_runs(phase, "scan_work")) do
-      local i0, i1 = iv[1], math.min(iv[2] - 1, #x)
-      local m = i1 - i0 + 1
-      if m >= 10 * DECAY_WINDOWS then
-        -- the line a + b·(t − tm) through the interval
-        local tm, xm = 0, 0
-        for i = i0, i1 do tm, xm = tm + t[i], xm + x[i] end
-        tm, xm = tm / m, xm / m
-        local sxy, sxx = 0, 0
-        for i = i0, i1 do sxy, sxx = sxy + (t[i] - tm) * (x[i] - xm), sxx + (t[i] - tm) ^ 2 end
-        local b = sxx > 0 and sxy / sxx or 0
-        local ts, ls, ok = {}, {}, true
-        for w = 0, DECAY_WINDOWS - 1 do
-          local a0 = i0 + (w * m) // DECAY_WINDOWS
-          local a1 = i0 + ((w + 1) * m) // DECAY_WINDOWS - 1
-          local p = 0
-          for i = a0, a1 do p = math.max(p, math.abs(x[i] - xm - b * (t[i] - tm))) end
-          if p <= 1e-11 then ok = false break end
-          ts[#ts + 1], ls[#ls + 1] = 0.5 * (t[a0] + t[a1]), math.log(p)
-        end
-        if ok then
-          local k, mt, ml = #ts, 0, 0
-          for j = 1, k do mt, ml = mt + ts[j], ml + ls[j] end
-          mt, ml = mt / k, ml / k
-          local num, den = 0, 0
-          for j = 1, k do num, den = num + (ts[j] - mt) * (ls[j] - ml), den + (ts[j] - mt) ^ 2 end
-          sum, n = sum + (den > 0 and -num / den or 0), n + 1
-        end
-      end
-    end
-    out[name] = n > 0 and sum / n or nil
-  end
-  return out
-end
-
--- the largest |a − b| of the phase peaks (max|e|) of two cases over signals
--- and groups, and the signal where it is (nil when no metric is in both)
-function M.largest_difference(a, b, signals, groups)
-  local d, at = 0, nil
-  for _, s in ipairs(signals) do
-    for _, g in ipairs(groups) do
-      local x, y = M.value(a.metrics, s, g, "maxabs"), M.value(b.metrics, s, g, "maxabs")
-      if x and y and math.abs(x - y) > d then d, at = math.abs(x - y), s end
-    end
-  end
-  return d, at
 end
 
 -- the time window of a settle-window zoom: from 20 ms before the first settle
@@ -669,46 +465,6 @@ function M.case_at(result, path, v)
   for _, c in ipairs(result.cases) do
     if c.si and c.si[path] and math.abs(c.si[path] - v) < 1e-12 then return c end
   end
-end
-
--- how much of signal `target` of a run the signals `regs` explain (least
--- squares without intercept): {r2 = 1 − residual/total (sums of squares),
--- coef = {...}, corr = {Pearson r of each}}; nil when a signal is missing
-function M.explain(run, target, regs)
-  local have = {}
-  for _, c in ipairs(run:columns()) do have[c] = true end
-  if not have[target] then return nil end
-  for _, r in ipairs(regs) do if not have[r] then return nil end end
-  local y = run:column(target)
-  local X = {}
-  for i, r in ipairs(regs) do X[i] = run:column(r) end
-  local n, k = #y, #regs
-  -- normal equations A c = b
-  local A, b = {}, {}
-  for i = 1, k do
-    A[i], b[i] = {}, 0
-    for j = 1, k do
-      local sum = 0
-      for t = 1, n do sum = sum + X[i][t] * X[j][t] end
-      A[i][j] = sum
-    end
-    for t = 1, n do b[i] = b[i] + X[i][t] * y[t] end
-  end
-  local ok, c = pcall(core.solve, A, b)
-  if not ok or not c then return nil end
-  local res, tot = 0, 0
-  for t = 1, n do
-    local f = 0
-    for i = 1, k do f = f + c[i] * X[i][t] end
-    res, tot = res + (y[t] - f) ^ 2, tot + y[t] ^ 2
-  end
-  local corr = {}
-  for i = 1, k do
-    local sxy, sxx = 0, 0
-    for t = 1, n do sxy, sxx = sxy + X[i][t] * y[t], sxx + X[i][t] ^ 2 end
-    corr[i] = (sxx > 0 and tot > 0) and sxy / math.sqrt(sxx * tot) or 0
-  end
-  return { r2 = tot > 0 and 1 - res / tot or 0, coef = c, corr = corr }
 end
 
 return M

@@ -6,14 +6,16 @@
 --   for _, c in ipairs(r.cases) do print(c.label, c.metrics.e_x.St.maxabs) end
 local core = require "nanostage.core"
 local json = require "nanostage.json"
-local analysis = require "nanostage.study"
+local analysis = require "nanostage.analysis"
+local errors = require "nanostage.errors"
 
 local M = {}
 
 -- the format of the sweep manifest (docs/RESULTS.md)
 M.FORMAT = "nanostage-sweep/2"
 
-local function fail(msg) error(msg, 0) end
+-- raises an error object (nanostage.errors) of kind (default "input")
+local function fail(msg, kind) errors.raise { kind = kind or "input", msg = msg } end
 
 local function read_file(path)
   local f = io.open(path, "r")
@@ -25,7 +27,7 @@ end
 
 local function write(path, text)
   local ok, err = core.fs_write_atomic(path, text)
-  if not ok then fail(err) end
+  if not ok then fail(err, "io") end
 end
 
 -- a value for labels and CSV: strings as given, numbers with %.6g
@@ -167,17 +169,22 @@ end
 --   name       the label of the progress line
 --   csv        the CSV's file name in dir (default results.csv); sweeps that
 --              share a directory share its finished cases
+--   tolerate   a case that fails is a result too (in `failed`), not an error
 -- result = {dir, csv, cases = {case results in the order given}, failed =
--- {{label, message}}, computed = n, reused = n, interrupted = bool}. Cases
--- with identical models run once. Raises when a case fails (after the other
--- cases are done and recorded), or when another sweep holds the directory.
+-- {{label, index, message, error}}, computed = n, reused = n, interrupted =
+-- bool}. Cases with identical models run once. A failed case (a touch-down,
+-- a divergence, a bad value) is listed in failed with its position in cases
+-- (index) and its error object (nanostage.errors; message = error.msg) and is
+-- not in result.cases. Without opts.tolerate a failure raises, after the
+-- other cases are done and recorded, an error object whose `failed` field is
+-- that list. Raises when another sweep holds the directory.
 function M.run(stage, cases, opts)
   opts = opts or {}
   local dir = opts.dir or default_dir()
   local ok, err = core.fs_mkdir_p(dir .. "/cases")
-  if not ok then fail(err) end
+  if not ok then fail(err, "io") end
   local lock, lerr = core.proc_lock(dir .. "/.lock")
-  if not lock then fail(("sweep directory '%s' is in use by another sweep: %s"):format(dir, lerr)) end
+  if not lock then fail(("sweep directory '%s' is in use by another sweep: %s"):format(dir, lerr), "io") end
   if lerr then
     io.stderr:write(("nanostage: sweep directory '%s': taking over its lock from process %d, which ended "
                      .. "without releasing it\n"):format(dir, lerr))
@@ -185,7 +192,7 @@ function M.run(stage, cases, opts)
   -- temporaries of writers that died (a SIGKILL mid-write)
   for _, d in ipairs { dir, dir .. "/cases" } do
     ok, err = core.fs_clean_temps(d)
-    if not ok then lock:release() fail(err) end
+    if not ok then lock:release() fail(err, "io") end
   end
 
   -- case ids from their computation's hash; identical cases share one
@@ -229,15 +236,15 @@ function M.run(stage, cases, opts)
   local failed, interrupted = {}, false
   local function finished(j, wall)
     local okd, size, sha = core.fs_digest(case_file(j.id))
-    if not okd then fail(size) end
+    if not okd then fail(size, "io") end
     manifest.cases[j.id] = { label = j.label, file = "cases/" .. j.id .. ".json", wall_s = wall, size = size,
                              sha256 = sha }
     save_manifest()
     state.done, state.computed = state.done + 1, state.computed + 1
     progress(state)
   end
-  local function case_error(j, msg)
-    failed[#failed + 1] = { label = j.label, message = msg }
+  local function case_error(j, e)
+    failed[#failed + 1] = { label = j.label, message = e.msg, error = e, job = j }
   end
 
   local workers = opts.workers or core.proc_nproc()
@@ -252,12 +259,18 @@ function M.run(stage, cases, opts)
         write(case_file(j.id), json.encode(res) .. "\n")
         finished(j, core.proc_clock() - t0)
       else
-        case_error(j, tostring(res))
+        case_error(j, errors.of(res))
       end
     end
   end
   -- one worker process per case: its result written atomically, or its error
-  -- message sent back (core.proc_fork); a Ctrl-C or the time limit kills them
+  -- object's fields sent back as JSON (core.proc_fork carries a message); a
+  -- Ctrl-C or the time limit kills them
+  local function worker_error(msg, status)
+    local f = type(msg) == "string" and json.decode(msg)
+    if type(f) == "table" and type(f.kind) == "string" and type(f.msg) == "string" then return errors.new(f) end
+    return errors.new { kind = "solver", msg = msg or ("worker exited with status " .. status) }
+  end
   local function in_workers()
     local running, nrun, next_i, started = {}, 0, 1, 0
     while next_i <= #pending or nrun > 0 do
@@ -265,11 +278,12 @@ function M.run(stage, cases, opts)
         local j = pending[next_i]
         next_i = next_i + 1
         local pid, ferr = core.proc_fork(function()
-          local text = json.encode(run_case(stage, j, opts)) .. "\n"
-          write(case_file(j.id), text)
+          local okc, res = pcall(run_case, stage, j, opts)
+          if not okc then error(json.encode(errors.fields(errors.of(res))), 0) end
+          write(case_file(j.id), json.encode(res) .. "\n")
           return 0
         end)
-        if not pid then fail(ferr) end
+        if not pid then fail(ferr, "io") end
         running[pid] = { job = j, t0 = core.proc_clock() }
         nrun, started = nrun + 1, started + 1
       end
@@ -285,9 +299,9 @@ function M.run(stage, cases, opts)
         if how == "exit" and code == 0 and core.fs_exists(case_file(r.job.id)) then
           finished(r.job, core.proc_clock() - r.t0)
         elseif how == "exit" then
-          case_error(r.job, msg or ("worker exited with status " .. code))
+          case_error(r.job, worker_error(msg, code))
         else
-          case_error(r.job, ("worker crashed (signal %d)"):format(code))
+          case_error(r.job, errors.new { kind = "solver", msg = ("worker crashed (signal %d)"):format(code) })
         end
       end
     end
@@ -301,7 +315,7 @@ function M.run(stage, cases, opts)
   progress(state, true)
 
   -- the table, always read back from the case files (so a resumed sweep gives the same one)
-  local result = { dir = dir, cases = {}, failed = failed, computed = state.computed, reused = reused,
+  local result = { dir = dir, cases = {}, computed = state.computed, reused = reused,
                    interrupted = interrupted, csv = dir .. "/" .. (opts.csv or "results.csv") }
   local loaded = {}
   for i, c in ipairs(cases) do
@@ -317,12 +331,22 @@ function M.run(stage, cases, opts)
       result.cases[#result.cases + 1] = r
     end
   end
-  if #failed > 0 then
+  -- the failed cases by their position in cases (identical cases share the failure)
+  local by_job = {}
+  for _, f in ipairs(failed) do by_job[f.job] = f end
+  result.failed = {}
+  for i, c in ipairs(cases) do
+    local f = by_job[by_hash[order[i]]]
+    if f then result.failed[#result.failed + 1] = { label = c.label, index = i, message = f.message, error = f.error } end
+  end
+  if #failed > 0 and not opts.tolerate then
     lock:release()
     local lines = {}
     for _, f in ipairs(failed) do lines[#lines + 1] = ("  %s: %s"):format(f.label, f.message) end
-    fail(("sweep: %d of %d cases failed (the others are recorded in %s):\n%s"):format(#failed, #jobs, dir,
-      table.concat(lines, "\n")))
+    local e = errors.new { kind = failed[1].error.kind, msg = ("sweep: %d of %d cases failed (the others are "
+      .. "recorded in %s):\n%s"):format(#failed, #jobs, dir, table.concat(lines, "\n")) }
+    e.failed = result.failed
+    error(e, 0)
   end
   if not interrupted then M.write_csv(result, result.csv) end
   lock:release()
@@ -356,7 +380,7 @@ function M.write_csv(result, path)
     for _, p in ipairs(paths) do pre[#pre + 1] = q(c.values[p] ~= nil and show(c.values[p]) or "") end
     local prefix = table.concat(pre, ",")
     for _, s in ipairs(c.metrics._info.signals) do
-      local unit = s:match "th" and "rad" or "m"
+      local unit = analysis.si_unit(s)
       for _, g in ipairs(groups) do
         local st = c.metrics[s][g]
         if st then

@@ -1,20 +1,20 @@
 -- Model templates: Lua modules under templates/ (and a user's own template
 -- directories), each with a schema; component templates also give the schema
 -- of their library kind (bearing, isolator, motor, trajectory, ...).
+local components = require "nanostage.components"
+local core = require "nanostage.core"
 local library = require "nanostage.library"
 
 local M = {}
 
 local loaded = {}   -- name -> template
+local level = {}    -- name -> index in search_path() of the directory it was loaded from
 local extra = {}    -- directories added with add_path
-
--- the framework's root directory (library.root)
-M.root = library.root
 
 -- template directories in priority order: bundled, then each NANOSTAGE_PATH
 -- entry's templates/ folder, then add_path directories (later wins)
 function M.search_path()
-  local dirs = { M.root() .. "/templates" }
+  local dirs = { library.root() .. "/templates" }
   local env = os.getenv "NANOSTAGE_PATH"
   if env then
     for d in env:gmatch "[^:]+" do dirs[#dirs + 1] = d .. "/templates" end
@@ -25,7 +25,8 @@ end
 
 function M.add_path(dir)
   extra[#extra + 1] = dir
-  loaded = {}
+  loaded, level = {}, {}
+  components.reset()
 end
 
 -- The sandbox a template runs in (docs/USER_TEMPLATES.md): built from a
@@ -121,27 +122,42 @@ local function sandbox()
   return env
 end
 
--- a template name is a name, not a path: letters, digits, '_' and '-'
+-- a template name is a name, not a path: letters, digits, '_' and '-',
+-- optionally qualified by its category folder (category/name)
+local NAME = "[%w_][%w_%-]*"
 local function check_name(name)
   if type(name) ~= "string" then error("template name must be a string", 3) end
-  if not name:match "^[%w_][%w_%-]*$" or #name > 128 then
-    error(("'%s' is not a template name (letters, digits, '_' and '-'; no '/', '\\' or '..': "
+  if not (name:match("^" .. NAME .. "$") or name:match("^" .. NAME .. "/" .. NAME .. "$")) or #name > 128 then
+    error(("'%s' is not a template name (letters, digits, '_' and '-', or category/name; no '\\' or '..': "
            .. "templates are found only on the template search path)"):format(name:sub(1, 80)), 0)
   end
 end
 
--- path of the file defining template `name`: <dir>/<category>/<name>.lua
+-- the file defining template `name` (<dir>/<category>/<name>.lua) and its
+-- directory's index in the search path, or nil, dirs. A later directory
+-- overrides an earlier one's template of the same category and name; a name
+-- in two categories is an error naming both files (names are unique across
+-- categories, or qualified: category/name).
 local function find(name)
-  local core = require "nanostage.core"
+  local want, base = name:match "^(.-)/(.+)$"
+  base = base or name
   local dirs = M.search_path()
+  local hits = {}
   for i = #dirs, 1, -1 do
-    local cats = core.fs_list(dirs[i])
-    for _, cat in ipairs(cats or {}) do
-      local f = dirs[i] .. "/" .. cat .. "/" .. name .. ".lua"
-      if core.fs_exists(f) then return f end
+    for _, cat in ipairs(core.fs_list(dirs[i]) or {}) do
+      local f = dirs[i] .. "/" .. cat .. "/" .. base .. ".lua"
+      if (not want or cat == want) and core.fs_exists(f) then hits[#hits + 1] = { file = f, cat = cat, level = i } end
     end
   end
-  return nil, dirs
+  if #hits == 0 then return nil, dirs end
+  for k = 2, #hits do
+    if hits[k].cat ~= hits[1].cat then
+      error(("template name '%s' is in two categories: %s and %s (template names are unique across categories: "
+             .. "rename one, or name it with its category, '%s/%s')"):format(base, hits[1].file, hits[k].file,
+             hits[1].cat, base), 0)
+    end
+  end
+  return hits[1].file, hits[1].level
 end
 
 local function check_template(t, file)
@@ -179,13 +195,12 @@ end
 function M.load(name)
   check_name(name)
   if loaded[name] then return loaded[name] end
-  local file, dirs = find(name)
+  local file, at = find(name)
   if not file then
-    error(("unknown template '%s'; searched: %s"):format(name, table.concat(dirs, ", ")), 0)
+    error(("unknown template '%s'; searched: %s"):format(name, table.concat(at, ", ")), 0)
   end
   local chunk, err = loadfile(file, "t", sandbox())
   if not chunk then error(err, 0) end
-  local core = require "nanostage.core"
   local ok, t = pcall(core.sandbox_call, M.MEMORY_CAP, file, chunk)
   if not ok then error(tostring(t), 0) end
   check_template(t, file)
@@ -196,13 +211,12 @@ function M.load(name)
   end
   check_schema(t, file)
   t.file = file
-  loaded[name] = t
+  loaded[name], level[name] = t, at
   return t
 end
 
 -- every template name found, sorted
 function M.list()
-  local core = require "nanostage.core"
   local names, seen = {}, {}
   for _, dir in ipairs(M.search_path()) do
     for _, cat in ipairs(core.fs_list(dir) or {}) do
@@ -226,12 +240,30 @@ function M.topologies()
   return out
 end
 
--- registers the library kinds: a component template (field `component`)
--- gives its kind's schema; a stage's schema is its topology template's
-function M.register_kinds()
+-- the component templates by kind (nanostage.components): {kind = {template
+-- = t} | {files = {a, b}}}; of the templates declaring a kind, the one of the
+-- highest-priority directory; two of one directory clash
+local function component_templates()
+  local by = {}
   for _, n in ipairs(M.list()) do
     local ok, t = pcall(M.load, n)
-    if ok and t.component then library.register_kind(t.component, t.params, t.check) end
+    if ok and t.component then
+      local e, lv = by[t.component], level[n]
+      if not e or lv > e.level then by[t.component] = { template = t, level = lv }
+      elseif lv == e.level and not e.files then e.files, e.template = { e.template.file, t.file }, nil end
+    end
+  end
+  return by
+end
+components.provider = component_templates
+
+-- registers the library kinds: a component kind's schema is its template's
+-- (nanostage.components); a stage's schema is its topology template's
+function M.register_kinds()
+  for kind in pairs(component_templates()) do
+    local ok, t = pcall(components.template, kind)
+    if ok then library.register_kind(kind, t.params, t.check)
+    else library.register_kind(kind, function() return nil, tostring(t) end) end
   end
   library.register_kind("stage", function(raw)
     if type(raw.template) ~= "string" then return nil, "expected the name of a topology template", "template" end

@@ -17,7 +17,7 @@
 --   local trend = require "nanostage.trend"
 --   local t = trend.table(result, { { name = "Δz_Fx", path = "drive.x.dz", direction = "magnitude decreasing" } })
 --   print(trend.markdown(t))
-local analysis = require "nanostage.study"
+local analysis = require "nanostage.analysis"
 
 local M = {}
 
@@ -110,7 +110,7 @@ function M.table(result, rows, opts)
     local row = { name = r.name or r.path, path = r.path, direction = r.direction or "increasing", cells = {} }
     for _, s in ipairs(signals) do
       row.cells[s] = {}
-      local fl = s:match "th" and (floor.angle or 1e-11) or (floor.length or 1e-11)
+      local fl = analysis.is_angle(s) and (floor.angle or 1e-11) or (floor.length or 1e-11)
       for _, g in ipairs(groups) do
         local ys, vs = M.ordered(cases, r.path, row.direction, function(c)
           return analysis.value(c.metrics, s, g, stat[g])

@@ -104,8 +104,9 @@ local x0 = {}
 for i = 1, 12 do x0[i] = 0 end
 x0[9] = -0.05 -- 50 mm/s toward the floor: the 10 µm gap closes in 0.2 ms
 local run = m:simulate(x0)
-local ok, msg, kind = run:ok()
-check.ok(not ok and kind == "bearing touch-down", "touch-down is a failure")
+local ok, msg, kind, code, what, t = run:ok()
+check.ok(not ok and kind == "touch-down" and code == -3 and what == "pad_1", "touch-down is a failure of pad_1")
+check.ok(type(t) == "number" and t >= 0 and t < 0.001, "the touch-down's time: " .. tostring(t))
 for _, s in ipairs { "pad 'pad_1'", "reached h_min 0.5 µm", "t = 0.000" } do
   check.ok(msg:find(s, 1, true), ("touch-down message %q has %q"):format(msg, s))
 end

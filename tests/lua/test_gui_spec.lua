@@ -8,7 +8,7 @@ local template = require "nanostage.template"
 local guispec = require "nanostage.guispec"
 local check = require "check"
 
-local root = template.root() .. "/gui-spec"
+local root = require("nanostage.library").root() .. "/gui-spec"
 
 local function read(path)
   local f = assert(io.open(path, "rb"))

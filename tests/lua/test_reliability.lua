@@ -262,7 +262,7 @@ do -- thrown at the floor at 1e200 m: a touch-down, not a crash
   x[3], x[9] = 0, -0.05 -- 50 mm/s toward the floor: the 10 µm gap closes
   local kind
   ok, msg, kind = m:simulate(x):ok()
-  check.ok(not ok and kind == "bearing touch-down" and msg:find("pad 'pad_1'", 1, true), "touch-down: " .. tostring(msg))
+  check.ok(not ok and kind == "touch-down" and msg:find("pad 'pad_1'", 1, true), "touch-down: " .. tostring(msg))
 end
 
 -- templates: the sandbox and bytecode ----------------------------------------

@@ -1,0 +1,269 @@
+-- The analysis layer: what the numbers of a run mean, below run, sweep, trend
+-- and plot (it requires only nanostage.core). The signal facts (which signals
+-- are angles, their display units and labels, the paper's order, the phase
+-- groups) and the metrics of a run (phase statistics, PE without the static
+-- value, MA/MSD over the exposure slit, settling times after each step), and
+-- analyses of runs and sweep cases (spread, decay, explained share).
+--   local analysis = require "nanostage.analysis"
+--   local m = analysis.metrics(run, { slit = 8e-3 })
+--   print(m.e_x.Sca.maxabs, m.e_x.MSD.max, m.e_x.settle[1])
+local core = require "nanostage.core"
+
+local M = {}
+
+-- the order of the paper's Fig. 8 and Tables 1-4
+M.paper_order = { "e_x", "e_y", "e_thz", "e_z", "e_thx", "e_thy", "e_mx", "e_my", "e_mthz" }
+-- the motion errors every model has (a run adds its sensors' columns)
+M.motions = { "e_x", "e_y", "e_z", "e_thx", "e_thy", "e_thz" }
+-- the phase groups of the kernel (ns_group_name's order), then the derived ones
+M.groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" }
+M.derived = { "PE0", "MA", "MSD" }
+
+-- whether a signal is an angle (rad): the rotation errors e_th*, the measured
+-- rotations m_th*, their measurement errors e_mth* and tracking errors te_th*;
+-- every other signal (translations, the sensors' readings) is a length (m)
+function M.is_angle(signal)
+  return signal:match "^e_m?th" ~= nil or signal:match "^m_th" ~= nil or signal:match "^te_th" ~= nil
+end
+
+-- the SI unit of a signal: "rad" or "m"
+function M.si_unit(signal) return M.is_angle(signal) and "rad" or "m" end
+
+-- display scale and unit of a signal: nm or nrad
+function M.unit(signal)
+  if M.is_angle(signal) then return 1e9, "nrad" end
+  return 1e9, "nm"
+end
+
+-- a readable signal name: e_thz -> e_θz
+function M.label(signal) return (signal:gsub("th", "θ")) end
+
+-- the error signals of a run in the paper's order, then any others it has
+function M.signals(run)
+  local have, out, seen = {}, {}, {}
+  local list = type(run.signals) == "function" and run:signals() or M.motions
+  for _, s in ipairs(list) do have[s] = true end
+  for _, s in ipairs(M.paper_order) do
+    if have[s] then out[#out + 1], seen[s] = s, true end
+  end
+  for _, s in ipairs(list) do
+    if not seen[s] and s:match "^e_" then out[#out + 1] = s end
+  end
+  return out
+end
+
+-- the PE statistics with the static value sb removed
+local function without_sb(pe, sb)
+  if not pe or not pe.mean or not sb then return nil end
+  local lo, hi, mean = pe.min - sb, pe.max - sb, pe.mean - sb
+  return { n = pe.n, min = lo, max = hi, mean = mean, std = pe.std, p2p = pe.p2p,
+           maxabs = math.max(math.abs(lo), math.abs(hi)), rms = math.sqrt(pe.std ^ 2 + mean ^ 2) }
+end
+
+-- the scan speed: the median |dx/dt| over the scan_work samples
+local function scan_speed(t, x, phase)
+  local v = {}
+  for i = 2, #t do
+    if phase[i] == "scan_work" and phase[i - 1] == "scan_work" then
+      v[#v + 1] = math.abs((x[i] - x[i - 1]) / (t[i] - t[i - 1]))
+    end
+  end
+  if #v == 0 then return nil end
+  table.sort(v)
+  return v[(#v + 1) // 2]
+end
+
+-- analysis.metrics(run | data, opts) -> {signal = {Sca = stats, ..., AL,
+-- PE0 = PE with the SB value removed, MA = stats of the moving average over
+-- scan_work, MSD = stats of the moving std, settle = {seconds | false per
+-- step}}, _info = {signals, fs, window_s, speed, settle_window}}; stats =
+-- {n, min, max, maxabs, p2p, mean, std, rms} in SI (m, rad).
+-- data = {t = {...}, phase = {...}, x = {...} (optional), signals = {name =
+-- samples}} for synthetic signals. opts: slit (m, default 8 mm), speed (m/s;
+-- default the measured scan_work speed of x, else 0.25 m/s), window (s;
+-- overrides slit/speed), settle_window = {length = 10e-9 m, angle = 50e-9
+-- rad} (|e| must stay inside until the settle phase ends), signals (names).
+function M.metrics(src, opts)
+  if type(src) ~= "table" then error(("analysis.metrics: expected a run or a table, got %s"):format(type(src)), 2) end
+  if opts ~= nil and type(opts) ~= "table" then error(("analysis.metrics: expected a table of options, got %s"):format(type(opts)), 2) end
+  opts = opts or {}
+  local is_run = type(src.column) == "function"
+  local t = is_run and src:column "t" or src.t
+  local phase = is_run and src:column "phase" or src.phase
+  if type(t) ~= "table" or type(phase) ~= "table" or #t ~= #phase or #t < 2 then
+    error("analysis.metrics: expected a run or {t = ..., phase = ..., signals = ...} of equal lengths", 2)
+  end
+  local names = opts.signals
+  if not names then
+    if is_run then names = M.signals(src)
+    else
+      names = {}
+      for k in pairs(src.signals or {}) do names[#names + 1] = k end
+      table.sort(names)
+    end
+  end
+  local fs = (#t - 1) / (t[#t] - t[1])
+  local x = is_run and src:column "x" or src.x
+  local speed = opts.speed or (x and scan_speed(t, x, phase)) or 0.25
+  local window = opts.window or (opts.slit or 8e-3) / speed
+  local sw = opts.settle_window or {}
+  local wlen, wang = sw.length or 10e-9, sw.angle or 50e-9
+
+  -- the settle window of each step: from its first settle sample to the end of the settle
+  local steps = core.metrics_runs(phase, "step")
+  local settles = core.metrics_runs(phase, "settle")
+
+  local tables = is_run and src.core:metrics(names) or nil
+  local out = { _info = { signals = names, fs = fs, window_s = window, speed = speed,
+                          settle_window = { length = wlen, angle = wang } } }
+  for _, name in ipairs(names) do
+    local xs = is_run and src:column(name) or src.signals[name]
+    if type(xs) ~= "table" then error(("analysis.metrics: no signal '%s'"):format(name), 2) end
+    local m = tables and tables[name] or core.metrics_table(xs, phase)
+    m.PE0 = without_sb(m.PE, m.SB and m.SB.mean)
+    local ok, ma, msd = pcall(core.metrics_moving, xs, phase, fs, window)
+    if ok then
+      m.MA, m.MSD = core.metrics_stats(ma), core.metrics_stats(msd)
+    else
+      m.MA, m.MSD = { n = 0 }, { n = 0 }
+    end
+    m.settle = {}
+    local w = M.is_angle(name) and wang or wlen
+    for k, st in ipairs(steps) do
+      local s_end
+      for _, r in ipairs(settles) do
+        if r[1] == st[2] then s_end = r[2] - 1 end
+      end
+      local v = false
+      if s_end and st[2] <= s_end then v = core.metrics_settling(xs, fs, st[2], w, s_end) or false end
+      m.settle[k] = v
+    end
+    out[name] = m
+  end
+  return out
+end
+
+-- the value of one metric: metric(m, "e_x", "Sca", "maxabs") (nil if absent)
+function M.value(m, signal, group, stat)
+  local s = m[signal]
+  s = s and s[group]
+  return s and s[stat]
+end
+
+-- ---- analyses of runs and sweep cases ---------------------------------------
+
+-- the relative change (max − min)/max of a metric across cases, min, max;
+-- 0 when the metric stays below 1e-11 (0.01 nm or nrad: below convergence)
+function M.spread(cases, signal, group, stat)
+  local lo, hi = math.huge, -math.huge
+  for _, c in ipairs(cases) do
+    local v = M.value(c.metrics, signal, group, stat or "maxabs")
+    if v then lo, hi = math.min(lo, v), math.max(hi, v) end
+  end
+  if hi <= 1e-11 or hi == -math.huge then return 0, lo, hi end
+  return (hi - lo) / hi, lo, hi
+end
+
+-- the largest |a − b| of the phase peaks (max|e|) of two cases over signals
+-- and groups, and the signal where it is (nil when no metric is in both)
+function M.largest_difference(a, b, signals, groups)
+  local d, at = 0, nil
+  for _, s in ipairs(signals) do
+    for _, g in ipairs(groups) do
+      local x, y = M.value(a.metrics, s, g, "maxabs"), M.value(b.metrics, s, g, "maxabs")
+      if x and y and math.abs(x - y) > d then d, at = math.abs(x - y), s end
+    end
+  end
+  return d, at
+end
+
+-- analysis.decay(run, signals) -> {signal = σ}: the envelope decay rate (1/s) of
+-- each signal's vibration in the scan's working phases. Each scan_work
+-- interval, less its least-squares line, is cut into 8 equal windows; the peak
+-- |e − line| of each window against the window's centre time is fitted as
+-- log(peak) = c − σ·t (least squares), and σ is the mean over the intervals
+-- (> 0: the vibration decays; the larger, the faster). A signal whose windows
+-- fall to 0.01 nm / 0.01 nrad (round-off) gets no value.
+local DECAY_WINDOWS = 8
+function M.decay(run, signals)
+  local t, phase = run:column "t", run:column "phase"
+  local out = {}
+  for _, name in ipairs(signals) do
+    local x = run:column(name)
+    local sum, n = 0, 0
+    for _, iv in ipairs(core.metrics_runs(phase, "scan_work")) do
+      local i0, i1 = iv[1], math.min(iv[2] - 1, #x)
+      local m = i1 - i0 + 1
+      if m >= 10 * DECAY_WINDOWS then
+        -- the line a + b·(t − tm) through the interval
+        local tm, xm = 0, 0
+        for i = i0, i1 do tm, xm = tm + t[i], xm + x[i] end
+        tm, xm = tm / m, xm / m
+        local sxy, sxx = 0, 0
+        for i = i0, i1 do sxy, sxx = sxy + (t[i] - tm) * (x[i] - xm), sxx + (t[i] - tm) ^ 2 end
+        local b = sxx > 0 and sxy / sxx or 0
+        local ts, ls, ok = {}, {}, true
+        for w = 0, DECAY_WINDOWS - 1 do
+          local a0 = i0 + (w * m) // DECAY_WINDOWS
+          local a1 = i0 + ((w + 1) * m) // DECAY_WINDOWS - 1
+          local p = 0
+          for i = a0, a1 do p = math.max(p, math.abs(x[i] - xm - b * (t[i] - tm))) end
+          if p <= 1e-11 then ok = false break end
+          ts[#ts + 1], ls[#ls + 1] = 0.5 * (t[a0] + t[a1]), math.log(p)
+        end
+        if ok then
+          local k, mt, ml = #ts, 0, 0
+          for j = 1, k do mt, ml = mt + ts[j], ml + ls[j] end
+          mt, ml = mt / k, ml / k
+          local num, den = 0, 0
+          for j = 1, k do num, den = num + (ts[j] - mt) * (ls[j] - ml), den + (ts[j] - mt) ^ 2 end
+          sum, n = sum + (den > 0 and -num / den or 0), n + 1
+        end
+      end
+    end
+    out[name] = n > 0 and sum / n or nil
+  end
+  return out
+end
+
+-- how much of signal `target` of a run the signals `regs` explain (least
+-- squares without intercept): {r2 = 1 − residual/total (sums of squares),
+-- coef = {...}, corr = {Pearson r of each}}; nil when a signal is missing
+function M.explain(run, target, regs)
+  local have = {}
+  for _, c in ipairs(run:columns()) do have[c] = true end
+  if not have[target] then return nil end
+  for _, r in ipairs(regs) do if not have[r] then return nil end end
+  local y = run:column(target)
+  local X = {}
+  for i, r in ipairs(regs) do X[i] = run:column(r) end
+  local n, k = #y, #regs
+  -- normal equations A c = b
+  local A, b = {}, {}
+  for i = 1, k do
+    A[i], b[i] = {}, 0
+    for j = 1, k do
+      local sum = 0
+      for t = 1, n do sum = sum + X[i][t] * X[j][t] end
+      A[i][j] = sum
+    end
+    for t = 1, n do b[i] = b[i] + X[i][t] * y[t] end
+  end
+  local ok, c = pcall(core.solve, A, b)
+  if not ok or not c then return nil end
+  local res, tot = 0, 0
+  for t = 1, n do
+    local f = 0
+    for i = 1, k do f = f + c[i] * X[i][t] end
+    res, tot = res + (y[t] - f) ^ 2, tot + y[t] ^ 2
+  end
+  local corr = {}
+  for i = 1, k do
+    local sxy, sxx = 0, 0
+    for t = 1, n do sxy, sxx = sxy + X[i][t] * y[t], sxx + X[i][t] ^ 2 end
+    corr[i] = (sxx > 0 and tot > 0) and sxy / math.sqrt(sxx * tot) or 0
+  end
+  return { r2 = tot > 0 and 1 - res / tot or 0, coef = c, corr = corr }
+end
+
+return M
