@@ -278,9 +278,8 @@ function M.run(stage, cases, opts)
         local j = pending[next_i]
         next_i = next_i + 1
         local pid, ferr = core.proc_fork(function()
-          local okc, res = pcall(run_case, stage, j, opts)
-          if not okc then error(json.encode(errors.fields(errors.of(res))), 0) end
-          write(case_file(j.id), json.encode(res) .. "\n")
+          local okc, e = pcall(function() write(case_file(j.id), json.encode(run_case(stage, j, opts)) .. "\n") end)
+          if not okc then error(json.encode(errors.fields(errors.of(e))), 0) end
           return 0
         end)
         if not pid then fail(ferr, "io") end

@@ -128,7 +128,7 @@ local NAME = "[%w_][%w_%-]*"
 local function check_name(name)
   if type(name) ~= "string" then error("template name must be a string", 3) end
   if not (name:match("^" .. NAME .. "$") or name:match("^" .. NAME .. "/" .. NAME .. "$")) or #name > 128 then
-    error(("'%s' is not a template name (letters, digits, '_' and '-', or category/name; no '\\' or '..': "
+    error(("'%s' is not a template name (letters, digits, '_' and '-', or category/name; no '/' otherwise, no '\\' or '..': "
            .. "templates are found only on the template search path)"):format(name:sub(1, 80)), 0)
   end
 end

@@ -142,9 +142,11 @@ local problems = ns.library.check(stage_file)
 check.ok(#problems == 1, "one problem: " .. table.concat(problems, " | "))
 check.contains(problems[1], { stage_file .. ":3:", "template", "is not a template name", "no '/'" }, "walker")
 check.ok(not core.fs_exists(marker), "the payload did not run")
-for _, bad in ipairs { "../x", "a/b", "a\\b", "..", ".hidden", "", ("x"):rep(200), "a.b" } do
+for _, bad in ipairs { "../x", "a/b/c", "/a", "a/", "topology/../x", "a\\b", "..", ".hidden", "", ("x"):rep(200), "a.b" } do
   check.raises({ "is not a template name" }, template.load, bad)
 end
+-- category/name is a name qualified by its category folder, looked up on the search path only
+check.raises({ "unknown template 'a/b'" }, template.load, "a/b")
 check.raises({ "template name must be a string" }, template.load, 42)
 check.ok(#check.raises({ "is not a template name" }, template.load, ("../"):rep(10000)) < 400,
   "a bounded excerpt of a huge name")
