@@ -102,11 +102,13 @@ function Run:column(name) return self.core:column(name) end
 function Run:columns() return self.core:columns() end
 function Run:stats() return self.core:stats() end
 
--- the equilibrium report for files: gaps in m, forces in N, stiffness in N/m
+-- the equilibrium report for files: gaps in m, forces in N, stiffness in N/m;
+-- "pads" are the elements whose report has a gap (a kind's report
+-- capability, not its name)
 function Run:equilibrium_report()
   local pads = {}
   for _, e in ipairs(self.eq.elements) do
-    if e.kind == "pad" then pads[#pads + 1] = { name = e.name, gap = e.gap, force = e.force, stiffness = e.stiffness } end
+    if e.gap then pads[#pads + 1] = { name = e.name, gap = e.gap, force = e.force, stiffness = e.stiffness } end
   end
   local sb = {}
   for i, n in ipairs(M.signals) do sb[n] = self.eq.errors[i] end
