@@ -197,8 +197,11 @@ static void add_surface(lua_State* L, ns_model* m, int t, const dpath* p)
   int k = ns_model_add_surface(m, getstr(L, t, "name", NULL, p), b, o, u, n, &err);
   check_rc(L, k, &err);
   /* the flatness-error map e(u, v) of the surface (docs/MODEL.md §4.4) */
-  if (lua_getfield(L, t, "map") == LUA_TTABLE && nslua_map_from_table(L, -1, &m->surface[k].map))
-    fail(L, p, "map", lua_tostring(L, -1));
+  if (lua_getfield(L, t, "map") == LUA_TTABLE) {
+    ns_map map = {0};
+    if (nslua_map_from_table(L, -1, &map)) fail(L, p, "map", lua_tostring(L, -1));
+    check_rc(L, ns_model_set_surface_map(m, k, &map, &err), &err);
+  }
   lua_pop(L, 1);
 }
 
@@ -206,13 +209,16 @@ static void add_surface(lua_State* L, ns_model* m, int t, const dpath* p)
 static void read_ground(lua_State* L, ns_model* m)
 {
   if (lua_getfield(L, 1, "ground") == LUA_TTABLE) {
-    ns_vibration* v = calloc(1, sizeof *v);
+    int t = lua_gettop(L);
+    ns_vibration* scratch = lua_newuserdatauv(L, sizeof *scratch, 0); /* collected if reading fails */
+    memset(scratch, 0, sizeof *scratch);
+    if (nslua_vibration_from_table(L, t, scratch)) luaL_error(L, "model description: ground: %s", lua_tostring(L, -1));
+    ns_vibration* v = malloc(sizeof *v);
     if (!v) luaL_error(L, "out of memory for the ground vibration");
-    m->vibration = v;
-    if (nslua_vibration_from_table(L, -1, v))
-      luaL_error(L, "model description: ground: %s", lua_tostring(L, -1));
-    m->ground_fn = ns_vibration_eval;
-    m->ground_ctx = v;
+    *v = *scratch;
+    ns_error err;
+    check_rc(L, ns_model_set_vibration(m, v, &err), &err);
+    lua_pop(L, 1);
   }
   lua_pop(L, 1);
 }
@@ -383,8 +389,11 @@ static void read_trajectory(lua_State* L, ns_model* m)
     lua_pop(L, 1);
   }
   lua_pop(L, 2);
-  if (ns_trajectory_build(&m->traj, seg, n, t_pe, &err))
+  ns_trajectory* tr = lua_newuserdatauv(L, sizeof *tr, 0); /* scratch, collected */
+  if (ns_trajectory_build(tr, seg, n, t_pe, &err))
     luaL_error(L, "model description: trajectory: %s", err.msg);
+  check_rc(L, ns_model_set_trajectory(m, tr, &err), &err);
+  lua_pop(L, 1);
 }
 
 const char* const nslua_integrators[] = {"bdf_dense", "bdf_klu", "adams", "erk", "auto", NULL};
@@ -395,7 +404,7 @@ static void read_settings(lua_State* L, ns_model* m)
   if (lua_istable(L, -1)) {
     int t = lua_gettop(L);
     dpath p = {"settings", 0, "solver"};
-    ns_settings* s = &m->settings;
+    ns_settings set = m->settings, *s = &set;
     s->integrator = (ns_integrator)option(L, getstr(L, t, "integrator", nslua_integrators[s->integrator], &p), nslua_integrators,
                                           "integrator", &p);
     s->rtol = getnum(L, t, "rtol", s->rtol, &p);
@@ -411,6 +420,8 @@ static void read_settings(lua_State* L, ns_model* m)
     s->direct_maps = option(L, getstr(L, t, "maps", maps[s->direct_maps ? 1 : 0], &p), maps, "maps", &p);
     static const char* const jac[] = {"differences", "analytic", NULL};
     s->analytic_jacobian = option(L, getstr(L, t, "jacobian", jac[s->analytic_jacobian], &p), jac, "jacobian", &p);
+    ns_error err;
+    check_rc(L, ns_model_set_settings(m, s, &err), &err);
   }
   lua_pop(L, 1);
 }
@@ -430,8 +441,7 @@ static void read_servo(lua_State* L, ns_model* m)
   if (lua_istable(L, -1)) {
     int t = lua_gettop(L);
     dpath p = {"servo", 0, "servo"};
-    ns_servo* sv = &m->servo;
-    memset(sv, 0, sizeof *sv);
+    ns_servo servo = {0}, *sv = &servo;
     sv->mode = (ns_servo_mode)option(L, getstr(L, t, "mode", "continuous", &p), modes, "mode", &p);
     sv->source = (ns_servo_source)option(L, getstr(L, t, "measured", "interferometers", &p), sources, "measured", &p);
     sv->rate_hz = getnum(L, t, "rate", 0.0, &p);
@@ -479,6 +489,8 @@ static void read_servo(lua_State* L, ns_model* m)
       lua_pop(L, 1);
     }
     lua_pop(L, 1);
+    ns_error err;
+    check_rc(L, ns_model_set_servo(m, sv, &err), &err);
   } else if (!lua_isnil(L, -1)) {
     luaL_error(L, "model description: servo: expected a table");
   }
@@ -689,9 +701,10 @@ static int l_model(lua_State* L)
   read_servo(L, m);
   dpath p = {"model", 0, "top level"};
   const char* op = getstr(L, 1, "operating_point", "", &p);
-  if (*op) m->op_marker = marker_ref(L, m, op, "operating_point", &p);
-  m->metrology_body = body_ref(L, m, getstr(L, 1, "metrology_body", "ground", &p), "metrology_body", &p);
   ns_error err;
+  if (*op) check_rc(L, ns_model_set_operating_point(m, marker_ref(L, m, op, "operating_point", &p), &err), &err);
+  check_rc(L, ns_model_set_metrology_body(m, body_ref(L, m, getstr(L, 1, "metrology_body", "ground", &p), "metrology_body", &p), &err),
+           &err);
   if (ns_model_compile(m, &err))
     return luaL_error(L, "model description: %s%s",
                       m->nifm && strstr(err.msg, "channel") && strncmp(err.msg, "servo", 5) ? "sensors: " : "", err.msg);

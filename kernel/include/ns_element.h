@@ -76,9 +76,13 @@ typedef struct ns_element_ops {
    * the settings ask for analytic Jacobians. */
   ns_element_jacobian_fn jacobian;
   void (*free)(void* p);
-  /* Optional: called once by ns_model_compile, when the trajectory and every
-   * body are known (e.g. to tabulate what depends only on them). */
+  /* Optional: called once by ns_model_compile, when every body, marker and
+   * element is known (e.g. to check what only the whole model can tell). */
   int (*prepare)(const ns_model* m, ns_element* e, ns_error* err);
+  /* Optional: called by ns_model_compile after every prepare, and again by
+   * ns_model_set_trajectory on a compiled model: (re)builds what the kind
+   * tabulates along the trajectory, replacing (freeing) the previous table. */
+  int (*trajectory)(const ns_model* m, ns_element* e, ns_error* err);
 } ns_element_ops;
 
 /* ---- analytic Jacobians by tangents (jacobian.c) ----
@@ -131,5 +135,8 @@ void ns_apply_force(const ns_model* m, ns_data* d, int body, const double f[3], 
 
 /* Applies a pure moment mo (W) to body `body`. */
 void ns_apply_moment(ns_data* d, int body, const double mo[3]);
+
+/* Evaluates element k's report at the state in d (after ns_data_set_state). */
+void ns_element_report_at(const ns_model* m, ns_data* d, int k, ns_element_report* r);
 
 #endif

@@ -12,6 +12,8 @@
 #include "ns_servo.h"
 #include "ns_trajectory.h"
 
+struct ns_vibration;
+
 #define NS_GROUND (-1) /* body index of the ground pseudo-body */
 #define NS_NAME_MAX 64
 #define NS_BODY_STATES 12 /* δr(3) θ(3) δv(3) ω(3) */
@@ -152,6 +154,7 @@ typedef struct ns_model {
    * servo's command (continuous mode), then each element kind's step */
   int nstep;
   ns_step_fn step[NS_STEP_MAX];
+  int auto_integrator; /* the settings asked for NS_AUTO (resolved again when the servo changes) */
   int compiled;
 } ns_model;
 
@@ -182,25 +185,62 @@ int ns_model_add_interferometer(ns_model* m, const ns_ifm* ifm, ns_error* err);
  * at compile time from the nominal layout. Returns NS_OK or NS_EINVAL. */
 int ns_model_set_solver(ns_model* m, int n, const int* channel, unsigned mask, ns_error* err);
 
+/* ---- the model's setters (before ns_model_compile; NS_ESTATE after it) ----
+ * Each checks its input and returns NS_OK or a negative status with err
+ * naming what is wrong; on failure the model is unchanged. */
+
+/* The solver settings (copied): positive tolerances, sample rate and step
+ * limits, a known integrator (NS_AUTO is resolved at compile time). */
+int ns_model_set_settings(ns_model* m, const ns_settings* s, ns_error* err);
+
+/* The ground's motion u(t) (ns_ground_fn, ctx borrowed: it must outlive the
+ * model); fn NULL puts the ground at rest. Drops an owned vibration. */
+int ns_model_set_ground(ns_model* m, ns_ground_fn fn, const void* ctx, ns_error* err);
+
+/* The ground driven by the foundation vibration v (ns_vibration_eval), which
+ * the model takes over (freed with it, also when this fails). v must be a
+ * realised signal: per direction 0..NS_VIB_MAX components with finite,
+ * non-negative frequencies and finite amplitudes and phases. */
+int ns_model_set_vibration(ns_model* m, struct ns_vibration* v, ns_error* err);
+
+/* The operating point: a marker index, or −1 for none (the default). */
+int ns_model_set_operating_point(ns_model* m, int marker, ns_error* err);
+
+/* The metrology body (motion errors are taken in its frame): a body index
+ * or NS_GROUND (the default). */
+int ns_model_set_metrology_body(ns_model* m, int body, ns_error* err);
+
+/* The flatness-error map of surface k: the model takes over *map's contents
+ * (freed with the model, also when this fails) and replaces the previous map. */
+int ns_model_set_surface_map(ns_model* m, int surface, ns_map* map, ns_error* err);
+
+/* ---- the run's part: trajectory and servo ----
+ * These belong to a run, not to the compiled structure: they may be set
+ * before ns_model_compile or on a compiled model, where only what depends on
+ * them is rebuilt (each kind's trajectory tabulation; the servo's plant,
+ * gains, controller states and step), not the bodies, elements or sensors.
+ * Not while a run of m is in progress. After ns_model_set_servo on a compiled
+ * model, create the ns_data anew (its size follows the servo). On failure
+ * the model keeps its previous trajectory or servo, still compiled. */
+
+/* The trajectory (copied): a built one (ns_trajectory_build,
+ * ns_trajectory_scan_step_scan) starting at rest at s = (0, 0), t = 0, its
+ * breakpoints strictly increasing and finite. */
+int ns_model_set_trajectory(ns_model* m, const ns_trajectory* tr, ns_error* err);
+
+/* The servo (copied; mode NS_SERVO_NONE = open loop): a known mode and
+ * measurement source, a finite rate, per axis finite gains and bound and at
+ * most NS_SERVO_NOTCH_MAX notches. What needs the model (motors, the
+ * measurement, the rate against the sample rate, the designed gains) is
+ * checked when compiled (at once on a compiled model). */
+int ns_model_set_servo(ns_model* m, const ns_servo* sv, ns_error* err);
+
 /* Checks the model and freezes it. Sensors: L_0 of every channel is taken at
  * the nominal pose (every deviation zero, trajectory at its start), the layout
  * of every channel and the solver's S are built there; a beam that misses its
  * mirror there or a rank-deficient solver fails with the channel named.
  * Returns NS_OK or NS_EINVAL. */
 int ns_model_compile(ns_model* m, ns_error* err);
-
-/* The sensor part of ns_model_compile (sensors.c); not called on its own. */
-int ns_model_compile_sensors(ns_model* m, ns_error* err);
-
-/* The servo part of ns_model_compile (servo.c): checks the motors of every
- * controlled axis, the measurement and the rate, fills each axis's plant and
- * (bandwidth given) its gains, appends the controller states and (continuous
- * mode) its command step; not called on its own. Returns NS_OK or NS_EINVAL. */
-int ns_model_compile_servo(ns_model* m, ns_error* err);
-
-/* Appends a step before the element loop (compile time; ns_step_fn).
- * NS_EINVAL when NS_STEP_MAX are already there. */
-int ns_model_add_step(ns_model* m, ns_step_fn step, ns_error* err);
 
 /* Index of the named body, NS_GROUND for "ground", or -2 when there is none. */
 int ns_model_find_body(const ns_model* m, const char* name);

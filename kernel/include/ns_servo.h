@@ -72,4 +72,33 @@ const char* ns_servo_axis_name(int i);
 int ns_servo_design(double plant, double bandwidth_hz, double pm_rad, double beta, int nnotch, const ns_notch* notch,
                     double* kp, double* ki, double* kd, double* tau_s, ns_error* err);
 
+/* ---- at run time (servo.c): m is the compiled model, d its run data ---- */
+struct ns_model;
+struct ns_data;
+
+/* The servo's error e = reference − measured for every axis (m, m, rad) at the
+ * state in d (after ns_data_set_state): measured from the displacement solver
+ * (interferometer readings) or the true operating-point pose. Allocates
+ * nothing. Returns NS_OK, or the sensors' error with d->err filled. */
+int ns_servo_error(const struct ns_model* m, struct ns_data* d, double e[3]);
+
+/* Continuous controller: from its states xs (NS_SERVO_STATES per axis) and
+ * the error at the state in d, writes the command into d->servo_u and, when
+ * xsdot is not NULL, the states' derivatives. Returns as ns_servo_error. */
+int ns_servo_continuous(const struct ns_model* m, struct ns_data* d, const double* xs, double* xsdot);
+
+/* Sampled controller: one update at the state in d (period T_s = 1/rate):
+ * measures e, advances ∫e and the filter (backward Euler) and sets the held
+ * command d->servo_u. Returns as ns_servo_error. */
+int ns_servo_sample(const struct ns_model* m, struct ns_data* d);
+
+/* Controller states at the start of a run, at the state in d: integrators
+ * zero, derivative filters at the current error (no derivative kick). Writes
+ * the continuous states into xs (may be NULL) and the sampled ones into d. */
+int ns_servo_start(const struct ns_model* m, struct ns_data* d, double* xs);
+
+/* NS_ESOLVER with "servo unstable on axis y at t = …" when |e| of an axis is
+ * beyond its bound (docs/SERVO.md: the divergence criterion), else NS_OK. */
+int ns_servo_check(const struct ns_model* m, struct ns_data* d, const double e[3]);
+
 #endif

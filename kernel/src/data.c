@@ -233,3 +233,11 @@ int ns_rhs(const ns_model* m, ns_data* d, double t, const double* x, double* xdo
     }
   return 0;
 }
+
+void ns_element_report_at(const ns_model* m, ns_data* d, int k, ns_element_report* r)
+{
+  const ns_element* e = &m->element[k];
+  for (int i = 0; i < 6; i++) r->wrench_A[i] = NAN;
+  r->gap_m = r->force_N = r->stiffness_Npm = NAN;
+  if (e->ops->report) e->ops->report(m, d, e, r);
+}

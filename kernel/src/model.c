@@ -4,7 +4,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ns_compile.h"
 #include "ns_element.h"
+#include "ns_vibration.h"
 
 void ns_settings_default(ns_settings* s)
 {
@@ -211,29 +213,125 @@ int ns_model_add_element(ns_model* m, const ns_element_ops* ops, const char* nam
   return m->nelement++;
 }
 
-int ns_model_compile(ns_model* m, ns_error* err)
+/* the solver settings' own checks (ns_model_set_settings, ns_model_compile) */
+static int check_settings(const ns_settings* s, ns_error* err)
 {
-  if (m->compiled) return NS_OK;
-  if (m->nbody == 0) return ns_error_set(err, NS_EINVAL, "model", NAN, "the model has no bodies");
-  if (m->op_marker >= m->nmarker)
-    return ns_error_set(err, NS_EINVAL, "model", NAN, "operating-point marker %d does not exist", m->op_marker);
-  if (check_body(m, m->metrology_body, "metrology body", err)) return err ? err->code : NS_EINVAL;
-  const ns_settings* s = &m->settings;
   if (!(s->rtol > 0) || !(s->atol_pos_m > 0) || !(s->atol_ang_rad > 0) || !(s->atol_vel_mps > 0) ||
-      !(s->atol_omega_radps > 0) || !(s->sample_rate_hz > 0) || s->max_steps <= 0 || !(s->eq_ftol_N > 0))
+      !(s->atol_omega_radps > 0) || !(s->sample_rate_hz > 0) || s->max_steps <= 0 || !(s->eq_ftol_N > 0) ||
+      !(s->max_step_s >= 0))
     return ns_error_set(err, NS_EINVAL, "settings", NAN, "solver tolerances, sample rate and step limits must be positive");
   if ((unsigned)s->integrator >= NS_INTEGRATOR_COUNT)
     return ns_error_set(err, NS_EINVAL, "settings", NAN, "unknown integrator %d", (int)s->integrator);
-  int rc = ns_model_compile_sensors(m, err);
+  return NS_OK;
+}
+
+int ns_model_set_settings(ns_model* m, const ns_settings* s, ns_error* err)
+{
+  int rc = check_open(m, "settings", err);
+  if (!rc) rc = check_settings(s, err);
+  if (!rc) m->settings = *s;
+  return rc;
+}
+
+int ns_model_set_ground(ns_model* m, ns_ground_fn fn, const void* ctx, ns_error* err)
+{
+  int rc = check_open(m, "ground", err);
   if (rc) return rc;
+  free(m->vibration);
+  m->vibration = NULL;
+  m->ground_fn = fn;
+  m->ground_ctx = ctx;
+  return NS_OK;
+}
+
+int ns_model_set_vibration(ns_model* m, ns_vibration* v, ns_error* err)
+{
+  int rc = check_open(m, "ground", err);
+  for (int j = 0; !rc && v && j < NS_VIB_DIRS; j++) {
+    int ok = v->n[j] >= 0 && v->n[j] <= NS_VIB_MAX;
+    for (int k = 0; ok && k < v->n[j]; k++)
+      ok = v->f_hz[j][k] >= 0 && isfinite(v->f_hz[j][k]) && isfinite(v->A[j][k]) && isfinite(v->phi_rad[j][k]);
+    if (!ok)
+      rc = ns_error_set(err, NS_EINVAL, "ground", NAN,
+                        "ground vibration: direction %d needs 0 to %d components with finite frequencies >= 0, "
+                        "amplitudes and phases", j + 1, NS_VIB_MAX);
+  }
+  if (!rc && !v) rc = ns_error_set(err, NS_EINVAL, "ground", NAN, "ground vibration: no signal given");
+  if (rc) {
+    free(v);
+    return rc;
+  }
+  ns_model_set_ground(m, ns_vibration_eval, v, err);
+  m->vibration = v;
+  return NS_OK;
+}
+
+int ns_model_set_operating_point(ns_model* m, int marker, ns_error* err)
+{
+  int rc = check_open(m, "operating_point", err);
+  if (!rc && (marker < -1 || marker >= m->nmarker))
+    rc = ns_error_set(err, NS_EINVAL, "operating_point", NAN, "operating point: marker index %d does not exist", marker);
+  if (!rc) m->op_marker = marker;
+  return rc;
+}
+
+int ns_model_set_metrology_body(ns_model* m, int body, ns_error* err)
+{
+  int rc = check_open(m, "metrology_body", err);
+  if (!rc) rc = check_body(m, body, "metrology body", err);
+  if (!rc) m->metrology_body = body;
+  return rc;
+}
+
+int ns_model_set_surface_map(ns_model* m, int surface, ns_map* map, ns_error* err)
+{
+  int rc = check_open(m, "surface map", err);
+  if (!rc && (surface < 0 || surface >= m->nsurface))
+    rc = ns_error_set(err, NS_EINVAL, "surface map", NAN, "surface map: surface index %d does not exist", surface);
+  if (!rc && (unsigned)map->kind > NS_MAP_POLYNOMIAL)
+    rc = ns_error_set(err, NS_EINVAL, m->surface[surface].name, NAN, "surface '%s': unknown map kind %d",
+                      m->surface[surface].name, (int)map->kind);
+  if (rc) {
+    ns_map_free(map);
+    return rc;
+  }
+  ns_map_free(&m->surface[surface].map);
+  m->surface[surface].map = *map;
+  *map = (ns_map){0}; /* moved: the caller's struct no longer shares a grid */
+  return NS_OK;
+}
+
+/* the trajectory's checks: what ns_trajectory_build guarantees */
+static int check_trajectory(const ns_trajectory* tr, ns_error* err)
+{
+  int ok = tr->nseg >= 0 && tr->nseg <= NS_TRAJ_MAX_SEGMENTS && tr->npieces >= 0 && tr->npieces <= NS_TRAJ_MAX_PIECES &&
+           tr->t_s[0] == 0 && isfinite(tr->t_pe_s) && tr->t_pe_s >= 0;
+  for (int k = 0; ok && k < tr->npieces; k++) ok = tr->t_s[k + 1] > tr->t_s[k] && isfinite(tr->t_s[k + 1]);
+  if (ok && tr->npieces) ok = tr->piece[0].s0[0] == 0 && tr->piece[0].s0[1] == 0 && tr->piece[0].v0[0] == 0 &&
+                              tr->piece[0].v0[1] == 0;
+  if (!ok)
+    return ns_error_set(err, NS_EINVAL, "trajectory", NAN,
+                        "trajectory: not a built trajectory (at most %d segments and %d pieces, starting at rest at "
+                        "s = 0, t = 0, breakpoints strictly increasing and finite)",
+                        NS_TRAJ_MAX_SEGMENTS, NS_TRAJ_MAX_PIECES);
+  return NS_OK;
+}
+
+/* What depends on the run's part (trajectory, servo), built at compile time
+ * and again when either is replaced: each kind's trajectory tabulation, the
+ * state size, the servo (plant, gains, states, command step), the integrator
+ * NS_AUTO stands for, the steps before the element loop. */
+static int link_run(ns_model* m, ns_error* err)
+{
+  int rc;
   for (int k = 0; k < m->nelement; k++) {
     ns_element* e = &m->element[k];
-    if (e->ops->prepare && (rc = e->ops->prepare(m, e, err))) return rc;
+    if (e->ops->trajectory && (rc = e->ops->trajectory(m, e, err))) return rc;
   }
   m->nstate = NS_BODY_STATES * m->nbody;
   m->nstep = 0;
   if ((rc = ns_model_compile_servo(m, err))) return rc;
-  if (m->settings.integrator == NS_AUTO) m->settings.integrator = m->servo.mode == NS_SERVO_SAMPLED ? NS_ERK : NS_ADAMS;
+  if (m->auto_integrator) m->settings.integrator = m->servo.mode == NS_SERVO_SAMPLED ? NS_ERK : NS_ADAMS;
   /* each kind's step once, in the order the kinds first appear */
   for (int k = 0; k < m->nelement; k++) {
     ns_step_fn st = m->element[k].ops->step;
@@ -241,6 +339,57 @@ int ns_model_compile(ns_model* m, ns_error* err)
     for (int j = 0; st && j < m->nstep; j++) seen |= m->step[j] == st;
     if (st && !seen && (rc = ns_model_add_step(m, st, err))) return rc;
   }
+  return NS_OK;
+}
+
+int ns_model_set_trajectory(ns_model* m, const ns_trajectory* tr, ns_error* err)
+{
+  int rc = check_trajectory(tr, err);
+  if (rc || !m->compiled) {
+    if (!rc) m->traj = *tr;
+    return rc;
+  }
+  ns_trajectory old = m->traj;
+  m->traj = *tr;
+  if ((rc = link_run(m, err))) {
+    m->traj = old;
+    link_run(m, NULL); /* as it was: it linked before */
+  }
+  return rc;
+}
+
+int ns_model_set_servo(ns_model* m, const ns_servo* sv, ns_error* err)
+{
+  int rc = ns_servo_check_spec(sv, err);
+  if (rc || !m->compiled) {
+    if (!rc) m->servo = *sv;
+    return rc;
+  }
+  ns_servo old = m->servo;
+  m->servo = *sv;
+  if ((rc = link_run(m, err))) {
+    m->servo = old;
+    link_run(m, NULL);
+  }
+  return rc;
+}
+
+int ns_model_compile(ns_model* m, ns_error* err)
+{
+  if (m->compiled) return NS_OK;
+  if (m->nbody == 0) return ns_error_set(err, NS_EINVAL, "model", NAN, "the model has no bodies");
+  if (m->op_marker >= m->nmarker)
+    return ns_error_set(err, NS_EINVAL, "model", NAN, "operating-point marker %d does not exist", m->op_marker);
+  if (check_body(m, m->metrology_body, "metrology body", err)) return err ? err->code : NS_EINVAL;
+  int rc = check_settings(&m->settings, err);
+  if (rc) return rc;
+  if ((rc = ns_model_compile_sensors(m, err))) return rc;
+  for (int k = 0; k < m->nelement; k++) {
+    ns_element* e = &m->element[k];
+    if (e->ops->prepare && (rc = e->ops->prepare(m, e, err))) return rc;
+  }
+  m->auto_integrator = m->settings.integrator == NS_AUTO;
+  if ((rc = link_run(m, err))) return rc;
   m->compiled = 1;
   return NS_OK;
 }

@@ -185,10 +185,15 @@ static double pad_map(const ns_model* m, const ns_element* e, const ns_surface* 
   return E + gu * du + gv * dv + 0.5 * (du * su + dv * sv);
 }
 
-static int pad_prepare(const ns_model* m, ns_element* e, ns_error* err)
+/* the path table along the model's trajectory (ns_element_ops.trajectory):
+ * replaces the previous one; none with direct maps, a map without a
+ * spectral part or a trajectory too long to tabulate */
+static int pad_tabulate(const ns_model* m, ns_element* e, ns_error* err)
 {
   pad_data* pd = e->p;
   const ns_surface* sf = &m->surface[pd->p.surface];
+  free(pd->path.E);
+  pd->path = (pad_path){0};
   if (m->settings.direct_maps || (sf->map.kind != NS_MAP_WAVINESS && sf->map.kind != NS_MAP_RANDOM)) return NS_OK;
   static const double zero[3] = {0, 0, 0};
   const double* ra = e->a == NS_GROUND ? zero : m->body[e->a].r0;
@@ -389,7 +394,7 @@ const ns_element_ops ns_pad_ops = {
   .report = pad_report,
   .jacobian = pad_jacobian,
   .free = pad_free,
-  .prepare = pad_prepare,
+  .trajectory = pad_tabulate,
 };
 
 static int check_load(const ns_load_model* L, const char* name, ns_error* err)

@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ns_compile.h"
 #include "ns_sim.h"
 
 /* "X, Y1" style list of an interferometer's channel names */

@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "ns_element.h"
+#include "ns_compile.h"
 #include "ns_sim.h"
 
 const char* ns_servo_axis_name(int i)
@@ -98,28 +99,57 @@ static double plant_of(const ns_model* m, int a)
   return J;
 }
 
-int ns_model_compile_servo(ns_model* m, ns_error* err)
+int ns_servo_check_spec(const ns_servo* sv, ns_error* err)
 {
-  ns_servo* sv = &m->servo;
   if (sv->mode == NS_SERVO_NONE) return NS_OK;
   if (sv->mode != NS_SERVO_CONTINUOUS && sv->mode != NS_SERVO_SAMPLED)
     return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo: unknown mode %d", (int)sv->mode);
+  if (sv->source != NS_SERVO_MEAS_IFM && sv->source != NS_SERVO_MEAS_TRUE)
+    return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo: unknown measurement source %d", (int)sv->source);
+  if (sv->mode == NS_SERVO_SAMPLED && (!(sv->rate_hz > 0) || !isfinite(sv->rate_hz)))
+    return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo: the sampled controller needs a positive rate");
+  int non = 0;
+  for (int a = 0; a < NS_SERVO_AXES; a++) {
+    const ns_servo_axis* x = &sv->axis[a];
+    if (!x->on) continue;
+    non++;
+    const char* an = ns_servo_axis_name(a);
+    if (x->nnotch < 0 || x->nnotch > NS_SERVO_NOTCH_MAX)
+      return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo on axis %s: at most %d notches", an,
+                          NS_SERVO_NOTCH_MAX);
+    for (int i = 0; i < x->nnotch; i++) {
+      const ns_notch* n = &x->notch[i];
+      if (!(n->f_hz > 0) || !(n->zeta_z >= 0) || !(n->zeta_p > 0) || !isfinite(n->f_hz) || !isfinite(n->zeta_z) ||
+          !isfinite(n->zeta_p))
+        return ns_error_set(err, NS_EINVAL, "servo", NAN,
+                            "servo on axis %s: notch %d needs a frequency > 0, ζ_z ≥ 0 and ζ_p > 0", an, i + 1);
+      if (sv->mode == NS_SERVO_SAMPLED && !(n->f_hz < 0.5 * sv->rate_hz))
+        return ns_error_set(err, NS_EINVAL, "servo", NAN,
+                            "servo on axis %s: notch at %g Hz is not below the Nyquist frequency %g Hz of the servo rate",
+                            an, n->f_hz, 0.5 * sv->rate_hz);
+    }
+  }
+  if (non == 0) return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo: no axis is controlled");
+  return NS_OK;
+}
+
+int ns_model_compile_servo(ns_model* m, ns_error* err)
+{
+  ns_servo* sv = &m->servo;
+  int rc = ns_servo_check_spec(sv, err);
+  if (rc || sv->mode == NS_SERVO_NONE) return rc;
   if (m->op_marker < 0)
     return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo: the model has no operating point to control");
   if (sv->mode == NS_SERVO_SAMPLED) {
-    if (!(sv->rate_hz > 0) || !isfinite(sv->rate_hz))
-      return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo: the sampled controller needs a positive rate");
     if (sv->rate_hz > m->settings.sample_rate_hz * (1 + 1e-12))
       return ns_error_set(err, NS_EINVAL, "servo", NAN,
                           "servo: rate %g Hz is above the sample rate %g Hz (the interferometer data rate); "
                           "lower the servo rate or raise solver.sample_rate",
                           sv->rate_hz, m->settings.sample_rate_hz);
   }
-  int non = 0;
   for (int a = 0; a < NS_SERVO_AXES; a++) {
     ns_servo_axis* x = &sv->axis[a];
     if (!x->on) continue;
-    non++;
     const char* an = ns_servo_axis_name(a);
     /* motors: x and y need one along their axis, θz two x motors or more */
     int nm = count_motors(m, a == NS_SERVO_Y ? 1 : 0);
@@ -143,20 +173,6 @@ int ns_model_compile_servo(ns_model* m, ns_error* err)
                             an, an);
     }
     x->plant = plant_of(m, a);
-    if (x->nnotch < 0 || x->nnotch > NS_SERVO_NOTCH_MAX)
-      return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo on axis %s: at most %d notches", an,
-                          NS_SERVO_NOTCH_MAX);
-    for (int i = 0; i < x->nnotch; i++) {
-      const ns_notch* n = &x->notch[i];
-      if (!(n->f_hz > 0) || !(n->zeta_z >= 0) || !(n->zeta_p > 0) || !isfinite(n->f_hz) || !isfinite(n->zeta_z) ||
-          !isfinite(n->zeta_p))
-        return ns_error_set(err, NS_EINVAL, "servo", NAN,
-                            "servo on axis %s: notch %d needs a frequency > 0, ζ_z ≥ 0 and ζ_p > 0", an, i + 1);
-      if (sv->mode == NS_SERVO_SAMPLED && !(n->f_hz < 0.5 * sv->rate_hz))
-        return ns_error_set(err, NS_EINVAL, "servo", NAN,
-                            "servo on axis %s: notch at %g Hz is not below the Nyquist frequency %g Hz of the servo rate",
-                            an, n->f_hz, 0.5 * sv->rate_hz);
-    }
     if (x->bandwidth_hz > 0) {
       ns_error e;
       if (ns_servo_design(x->plant, x->bandwidth_hz, x->phase_margin_rad, x->integrator_ratio, x->nnotch, x->notch,
@@ -170,7 +186,6 @@ int ns_model_compile_servo(ns_model* m, ns_error* err)
                           "servo on axis %s: a derivative gain needs a filter time constant τ > 0", an);
     if (!(x->bound > 0)) x->bound = a == NS_SERVO_THZ ? 1e-3 : 1e-4;
   }
-  if (non == 0) return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo: no axis is controlled");
   double sd[2], sdd[2];
   ns_trajectory_eval(&m->traj, 0.0, sv->s0, sd, sdd);
   sv->state0 = m->nstate;

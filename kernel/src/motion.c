@@ -1,5 +1,5 @@
 /* Motion errors of the operating point in the metrology frame (docs/MODEL.md §6, §8). */
-#include "ns_sim.h"
+#include "ns_measure.h"
 
 /* world pose of a marker with its body at the ideal (nominal + trajectory) pose */
 static void ideal_pose(const ns_model* m, const ns_data* d, int body, const ns_pose* T, ns_pose* out)
@@ -35,12 +35,4 @@ void ns_motion_errors(const ns_model* m, const ns_data* d, double e[6])
   double dR[9];
   ns_m3_mult(dR, rel.R, relI.R);
   ns_rotvec_from_R(e + 3, dR);
-}
-
-void ns_element_report_at(const ns_model* m, ns_data* d, int k, ns_element_report* r)
-{
-  const ns_element* e = &m->element[k];
-  for (int i = 0; i < 6; i++) r->wrench_A[i] = NAN;
-  r->gap_m = r->force_N = r->stiffness_Npm = NAN;
-  if (e->ops->report) e->ops->report(m, d, e, r);
 }

@@ -1,0 +1,52 @@
+/* The samples a run records (docs/MODEL.md §5), in one block sized by the model. */
+#ifndef NS_RECORDING_H
+#define NS_RECORDING_H
+
+#include <stddef.h>
+
+#include "ns_model.h"
+
+/* Samples of one run, at the model's sample rate, from t = 0 to the
+ * trajectory's end. Column arrays of length n (act: nact per sample). */
+typedef struct ns_recording {
+  int n, cap, nact; /* samples written; samples the trajectory needs; actuators */
+  double* t;
+  unsigned char* phase;
+  double* s;     /* 2 per sample: ideal x, y */
+  double* e;     /* 6 per sample: e_x, e_y, e_z, e_θx, e_θy, e_θz */
+  double* act;   /* nact per sample: actuator forces, N, in element order */
+  double* state; /* nstate per sample */
+  int* act_element; /* element index of each actuator column */
+  int nchannel, nmeas; /* interferometer channels; measured DOFs of the solver */
+  double* ML;    /* nchannel per sample: readings (m), channels in global order */
+  double* meas;  /* nmeas per sample: measured DOFs (m, rad), solver row order */
+  double* em;    /* nmeas per sample: measurement-result errors (m, rad) */
+  int nservo;    /* 3 with a servo, else 0 */
+  double* u;     /* nservo per sample: servo commands u_x (N), u_y (N), u_θz (N·m) */
+  double* te;    /* nservo per sample: the servo's error e = reference − measured (m, m, rad) */
+} ns_recording;
+
+/* The most samples a recording holds: 5e7 (5000 s at 10 kHz). A longer run
+ * is refused before it starts (ns_recording_samples), never truncated. */
+#define NS_REC_MAX_SAMPLES 50000000L
+
+/* The samples the model's trajectory needs, floor(T·rate) + 1, as a long:
+ * more than NS_REC_MAX_SAMPLES means the run cannot be recorded. */
+long ns_recording_samples(const ns_model* m);
+
+/* Bytes of a recording of m in one block (the struct and every buffer), or 0
+ * when its sample count exceeds NS_REC_MAX_SAMPLES. */
+size_t ns_recording_bytes(const ns_model* m);
+
+/* Lays a recording of m out in mem: ns_recording_bytes(m) bytes, aligned for
+ * double, owned by the caller (who may count it against a memory budget, as
+ * the Lua glue does with a userdata); do not ns_recording_free it. NULL when
+ * the sample count exceeds NS_REC_MAX_SAMPLES or mem is NULL. */
+ns_recording* ns_recording_place(const ns_model* m, void* mem);
+
+/* As ns_recording_place in a block of its own; NULL when out of memory or
+ * too long. Free with ns_recording_free (NULL is fine). */
+ns_recording* ns_recording_create(const ns_model* m);
+void ns_recording_free(ns_recording* r);
+
+#endif
