@@ -787,4 +787,5 @@ void nslua_register_laws(lua_State* L)
 {
   lua_pushcfunction(L, l_load_eval), lua_setfield(L, -2, "load_eval");
   lua_pushcfunction(L, l_interferometer_eval), lua_setfield(L, -2, "interferometer_eval");
+  lua_pushnumber(L, NS_G_STANDARD), lua_setfield(L, -2, "g"); /* m/s², the gravity element's */
 }

@@ -13,6 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "ns_elements.h"
 #include "ns_lua.h"
 #include "ns_map.h"
 #include "ns_orifice.h"
@@ -94,20 +95,12 @@ typedef struct fit_data {
   const double *h, *F; /* h in the fit unit */
 } fit_data;
 
-/* x = (a, b, c, ln d) */
+/* x = (a, b, c, ln d): the kernel's law (ns_richards) in the scaled gap h̃ */
 static void richards(const gsl_vector* x, double h, double* f, double J[4])
 {
-  double a = gsl_vector_get(x, 0), b = gsl_vector_get(x, 1), c = gsl_vector_get(x, 2);
-  double d = exp(gsl_vector_get(x, 3)), ex = fmin(b - c * h, 700.0), E = exp(ex), D = 1.0 + E;
-  double Dp = pow(D, -1.0 / d);
-  *f = a * Dp;
-  if (J) {
-    double db = -a / d * Dp / D * E;
-    J[0] = Dp;
-    J[1] = db;
-    J[2] = -h * db;
-    J[3] = a * Dp * log(D) / (d * d) * d;
-  }
+  double d = exp(gsl_vector_get(x, 3)), g[4];
+  *f = ns_richards(gsl_vector_get(x, 0), gsl_vector_get(x, 1), gsl_vector_get(x, 2), d, h, NULL, J ? g : NULL);
+  if (J) J[0] = g[0], J[1] = g[1], J[2] = g[2], J[3] = g[3] * d; /* ∂f/∂ln d = d ∂f/∂d */
 }
 
 static int fit_f(const gsl_vector* x, void* p, gsl_vector* r)

@@ -3,7 +3,7 @@
 
 #include "ns_elements.h"
 
-static const double G_W[3] = {0.0, 0.0, -9.80665};
+static const double G_W[3] = {0.0, 0.0, -NS_G_STANDARD};
 
 /* gravity: m g at the CoM */
 static int gravity_force(const ns_model* m, ns_data* d, const ns_element* e)

@@ -5,15 +5,35 @@
 
 #include "ns_elements.h"
 
+double ns_richards(double a, double b, double c, double d, double h, double* dfdh, double grad[4])
+{
+  if (grad) {
+    /* the least-squares path: a·D^(−1/d) by pow, b − c h capped at 700 so that
+     * E and every derivative stay finite for any trial coefficients */
+    double E = exp(fmin(b - c * h, 700.0)), D = 1.0 + E, Dp = pow(D, -1.0 / d), f = a * Dp;
+    double db = -a / d * Dp / D * E;
+    grad[0] = Dp;
+    grad[1] = db;
+    grad[2] = -h * db;
+    grad[3] = a * Dp * log(D) / (d * d);
+    if (dfdh) *dfdh = -c * db;
+    return f;
+  }
+  /* the simulation's path: a (1 + E)^(−1/d) as a·exp(−log(1 + E)/d), a third
+   * of pow's cost; E ≥ 1e-3 over any credible gap range, so log(1 + E) keeps
+   * 13 digits */
+  double E = exp(b - c * h);
+  double f = a * exp(-log(1.0 + E) / d);
+  if (dfdh) *dfdh = f * (c / d) * E / (1.0 + E);
+  return f;
+}
+
 double ns_load_eval(const ns_load_model* L, double h, double* k)
 {
   switch (L->kind) {
   case NS_LOAD_RICHARDS: {
-    /* a (1 + E)^(−1/d) as a·exp(−log(1 + E)/d): a third of pow's cost; E ≥ 1e-3
-     * over any credible gap range, so log(1 + E) keeps 13 digits */
-    double c = L->c / L->h_unit_m, E = exp(L->b - c * h);
-    double f = L->a_N * exp(-log(1.0 + E) / L->d);
-    if (k) *k = -f * (c / L->d) * E / (1.0 + E);
+    double slope, f = ns_richards(L->a_N, L->b, L->c / L->h_unit_m, L->d, h, k ? &slope : NULL, NULL);
+    if (k) *k = -slope;
     return f;
   }
   case NS_LOAD_LINEAR:

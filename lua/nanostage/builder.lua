@@ -19,7 +19,7 @@ local components = require "nanostage.components"
 
 local B = {}
 
-B.G = 9.80665
+B.G = require("nanostage.core").g -- the kernel's standard gravity (NS_G_STANDARD)
 
 -- the template of a component kind (nanostage.components), looked up when
 -- used: the bundled one, or a user's template declaring the same kind
