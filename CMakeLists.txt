@@ -50,12 +50,20 @@ target_link_libraries(ns_kernel PUBLIC
   SUNDIALS::nvecserial_shared ${KLU_LIBRARY} ${LAPACKE_LIBRARY} ${M_LIBRARY})
 target_compile_definitions(ns_kernel PUBLIC NS_VERSION="${PROJECT_VERSION}")
 
+# --- design: the design-time calculators (the orifice-fed pad's load curve),
+# outside the simulation kernel: the model never calls them; the Lua glue
+# (core.orifice_curve) and the bearing templates do. Internal: not installed.
+add_library(ns_design STATIC design/orifice.c)
+target_include_directories(ns_design PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/design)
+target_link_libraries(ns_design PUBLIC ns_kernel) # ns_error
+target_compile_options(ns_design PRIVATE -fno-math-errno)
+
 # --- Lua glue: the nanostage.core module and the nanostage host -------------
 file(GLOB NS_LUA_SOURCES CONFIGURE_DEPENDS lua/*.c)
 list(REMOVE_ITEM NS_LUA_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/lua/main.c)
 add_library(ns_lua OBJECT ${NS_LUA_SOURCES})
 target_include_directories(ns_lua PUBLIC lua ${LUA_INCLUDE_DIR} ${UDUNITS2_INCLUDE_DIR})
-target_link_libraries(ns_lua PUBLIC ns_kernel PkgConfig::YAML PkgConfig::PLPLOT PkgConfig::MHD ${UDUNITS2_LIBRARY})
+target_link_libraries(ns_lua PUBLIC ns_kernel ns_design PkgConfig::YAML PkgConfig::PLPLOT PkgConfig::MHD ${UDUNITS2_LIBRARY})
 target_link_libraries(ns_lua PUBLIC ${GSL_LIBRARY} ${GSLCBLAS_LIBRARY} OpenSSL::Crypto)
 
 # --- the installation layout (docs/INSTALL.md): one prefix, also the build tree

@@ -8,6 +8,16 @@ foreach(src ${NS_KERNEL_TESTS})
   add_test(NAME kernel/${name} COMMAND ${name})
 endforeach()
 
+# Design-time calculators (design/, the ns_design library): tests/design/test_*.c.
+file(GLOB NS_DESIGN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/design/test_*.c)
+foreach(src ${NS_DESIGN_TESTS})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/kernel) # check.h
+  target_link_libraries(${name} PRIVATE ns_design)
+  add_test(NAME design/${name} COMMAND ${name})
+endforeach()
+
 # Lua tests: each tests/lua/test_*.lua runs in the nanostage host; `require
 # "check"` finds tests/lua/check.lua through LUA_PATH (the host never searches
 # the working directory).
