@@ -11,14 +11,14 @@
 typedef void (*nslua_register_fn)(lua_State* L);
 static const struct part {
   const char* name;
-  nslua_register_fn reg[3];
+  nslua_register_fn reg[4];
 } parts[] = {
     {"units", {nslua_register_units}},     /* pure */
     {"laws", {nslua_register_laws}},       /* pure */
     {"metrics", {nslua_register_metrics}}, /* pure */
     {"yaml", {nslua_register_yaml}},       /* reads files */
-    {"model", {nslua_register_description, nslua_register_kernel, nslua_register_linear}}, /* run:write_csv */
-    {"fit", {nslua_register_fit}}, /* a grid map reads its file */
+    {"model", {nslua_register_description, nslua_register_kernel, nslua_register_linear, nslua_register_identity}}, /* run:write_csv */
+    {"fit", {nslua_register_fit, nslua_register_orifice, nslua_register_map, nslua_register_vibration}}, /* a grid map reads its file */
     {"fs", {nslua_register_fs}},
     {"proc", {nslua_register_proc}},
     {"plot", {nslua_register_plot}},
@@ -33,7 +33,7 @@ int luaopen_nanostage_core(lua_State* L)
   lua_newtable(L); /* core.parts */
   for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++) {
     lua_newtable(L);
-    for (int k = 0; k < 3 && parts[i].reg[k]; k++) parts[i].reg[k](L);
+    for (size_t k = 0; k < sizeof parts[i].reg / sizeof parts[i].reg[0] && parts[i].reg[k]; k++) parts[i].reg[k](L);
     lua_pushnil(L);
     while (lua_next(L, -2)) { /* core[k] = part[k] */
       lua_pushvalue(L, -2);

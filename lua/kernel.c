@@ -1,17 +1,14 @@
 /* Lua bindings of the kernel: the model userdata (built by description.c),
- * its equilibrium, runs and their samples. */
+ * its equilibrium, runs and their samples (and a run's CSV writer). */
 #define _POSIX_C_SOURCE 200809L /* dup, fdopen */
 
 #include <errno.h>
-#include <lapacke.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sundials/sundials_version.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <yaml.h>
 
 #include "ns_elements.h"
 #include "ns_lua.h"
@@ -530,65 +527,6 @@ static int l_run_write_csv(lua_State* L)
   return 1;
 }
 
-/* core.solve(A, b) → x with A x = b (A: list of n rows of n numbers), by
- * LAPACK's dgesv; nil, message when A is singular */
-static int l_solve(lua_State* L)
-{
-  luaL_checktype(L, 1, LUA_TTABLE);
-  luaL_checktype(L, 2, LUA_TTABLE);
-  int n = (int)luaL_len(L, 2);
-  luaL_argcheck(L, n >= 1 && n <= 64 && (int)luaL_len(L, 1) == n, 1, "expected an n×n matrix, 1 ≤ n ≤ 64");
-  double A[64 * 64], b[64];
-  lapack_int piv[64];
-  for (int i = 0; i < n; i++) {
-    lua_rawgeti(L, 1, i + 1);
-    luaL_argcheck(L, lua_istable(L, -1) && (int)luaL_len(L, -1) == n, 1, "each row must have n numbers");
-    for (int j = 0; j < n; j++) {
-      lua_rawgeti(L, -1, j + 1);
-      A[i * n + j] = luaL_checknumber(L, -1);
-      lua_pop(L, 1);
-    }
-    lua_pop(L, 1);
-    lua_rawgeti(L, 2, i + 1);
-    b[i] = luaL_checknumber(L, -1);
-    lua_pop(L, 1);
-  }
-  lapack_int info = LAPACKE_dgesv(LAPACK_ROW_MAJOR, n, 1, A, n, piv, b, 1);
-  if (info != 0) {
-    lua_pushnil(L);
-    lua_pushfstring(L, "singular matrix (LAPACK dgesv info %d)", (int)info);
-    return 2;
-  }
-  nslua_push_array(L, b, n);
-  return 1;
-}
-
-/* core.hash(s) → 16 hex digits of the 64-bit FNV-1a hash of s */
-static int l_hash(lua_State* L)
-{
-  size_t n;
-  const unsigned char* s = (const unsigned char*)luaL_checklstring(L, 1, &n);
-  unsigned long long h = 1469598103934665603ULL;
-  for (size_t i = 0; i < n; i++) h = (h ^ s[i]) * 1099511628211ULL;
-  char buf[17];
-  snprintf(buf, sizeof buf, "%016llx", h);
-  lua_pushstring(L, buf);
-  return 1;
-}
-
-/* core.versions() → the versions of the kernel and its libraries */
-static int l_versions(lua_State* L)
-{
-  char sun[32];
-  SUNDIALSGetVersion(sun, (int)sizeof sun);
-  lua_createtable(L, 0, 4);
-  lua_pushliteral(L, NS_VERSION), lua_setfield(L, -2, "nanostage");
-  lua_pushstring(L, sun), lua_setfield(L, -2, "sundials");
-  lua_pushstring(L, yaml_get_version_string()), lua_setfield(L, -2, "libyaml");
-  lua_pushliteral(L, LUA_RELEASE), lua_setfield(L, -2, "lua");
-  return 1;
-}
-
 /* core.phase_names() → the trajectory phase names */
 static int l_phase_names(lua_State* L)
 {
@@ -800,7 +738,4 @@ void nslua_register_kernel(lua_State* L)
   lua_pushcfunction(L, l_run_gc), lua_setfield(L, -2, "__gc");
   lua_pop(L, 1);
   lua_pushcfunction(L, l_phase_names), lua_setfield(L, -2, "phase_names");
-  lua_pushcfunction(L, l_hash), lua_setfield(L, -2, "hash");
-  lua_pushcfunction(L, l_solve), lua_setfield(L, -2, "solve");
-  lua_pushcfunction(L, l_versions), lua_setfield(L, -2, "versions");
 }

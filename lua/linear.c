@@ -1,5 +1,7 @@
 /* Lua bindings of the linear analysis: model:linearize(), model:modes() and
- * model:frf() on the nanostage.model userdata (docs/MODEL.md §7). */
+ * model:frf() on the nanostage.model userdata (docs/MODEL.md §7), and
+ * core.solve (a dense linear system by LAPACK). */
+#include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -291,6 +293,39 @@ static int l_frf(lua_State* L)
   return 1;
 }
 
+/* core.solve(A, b) → x with A x = b (A: list of n rows of n numbers), by
+ * LAPACK's dgesv; nil, message when A is singular */
+static int l_solve(lua_State* L)
+{
+  luaL_checktype(L, 1, LUA_TTABLE);
+  luaL_checktype(L, 2, LUA_TTABLE);
+  int n = (int)luaL_len(L, 2);
+  luaL_argcheck(L, n >= 1 && n <= 64 && (int)luaL_len(L, 1) == n, 1, "expected an n×n matrix, 1 ≤ n ≤ 64");
+  double A[64 * 64], b[64];
+  lapack_int piv[64];
+  for (int i = 0; i < n; i++) {
+    lua_rawgeti(L, 1, i + 1);
+    luaL_argcheck(L, lua_istable(L, -1) && (int)luaL_len(L, -1) == n, 1, "each row must have n numbers");
+    for (int j = 0; j < n; j++) {
+      lua_rawgeti(L, -1, j + 1);
+      A[i * n + j] = luaL_checknumber(L, -1);
+      lua_pop(L, 1);
+    }
+    lua_pop(L, 1);
+    lua_rawgeti(L, 2, i + 1);
+    b[i] = luaL_checknumber(L, -1);
+    lua_pop(L, 1);
+  }
+  lapack_int info = LAPACKE_dgesv(LAPACK_ROW_MAJOR, n, 1, A, n, piv, b, 1);
+  if (info != 0) {
+    lua_pushnil(L);
+    lua_pushfstring(L, "singular matrix (LAPACK dgesv info %d)", (int)info);
+    return 2;
+  }
+  nslua_push_array(L, b, n);
+  return 1;
+}
+
 void nslua_register_linear(lua_State* L)
 {
   if (luaL_newmetatable(L, JOB_MT)) lua_pushcfunction(L, job_gc), lua_setfield(L, -2, "__gc");
@@ -304,4 +339,5 @@ void nslua_register_linear(lua_State* L)
     lua_pop(L, 1);
   }
   lua_pop(L, 1);
+  lua_pushcfunction(L, l_solve), lua_setfield(L, -2, "solve");
 }

@@ -8,10 +8,14 @@
 
 void nslua_register_yaml(lua_State* L);   /* yaml.c: load_yaml */
 void nslua_register_units(lua_State* L);  /* units.c: units_* */
-void nslua_register_kernel(lua_State* L); /* kernel.c: model, run, ... */
-void nslua_register_linear(lua_State* L); /* linear.c: model:linearize, model:modes, model:frf */
+void nslua_register_kernel(lua_State* L); /* kernel.c: the model and run objects, phase_names */
+void nslua_register_linear(lua_State* L); /* linear.c: model:linearize, model:modes, model:frf, solve */
+void nslua_register_identity(lua_State* L); /* identity.c: hash, versions */
 void nslua_register_fs(lua_State* L);     /* fs.c: fs_* (directories, atomic writes) */
-void nslua_register_fit(lua_State* L);   /* fit.c: fit_richards, orifice_curve, map, vibration */
+void nslua_register_fit(lua_State* L);       /* fit.c: fit_richards */
+void nslua_register_orifice(lua_State* L);   /* orifice.c: orifice_curve */
+void nslua_register_map(lua_State* L);       /* map.c: map */
+void nslua_register_vibration(lua_State* L); /* vibration.c: vibration */
 void nslua_register_bench(lua_State* L);  /* bench.c: bench_rhs */
 void nslua_register_metrics(lua_State* L); /* metrics.c: metrics_* (phase metrics on Lua arrays) */
 void nslua_register_proc(lua_State* L);    /* proc.c: proc_* (worker processes, lock files) */
@@ -19,12 +23,24 @@ void nslua_register_plot(lua_State* L);    /* plot.c: plot (PLplot figures) */
 void nslua_register_sandbox(lua_State* L); /* sandbox.c: sandbox_call (a memory-capped call) */
 void nslua_register_httpd(lua_State* L);   /* httpd.c: httpd (the GUI's loopback server) */
 
-/* Description readers of the generators (fit.c): fill a map or a vibration
- * from the table at index idx (SI); 0, or −1 with a message pushed. */
+/* Description readers of the generators (map.c, vibration.c): fill a map or a
+ * vibration from the table at index idx (SI); 0, or −1 with a message pushed. */
 struct ns_map;
 struct ns_vibration;
 int nslua_map_from_table(lua_State* L, int idx, struct ns_map* map);
 int nslua_vibration_from_table(lua_State* L, int idx, struct ns_vibration* v);
+
+/* Table readers of those bindings (fields.c), nil-safe: t[key] as a finite
+ * number (def when absent; def NaN: required) or a whole number in [lo, hi]:
+ * 0, or −1 with a message "<ctx>: '<key>' ..." pushed. nslua_get_array: the
+ * finite numbers of the sequence at t (raw reads) in a fresh array of *n
+ * (the caller frees), or NULL with a message pushed. */
+int nslua_get_num(lua_State* L, int t, const char* ctx, const char* key, double def, double* out);
+int nslua_get_whole(lua_State* L, int t, const char* ctx, const char* key, double def, lua_Integer lo, lua_Integer hi,
+                    double* out);
+double* nslua_get_array(lua_State* L, int t, const char* ctx, int* n);
+/* the largest seed a description may give: every whole number up to it is a double */
+#define NSLUA_MAX_SEED ((lua_Integer)1 << 53)
 
 /* The model userdata (metatable MODEL_MT): closed (m == NULL) until built,
  * so __gc is always safe. description.c builds it, kernel.c gives it methods. */
