@@ -2,6 +2,7 @@
  * the position deviations of every free body, actuated axes held. */
 #include <kinsol/kinsol.h>
 #include <nvector/nvector_serial.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -61,6 +62,110 @@ static int eq_residual(N_Vector z, N_Vector fz, void* user)
     if (!isfinite(fv[j])) return 1;
   }
   return 0;
+}
+
+/* The physical state at KINSOL's last iterate z, for the message of a failed
+ * equilibrium: the most unbalanced body (force and moment over its free DOFs),
+ * the range of the elements' gaps and the elements whose touch-down guard is
+ * reached. Appends to buf (size n). */
+static void eq_diagnose(eq_ctx* c, N_Vector z, N_Vector fz, char* buf, size_t n)
+{
+  const ns_model* m = c->m;
+  ns_data* d = c->d;
+  size_t len = strlen(buf);
+  if (eq_residual(z, fz, c) != 0) {
+    snprintf(buf + len, n - len, " At the last iterate the forces are not finite.");
+    return;
+  }
+  const double* fv = N_VGetArrayPointer(fz);
+  static const char* axis = "xyz";
+  /* a DOF no element restrains (a zero column of the Jacobian: a 1 µm or
+   * 1 µrad step changes no residual by 1 nN) makes Newton's matrix singular */
+  double* zv = N_VGetArrayPointer(z);
+  double* f0 = malloc((size_t)c->n * sizeof(double));
+  int nfree = 0, last = -1;
+  if (f0) {
+    memcpy(f0, fv, (size_t)c->n * sizeof(double));
+    for (int j = 0; j < c->n && len < n; j++) {
+      double keep = zv[j], change = 0;
+      zv[j] = keep + 1.0;
+      if (eq_residual(z, fz, c) == 0)
+        for (int i = 0; i < c->n; i++) change = fmax(change, fabs(fv[i] - f0[i]));
+      else
+        change = INFINITY;
+      zv[j] = keep;
+      if (change > 1e-9) continue;
+      int st = c->map[j], i = st / NS_BODY_STATES, k = st % NS_BODY_STATES;
+      if (i != last)
+        len += (size_t)snprintf(buf + len, n - len, "%s body '%s'", nfree ? ";" : " Not restrained by any element:",
+                                m->body[i].name);
+      len += (size_t)snprintf(buf + len, n - len, " %s %c", k < 3 ? "along" : "about", axis[k % 3]);
+      last = i, nfree++;
+    }
+    eq_residual(z, fz, c);
+    free(f0);
+  }
+  if (nfree) {
+    if (len < n)
+      snprintf(buf + len, n - len, ". Add a bearing, a flexure or a motor for each of these directions.");
+    return;
+  }
+  int wb = -1, wf = 0, wm = 0;
+  double worst = -1, bf[2] = {0, 0}; /* the worst body's largest |force| (N), |moment| (N·m) */
+  for (int i = 0; i < m->nbody; i++) {
+    double f = 0, mo = 0;
+    int kf = 0, km = 0;
+    for (int j = 0; j < c->n; j++) {
+      int s = c->map[j];
+      if (s / NS_BODY_STATES != i) continue;
+      int k = s % NS_BODY_STATES;
+      if (k < 3 && fabs(fv[j]) > f) f = fabs(fv[j]), kf = k;
+      if (k >= 3 && fabs(fv[j]) > mo) mo = fabs(fv[j]), km = k - 3;
+    }
+    if (f + mo > worst) worst = f + mo, wb = i, wf = kf, wm = km, bf[0] = f, bf[1] = mo;
+  }
+  if (wb >= 0)
+    len += (size_t)snprintf(buf + len, n - len, " At the last iterate body '%s' is unbalanced by %.3g N along %c and %.3g N·m about %c",
+                            m->body[wb].name, bf[0], axis[wf], bf[1], axis[wm]);
+  double hlo = INFINITY, hhi = -INFINITY;
+  int nlow = 0;
+  const char *lo_name = NULL, *hi_name = NULL;
+  char low[160] = ""; /* the first names at their guard */
+  ns_guard gfirst = {0};
+  for (int k = 0; k < m->nelement && len < n; k++) {
+    const ns_element* e = &m->element[k];
+    if (e->ops->report) {
+      ns_element_report r;
+      e->ops->report(m, d, e, &r);
+      if (isfinite(r.gap_m) && r.gap_m < hlo) hlo = r.gap_m, lo_name = e->name;
+      if (isfinite(r.gap_m) && r.gap_m > hhi) hhi = r.gap_m, hi_name = e->name;
+    }
+    if (!e->ops->nroot || !e->ops->touchdown_guard) continue;
+    double g[NS_ELEMENT_ROOTS_MAX];
+    e->ops->roots(m, d, e, g);
+    for (int j = 0; j < e->ops->nroot; j++)
+      if (g[j] <= 0) {
+        if (!nlow) e->ops->touchdown_guard(m, d, e, j, &gfirst);
+        size_t l = strlen(low);
+        if (nlow < 4) snprintf(low + l, sizeof low - l, "%s'%s'", nlow ? ", " : "", e->name);
+        else if (nlow == 4) snprintf(low + l, sizeof low - l, ", …");
+        nlow++;
+        break;
+      }
+  }
+  if (len < n && lo_name && lo_name == hi_name)
+    len += (size_t)snprintf(buf + len, n - len, "; gap %.3g µm ('%s')", hlo * 1e6, lo_name);
+  else if (len < n && lo_name)
+    len += (size_t)snprintf(buf + len, n - len, "; gaps from %.3g µm ('%s') to %.3g µm ('%s')", hlo * 1e6, lo_name,
+                            hhi * 1e6, hi_name);
+  if (len < n && nlow)
+    len += (size_t)snprintf(buf + len, n - len, "; %s (%s ≤ %s %.3g %s): %s", gfirst.event, gfirst.quantity,
+                            gfirst.limit_name, gfirst.limit * gfirst.scale, gfirst.unit, low);
+  if (len < n)
+    snprintf(buf + len, n - len, ". %s", nlow ? "The bearings cannot carry the load where they are: check the pad "
+                                                 "groups' positions against the bodies' centres of mass, the loads and "
+                                                 "the preloads."
+                                               : "Check the loads, the preloads and the pad groups' positions.");
 }
 
 int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep)
@@ -161,9 +266,16 @@ int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep)
 fail:
   if (d->err.code == NS_OK) {
     const char* name = kin && call[0] == 'K' && strcmp(call, "KINSol") == 0 ? KINGetReturnFlagName(flag) : NULL;
-    rc = ns_error_set(&d->err, NS_ESOLVER, "equilibrium", 0.0,
-                      "static equilibrium failed: %s returned %s (%d) after %ld iterations; %s", call,
-                      name ? name : "an error", flag, rep->iterations, d->sun_msg);
+    char why[sizeof d->err.msg] = "";
+    if (strcmp(call, "KINSol") == 0) {
+      snprintf(why, sizeof why, "static equilibrium not found (%s after %ld iteration%s).",
+               name ? name : "KINSol failed", rep->iterations, rep->iterations == 1 ? "" : "s");
+      eq_diagnose(&c, z, fs, why, sizeof why);
+    } else {
+      snprintf(why, sizeof why, "static equilibrium failed: %s returned %s (%d); %s", call, name ? name : "an error",
+               flag, d->sun_msg);
+    }
+    rc = ns_error_set(&d->err, NS_ESOLVER, "equilibrium", 0.0, "%s", why);
     free((void*)name);
   } else {
     rc = d->err.code;

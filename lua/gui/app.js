@@ -63,12 +63,20 @@ function phasePlugin(phases) {
     c.restore();
   } } };
 }
+// the y axis as wide as its longest tick label (the unit label beside it, not over it)
+function tickWidth(u, values) {
+  const n = values ? Math.max(...values.map((v) => String(v).length)) : 6;
+  return 18 + 7 * n;
+}
 function plot(el, title, data, labels, unit, phases) {
   const series = [{ label: "t [s]" }].concat(labels.map((l, i) => ({ label: l, stroke: SERIES_COLOURS[i % 4], width: 1, spanGaps: true })));
   const opts = { title, width: 520, height: 220, series, scales: { x: { time: false } },
-    axes: [{ label: "t [s]" }, { label: unit, size: 70, values: (u, vals) => vals.map((v) => +v.toPrecision(4)) }], plugins: phases ? [phasePlugin(phases)] : [],
+    axes: [{ label: "t [s]" }, { label: unit, size: tickWidth, values: (u, vals) => vals.map((v) => +v.toPrecision(4)) }], plugins: phases ? [phasePlugin(phases)] : [],
     cursor: { drag: { x: true, y: false } } };
   return new uPlot(opts, data, el);
+}
+function floorNote(name, note) {
+  return h("div", { class: "plot floor-note" }, h("div", { class: "floor-title" }, name), h("p", { class: "muted" }, note));
 }
 function phaseLegend() {
   return h("div", { class: "legend-phases" }, Object.entries(PHASE_COLOURS).map(([n, c]) => h("span", { style: "background:" + c }, n)));
@@ -270,6 +278,8 @@ panels.series = (p, el) => {
     for (const name of p.signals) {
       const s = r.series.signals.find((x) => x.name === name);
       if (!s) continue;
+      // the figures' rule: a signal whose range is below the floor is a note, not a curve of round-off
+      if (s.note) { box.append(floorNote(name, s.note)); continue; }
       const d = h("div", { class: "plot" });
       box.append(d);
       plot(d, name + " [" + s.unit + "]", [s.t, s.v], [name], s.unit, r.series.phases);
@@ -341,6 +351,7 @@ panels.overlay = (p, el) => {
     for (const name of p.signals) {
       const ss = c.runs.map((r) => r.series.signals.find((x) => x.name === name)).filter(Boolean);
       if (ss.length !== c.runs.length) continue;
+      if (ss.every((s) => s.note)) { box.append(floorNote(name, ss.map((s, i) => c.runs[i].id + ": " + s.note).join("; "))); continue; }
       const data = uPlot.join(ss.map((s) => [s.t, s.v]));
       const d = h("div", { class: "plot" });
       box.append(d);

@@ -281,10 +281,15 @@ function work.simulate(job, dir)
   local series = { phases = sweep.phase_intervals(t, r:column "phase"), signals = {} }
   for _, n in ipairs(r:signals()) do
     if n:match "^e_" then
-      local tt, vv = sweep.envelope(t, r:column(n), 2000)
+      local col = r:column(n)
+      local lo, hi = math.huge, -math.huge
+      for i = 1, #col do lo, hi = math.min(lo, col[i]), math.max(hi, col[i]) end
+      -- the figures' rule: a signal whose range is below the floor is a note, not a curve
+      local note = require("nanostage.plot").floor_note(n, lo, hi)
+      local tt, vv = sweep.envelope(t, col, 2000)
       local scale, unit = require("nanostage.run").display(n)
       for i = 1, #vv do vv[i] = vv[i] * scale end
-      series.signals[#series.signals + 1] = { name = n, unit = unit, t = tt, v = vv }
+      series.signals[#series.signals + 1] = { name = n, unit = unit, t = tt, v = vv, note = note }
     end
   end
   return { stage = job.target, header = header, rows = rows, text = r:table(), series = series,

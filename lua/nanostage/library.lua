@@ -413,7 +413,8 @@ local function validate_entry(idx, dirs, e)
         at = where(tbl, k) or at
         if i < #c[1] then tbl = type(tbl) == "table" and tbl[k] or nil end
       end
-      problems[#problems + 1] = ("%s: %s: %s"):format(at or e.file, table.concat(c[1], "."), c[2])
+      -- a key the file does not have: the document's first line
+      problems[#problems + 1] = ("%s: %s: %s"):format(at or (e.file .. ":1:1"), table.concat(c[1], "."), c[2])
     end
   end
   return v, problems

@@ -37,21 +37,32 @@ end
 -- below it is round-off, and its panel says so instead of drawing it
 M.FLOOR = 1e-11
 
+-- plot.floor_note(signal, lo, hi) -> the note that replaces the curve of a
+-- signal spanning [lo, hi] (SI) whose range is below the floor, or nil when
+-- it is drawn: "below 0.01 nm (round-off)" when all of it is, else its value
+-- in words ("3.2 µm, varies < 0.01 nm"). The figures and the GUI's plots.
+function M.floor_note(signal, lo, hi)
+  local _, floor_unit = analysis.unit(signal)
+  if math.max(math.abs(lo), math.abs(hi)) < M.FLOOR then return ("below 0.01 %s (round-off)"):format(floor_unit) end
+  if hi - lo < M.FLOOR then
+    local mid = 0.5 * (lo + hi)
+    local scale, unit = M.display_unit(signal, math.abs(mid))
+    return ("%.4g %s, varies < 0.01 %s"):format(mid * scale, unit, floor_unit)
+  end
+end
+
 -- a panel for a signal whose whole range is below the floor: no curve, no
 -- y scale, the note
 local function roundoff_panel(label, signal, xlim, shade, xlabel)
-  local _, unit = analysis.unit(signal)
   return { ylabel = label, xlabel = xlabel, ylim = { -1, 1 }, xlim = xlim, yticks = false,
-           shade = shade, note = ("below 0.01 %s (round-off)"):format(unit), legend = "none" }
+           shade = shade, note = M.floor_note(signal, 0, 0), legend = "none" }
 end
 
 -- a panel for a signal that sits still within the floor about a value that is
 -- not round-off: the value in words, no curve
 local function constant_panel(label, signal, lo, hi, xlim, shade, xlabel)
-  local mid = 0.5 * (lo + hi)
-  local scale, unit = M.display_unit(signal, math.abs(mid))
   local p = roundoff_panel(label, signal, xlim, shade, xlabel)
-  p.note = ("%.4g %s, varies < 0.01 %s"):format(mid * scale, unit, select(2, analysis.unit(signal)))
+  p.note = M.floor_note(signal, lo, hi)
   return p
 end
 

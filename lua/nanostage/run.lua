@@ -46,7 +46,7 @@ function M.simulate(stage, opts)
     if opts.sample_rate then s:set("solver.sample_rate", opts.sample_rate) end
     if opts.tol_scale then
       for _, k in ipairs { "rtol", "atol_pos", "atol_ang", "atol_vel", "atol_omega" } do
-        s:set("solver." .. k, s:get("solver." .. k) * opts.tol_scale)
+        s:set_si("solver." .. k, s:get("solver." .. k) * opts.tol_scale)
       end
     end
   end

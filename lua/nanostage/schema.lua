@@ -259,14 +259,23 @@ function V:number(entry, v, parent, key, path, what)
   return v
 end
 
--- a quantity: unit string -> SI; bare numbers only from Lua, or 0, or dimensionless
+-- a quantity: unit string -> SI. A bare number is refused from YAML (5 what?);
+-- from a script it is taken as SI only where SI is the unit engineers write
+-- for that quantity (kg, N, Hz: the kind's example unit), and refused where
+-- it is ambiguous (a length: `set("drive.y.dx", 5)` would be 5 m, not 5 mm);
+-- zero, dimensionless numbers and a template's own values (source
+-- "template") are always SI
 function V:quantity(entry, v, parent, key, path)
   local t = entry[1]
   local unit = KINDS[t][1]
   if type(v) == "number" then
-    if self.source ~= "lua" and t ~= "dimensionless" and v ~= 0 and v == v and math.abs(v) ~= math.huge then
-      self:add(parent, key, path, ("expected %s with a unit, found %s (a bare number; write '%s %s' if SI is meant)")
-               :format(article(kind_label(t)), found(v), fmt_si(v), unit))
+    local usual = KINDS[t][2]:match "%S+$"
+    local bare_ok = self.source == "template" or (self.source == "lua" and usual == unit)
+    if not bare_ok and t ~= "dimensionless" and v ~= 0 and v == v and math.abs(v) ~= math.huge then
+      local hint = usual ~= unit and ("'%s %s', or '%s %s' if SI is meant"):format(fmt_si(v), usual, fmt_si(v), unit)
+                   or ("'%s %s' if SI is meant"):format(fmt_si(v), unit)
+      self:add(parent, key, path, ("expected %s with a unit, found %s (a bare number; write %s)")
+               :format(article(kind_label(t)), found(v), hint))
       return nil
     end
     return self:number(entry, v, parent, key, path)
@@ -319,7 +328,7 @@ function V:fields(fields, v, parent, key, path, allow)
         end
       elseif entry.default ~= nil then
         local saved_marks, saved_source, saved_file = self.marks, self.source, self.file
-        self.marks, self.source, self.file = nil, "lua", nil
+        self.marks, self.source, self.file = nil, "template", nil
         out[name] = check(self, entry, entry.default, nil, nil, sub .. " (default)")
         self.marks, self.source, self.file = saved_marks, saved_source, saved_file
       elseif entry[1] == "table" and entry.fields and not entry.optional then
@@ -431,8 +440,9 @@ end
 
 -- schema.validate(value, schema, opts) -> result, problems
 -- schema: a fields table {name = entry, ...} (value must be a mapping) or one
--- entry {"<type>", ...}. opts (all optional): source = "yaml" | "lua" (default
--- "yaml" when marks are given, else "lua"); file or where: the name used in
+-- entry {"<type>", ...}. opts (all optional): source = "yaml" | "lua" |
+-- "template" (a template's own values: bare numbers are SI; default "yaml"
+-- when marks are given, else "lua"); file or where: the name used in
 -- positions; marks: from core.load_yaml; resolve(kind, name, path) -> true |
 -- replacement | nil, message, for ref:<kind>; allow = {key = true} keys passed
 -- through unchecked; path: a prefix for key paths. result: a new table with

@@ -92,11 +92,12 @@ local function locate(self, path)
   return entry, tbl, parts[#parts]
 end
 
--- stage:set(path, value): value with units ("5 mm") or a number in SI
-function Stage:set(path, value)
-  if type(path) ~= "string" then error("stage:set: bad argument #1 (parameter path expected)", 2) end
+-- validates value against the schema entry of path (source: "lua" for a
+-- script's value, "template" for an SI number) and stores it
+local function assign(self, who, path, value, source)
+  if type(path) ~= "string" then error(who .. ": bad argument #1 (parameter path expected)", 2) end
   local entry, tbl, key = locate(self, path)
-  local v, problems = schema.validate(value, entry, { source = "lua", path = path, resolve = function(kind, name)
+  local v, problems = schema.validate(value, entry, { source = source, path = path, resolve = function(kind, name)
     local idx = library.index()
     if idx[kind] and idx[kind][name] then return true end
     return nil, ("unknown %s '%s'"):format(kind, tostring(name))
@@ -105,6 +106,18 @@ function Stage:set(path, value)
   tbl[key] = v
   self.model = nil
   return self
+end
+
+-- stage:set(path, value): value with units ("5 mm"); a bare number where it
+-- is not ambiguous (schema.validate, source "lua": zero, dimensionless, kg, N, Hz)
+function Stage:set(path, value) return assign(self, "stage:set", path, value, "lua") end
+
+-- stage:set_si(path, x): a number in SI for a quantity (no unit to read: for
+-- programs that compute SI values, e.g. tolerance scaling or sampling); the
+-- range checks of stage:set apply
+function Stage:set_si(path, x)
+  if type(x) ~= "number" then error(("stage:set_si: bad argument #2 (number expected, got %s)"):format(type(x)), 2) end
+  return assign(self, "stage:set_si", path, x, "template")
 end
 
 -- stage:get(path) -> the SI value

@@ -18,6 +18,7 @@
 --   local t = trend.table(result, { { name = "Δz_Fx", path = "drive.x.dz", direction = "magnitude decreasing" } })
 --   print(trend.markdown(t))
 local analysis = require "nanostage.analysis"
+local schema = require "nanostage.schema"
 
 local M = {}
 
@@ -52,10 +53,23 @@ function M.classify(ys, opts)
   return "↕", info
 end
 
+M.directions = { "increasing", "decreasing", "magnitude increasing", "magnitude decreasing" }
+
+-- trend.check_direction(direction, who, level): raises (naming who) unless
+-- direction is one of M.directions, with a suggestion for a near miss
+function M.check_direction(direction, who, level)
+  for _, d in ipairs(M.directions) do if direction == d then return direction end end
+  local s = type(direction) == "string" and schema.suggest(direction, M.directions)
+  error(("%s: unknown direction %s (expected %s)%s"):format(who, type(direction) == "string"
+    and ("'" .. direction:sub(1, 80) .. "'") or tostring(direction), table.concat(M.directions, ", "),
+    s and (" — did you mean '%s'?"):format(s) or ""), level or 2)
+end
+
 -- the metric values of the cases of a sweep ordered in a direction:
 -- returns ys and the parameter values in that order
 -- (the parameter's SI value as the sweep recorded it, or value(case))
 function M.ordered(cases, path, direction, get, value)
+  M.check_direction(direction, "trend.ordered", 3)
   local pts = {}
   for _, c in ipairs(cases) do
     local v
@@ -108,6 +122,7 @@ function M.table(result, rows, opts)
   for _, r in ipairs(rows) do
     local cases = r.cases or result.cases
     local row = { name = r.name or r.path, path = r.path, direction = r.direction or "increasing", cells = {} }
+    M.check_direction(row.direction, ("trend.table: row '%s'"):format(tostring(row.name)), 3)
     for _, s in ipairs(signals) do
       row.cells[s] = {}
       local fl = analysis.is_angle(s) and (floor.angle or 1e-11) or (floor.length or 1e-11)

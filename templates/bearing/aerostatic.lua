@@ -44,7 +44,15 @@ local TABLE_MAX = 64 -- NS_TABLE_MAX (kernel/include/ns_elements.h)
 function T.check(b)
   local out = {}
   local function bad(path, msg) out[#out + 1] = { path, msg } end
-  if not b[b.model] then bad({ "model" }, ("model '%s' needs a '%s' table"):format(b.model, b.model)) end
+  if not b[b.model] then
+    local given = {}
+    for _, m in ipairs { "richards", "linear", "table" } do if b[m] then given[#given + 1] = m end end
+    bad({ "model" }, #given == 0
+      and ("no load model: model '%s'%s needs a '%s' table; give model: richards, linear or table with its table")
+          :format(b.model, b.model == "richards" and " (the default when model is absent)" or "", b.model)
+      or ("model '%s' needs a '%s' table (the file has '%s': did you mean model: %s?)"):format(b.model, b.model,
+           table.concat(given, "', '"), given[1]))
+  end
   local t = b.model == "table" and b.table
   if t then
     if #t.h ~= #t.F then

@@ -95,6 +95,9 @@ test("the paper's workflow in the browser", { timeout: 600000 }, async (t) => {
   console.log(`PE std e_x: GUI ${ex[col]} nm, CLI ${cliRow[col - 1]} nm; click to table ${refTime.toFixed(2)} s (htype_reference), ${clickToTable.toFixed(2)} s (htype_dz5)`);
   fs.writeFileSync(path.join(OUT, "timing.txt"), `click "Run" to the phase table: htype_reference ${refTime.toFixed(2)} s, htype_dz5 ${clickToTable.toFixed(2)} s\n`);
   await page.waitForSelector("#screen-run .panel-series .uplot");
+  // the figures' rule: e_y of the symmetric reference is round-off (< 0.01 nm), a note and no curve
+  const notes = await page.$$eval("#screen-run .panel-series .floor-note", (ns) => ns.map((n) => n.textContent));
+  assert.ok(notes.some((n) => /^e_y.*below 0\.01 nm \(round-off\)/.test(n)), "e_y as a round-off note: " + JSON.stringify(notes));
   await shot("run.png");
   await page.$eval("#screen-run .panel-equilibrium", (e) => e.scrollIntoView({ block: "start" }));
   await shot("run_equilibrium.png");

@@ -228,13 +228,14 @@ count "numerics: NaN"
 do -- a Richards law with d = 1e-300: no NaN reaches the result
   local m = pad_model { kind = "richards", a = 100, b = 1, c = 5, d = 1e-300 }
   local eq, err = m:equilibrium()
-  check.ok(eq == nil and err:find("static equilibrium failed", 1, true), "Richards d = 1e-300: " .. tostring(err))
+  check.ok(eq == nil and err:find("static equilibrium not found", 1, true), "Richards d = 1e-300: " .. tostring(err))
 end
 count "numerics: singular Jacobian"
 do -- a puck on one pad: x, y and the rotations have no stiffness
   local eq, err = pad_model(linear):equilibrium()
-  check.ok(eq == nil and err:find("static equilibrium failed", 1, true) and err:find("KIN_", 1, true),
-    "singular equilibrium Jacobian: " .. tostring(err))
+  check.ok(eq == nil and err:find("static equilibrium not found", 1, true) and err:find("KIN_", 1, true)
+    and err:find("Not restrained by any element: body 'puck' along x along y about x about y about z", 1, true),
+    "singular equilibrium Jacobian: the free directions named: " .. tostring(err))
 end
 count "numerics: singular Jacobian"
 do

@@ -51,7 +51,7 @@ local F = "fixtures/schema/pad_bad.yaml:"
 check.has_problem(problems, { F .. "1:1: unknown key 'stifness' (did you mean 'stiffness'?)" })
 check.has_problem(problems, { F .. "1:1: missing required key 'stiffness' (stiffness, e.g. '30 N/um')" })
 check.has_problem(problems, { F .. "2:7: mass: expected a mass in (0, 10] kg, found -1 kg" })
-check.has_problem(problems, { F .. "3:6: gap: expected a length with a unit, found 8 (a bare number; write '8 m' if SI is meant)" })
+check.has_problem(problems, { F .. "3:6: gap: expected a length with a unit, found 8 (a bare number; write '8 mm', or '8 m' if SI is meant)" })
 check.has_problem(problems, { F .. "4:9: supply: expected a pressure (e.g. '5 bar'), found '6 mmm': unknown unit 'mmm' in '6 mmm'" })
 check.has_problem(problems, { F .. "5:7: area: expected an area", "'kg' is a mass" })
 check.has_problem(problems, { F .. "6:8: count: expected an integer, found 2.5" })
@@ -73,14 +73,21 @@ for i = 2, #problems do
 end
 for _, p in ipairs(problems) do check.ok(not p:find("\n", 1, true), "problem is not one line: " .. p) end
 
--- from Lua: numbers are SI; positions name the script
-r, problems = schema.validate({ stiffness = 3e7, mass = 0.5, gap = "8 um", position = { 0, 0, 1e-3 },
-                                orifice = { diameter = 1e-4 }, count = 0 },
+-- from a script: the same rule as YAML (a bare number is refused: 5 what?);
+-- positions name the script
+r, problems = schema.validate({ stiffness = 3e7, mass = "0.5 kg", gap = "8 um", position = { 0, 0, 1e-3 },
+                                orifice = { diameter = "0.1 mm" }, count = 0 },
                               pad, { source = "lua", where = "design.lua" })
-check.eq(#problems, 1, "lua source")
+check.eq(#problems, 3, "lua source")
 check.has_problem(problems, { "design.lua: count: expected an integer in [1, 64], found 0" })
-check.eq(r.stiffness, 3e7, "Lua number taken as SI")
+check.has_problem(problems, { "design.lua: stiffness: expected a stiffness with a unit, found 30000000" })
+check.has_problem(problems, { "design.lua: position[3]: expected a length with a unit, found 0.001" })
 check.rel(r.gap, 8e-6, 1e-12, "Lua unit string")
+-- a template's own values (its defaults): numbers are SI
+r, problems = schema.validate({ stiffness = 3e7, mass = 0.5, gap = 8e-6, orifice = { diameter = 1e-4 } },
+                              pad, { source = "template" })
+check.eq(#problems, 0, "template source: " .. table.concat(problems, "; "))
+check.eq(r.stiffness, 3e7, "a template's number taken as SI")
 r, problems = schema.validate({ stiffness = 0 / 0, orifice = { diameter = 1 } }, pad)
 check.has_problem(problems, { "stiffness: expected a finite number, found nan" })
 r, problems = schema.validate({ stiffness = 1, orifice = { diameter = 1 }, gap = math.huge }, pad)
@@ -107,10 +114,10 @@ local function resolve(kind, name)
   if name == "ab_40mm_5bar" then return true end
   return nil, ("unknown %s '%s' (did you mean 'ab_40mm_5bar'?)"):format(kind, name)
 end
-r, problems = schema.validate({ stiffness = 1, orifice = { diameter = 1 }, bearing = "ab_40mm_5bra" }, pad,
+r, problems = schema.validate({ stiffness = "1 N/m", orifice = { diameter = "1 m" }, bearing = "ab_40mm_5bra" }, pad,
                               { resolve = resolve })
 check.has_problem(problems, { "bearing: unknown bearing 'ab_40mm_5bra' (did you mean 'ab_40mm_5bar'?)" })
-r, problems = schema.validate({ stiffness = 1, orifice = { diameter = 1 }, bearing = "ab_40mm_5bar" }, pad,
+r, problems = schema.validate({ stiffness = "1 N/m", orifice = { diameter = "1 m" }, bearing = "ab_40mm_5bar" }, pad,
                               { resolve = resolve })
 check.eq(#problems, 0, "resolved reference")
 check.eq(r.bearing, "ab_40mm_5bar", "reference kept as its name")
@@ -118,7 +125,7 @@ check.eq(r.bearing, "ab_40mm_5bar", "reference kept as its name")
 -- a single entry as the schema; allow passes keys through
 r, problems = schema.validate("3 bar", { "pressure" }, { source = "yaml" })
 check.eq(r, 3e5, "single entry")
-r, problems = schema.validate({ kind = "bearing", stiffness = 1, orifice = { diameter = 1 } }, pad,
+r, problems = schema.validate({ kind = "bearing", stiffness = "1 N/m", orifice = { diameter = "1 m" } }, pad,
                               { allow = { kind = true } })
 check.eq(#problems, 0, "allowed key")
 check.eq(r.kind, "bearing", "allowed key copied")

@@ -55,7 +55,7 @@ do
     for _, loop in ipairs { "open", "closed" } do
       local s = loop == "closed" and closed "htype_reference" or ns.stage "htype_reference"
       s:set("drive.y.dz", "20 mm")
-      s:set("metrology.y.dz", dz)
+      s:set_si("metrology.y.dz", dz)
       runs[loop .. dz] = s:simulate {}
     end
   end
