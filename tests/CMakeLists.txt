@@ -88,7 +88,8 @@ endif()
 find_program(NODE node)
 if(NODE)
   foreach(t api vendor browser)
-    add_test(NAME gui/${t} COMMAND ${NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/gui/${t}.test.js
+    # run as a script (not `node --test`, which turns the file's exit status 77 into a failure)
+    add_test(NAME gui/${t} COMMAND ${NODE} ${CMAKE_CURRENT_SOURCE_DIR}/gui/${t}.test.js
              WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/gui)
     set_tests_properties(gui/${t} PROPERTIES SKIP_RETURN_CODE 77 ENVIRONMENT
       "NANOSTAGE=$<TARGET_FILE:nanostage>;NS_TEST_TMP=${CMAKE_CURRENT_BINARY_DIR}/tmp;NS_GUI_OUT=${CMAKE_CURRENT_BINARY_DIR}/gui-screens")

@@ -128,8 +128,12 @@ check.ok(code == 0, "caught memory error: status 0")
 
 -- Ctrl-C -------------------------------------------------------------------------
 case() -- in Lua code
-out, code = sh(("NANOSTAGE_NO_TRACEBACK=1 %s run %s & p=$!; sleep 0.4; kill -INT $p; wait $p"):format(q(exe), q(loop)))
-has(out, { "loop.lua:2: interrupted" }, "Ctrl-C in a loop")
+-- the interrupt is sent once the script runs (a marker file), not after a fixed sleep that a loaded machine outruns
+local marker = tmp .. "/loop_started"
+local loopm = script("loopm.lua", ("io.open(%q, 'w'):close()\nlocal n = 0\nwhile true do n = n + 1 end\n"):format(marker))
+out, code = sh(("NANOSTAGE_NO_TRACEBACK=1 %s run %s & p=$!; for i in $(seq 600); do [ -e %s ] && break; sleep 0.05; done; "
+                .. "kill -INT $p; wait $p"):format(q(exe), q(loopm), q(marker)))
+has(out, { "loopm.lua:3: interrupted" }, "Ctrl-C in a loop")
 check.ok(code == 130, "Ctrl-C: status 130, got " .. tostring(code))
 
 -- a script that writes a short run, then a long one; each to its directory
