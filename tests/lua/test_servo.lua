@@ -155,7 +155,7 @@ check.raises({ "servo unstable on axis y at t = " }, function()
   -- negative damping: kd < 0 (ζ = −0.2 at 50 Hz on the 12 kg slider)
   local w = 2 * math.pi * 50
   closed("htype_reference", { measured = "true_pose",
-    axes = { y = { kp = 12 * w * w, ki = 0, kd = -2 * 0.2 * 12 * w, tau = 1e-4 } } }):simulate {}
+    axes = { y = { kp = 12 * w * w, ki = 0, kd = -2 * 0.2 * 12 * w, tau = "0.1 ms" } } }):simulate {}
 end)
 
 -- 7. the other topologies accept a servo (true pose: no interferometers)
