@@ -706,8 +706,7 @@ static int l_model(lua_State* L)
   check_rc(L, ns_model_set_metrology_body(m, body_ref(L, m, getstr(L, 1, "metrology_body", "ground", &p), "metrology_body", &p), &err),
            &err);
   if (ns_model_compile(m, &err))
-    return luaL_error(L, "model description: %s%s",
-                      m->nifm && strstr(err.msg, "channel") && strncmp(err.msg, "servo", 5) ? "sensors: " : "", err.msg);
+    return luaL_error(L, "model description: %s", err.msg);
   lua_pushvalue(L, 1);
   lua_setiuservalue(L, -2, 1); /* keep the description with the model */
   return 1;

@@ -6,7 +6,8 @@
 #include "ns_model.h"
 
 /* The sensor part of ns_model_compile (sensors.c): L_0 of every channel, the
- * layout and the solver's S at the nominal pose. Returns NS_OK or NS_EINVAL. */
+ * layout and the solver's S at the nominal pose. Returns NS_OK, or NS_EINVAL
+ * (NS_ENOMEM) with err's message beginning "sensors: ". */
 int ns_model_compile_sensors(ns_model* m, ns_error* err);
 
 /* The checks of a servo that need nothing but the servo (servo.c; used by

@@ -105,7 +105,7 @@ static void nominal_body(const ns_model* m, int body, const double* s0, ns_pose*
   if (b->rides & NS_RIDES_Y) out->p[1] += s0[1];
 }
 
-int ns_model_compile_sensors(ns_model* m, ns_error* err)
+static int compile_sensors(ns_model* m, ns_error* err)
 {
   double s0[2], v0[2], a0[2];
   ns_trajectory_eval(&m->traj, 0.0, s0, v0, a0);
@@ -170,6 +170,17 @@ int ns_model_compile_sensors(ns_model* m, ns_error* err)
     if (rc) return rc;
   }
   return NS_OK;
+}
+
+int ns_model_compile_sensors(ns_model* m, ns_error* err)
+{
+  int rc = compile_sensors(m, err);
+  if (rc && err) { /* the step names itself: the glue needs no guess from the text */
+    char msg[sizeof err->msg];
+    snprintf(msg, sizeof msg, "sensors: %.*s", (int)(sizeof msg - sizeof "sensors: "), err->msg);
+    memcpy(err->msg, msg, sizeof msg);
+  }
+  return rc;
 }
 
 void ns_true_displacement(const ns_model* m, const ns_data* d, double out[6])

@@ -143,8 +143,19 @@ function M.metrics(src, opts)
   return out
 end
 
--- the value of one metric: metric(m, "e_x", "Sca", "maxabs") (nil if absent)
+-- the statistics of a phase group's metric (docs/MODEL.md §6)
+M.stats = { "n", "min", "max", "maxabs", "p2p", "mean", "std", "rms" }
+local is_stat = {}
+for _, k in ipairs(M.stats) do is_stat[k] = true end
+
+-- the value of one metric: value(m, "e_x", "Sca", "maxabs") (nil if the run
+-- has no such signal or group); an unknown statistic is an error, not a nil
+-- that reads as a missing value ("maxabz")
 function M.value(m, signal, group, stat)
+  if not is_stat[stat] then
+    error(("analysis.value: unknown statistic %s (expected %s)"):format(type(stat) == "string"
+      and ("'" .. stat:sub(1, 80) .. "'") or tostring(stat), table.concat(M.stats, ", ")), 2)
+  end
   local s = m[signal]
   s = s and s[group]
   return s and s[stat]

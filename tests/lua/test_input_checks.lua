@@ -3,7 +3,8 @@
 -- `set("drive.y.dx", 5)` was 5 m and failed later as a touch-down; kg, N, Hz
 -- stay bare), an unknown option string is
 -- refused with the valid ones and a suggestion (not matched loosely:
--- "decreasing_abs" was taken as "decreasing"), and an equilibrium that
+-- "decreasing_abs" was taken as "decreasing"; a misspelt statistic read as a
+-- missing value), and an equilibrium that
 -- cannot be found names its physical cause: the unbalanced body with its
 -- force and moment, the pads' gaps and those at touch-down (not a KINSOL
 -- return code alone).
@@ -50,6 +51,13 @@ check.raises({ "unknown direction 5", "expected increasing, decreasing" }, trend
 for _, d in ipairs(trend.directions) do
   check.ok(pcall(trend.ordered, {}, "p", d, function() end), "direction '" .. d .. "' accepted")
 end
+
+local analysis = require "nanostage.analysis"
+local m = { e_x = { Sca = { maxabs = 2e-9 } } }
+check.eq(analysis.value(m, "e_x", "Sca", "maxabs"), 2e-9, "a known statistic")
+check.eq(analysis.value(m, "e_y", "Sca", "maxabs"), nil, "an absent signal is nil")
+check.raises({ "analysis.value: unknown statistic 'maxabz'", "expected n, min, max, maxabs" }, analysis.value, m,
+  "e_x", "Sca", "maxabz")
 
 -- an equilibrium that does not exist: the physical cause
 local function unbalanced(msg)

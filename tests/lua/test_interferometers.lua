@@ -163,10 +163,14 @@ do
   end
   check.ok(core.model(with(function() end)):solver_matrix() ~= nil, "the valid two-channel layout builds")
   local function fails(subs, mod) return check.raises(subs, core.model, with(mod)) end
-  print(fails({ "rank", "X1, X2", "cannot resolve", "z" }, function(d) d.sensors.solver.dofs = { "x", "z", "thz" } end))
+  -- the compile's sensor step names itself ("sensors: ", from the kernel, not guessed from the text)
+  print(fails({ "model description: sensors: displacement solver", "rank", "X1, X2", "cannot resolve", "z" },
+    function(d) d.sensors.solver.dofs = { "x", "z", "thz" } end))
+  print(fails({ "model description: sensors: displacement solver: the model has no operating point to measure" },
+    function(d) d.operating_point = nil end))
   print(fails({ "no body named 'nope'", "'X1'", "'X2'" }, function(d) d.sensors.interferometers[1].body = "nope" end))
   print(fails({ "mirror.body", "no body named 'table'", "'X1'" }, function(d) d.sensors.interferometers[1].mirror.body = "table" end))
-  print(fails({ "beam misses mirror", "channel 'X2'", "nominal" }, function(d)
+  print(fails({ "sensors: interferometer 'ifm_x' at the nominal pose", "beam misses mirror", "channel 'X2'" }, function(d)
     local ch = d.sensors.interferometers[1].channels[2]
     ch.sub.p[1], ch.mirror_sub.p[1] = 0.06, 0
   end))
