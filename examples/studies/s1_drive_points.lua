@@ -1,13 +1,15 @@
 -- S1 (docs/STUDIES.md; paper §3.1, Fig. 8, Table 1): the positions of the
 -- driving-force acting points. Sweeps Δz_Fx, Δx_Fy and Δz_Fy one at a time
--- on the H-type reference stage and computes Table 1.
+-- on the H-type reference stage and on the paper-faithful one (htype_paper)
+-- and computes Table 1 for each.
 --   nanostage study S1 [--quick] [-o DIR]
 local study = require "nanostage.study"
 local report = require "nanostage.report"
 local plot = require "nanostage.plot"
 local rule = require "nanostage.rule"
 
-local ctx, stage = study.context("S1", "htype_reference")
+local ctx = study.context "S1"
+local ns = require "nanostage"
 local mm = function(v) return ("%g mm"):format(v) end
 local vals = ctx.quick and { 0, 10 } or { -20, -10, 0, 10, 20 }
 local values = {}
@@ -43,42 +45,31 @@ end
 local cvals = ctx.quick and { 0, 10 } or { 0, 20 }
 local cvalues = {}
 for i, v in ipairs(cvals) do cvalues[i] = mm(v) end
-local groups = {}
-for _, row in ipairs(rows) do study.add_loops(groups, row, cvalues) end
--- diagnostic: the same offsets with AB_bs_h 20 mm above the beam's CoM height
-groups[#groups + 1] = { name = "diag", variants = {
-  { "bs_h.dz = 20 mm, Δz_Fx = 0", { ["bs_h.dz"] = "20 mm" } },
-  { "bs_h.dz = 20 mm, Δz_Fx = 20 mm", { ["bs_h.dz"] = "20 mm", ["drive.x.dz"] = "20 mm" } } }, csv = "diag_bs_h_dz.csv" }
-local all = study.batch(ctx, stage, groups, { series = true, extract = extract })
-local t, res = study.trend_of(all, "", rows)
-local tc, resc = study.trend_of(all, "closed ", rows)
-study.write_trends(ctx, t, tc)
+-- each instance's sweeps (open and closed loop), CSVs under its prefix; the reference also runs the diagnostic
+-- (the same offsets with AB_bs_h 20 mm above the beam's CoM height)
+local runs = {}
+for _, inst in ipairs(study.INSTANCES) do
+  local groups = {}
+  for _, row in ipairs(rows) do
+    study.add_loops(groups, row, cvalues, { csv = inst.csv })
+    if inst.closed == false then groups[#groups] = nil end
+  end
+  if not inst.csv then
+    groups[#groups + 1] = { name = "diag", variants = {
+      { "bs_h.dz = 20 mm, Δz_Fx = 0", { ["bs_h.dz"] = "20 mm" } },
+      { "bs_h.dz = 20 mm, Δz_Fx = 20 mm", { ["bs_h.dz"] = "20 mm", ["drive.x.dz"] = "20 mm" } } }, csv = "diag_bs_h_dz.csv" }
+  end
+  local all = study.batch(ctx, ns.stage(inst.stage), groups, { series = true, extract = extract })
+  local run = { inst = inst, all = all }
+  run.t, run.res = study.trend_of(all, "", rows)
+  if inst.closed ~= false then run.tc, run.resc = study.trend_of(all, "closed ", rows) end
+  study.write_trends(ctx, run.t, run.tc, inst.csv and ("_" .. inst.csv:gsub("_$", "")))
+  runs[#runs + 1] = run
+end
 
-local r = report.new "S1 Positions of the driving-force acting points (paper §3.1, Fig. 8, Table 1)"
-r:section "Setup"
-r:para("Stage `htype_reference` (base clamped, open loop, no flatness error, no floor vibration), the "
-  .. "library's scan–step–scan (scan 100 mm at 250 mm/s, 9.81 m/s²; step 40 mm at 400 mm/s, 6.03 m/s²; "
-  .. "0.5 s settle window). Each offset swept alone over %s mm%s; metrics in every phase of every error "
-  .. "signal this build has (%s). MA/MSD use an 8 mm slit at the scan speed (%.0f ms).",
-  table.concat(vals, ", "), ctx.quick and " (quick mode: two values)" or "",
-  table.concat(res["Δz_Fx"].cases[1].metrics._info.signals, ", "),
-  1e3 * res["Δz_Fx"].cases[1].metrics._info.window_s)
-r:para("Closed-loop variant (docs/STUDIES.md: every study also runs closed loop, the base kept on its isolators): the same "
-  .. "stage and offsets with `base.mount = isolated` (1.5 Hz isolators) and `servo = servo_150hz` (docs/SERVO.md: PID "
-  .. "on the interferometer-measured x, y and θz, 150 Hz on x and y, 50 Hz on yaw, added to the ideal-joint "
-  .. "feed-forward), each offset over %s mm (0 and the extreme; the trend averages ±v anyway; fewer values than open "
-  .. "loop to keep `study all` within its time budget). The "
-  .. "errors are still the motion errors of the operating point in the metrology frame (on the base).",
-  table.concat(cvals, ", "))
-
-r:section "Trend table"
-local tot = study.trend_section(r, t, "offset", PAPER_MD, PAPER)
-r:subsection "Closed loop"
-local ctot, cdiff = study.closed_trend_section(r, t, tc, "offset", PAPER)
-
-r:section "Findings"
 local function pct(x) return ("%.0f %%"):format(100 * x) end
-local function csv(closed, path) return (closed and "closed_" or "") .. path .. ".csv" end
+local CUR -- the run (instance) being judged
+local function csv(closed, path) return (CUR.inst.csv or "") .. (closed and "closed_" or "") .. path .. ".csv" end
 local F = {}
 -- F1: Δz_Fx leaves Sca nearly unchanged but changes the working-phase oscillation
 F[1] = function(tt, rr, closed)
@@ -87,9 +78,18 @@ F[1] = function(tt, rr, closed)
   local b = study.spread_check("largest change of a slider error's Scw peak over the Δz_Fx sweep", rr["Δz_Fx"].cases,
     tt.signals, "Scw", ">=", 0.10, csv(closed, "drive.x.dz"))
   local why
-  if not closed then
-    local dscw, dscw_s = study.spread_check("", all.diag.cases, tt.signals, "Scw", ">=", 0)
-    local dsca, dsca_s = study.spread_check("", all.diag.cases, tt.signals, "Sca", ">=", 0)
+  if CUR.inst.csv then
+    why = ("In %s the AB_bs_h pads run at the mid-height of the beam's guide faces, 15 mm below the beam's CoM (the "
+      .. "y motor's track on its top) and 55 mm below the slider's (the micro-motion stage), and the x-moving part's "
+      .. "CoM lies 16 mm above the beam's: the x motors' height sets the beam's pitch moment, and the pitch moves the "
+      .. "guide faces at the pads' height, so it can reach the slider. "
+      .. "Over the sweep the largest changes are %s in Scw (%s) and %s in Sca (%s)%s.")
+      :format(CUR.inst.stage, pct(b[2]), b.at or "none", pct(a[2]), a.at or "none",
+        closed and "; closed loop, base on its isolators" or "")
+  elseif not closed then
+    local all = CUR.all
+    local dscw = study.spread_check("", all.diag.cases, tt.signals, "Scw", ">=", 0)
+    local dsca = study.spread_check("", all.diag.cases, tt.signals, "Sca", ">=", 0)
     why = ("The x force's moment pitches the beam, but in the reference instance the AB_bs_h pads sit at the beam's "
       .. "CoM height (beam and slider CoMs both 60 mm above the guide plane, bs_h.dz = 0), so the beam's pitch "
       .. "moves the guide faces only to second order and does not reach the slider. Check: with AB_bs_h raised "
@@ -127,9 +127,11 @@ F[2] = function(tt, rr, closed)
         .. "what stays large is the rotation each offset's moment drives directly: θz from Δx_Fy (the yaw loop has "
         .. "only 50 Hz) and θx from Δz_Fy (not controlled).")
       or ("Δx_Fy puts the y force off the slider's CoM in x, a yaw moment F_y·Δx_Fy during the step (θz, then x "
-        .. "through the Abbe arm); Δz_Fy gives a pitch moment about x (θx, z). In the reference stage, which is "
-        .. "symmetric, y, θx and z errors in the step are numerically zero without the offset, so any offset is a "
-        .. "large relative change."), dx = a[2], dz = b[2] }
+        .. "through the Abbe arm); Δz_Fy gives a pitch moment about x (θx, z). " .. (CUR.inst.csv
+          and "In htype_paper the y forcer sits 20 mm above the slider's CoM (its nominal Δz_Fy, kept while Δx_Fy "
+            .. "is swept), so the step's y force already rolls the slider; each offset adds its own moment."
+          or "In the reference stage, which is symmetric, y, θx and z errors in the step are numerically zero "
+            .. "without the offset, so any offset is a large relative change.")), dx = a[2], dz = b[2] }
 end
 -- F3: the Abbe paths of the measurement errors
 F[3] = function(tt, rr, closed)
@@ -167,7 +169,7 @@ F[3] = function(tt, rr, closed)
       :format(closed and ("Closed loop the servo drives the *measured* x and y to the reference, so e_mx ≈ −(the motion "
           .. "error the loop leaves) and the Abbe terms move into e_x and e_y: the measurement error becomes a motion "
           .. "error (docs/SERVO.md §8).")
-        or ("In our symmetric instance the slider hardly pitches or rolls, so the Rz paths dominate; what the "
+        or ((CUR.inst.csv and "" or "In our symmetric instance the slider hardly pitches or rolls, so the Rz paths dominate; ") .. "what the "
           .. "rotations leave of e_mx is the rest of the measurement model (the interferometer's own geometry), not a "
           .. "rotation.")) }
 end
@@ -197,24 +199,10 @@ F[4] = function(tt, rr, closed)
           .. "beam's modes, which the 50 Hz yaw loop cannot follow, and the x loop then follows the yawed reading.")
         or ("The feed-forward F = m·a pushes every body as if rigidly joined; an off-CoM acting point adds a moment "
           .. "that excites the slider's yaw and the beam's flexure-yaw mode, which ring on in the settle window (x). "
-          .. "In y only the y force's height Δz_Fy leaves an error after the step; Δx_Fy and Δz_Fx leave y at "
-          .. "round-off in the symmetric reference stage.")) }
+          .. (CUR.inst.csv and "" or ("In y only the y force's height Δz_Fy leaves an error after the step; Δx_Fy "
+            .. "and Δz_Fx leave y at round-off in the symmetric reference stage.")))) }
 end
-local open_f, closed_f = {}, {}
-for i, f in ipairs(F) do
-  open_f[i] = f(t, res, false)
-  open_f[i].result = r:finding(open_f[i])
-end
-r:para("Table 1 overall: %d of the paper's %d arrows have the same direction here, %d the opposite, %d show no "
-  .. "substantial effect in our model; %d arrows appear only here.", tot.agree, tot.paper, tot.opposite, tot.missed, tot.extra)
-r:subsection "Closed loop"
-r:para("Each of the paper's findings judged by the same rule on the closed-loop sweeps (base isolated, `servo_150hz`). "
-  .. "Table 1 closed loop: %d of the paper's %d arrows agree (open loop %d), %d opposite, %d without effect; %d of "
-  .. "the cells with an arrow in either loop keep their symbol, %d change.", ctot.agree, ctot.paper, tot.agree,
-  ctot.opposite, ctot.missed, cdiff.same, cdiff.changed)
-for i, f in ipairs(F) do
-  closed_f[i] = f(tc, resc, true)
-end
+-- the findings of each instance, open and closed loop, judged by their rules
 local CMP = {
   function(o) return ("Open loop: %s in Sca, %s in Scw."):format(pct(o.sca), pct(o.scw)) end,
   function(o) return ("Open loop the largest St changes were %s (Δx_Fy) and %s (Δz_Fy)."):format(pct(o.dx), pct(o.dz)) end,
@@ -224,19 +212,91 @@ local CMP = {
   end,
   function(o) return ("Open loop the PE trend of e_x was %s."):format(o.pe) end,
 }
-for i, f in ipairs(closed_f) do
-  f.open, f.reason = open_f[i].result, f.reason .. " " .. CMP[i](open_f[i])
-  r:closed_finding(f)
+for _, run in ipairs(runs) do
+  CUR = run
+  run.open_f, run.closed_f = {}, {}
+  for i, f in ipairs(F) do
+    run.open_f[i] = f(run.t, run.res, false)
+    run.open_f[i].result = rule.verdict(run.open_f[i])
+    if run.tc then
+      local c = f(run.tc, run.resc, true)
+      c.open, c.reason = run.open_f[i].result, c.reason .. " " .. CMP[i](run.open_f[i])
+      c.result = rule.verdict(c)
+      run.closed_f[i] = c
+    end
+  end
+  if not run.tc then run.closed_f = nil end
+  run.tot = select(2, study.compare_trends(run.t, PAPER))
+  run.ctot = run.tc and select(2, study.compare_trends(run.tc, PAPER))
+end
+
+local ref = runs[1]
+local r = report.new "S1 Positions of the driving-force acting points (paper §3.1, Fig. 8, Table 1)"
+r:section "Setup"
+r:para("Two stages (docs/STUDIES.md, \"Two instances\"): %s, base clamped, open loop, no flatness error, no floor "
+  .. "vibration. The library's scan–step–scan (scan 100 mm at 250 mm/s, 9.81 m/s²; step 40 mm at 400 mm/s, 6.03 m/s²; "
+  .. "0.5 s settle window). Each offset swept alone over %s mm%s on each stage; metrics in every phase of every error "
+  .. "signal this build has (%s). MA/MSD use an 8 mm slit at the scan speed (%.0f ms).",
+  study.instances_text(), table.concat(vals, ", "), ctx.quick and " (quick mode: two values)" or "",
+  table.concat(ref.res["Δz_Fx"].cases[1].metrics._info.signals, ", "),
+  1e3 * ref.res["Δz_Fx"].cases[1].metrics._info.window_s)
+r:para("Closed-loop variant (docs/STUDIES.md: every study also runs closed loop, the base kept on its isolators): the same "
+  .. "stages and offsets with `base.mount = isolated` (1.5 Hz isolators) and `servo = servo_150hz` (docs/SERVO.md: PID "
+  .. "on the interferometer-measured x, y and θz, 150 Hz on x and y, 50 Hz on yaw, added to the ideal-joint "
+  .. "feed-forward), each offset over %s mm (0 and the extreme; the trend averages ±v anyway; fewer values than open "
+  .. "loop to keep `study all` within its time budget). The "
+  .. "errors are still the motion errors of the operating point in the metrology frame (on the base).",
+  table.concat(cvals, ", "))
+
+r:section "Summary"
+study.summary(r, runs, "Table 1")
+
+r:section "Trend table"
+for _, run in ipairs(runs) do
+  r:subsection(("`%s`"):format(run.inst.stage))
+  study.trend_section(r, run.t, "offset", PAPER_MD, PAPER)
+  r:subsection(("`%s`, closed loop"):format(run.inst.stage))
+  if run.tc then
+    run.cdiff = select(2, study.closed_trend_section(r, run.t, run.tc, "offset", PAPER))
+  else
+    r:para("`%s`: %s", run.inst.stage, run.inst.closed_why)
+  end
+end
+
+r:section "Findings"
+for _, run in ipairs(runs) do
+  r:subsection(("`%s`"):format(run.inst.stage))
+  for _, f in ipairs(run.open_f) do r:finding(f) end
+  local tot, ctot = run.tot, run.ctot
+  r:para("Table 1 overall: %d of the paper's %d arrows have the same direction here, %d the opposite, %d show no "
+    .. "substantial effect in our model; %d arrows appear only here.", tot.agree, tot.paper, tot.opposite, tot.missed,
+    tot.extra)
+  r:subsection(("`%s`, closed loop"):format(run.inst.stage))
+  if not run.closed_f then
+    r:para("`%s`: %s", run.inst.stage, run.inst.closed_why)
+    goto next
+  end
+  r:para("Each of the paper's findings judged by the same rule on the closed-loop sweeps (base isolated, `servo_150hz`). "
+    .. "Table 1 closed loop: %d of the paper's %d arrows agree (open loop %d), %d opposite, %d without effect; %d of "
+    .. "the cells with an arrow in either loop keep their symbol, %d change.", ctot.agree, ctot.paper, tot.agree,
+    ctot.opposite, ctot.missed, run.cdiff.same, run.cdiff.changed)
+  for _, f in ipairs(run.closed_f) do r:closed_finding(f) end
+  ::next::
 end
 
 r:section "Figures"
+local res, resc = ref.res, ref.resc
 local function positive(path) return function(c) return c.si[path] >= 0 end end
 local cases = study.pick(res["Δz_Fx"].cases, positive "drive.x.dz")
 study.figure(ctx, r, plot.time_history, cases, "fig8_dz_fx.png", { title = "S1: error time histories, Δz_Fx (Fig. 8 layout)" },
-  "Error time histories for Δz_Fx ≥ 0, phases shaded (Sca, Scw, St, PE).")
+  "`htype_reference`: error time histories for Δz_Fx ≥ 0, phases shaded (Sca, Scw, St, PE).")
+cases = study.pick(runs[2].res["Δz_Fx"].cases, positive "drive.x.dz")
+study.figure(ctx, r, plot.time_history, cases, "paper_fig8_dz_fx.png",
+  { title = "S1 htype_paper: error time histories, Δz_Fx (Fig. 8 layout)" },
+  "`htype_paper`: the same Δz_Fx sweep on the paper-faithful stage.")
 cases = study.pick(res["|Δx_Fy|"].cases, positive "drive.y.dx")
 study.figure(ctx, r, plot.time_history, cases, "fig8_dx_fy.png", { title = "S1: error time histories, Δx_Fy" },
-  "Error time histories for Δx_Fy ≥ 0.")
+  "`htype_reference`: error time histories for Δx_Fy ≥ 0.")
 study.figure(ctx, r, plot.time_history, cases, "fig8_dx_fy_settle.png",
   { title = "S1: the settle window after the step, Δx_Fy", xlim = study.settle_xlim(cases[1]) },
   "Zoom on the 0.5 s settle window: the positioning errors at their own scale.")
@@ -249,9 +309,17 @@ study.figure(ctx, r, plot.time_history, cases, "fig8_dx_fy_closed.png",
   "Closed loop: error time histories for Δx_Fy ≥ 0 (base on its isolators, `servo_150hz`).")
 
 r:section "Data"
-r:para "- `trend.csv`, `trend_closed.csv`: every trend cell (open, closed loop) with its relative change and the metric values in the stated direction."
-for _, row in ipairs(rows) do
-  r:para("- `sweeps/%s.csv`, `sweeps/closed_%s.csv`: every metric of every case of the %s sweep, open and closed loop "
-    .. "(SI units); `sweeps/cases/*.json` the full results.", row.path, row.path, row.name)
+for _, run in ipairs(runs) do
+  local pre, closed = run.inst.csv or "", run.tc ~= nil
+  local suffix = pre ~= "" and ("_" .. pre:gsub("_$", "")) or ""
+  r:para("- `%s`: `trend%s.csv`%s: every trend cell%s with its relative change and the metric values in the stated "
+    .. "direction.", run.inst.stage, suffix, closed and (", `trend%s_closed.csv`"):format(suffix) or "",
+    closed and " (open, closed loop)" or "")
+  for _, row in ipairs(rows) do
+    r:para("- `sweeps/%s%s.csv`%s: every metric of every case of the %s sweep on `%s`%s (SI units).", pre, row.path,
+      closed and (", `sweeps/%sclosed_%s.csv`"):format(pre, row.path) or "", row.name, run.inst.stage,
+      closed and ", open and closed loop" or "")
+  end
 end
+r:para "- `sweeps/cases/*.json`: the full results of every case."
 study.finish(ctx, r)

@@ -246,6 +246,58 @@ end
 
 -- ---- closed-loop variants (docs/STUDIES.md: every study also runs closed loop) --
 
+-- the stages the paper's studies run on (docs/STUDIES.md, "Two instances"):
+-- the symmetric reference and the paper-faithful stage; csv: the prefix of an
+-- instance's CSVs and figures (nil: none, the reference); closed = false:
+-- the closed-loop variants are not run on it, closed_why says why
+M.INSTANCES = {
+  { stage = "htype_reference", what = "the designer's symmetric reference" },
+  { stage = "htype_paper", csv = "paper_", what = "the paper-faithful stage", closed = false,
+    closed_why = "not run closed loop: the library servos are tuned to the reference's slider modes (servo_150hz "
+      .. "notches at 255 Hz and 600 Hz); on htype_paper, whose slider is heavier and higher, servo_150hz drives AB_bs_v "
+      .. "into a touch-down at t = 0.108 s and servo_50hz AB_bs_h at t = 0.50 s (measured with the S1 cases). A servo "
+      .. "tuned to this stage's modes is not in the library yet." },
+}
+
+-- a tally line of a study's summary: counts of verdicts {reproduced = n, ...}
+-- of findings fs (each with .result or judged by nanostage.rule) as "R / P / N"
+function M.tally(fs)
+  local rule = require "nanostage.rule"
+  local n = { reproduced = 0, partly = 0, ["not reproduced"] = 0, ["not available"] = 0 }
+  for _, f in ipairs(fs) do
+    local v = f.result or rule.verdict(f)
+    n[v] = n[v] + 1
+  end
+  return ("%d / %d / %d%s"):format(n.reproduced, n.partly, n["not reproduced"],
+    n["not available"] > 0 and (" (+%d n/a)"):format(n["not available"]) or "")
+end
+
+-- "`htype_reference` (the designer's symmetric reference) and ..." for a setup paragraph
+function M.instances_text()
+  local parts = {}
+  for _, inst in ipairs(M.INSTANCES) do parts[#parts + 1] = ("`%s` (%s)"):format(inst.stage, inst.what) end
+  return table.concat(parts, " and ")
+end
+
+-- the summary section's table of a two-instance study: for each run = {inst,
+-- open_f, closed_f, tot, ctot} (findings with .result; tot, ctot: the paper
+-- table's agreement totals open and closed loop, study.compare_trends, or nil)
+-- the verdict counts and the arrows; tables names the paper's table(s)
+function M.summary(r, runs, tables)
+  local rows = {}
+  for _, run in ipairs(runs) do
+    local function arrows(t)
+      return t and ("%d / %d / %d of %d"):format(t.agree, t.opposite, t.missed, t.paper) or "—"
+    end
+    rows[#rows + 1] = { "`" .. run.inst.stage .. "`", #run.open_f, M.tally(run.open_f),
+      run.closed_f and M.tally(run.closed_f) or "not run", arrows(run.tot), run.closed_f and arrows(run.ctot) or "not run" }
+  end
+  r:para("The paper's findings judged by their rules on each stage (R / P / N: reproduced / partly / not reproduced), "
+    .. "and the paper's %s arrows: same / opposite / no effect here:", tables or "table")
+  r:table({ "stage", "findings", "open loop R / P / N", "closed loop R / P / N", tables .. " open: same / opp. / none",
+    tables .. " closed: same / opp. / none" }, rows)
+end
+
 -- the settings that switch a study's stage to its closed-loop variant: the
 -- base on its isolators and the library servo (docs/SERVO.md §10)
 M.CLOSED = { { "base.mount", "isolated" }, { "servo", "servo_150hz" } }
@@ -254,13 +306,15 @@ M.CLOSED = { { "base.mount", "isolated" }, { "servo", "servo_150hz" } }
 -- path, values} and its closed-loop variant over cvalues (M.CLOSED), CSVs
 -- sweeps/<path>.csv and sweeps/closed_<path>.csv. o: prefix (of the open
 -- group's name, default ""), closed_prefix (default "closed "), cost (open),
--- closed_cost (default 1.7: the servo and the isolators cost more)
+-- closed_cost (default 1.7: the servo and the isolators cost more), csv (a
+-- prefix of both CSV names, e.g. an instance's "paper_")
 function M.add_loops(groups, row, cvalues, o)
   o = o or {}
+  local pre = o.csv or ""
   groups[#groups + 1] = { name = (o.prefix or "") .. row.name, path = row.path, values = row.values, cost = o.cost,
-    csv = row.path .. ".csv" }
+    csv = pre .. row.path .. ".csv" }
   groups[#groups + 1] = { name = (o.closed_prefix or "closed ") .. row.name, path = row.path, values = cvalues,
-    set = M.CLOSED, cost = o.closed_cost or 1.7, suffix = ", closed loop", csv = "closed_" .. row.path .. ".csv" }
+    set = M.CLOSED, cost = o.closed_cost or 1.7, suffix = ", closed loop", csv = pre .. "closed_" .. row.path .. ".csv" }
   return groups
 end
 

@@ -102,6 +102,43 @@ local function recompute(dir, from)
   end
   return cases[from[3]] and cases[from[3]][from[4] .. "|" .. from[5] .. "|" .. from[6]]
 end
+-- the stage subsections of a report's Findings section: {{name, open = text of "### `name`", closed = text
+-- of "### `name`, closed loop"}, ...} in order (none for a one-stage report)
+local function instance_subsections(sec)
+  local out, by, starts = {}, {}, {}
+  local text = "\n" .. sec
+  for at in text:gmatch "()\n### " do starts[#starts + 1] = at end
+  starts[#starts + 1] = #text + 1
+  for i = 1, #starts - 1 do
+    local chunk = text:sub(starts[i] + 5, starts[i + 1] - 1)
+    local head, body = chunk:match "^([^\n]*)\n?(.*)$"
+    local name, rest = head:match "^`([^`]+)`(.*)$"
+    if name then
+      if not by[name] then by[name] = { name = name }; out[#out + 1] = by[name] end
+      by[name][rest == ", closed loop" and "closed" or "open"] = body
+    end
+  end
+  return out
+end
+-- the number of verdict lines in a report text (closed: the closed-loop ones)
+local function count_verdicts(text, closed)
+  local n = 0
+  for _ in ("\n" .. (text or "")):gmatch(closed and "\n%- closed loop: %*%*[^*]+%*%* %(" or "\n%- %*%*") do n = n + 1 end
+  return n
+end
+-- the verdicts printed in a report, in order: open-loop lines, closed-loop lines
+local function printed_verdicts(text)
+  local open, closed = {}, {}
+  for line in text:gmatch "[^\n]+" do
+    local v = line:match "^%- closed loop: %*%*([^*]+)%*%*"
+    if v then closed[#closed + 1] = v else
+      v = line:match "^%- %*%*([^*]+)%*%*"
+      if v then open[#open + 1] = v end
+    end
+  end
+  return open, closed
+end
+
 local LABEL = { reproduced = "reproduced", partly = "partly reproduced", ["not reproduced"] = "not reproduced",
   ["not available"] = "not available" }
 local function check_findings(id, dir, text)
@@ -110,6 +147,8 @@ local function check_findings(id, dir, text)
   local doc = json.decode(f:read "a")
   f:close()
   local n, nfrom, nrule = 0, 0, 0
+  local popen, pclosed = printed_verdicts(text)
+  local kopen, kclosed = 0, 0
   for _, fd in ipairs(doc.findings) do
     n = n + 1
     local want
@@ -148,6 +187,11 @@ local function check_findings(id, dir, text)
       end
     end
     check.ok(found, ("%s: the %s-loop verdict '%s' printed beside %s"):format(id, fd.loop, LABEL[want], lead))
+    -- and at its own place: the k-th finding of its loop in findings.json is the k-th verdict line of that loop
+    local k
+    if fd.loop == "closed" then kclosed = kclosed + 1; k = pclosed[kclosed] else kopen = kopen + 1; k = popen[kopen] end
+    check.eq(k, LABEL[want], ("%s: the %s-loop verdict no. %d in the report"):format(id, fd.loop, fd.loop == "closed"
+      and kclosed or kopen))
     if want ~= "not available" then nrule = nrule + 1 end
   end
   local printed = 0
@@ -174,6 +218,25 @@ for _, s in ipairs(all) do
   end
   check.ok(text:find("- **", 1, true), s.id .. ": at least one finding with a verdict")
   local _, nf = check_findings(s.id, dir, text)
+  -- a study on both stages: its summary counts each stage's verdicts as printed in that stage's subsections
+  local subs = instance_subsections(text:match "\n## Findings\n(.-)\n## Figures\n" or "")
+  for _, sub in ipairs(subs) do
+    local function tally(t, closed)
+      local n = { ["reproduced"] = 0, ["partly reproduced"] = 0, ["not reproduced"] = 0 }
+      for v in ("\n" .. (t or "")):gmatch(closed and "\n%- closed loop: %*%*([^*]+)%*%*" or "\n%- %*%*([^*]+)%*%*") do
+        if n[v] then n[v] = n[v] + 1 end
+      end
+      return ("%d / %d / %d"):format(n["reproduced"], n["partly reproduced"], n["not reproduced"])
+    end
+    local row = text:match("\n| `" .. sub.name:gsub("%p", "%%%0") .. "` | [^\n]+")
+    check.ok(row, ("%s: a summary row for %s"):format(s.id, sub.name))
+    local cells = {}
+    for c in row:gmatch "|([^|]*)" do cells[#cells + 1] = c:match "^%s*(.-)%s*$" end
+    check.eq(cells[3], tally(sub.open), ("%s %s: open-loop tally in the summary"):format(s.id, sub.name))
+    check.eq(cells[4], sub.closed and sub.closed:find("not run closed loop", 1, true) and "not run"
+      or tally(sub.closed, true), ("%s %s: closed-loop tally in the summary"):format(s.id, sub.name))
+  end
+  if s.id == "S1" then check.ok(#subs == 2, "S1 runs on htype_reference and htype_paper") end
   nfrom_all = nfrom_all + nf
   -- S1-S4: the closed-loop variant beside the open-loop one: its trend table in the trend section,
   -- a closed-loop line for every finding, a closed-loop figure
@@ -182,11 +245,17 @@ for _, s in ipairs(all) do
     local find_sec = text:match "\n## Findings\n(.-)\n## Figures\n"
     check.ok(trend_sec and trend_sec:find("\n### .-[Cc]losed loop\n") and trend_sec:find("Closed loop (", 1, true)
       and trend_sec:find("Open loop against closed loop", 1, true), s.id .. ": closed-loop trend table beside the open-loop one")
-    check.ok(find_sec and find_sec:find("\n### Closed loop\n"), s.id .. ": closed-loop findings")
-    local nopen, nclosed = 0, 0
-    for _ in (find_sec or ""):gmatch "\n%- %*%*" do nopen = nopen + 1 end
-    for _ in (find_sec or ""):gmatch "\n%- closed loop: %*%*[^*]+%*%* %(" do nclosed = nclosed + 1 end
-    check.ok(nopen > 0 and nclosed == nopen, ("%s: a closed-loop line for each of the %d findings (%d)"):format(s.id, nopen, nclosed))
+    check.ok(find_sec and find_sec:find("\n### [^\n]-[Cc]losed loop\n"), s.id .. ": closed-loop findings")
+    -- per stage (a subsection "`stage`" and "`stage`, closed loop"; or one "Closed loop" subsection): a
+    -- closed-loop line for each open-loop finding, or the reason the closed loop was not run
+    local subs = instance_subsections(find_sec or "")
+    if #subs == 0 then subs = { { name = "", open = find_sec or "", closed = find_sec or "" } } end
+    for _, sub in ipairs(subs) do
+      local nopen, nclosed = count_verdicts(sub.open), count_verdicts(sub.closed, true)
+      local skipped = (sub.closed or ""):find("not run closed loop", 1, true)
+      check.ok(nopen > 0 and (nclosed == nopen or (skipped and nclosed == 0)),
+        ("%s %s: a closed-loop line for each of the %d findings (%d)"):format(s.id, sub.name, nopen, nclosed))
+    end
     check.ok(text:find("_closed.png", 1, true), s.id .. ": a closed-loop figure")
     check.ok(out:find("closed loop:", 1, true), s.id .. ": the closed-loop verdicts printed: " .. out)
   end
