@@ -30,8 +30,16 @@ local KINDS = {
 }
 M.kinds = KINDS
 
-local PLAIN = { number = true, integer = true, boolean = true, string = true,
+local PLAIN = { number = true, integer = true, boolean = true, string = true, file = true,
                 enum = true, table = true, list = true }
+
+-- the data files library files named (type "file", from YAML): path -> true.
+-- A template's description may read only these (template.check_files).
+local named_files = {}
+
+-- schema.named_file(path) -> true when a library file named the data file
+-- path (a "file" entry, resolved against that file's directory)
+function M.named_file(path) return named_files[path] == true end
 
 -- the SI unit string of a type ("m" for "length"), or nil for non-quantities
 function M.unit_of(t)
@@ -72,6 +80,7 @@ local function expected(entry)
   elseif t == "integer" then return "an integer"
   elseif t == "boolean" then return "true or false"
   elseif t == "string" then return "a string"
+  elseif t == "file" then return "a file name (relative to the YAML file, or absolute)"
   elseif t == "enum" then
     local v = {}
     for i, x in ipairs(entry.values or {}) do v[i] = ("'%s'"):format(tostring(x)) end
@@ -395,6 +404,17 @@ check = function(self, entry, v, parent, key, path)
       self:add(parent, key, path, ("expected a string, found %s"):format(found(v)))
       return nil
     end
+    return v
+  elseif t == "file" then
+    if type(v) ~= "string" or v == "" then
+      self:add(parent, key, path, ("expected %s, found %s"):format(expected(entry), found(v)))
+      return nil
+    end
+    if self.source ~= "yaml" then return v end -- only a library file names a data file
+    local _, file = self:pos(parent, key)
+    local dir = v:sub(1, 1) ~= "/" and file and file:match "^(.*)/[^/]*$"
+    if dir then v = dir .. "/" .. v end
+    named_files[v] = true
     return v
   elseif t == "enum" then
     for _, x in ipairs(entry.values or {}) do

@@ -136,6 +136,7 @@ end
 -- stage:description() -> the compiled-model description (docs/MODEL.md §9)
 function Stage:description()
   local d = self.template.build(deepcopy(self.params), build_ctx())
+  template.check_files(d, self.template_name)
   d.format = "nanostage-model/1"
   d.stage = self.name
   d.template = self.template_name

@@ -42,7 +42,12 @@ end
 --   * require gives only the modules of REQUIRE (read-only views) and other
 --     templates (nanostage.templates.<name>, also read-only views);
 --   * the chunk and every function of the template table run under a cap of
---     MEMORY_CAP bytes of Lua memory (core.sandbox_call).
+--     MEMORY_CAP bytes of Lua memory (core.sandbox_call); their arguments
+--     and results cross as plain data copied inside the cap (plain), so no
+--     metamethod of the template runs later, outside it, on a table the
+--     host holds;
+--   * a grid map's `file` must be a name a library file gave (schema type
+--     "file"), never one the template made up (M.check_files).
 M.MEMORY_CAP = 256 * 1024 * 1024
 
 local REQUIRE = {
@@ -120,6 +125,34 @@ local function sandbox()
     return views[name]
   end
   return env
+end
+
+-- plain(file, v, seen) -> v as plain data, read raw (no metamethod runs):
+-- tables copied without their metatables (shared parts and cycles kept),
+-- functions wrapped to run under the cap again (capped); run inside the cap
+local capped
+local function plain(file, v, seen)
+  local tv = type(v)
+  if tv == "function" then return capped(file, v) end
+  if tv ~= "table" then return v end
+  if seen[v] then return seen[v] end
+  local out = {}
+  seen[v] = out
+  for k, x in next, v do out[plain(file, k, seen)] = plain(file, x, seen) end
+  return out
+end
+
+local function plain_all(file, ...)
+  local n, r, seen = select("#", ...), { ... }, {}
+  for i = 1, n do r[i] = plain(file, r[i], seen) end
+  return table.unpack(r, 1, n)
+end
+
+-- capped(file, f) -> a function running f under the cap on plain copies of
+-- its arguments, its results plain
+function capped(file, f)
+  local function run(...) return plain_all(file, f(plain_all(file, ...))) end
+  return function(...) return core.sandbox_call(M.MEMORY_CAP, file, run, ...) end
 end
 
 -- a template name is a name, not a path: letters, digits, '_' and '-',
@@ -201,18 +234,33 @@ function M.load(name)
   end
   local chunk, err = loadfile(file, "t", sandbox())
   if not chunk then error(err, 0) end
-  local ok, t = pcall(core.sandbox_call, M.MEMORY_CAP, file, chunk)
+  local ok, t = pcall(capped(file, chunk)) -- each of its functions runs under the cap too
   if not ok then error(tostring(t), 0) end
   check_template(t, file)
-  for k, f in pairs(t) do -- each entry point runs under the cap
-    if type(f) == "function" then
-      t[k] = function(...) return core.sandbox_call(M.MEMORY_CAP, file, f, ...) end
-    end
-  end
   check_schema(t, file)
   t.file = file
   loaded[name], level[name] = t, at
   return t
+end
+
+-- template.check_files(desc, name): desc (a description template name
+-- built, plain data) reads only data files a library file named (a grid
+-- map's `file`, schema type "file"); raises naming the template and the file
+-- otherwise: a template cannot make the host read a file of its choosing
+function M.check_files(desc, name)
+  local schema = require "nanostage.schema"
+  local seen = {}
+  local function walk(t)
+    if seen[t] then return end
+    seen[t] = true
+    if t.kind == "grid" and t.file ~= nil and not (type(t.file) == "string" and schema.named_file(t.file)) then
+      error(("template '%s': the grid map file '%s' was not named by a library file (a template may not "
+             .. "choose files to read; give it as a 'file' parameter in the YAML)"):format(name,
+             require("nanostage.api").excerpt(t.file)), 0)
+    end
+    for _, v in next, t do if type(v) == "table" then walk(v) end end
+  end
+  if type(desc) == "table" then walk(desc) end
 end
 
 -- every template name found, sorted

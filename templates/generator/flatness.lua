@@ -24,7 +24,7 @@ local T = {
       phase = { "angle", default = 0, doc = "phase at (0, 0)" },
     } } },
     -- grid
-    file = { "string", optional = true, doc = "grid: CSV (corner, u...; v, heights...), relative to the YAML file or absolute" },
+    file = { "file", optional = true, doc = "grid: CSV (corner, u...; v, heights...), relative to the YAML file or absolute" },
     coord_unit = { "length", default = "1 mm", range = { 0 }, open = true, doc = "grid: unit of the CSV coordinates" },
     height_unit = { "length", default = "1 um", range = { 0 }, open = true, doc = "grid: unit of the CSV heights" },
     -- polynomial

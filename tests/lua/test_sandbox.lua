@@ -123,9 +123,67 @@ local tbl = template.load(evil("", [[, fail = function() error(setmetatable({}, 
 check.raises({ "raised a table as its error" }, tbl.fail)
 refused({ "raised a table as its error" }, "error({})")
 
--- 6. template names are names: a stage whose template walks out of the
--- library is refused with the YAML file:line and the key, and nothing runs
+-- 6. what a template returns reaches the host as plain data copied inside
+-- the cap: its metamethods never run later, outside the cap (the C reader
+-- of a description, the host's checks)
+local meta = template.load(evil([[
+local reads = 0
+local trap = { __index = function(_, k) reads = reads + 1; local s = string.rep("x", 1 << 30) return #s end,
+               __len = function() reads = reads + 1 return 3 end }
+]], [[, build = function() return setmetatable({ bodies = {} }, trap) end,
+      reads = function() return reads end, shared = function() local t = {} t.self = t return t, t end,
+      mark = function(t) setmetatable(t, trap) return t.x end]]))
+local d = meta.build()
+check.eq(getmetatable(d), nil, "a returned description has no metatable")
+check.eq(type(d.bodies), "table", "its own fields are copied")
+check.eq(d.elements, nil, "an absent field is absent (no __index)")
+check.eq(#d, 0, "no __len")
+check.eq(meta.reads(), 0, "no metamethod of the template ran outside the cap")
+local held = { x = 1 }
+check.eq(meta.mark(held), 1, "a template function reads its argument")
+check.ok(getmetatable(held) == nil and held.y == nil, "an argument the host holds gets no metatable of the template")
+check.eq(meta.reads(), 0, "no metamethod ran outside the cap")
+local a, b = meta.shared()
+check.ok(a == b and a.self == a, "shared parts and cycles kept")
+check.write(tdir .. "/topology/tmeta.lua", "return setmetatable({ name = 'tmeta', doc = 'x', params = {} },"
+  .. " { __index = function(_, k) return k == 'check' and 'read outside the cap' or nil end })\n")
+check.eq(template.load("tmeta").check, nil, "the template table is read raw")
+-- a grid map file is read only when a library file named it (schema type
+-- "file", resolved against that file's directory), never one a template chose
 check.rmtree(tdir .. "/topology") -- the templates above are not the library's
+assert(core.fs_mkdir_p(tdir .. "/topology"))
+local grid_csv = "corner,0,100\n0,0,0.1\n100,0.2,0.3\n"
+check.write(tmp .. "/secret.csv", grid_csv)
+local reader = template.load(evil([[
+local B = require "nanostage.builder"
+]], ([[, build = function() return { surfaces = { { map = { kind = "grid", file = %q } } } } end]]):format(tmp .. "/secret.csv")))
+local st = require("nanostage.stage").from_params("reader", reader.name, {})
+check.raises({ "template '" .. reader.name .. "': the grid map file '" .. tmp .. "/secret.csv' was not named by a library file" },
+  st.description, st)
+check.raises({ "was not named by a library file" }, st.compile, st)
+-- the file a library file names, relative to that file: read
+local glib = tmp .. "/gridlib"
+assert(core.fs_mkdir_p(glib .. "/flatness"))
+check.write(glib .. "/flatness/plate.csv", grid_csv)
+check.write(glib .. "/flatness/plate.yaml", "kind: flatness\nname: plate_grid\nmap: grid\nfile: plate.csv\n"
+  .. "coord_unit: 1 mm\nheight_unit: 1 um\n")
+ns.add_path(glib)
+local hs = ns.stage "htype_reference"
+hs:set("flatness.bs_xy", "plate_grid")
+local files = {}
+local function grids(t, seen)
+  if seen[t] then return end
+  seen[t] = true
+  if t.kind == "grid" then files[#files + 1] = t.file end
+  for _, v in pairs(t) do if type(v) == "table" then grids(v, seen) end end
+end
+grids(hs:description(), {})
+check.ok(#files == 1 and files[1] == glib .. "/flatness/plate.csv", "resolved against the YAML: " .. table.concat(files, ", "))
+check.ok(hs:compile(), "a stage on the named grid builds")
+
+-- 7. template names are names: a stage whose template walks out of the
+-- library is refused with the YAML file:line and the key, and nothing runs
+check.rmtree(tdir .. "/topology")
 local payload_dir = tmp .. "/x"
 assert(core.fs_mkdir_p(payload_dir .. "/topology"))
 local marker = tmp .. "/payload_ran"
