@@ -18,14 +18,48 @@ local function describe(v)
   return type(v)
 end
 
+local TYPE_NAMES = { table = "a table", string = "a string", number = "a number", boolean = "a boolean",
+                     ["function"] = "a function" }
+
+-- is(what, test) -> a kind of value for arg: v passes when test(v) is true;
+-- a message says "expected WHAT"
+function M.is(what, test) return { what = what, test = test } end
+
+-- record(what, fields) -> the kind "a table whose field k has type fields[k]"
+function M.record(what, fields)
+  return M.is(what, function(v)
+    if type(v) ~= "table" then return false end
+    for k, t in pairs(fields) do if type(v[k]) ~= t then return false end end
+    return true
+  end)
+end
+
+-- list_of(what, want) -> the kind "a list (its elements 1 .. #v, no holes)
+-- whose elements are of kind want"
+function M.list_of(what, want)
+  return M.is(what, function(v)
+    if type(v) ~= "table" then return false end
+    local n = 0
+    for _, x in ipairs(v) do
+      if not (type(want) == "table" and want.test(x) or type(x) == want) then return false end
+      n = n + 1
+    end
+    return n == #v
+  end)
+end
+
 -- arg(fname, i, name, v, want[, optional]) -> v: raises "fname: bad argument
--- #i 'name' (expected WANT, got ...)" unless type(v) == want (or v is nil
--- and optional), at the caller's caller
+-- #i 'name' (expected WANT, got ...)" unless v is of kind want (a type name,
+-- or from is / record / list_of), or v is nil and optional; at the caller's caller
 function M.arg(fname, i, name, v, want, optional)
-  if type(v) == want or (optional and v == nil) then return v end
+  if optional and v == nil then return v end
+  if type(want) == "table" then
+    if want.test(v) then return v end
+  elseif type(v) == want then
+    return v
+  end
   error(("%s: bad argument #%d '%s' (expected %s%s, got %s)"):format(fname, i, name,
-    optional and "nil or " or "", want == "table" and "a table" or want == "string" and "a string"
-    or want == "number" and "a number" or want, describe(v)), 3)
+    optional and "nil or " or "", type(want) == "table" and want.what or TYPE_NAMES[want] or want, describe(v)), 3)
 end
 
 -- options(fname, opts, allowed) -> opts or {}: opts must be nil or a table

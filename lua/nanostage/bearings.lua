@@ -5,6 +5,9 @@
 --                                          feed_radius = "2 mm", supply = "5 bar" },
 --                                        { h_min = "3 um", h_max = "15 um", n = 25 })
 local core = require "nanostage.core"
+local api = require "nanostage.api"
+
+local NUMBERS = api.list_of("a list of numbers", "number")
 
 local M = {}
 
@@ -22,6 +25,7 @@ end
 -- orifice_diameter, n_orifice, supply (gauge), ambient, viscosity,
 -- temperature, Cd, kappa, R_gas
 function M.orifice_params(p)
+  api.arg("bearings.orifice_params", 1, "p", p, "table")
   local q = {}
   local units = { pad_radius = "m", feed_radius = "m", orifice_diameter = "m", supply = "Pa", ambient = "Pa",
                   viscosity = "Pa.s", temperature = "K" }
@@ -57,6 +61,7 @@ end
 -- information); fit is core.fit_richards's result. Raises on bad
 -- parameters or a fit that does not converge.
 function M.from_orifice(params, range)
+  api.arg("bearings.from_orifice", 2, "range", range, "table", true)
   local q = M.orifice_params(params)
   local h = gap_range(range or {})
   local F, K = core.orifice_curve(q, h)
@@ -80,15 +85,17 @@ end
 -- bearings.fit(bearing | {h = {...}, F = {...}}, opts) -> fit | nil, message:
 -- the Richards fit of a table bearing's points (core.fit_richards)
 function M.fit(b, opts)
-  local t = b.table or b
+  api.arg("bearings.fit", 1, "b", b, "table")
+  local t = type(b.table) == "table" and b.table or b
   return core.fit_richards(t.h, t.F, opts)
 end
 
 -- bearings.read_csv(path) -> h (m), F (N): a "gap_um,load_N" file (header
 -- names the units: gap_um or gap_m, load_N); errors name file:line:col
 function M.read_csv(path)
+  api.arg("bearings.read_csv", 1, "path", path, "string")
   local f, err = io.open(path, "r")
-  if not f then error(("read_csv: %s"):format(err), 2) end
+  if not f then error(("read_csv: %s"):format(api.excerpt(err)), 2) end
   local h, F, line, scale = {}, {}, 0, nil
   for l in f:lines() do
     line = line + 1
@@ -110,10 +117,10 @@ function M.read_csv(path)
         error(("%s:%d:%d: missing cell (expected gap,load)"):format(path, line, #l + 1), 2)
       elseif not x then
         f:close()
-        error(("%s:%d:1: not a number: '%s'"):format(path, line, a), 2)
+        error(("%s:%d:1: not a number: '%s'"):format(path, line, api.excerpt(a)), 2)
       elseif not y then
         f:close()
-        error(("%s:%d:%d: %s: '%s'"):format(path, line, comma + 1, c:match "^%s*$" and "missing cell" or "not a number", c), 2)
+        error(("%s:%d:%d: %s: '%s'"):format(path, line, comma + 1, c:match "^%s*$" and "missing cell" or "not a number", api.excerpt(c)), 2)
       end
       h[#h + 1], F[#F + 1] = x * scale, y
     end
@@ -131,7 +138,9 @@ end
 -- opts.h_unit (m, of the fit). valid is the points' gap range. Raises when
 -- the fit does not converge or the points are unusable.
 function M.yaml(name, h, F, opts)
-  opts = opts or {}
+  api.arg("bearings.yaml", 2, "h", h, NUMBERS)
+  api.arg("bearings.yaml", 3, "F", F, NUMBERS)
+  opts = api.arg("bearings.yaml", 4, "opts", opts, "table", true) or {}
   local model = opts.model or "richards"
   if model ~= "richards" and model ~= "table" then
     error(("bearings.yaml: model must be 'richards' or 'table', got '%s'"):format(tostring(model)), 2)
@@ -170,6 +179,8 @@ function M.eval(load, h) return core.load_eval(load, h) end
 -- the gap where a load description's stiffness is largest, by golden-section
 -- search on [h_lo, h_hi] (m) -> gap, stiffness
 function M.peak_stiffness(load, h_lo, h_hi)
+  api.arg("bearings.peak_stiffness", 2, "h_lo", h_lo, "number")
+  api.arg("bearings.peak_stiffness", 3, "h_hi", h_hi, "number")
   local g = (math.sqrt(5) - 1) / 2
   local a, b = h_lo, h_hi
   local function k(h) return select(2, core.load_eval(load, h)) end
@@ -186,6 +197,9 @@ end
 -- the gap in [h_lo, h_hi] (m) where the stiffness equals k (N/m), by
 -- bisection; the stiffness must cross k once in the interval
 function M.gap_for_stiffness(load, k, h_lo, h_hi)
+  api.arg("bearings.gap_for_stiffness", 2, "k", k, "number")
+  api.arg("bearings.gap_for_stiffness", 3, "h_lo", h_lo, "number")
+  api.arg("bearings.gap_for_stiffness", 4, "h_hi", h_hi, "number")
   local function g(h) return select(2, core.load_eval(load, h)) - k end
   local a, b = h_lo, h_hi
   local ga = g(a)

@@ -16,6 +16,7 @@
 -- the builder stores markers and surfaces in their body's frame (each body's
 -- frame at its CoM, axes parallel to W).
 local components = require "nanostage.components"
+local api = require "nanostage.api"
 
 local B = {}
 
@@ -29,6 +30,8 @@ local function T(kind) return components.template(kind) end
 
 -- a rigid body's parameters (mass, principal inertia) and `extra` fields
 function B.body(mass, inertia, extra, doc)
+  api.arg("builder.body", 3, "extra", extra, "table", true)
+  api.arg("builder.body", 4, "doc", doc, "string")
   local f = {
     mass = { "mass", default = mass, range = { 0 }, open = true, doc = "mass of the " .. doc },
     inertia = { "inertia", n = 3, default = inertia, doc = "principal inertia about the CoM (x, y, z) of the " .. doc },
@@ -43,6 +46,7 @@ function B.offset(doc) return { "length", default = "0 mm", doc = doc } end
 -- the granite base: clamped, or on four isolators at (±x, ±y, z); d = the
 -- defaults {mass, inertia, com_z, isolator_x, isolator_y, isolator_z}
 function B.base(d)
+  api.arg("builder.base", 1, "d", d, "table")
   return B.body(d.mass, d.inertia, {
     mount = { "enum", values = { "clamped", "isolated" }, default = "clamped",
               doc = "clamped to the ground, or on its isolators" },
@@ -57,6 +61,8 @@ end
 -- a pad group's parameters: the bearing product, the fields of its preload
 -- kind (B.vacuum, B.magnet, B.opposed) and the template's own `fields`
 function B.group(doc, preload, fields)
+  api.arg("builder.group", 2, "preload", preload, "table")
+  api.arg("builder.group", 3, "fields", fields, "table", true)
   local f = { bearing = { "ref:bearing", default = "orifice_40mm_5bar", doc = "bearing product" } }
   for k, v in pairs(preload) do f[k] = v end
   for k, v in pairs(fields or {}) do f[k] = v end
@@ -133,6 +139,9 @@ function B.servo_options() return T("servo").options end
 -- distance_doc, cross_doc = {dx|dy = ..., dz = ...} for the beam's offsets
 -- from the operating point across it}
 function B.interferometer(beam, a)
+  api.arg("builder.interferometer", 1, "beam", beam, "string")
+  api.arg("builder.interferometer", 2, "a", a, "table")
+  api.arg("builder.interferometer", 2, "a.cross_doc", a.cross_doc, "table", true)
   local ax = beam:sub(2, 2)
   local other = ax == "x" and "y" or "x"
   local sgn = beam:sub(1, 1) == "+" and "-" or "+"
@@ -191,6 +200,7 @@ D.__index = D
 -- B.new(ctx, pads) -> a builder; ctx the build context, pads the validated
 -- B.pad_options() (nil: nonlinear pads, the kernel's default direction)
 function B.new(ctx, pads)
+  api.arg("builder.new", 2, "pads", pads, "table", true)
   return setmetatable({
     ctx = ctx,
     pads = pads or {},

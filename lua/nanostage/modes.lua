@@ -3,13 +3,29 @@
 -- modes.csv / modes.json / frf_*.csv / bode_*.svg and .png, and `nanostage modes`.
 local core = require "nanostage.core"
 local json = require "nanostage.json"
+local api = require "nanostage.api"
 
 local M = {}
+
+-- the kinds of the arguments (api.arg)
+local STAGE = api.is("a stage or a stage name", function(v)
+  return type(v) == "string" or getmetatable(v) == require("nanostage.stage").Stage
+end)
+local MODE = api.record("a mode of model:modes() (a table with participation)", { participation = "table" })
+local MODES = api.list_of("a list of modes (model:modes())", MODE)
+local INFO = api.record("the info of model:modes() (a table with dofs)", { dofs = "table" })
+local FRF = api.record("a frequency response of model:frf() (a table with freqs, outputs and units)",
+  { freqs = "table", outputs = "table", units = "table" })
+local RESULT = api.record("a result of modes.analyze (a table with modes, info and frf)",
+  { modes = "table", info = "table", frf = "table" })
 
 M.dofs = { "x", "y", "z", "thx", "thy", "thz" }
 
 -- n frequencies from f1 to f2 (Hz), evenly spaced in log
 function M.logspace(f1, f2, n)
+  api.arg("modes.logspace", 1, "f1", f1, "number")
+  api.arg("modes.logspace", 2, "f2", f2, "number")
+  api.arg("modes.logspace", 3, "n", n, "number")
   local out = {}
   for i = 0, n - 1 do out[i + 1] = f1 * (f2 / f1) ^ (i / (n - 1)) end
   return out
@@ -36,7 +52,8 @@ end
 -- opts.rigid_tol. Raises one message naming the stage and its template file
 -- when the template fails to build, the equilibrium fails or an actuator is unknown.
 function M.analyze(stage, opts)
-  opts = opts or {}
+  api.arg("modes.analyze", 1, "stage", stage, STAGE)
+  opts = api.arg("modes.analyze", 2, "opts", opts, "table", true) or {}
   if type(stage) == "string" then stage = require("nanostage").stage(stage) end
   local ok, model = pcall(stage.compile, stage)
   if not ok then error(("%s: %s"):format(where(stage), tostring(model)), 0) end
@@ -57,6 +74,9 @@ end
 
 -- the largest kinetic-energy shares of a mode: "beam thz 93%, carrier y 5%"
 function M.participation_text(mode, n, min)
+  api.arg("modes.participation_text", 1, "mode", mode, MODE)
+  api.arg("modes.participation_text", 2, "n", n, "number", true)
+  api.arg("modes.participation_text", 3, "min", min, "number", true)
   local list = {}
   for body, p in pairs(mode.participation) do
     for _, k in ipairs(M.dofs) do
@@ -71,6 +91,8 @@ end
 
 -- the mode table as text: number, kind, frequency, damping, participation
 function M.table(modes, nmax)
+  api.arg("modes.table", 1, "modes", modes, MODES)
+  api.arg("modes.table", 2, "nmax", nmax, "number", true)
   local lines = { ("%3s  %-7s  %12s  %12s  %9s  %s"):format("#", "kind", "f [Hz]", "f0 [Hz]", "zeta [%]",
                                                             "kinetic energy (largest shares)") }
   for i, m in ipairs(modes) do
@@ -91,6 +113,8 @@ local function num(v) return v == nil and "" or ("%.10g"):format(v) end
 -- modes.csv: one row per mode; shape and kinetic-energy fraction of every
 -- body coordinate (SI: shapes in m and rad, normalized to a largest component 1)
 function M.csv(modes, info)
+  api.arg("modes.csv", 1, "modes", modes, MODES)
+  api.arg("modes.csv", 2, "info", info, INFO)
   local head = { "mode", "kind", "frequency_hz", "natural_hz", "undamped_hz", "damping_ratio", "axis", "label" }
   for _, d in ipairs(info.dofs) do head[#head + 1] = "shape_" .. d end
   for _, d in ipairs(info.dofs) do head[#head + 1] = "energy_" .. d end
@@ -113,6 +137,7 @@ end
 
 -- frf_<actuator>.csv: frequency and, per output, re, im, magnitude, phase
 function M.frf_csv(r)
+  api.arg("modes.frf_csv", 1, "r", r, FRF)
   local head = { "f [Hz]" }
   for i, o in ipairs(r.outputs) do
     local u = r.units[i]
@@ -135,6 +160,9 @@ end
 -- a Bode plot (magnitude and phase over log frequency) of the chosen outputs
 -- as a standalone SVG (the PNG beside it: nanostage.plot.bode)
 function M.bode_svg(r, outputs, title)
+  api.arg("modes.bode_svg", 1, "r", r, FRF)
+  api.arg("modes.bode_svg", 2, "outputs", outputs, "table", true)
+  api.arg("modes.bode_svg", 3, "title", title, "string", true)
   outputs = outputs or r.outputs
   local W, H, L, R, T, gap = 760, 560, 80, 150, 40, 40
   local ph = (H - T - 2 * gap - 20) / 2
@@ -199,6 +227,7 @@ end
 
 -- the content of modes.json
 function M.summary(result)
+  api.arg("modes.summary", 1, "result", result, RESULT)
   local modes = {}
   for i, m in ipairs(result.modes) do
     modes[i] = { index = i, kind = m.kind, frequency_hz = m.frequency_hz, natural_hz = m.natural_hz,
@@ -222,6 +251,8 @@ end
 -- write(dir, result): modes.csv, modes.json, and per actuator frf_<name>.csv
 -- and bode_<name>.svg and .png, each written atomically; returns the file names
 function M.write(dir, result)
+  api.arg("modes.write", 1, "dir", dir, "string")
+  api.arg("modes.write", 2, "result", result, RESULT)
   local ok, err = core.fs_mkdir_p(dir)
   if not ok then error(err, 0) end
   local files = { "modes.csv", "modes.json" }
@@ -242,6 +273,8 @@ end
 -- command(stage, opt) -> 0, for `nanostage modes STAGE` (lua/nanostage/cli.lua
 -- parses the options: output, n, fmin, fmax, no-frf); raises on bad input
 function M.command(stage, opt)
+  api.arg("modes.command", 1, "stage", stage, "string")
+  api.arg("modes.command", 2, "opt", opt, "table")
   local fmin, fmax = tonumber(opt.fmin or 1), tonumber(opt.fmax or 5000)
   if not fmin or not fmax or fmin <= 0 or fmax <= fmin then
     error(("modes: --fmin and --fmax must be frequencies 0 < fmin < fmax (Hz), got %s and %s")

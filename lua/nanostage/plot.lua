@@ -9,8 +9,25 @@
 --   plot.time_history(result.cases, "out/fig8.png", { title = "Δz_Fx" })
 local core = require "nanostage.core"
 local analysis = require "nanostage.analysis"
+local api = require "nanostage.api"
 
 local M = {}
+
+-- the kinds of the arguments (api.arg)
+local function nonempty_list(what, want)
+  local list = api.list_of(what, want)
+  return api.is(what, function(v) return list.test(v) and v[1] ~= nil end)
+end
+local ITEMS = nonempty_list("a non-empty list of runs or sweep cases", "table")
+local PAIR = api.is("a list of two runs or sweep cases", function(v)
+  return type(v) == "table" and type(v[1]) == "table" and type(v[2]) == "table"
+end)
+local WITH_METRICS = nonempty_list("a non-empty list of sweep cases or runs with metrics",
+  api.record("a case with metrics", { metrics = "table" }))
+local FRF = api.record("a frequency response of model:frf() (a table with freqs and outputs)",
+  { freqs = "table", outputs = "table" })
+local CURVES = api.list_of("a list of curves {label, load, h = {h_min, h_max}}",
+  api.record("a curve", { load = "table", h = "table" }))
 
 -- the phase colours (light fills) and the legend names
 M.phase_style = {
@@ -21,6 +38,8 @@ M.phase_style = {
 -- the display scale and unit for a signal whose largest magnitude is peak
 -- (SI): the finest prefix that keeps it below 1000 — fm … mm, frad … mrad
 function M.display_unit(signal, peak)
+  api.arg("plot.display_unit", 1, "signal", signal, "string")
+  api.arg("plot.display_unit", 2, "peak", peak, "number")
   local base = analysis.si_unit(signal)
   local ladder = { { 1e15, "f" }, { 1e12, "p" }, { 1e9, "n" }, { 1e6, "µ" }, { 1e3, "m" } }
   local pick = ladder[3]
@@ -71,6 +90,9 @@ end
 -- far from zero (|mid| > 5 × range) is shown about its rounded middle, so its
 -- ticks resolve the variation instead of repeating the offset.
 function M.display(signal, lo, hi)
+  api.arg("plot.display", 1, "signal", signal, "string")
+  api.arg("plot.display", 2, "lo", lo, "number")
+  api.arg("plot.display", 3, "hi", hi, "number")
   local peak, range = math.max(math.abs(lo), math.abs(hi)), hi - lo
   local mid = 0.5 * (lo + hi)
   if range > 0 and math.abs(mid) > 5 * range then
@@ -85,6 +107,7 @@ end
 
 -- plot.figure(spec) -> file: core.plot with the error raised as one message
 function M.figure(spec)
+  api.arg("plot.figure", 1, "spec", spec, "table")
   local ok, err = core.plot(spec)
   if not ok then error(err, 0) end
   return spec.file
@@ -137,7 +160,9 @@ end
 -- item.label or item.name). opts: title, signals, xlim = {t0, t1}, colors,
 -- width, height, labels (one per item).
 function M.time_history(items, file, opts)
-  opts = opts or {}
+  api.arg("plot.time_history", 1, "items", items, ITEMS)
+  api.arg("plot.time_history", 2, "file", file, "string")
+  opts = api.arg("plot.time_history", 3, "opts", opts, "table", true) or {}
   local have = {}
   for _, s in ipairs(opts.signals or analysis.paper_order) do
     local t = series_of(items[1], s)
@@ -185,10 +210,12 @@ end
 -- whose whole range is below the convergence floor is not drawn. opts: title,
 -- signals, xlim.
 function M.difference(items, file, opts)
-  opts = opts or {}
+  api.arg("plot.difference", 1, "items", items, PAIR)
+  api.arg("plot.difference", 2, "file", file, "string")
+  opts = api.arg("plot.difference", 3, "opts", opts, "table", true) or {}
   local a, b = items[1], items[2]
-  local sa, sb = a.extra and a.extra.samples, b.extra and b.extra.samples
-  if not (sa and sb) then error("plot.difference: both cases need extra.samples (study.samples in the sweep's extract)", 2) end
+  local sa, sb = type(a.extra) == "table" and a.extra.samples, type(b.extra) == "table" and b.extra.samples
+  if not (type(sa) == "table" and type(sb) == "table" and type(sa.t) == "table" and type(sb.t) == "table") then error("plot.difference: both cases need extra.samples (study.samples in the sweep's extract)", 2) end
   if #sa.t ~= #sb.t then error("plot.difference: the two runs have different sample times", 2) end
   local have = {}
   for _, s in ipairs(opts.signals or analysis.paper_order) do
@@ -228,7 +255,9 @@ end
 -- Sca Scw St PE SB), stat (per group or one name; default maxabs), signals,
 -- title, labels.
 function M.bars(items, file, opts)
-  opts = opts or {}
+  api.arg("plot.bars", 1, "items", items, WITH_METRICS)
+  api.arg("plot.bars", 2, "file", file, "string")
+  opts = api.arg("plot.bars", 3, "opts", opts, "table", true) or {}
   local groups = opts.groups or { "Sca", "Scw", "St", "PE", "PE0", "SB" }
   local first = items[1].metrics
   local signals = {}
@@ -280,7 +309,9 @@ end
 -- |H| does not fit the axis: both are named, not drawn.
 local BODE_FLOOR = 1e-13
 function M.bode(r, file, opts)
-  opts = opts or {}
+  api.arg("plot.bode", 1, "r", r, FRF)
+  api.arg("plot.bode", 2, "file", file, "string")
+  opts = api.arg("plot.bode", 3, "opts", opts, "table", true) or {}
   local outputs = opts.outputs or r.outputs
   local top = 0
   for _, o in ipairs(outputs) do
@@ -320,7 +351,9 @@ end
 -- load description, h = {h_min, h_max} (m), rated = gap (m), points = {h =
 -- {...}, F = {...}} (measured, optional)}}.
 function M.bearing_curves(curves, file, opts)
-  opts = opts or {}
+  api.arg("plot.bearing_curves", 1, "curves", curves, CURVES)
+  api.arg("plot.bearing_curves", 2, "file", file, "string")
+  opts = api.arg("plot.bearing_curves", 3, "opts", opts, "table", true) or {}
   local lf, lk, marks_f, marks_k = {}, {}, {}, {}
   local h0, h1 = math.huge, -math.huge
   for _, c in ipairs(curves) do h0, h1 = math.min(h0, c.h[1]), math.max(h1, c.h[2]) end

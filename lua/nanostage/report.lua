@@ -9,6 +9,7 @@
 --   r:write(dir)
 local core = require "nanostage.core"
 local rule = require "nanostage.rule"
+local api = require "nanostage.api"
 
 local M = {}
 local Report = {}
@@ -19,6 +20,7 @@ M.verdicts = { reproduced = "reproduced", partly = "partly reproduced", ["not re
                ["not available"] = "not available" }
 
 function M.new(title)
+  api.arg("report.new", 1, "title", title, "string")
   return setmetatable({ title = title, parts = { "# " .. title, "" }, findings = {}, closed_findings = {},
                         sections = {} }, Report)
 end

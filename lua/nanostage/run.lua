@@ -8,6 +8,10 @@ local errors = require "nanostage.errors"
 
 local M = {}
 local Run = {}
+
+local MODEL = api.is("a model (core.model, stage:compile())", function(v)
+  return type(v) == "userdata" and (getmetatable(v) or {}).__name == "nanostage.model"
+end)
 Run.__index = Run
 
 -- the motion errors every model has (analysis.motions); a run's signals()
@@ -22,7 +26,10 @@ local function file_unit(c)
   elseif c:match "^F_" then return "N" elseif c == "u_thz" then return "N.m" elseif c:match "^u_" then return "N" end
   return analysis.si_unit(c)
 end
-M.display = analysis.unit
+function M.display(c)
+  api.arg("run.display", 1, "c", c, "string")
+  return analysis.unit(c)
+end
 
 -- simulate(stage, opts) -> run; opts: trajectory (library name), integrator,
 -- tol_scale (multiplies every tolerance), sample_rate (Hz). Raises an error
@@ -59,7 +66,7 @@ end
 -- from a dump): equilibrium, then the transient; raises the kernel's error
 -- object (errors.kernel)
 function M.from_model(model, name, template_name)
-  api.arg("run.from_model", 1, "model", model, "userdata")
+  api.arg("run.from_model", 1, "model", model, MODEL)
   local eq, msg, kind, code, what, t = model:equilibrium()
   if not eq then error(errors.kernel(("stage '%s': "):format(name), msg, kind, code, what, t), 0) end
   local r = model:simulate(eq.x)

@@ -1,6 +1,7 @@
 -- Validation of parameter tables (from YAML or Lua) against a template's schema:
 -- types, units to SI, ranges, defaults, and one-line problems with file:line:col.
 local core = require "nanostage.core"
+local api = require "nanostage.api"
 
 local M = {}
 
@@ -469,8 +470,8 @@ end
 -- defaults filled and quantities in SI (partial when there are problems);
 -- problems: a list of one-line messages, empty when the value is valid.
 function M.validate(value, schema, opts)
-  opts = opts or {}
-  if type(schema) ~= "table" then error("schema.validate: schema must be a table", 2) end
+  api.arg("schema.validate", 2, "schema", schema, "table")
+  opts = api.arg("schema.validate", 3, "opts", opts, "table", true) or {}
   local marks = opts.marks
   local self = setmetatable({
     problems = {},
@@ -494,6 +495,9 @@ end
 -- required, values}, sorted by path; nested tables and lists of tables add
 -- "a.b" and "a[].b" rows.
 function M.describe(schema, prefix, rows)
+  api.arg("schema.describe", 1, "schema", schema, "table")
+  api.arg("schema.describe", 2, "prefix", prefix, "string", true)
+  api.arg("schema.describe", 3, "rows", rows, "table", true)
   rows = rows or {}
   prefix = prefix or ""
   if type(schema[1]) == "string" then schema = { [""] = schema } end

@@ -172,7 +172,11 @@ end
 -- library.check (its second result), builds the model the run compiles
 -- (bodies, pads at their design gaps, sensors, trajectory) without
 -- integrating; appends "FILE:LINE:COL: message" to problems for each that fails
+local VALID = api.list_of("the valid entries of library.check (its second result)",
+  api.is("an entry", function(e) return type(e) == "table" and (e.kind ~= "stage" or type(e.value) == "table") end))
 function M.check_builds(valid, problems)
+  api.arg("stage.check_builds", 1, "valid", valid, VALID)
+  api.arg("stage.check_builds", 2, "problems", problems, "table")
   for _, e in ipairs(valid) do
     if e.kind == "stage" then
       local ok, msg = pcall(function() return M.from_params(e.name, e.value.template, e.value.params):compile() end)

@@ -19,6 +19,14 @@
 --   print(trend.markdown(t))
 local analysis = require "nanostage.analysis"
 local schema = require "nanostage.schema"
+local api = require "nanostage.api"
+
+-- the kinds of the arguments (api.arg)
+local CASES = api.record("a sweep result (a table with cases)", { cases = "table" })
+local ROWS = api.list_of("a list of rows {name, path, direction, ...}", "table")
+local TREND = api.record("a trend table of trend.table (a table with signals, groups and rows)",
+  { signals = "table", groups = "table", rows = "table" })
+local ROW = api.record("a row of a trend table (a table with cells)", { cells = "table" })
 
 local M = {}
 
@@ -30,7 +38,8 @@ M.default_stat = { Sca = "maxabs", Scw = "maxabs", St = "maxabs", PE = "maxabs",
 -- trend.classify(ys, opts) -> symbol, info: ys in the stated direction;
 -- opts.threshold (0.10), opts.floor (absolute, default 0)
 function M.classify(ys, opts)
-  opts = opts or {}
+  api.arg("trend.classify", 1, "ys", ys, api.list_of("a list of numbers", "number"))
+  opts = api.arg("trend.classify", 2, "opts", opts, "table", true) or {}
   local thr, floor = opts.threshold or 0.10, opts.floor or 0
   local n = #ys
   if n < 2 then return "—", { reason = "fewer than two values" } end
@@ -69,7 +78,10 @@ end
 -- returns ys and the parameter values in that order
 -- (the parameter's SI value as the sweep recorded it, or value(case))
 function M.ordered(cases, path, direction, get, value)
+  api.arg("trend.ordered", 1, "cases", cases, api.list_of("a list of sweep cases", "table"))
   M.check_direction(direction, "trend.ordered", 3)
+  api.arg("trend.ordered", 4, "get", get, "function")
+  api.arg("trend.ordered", 5, "value", value, "function", true)
   local pts = {}
   for _, c in ipairs(cases) do
     local v
@@ -105,7 +117,9 @@ end
 -- floor = {length = 1e-11 m, angle = 1e-11 rad}. Result: {signals, groups, rows = {{name,
 -- direction, cells = {signal = {group = {symbol, info, ys, vs}}}}}}
 function M.table(result, rows, opts)
-  opts = opts or {}
+  api.arg("trend.table", 1, "result", result, CASES)
+  api.arg("trend.table", 2, "rows", rows, ROWS)
+  opts = api.arg("trend.table", 3, "opts", opts, "table", true) or {}
   local groups = opts.groups or M.default_groups
   local stat = setmetatable(opts.stat or {}, { __index = M.default_stat })
   local floor = opts.floor or {}
@@ -141,6 +155,8 @@ end
 
 -- the text of one cell: "Sca↑ Scw↓" (groups without effect left out)
 function M.cell(t, row, signal)
+  api.arg("trend.cell", 1, "t", t, TREND)
+  api.arg("trend.cell", 2, "row", row, ROW)
   local parts = {}
   for _, g in ipairs(t.groups) do
     local c = row.cells[signal][g]
@@ -155,6 +171,8 @@ local function esc(s) return (s:gsub("|", "\\|")) end
 -- trend.markdown(t, [title]) -> the table like the paper's Tables 1-4 (the
 -- row label carries the direction: "Δz_Fx ↓ (magnitude)")
 function M.markdown(t, title)
+  api.arg("trend.markdown", 1, "t", t, TREND)
+  api.arg("trend.markdown", 2, "title", title, "string", true)
   local head = { "| " .. esc(title or "parameter") .. " |" }
   local sep = { "|---|" }
   for _, s in ipairs(t.signals) do
@@ -174,6 +192,7 @@ end
 -- trend.csv(t) -> one line per parameter, signal and group: symbol, net
 -- relative change, and the metric values in the stated direction
 function M.csv(t)
+  api.arg("trend.csv", 1, "t", t, TREND)
   local lines = { "parameter,direction,signal,group,symbol,relative_change,values_in_direction,parameter_values" }
   for _, row in ipairs(t.rows) do
     for _, s in ipairs(t.signals) do

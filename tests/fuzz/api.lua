@@ -27,7 +27,7 @@ local SKIP = {
   ["core.proc_fork"] = "forks", ["core.proc_exit"] = "ends the process", ["core.proc_kill"] = "signals",
   ["core.proc_wait"] = "waits for children", ["core.bench_rhs"] = "a benchmark",
   ["nanostage.sweep"] = "forks workers", ["nanostage.cli"] = "runs commands",
-  ["nanostage.study"] = "runs studies",
+  ["nanostage.study"] = "runs studies", ["nanostage.api"] = "the checks themselves (called with literals)", ["nanostage.gui.main"] = "serves the GUI until stopped",
   ["run:write"] = "writes a whole run (seconds each; test_fs, test_host)",
   ["nanostage.run:write_csv"] = "writes a whole run (seconds each; test_fs, test_host)",
 }
@@ -113,19 +113,19 @@ end
 -- ---- the targets ----------------------------------------------------------
 
 local targets = {}
--- the functions the suite fuzzes: the core module, the userdata methods, the
--- stage and run objects, the package's top level, the library and the
--- templates. NS_FUZZ_ONLY=PATTERN (a Lua pattern; "." for all) chooses
--- others: the remaining modules (schema, builder, modes, trend, report, plot,
--- ...) do not yet check their arguments (docs/RELIABILITY.md).
-local SCOPE = { "^core%.", "^nanostage%.[a-z_]+:", "^stage:", "^run:", "^nanostage%.[a-z_]+$",
-                "^nanostage%.library%.", "^nanostage%.template%." }
+-- the functions the suite fuzzes: the core module, the objects' methods and
+-- every module of the package (each lua/nanostage/*.lua) but those of OPEN,
+-- whose functions do not yet check their arguments (docs/RELIABILITY.md).
+-- NS_FUZZ_ONLY=PATTERN (a Lua pattern on the names below; "." for all,
+-- OPEN included) chooses others.
+local OPEN = { ["nanostage.analysis"] = true, ["nanostage.rule"] = true, ["nanostage.errors"] = true,
+               ["nanostage.gui"] = true, ["nanostage.results"] = true, ["nanostage.components"] = true,
+               ["nanostage.guispec"] = true }
 local ONLY = os.getenv "NS_FUZZ_ONLY"
 local TRACE = os.getenv "NS_FUZZ_TRACE" -- print each call before it runs
 local function in_scope(name)
   if ONLY then return name:match(ONLY) ~= nil end
-  for _, p in ipairs(SCOPE) do if name:match(p) then return true end end
-  return false
+  return not OPEN[name:match "^(nanostage%.[%w_]+)%." or ""]
 end
 local function add(name, fn, self)
   if not SKIP[name] and in_scope(name) then targets[#targets + 1] = { name = name, fn = fn, self = self } end
@@ -157,11 +157,16 @@ end
 add_module("stage", getmetatable(stage).__index, stage)
 add_module("run", getmetatable(run).__index, run)
 add_module("nanostage", ns)
-for _, mod in ipairs { "nanostage.library", "nanostage.template", "nanostage.schema", "nanostage.json",
-                       "nanostage.builder", "nanostage.bearings", "nanostage.modes", "nanostage.trend",
-                       "nanostage.report", "nanostage.run", "nanostage.stage", "nanostage.plot",
-                       "nanostage.sweep", "nanostage.cli", "nanostage.study" } do
-  add_module(mod, (require(mod)))
+local pkg = package.searchpath("nanostage.api", package.path):match "^(.*)/api%.lua$"
+local modules = {}
+for _, f in ipairs(core.fs_list(pkg)) do
+  local m = f:match "^(.+)%.lua$"
+  if m and m ~= "init" then modules[#modules + 1] = "nanostage." .. m end
+end
+table.sort(modules)
+for _, mod in ipairs(modules) do
+  local t = require(mod)
+  if type(t) == "table" then add_module(mod, t) end
 end
 
 -- ---- the calls --------------------------------------------------------------

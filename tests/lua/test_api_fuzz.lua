@@ -70,7 +70,32 @@ check.raises({ "stage:simulate: tol_scale must be a finite number > 0, got x" },
 check.raises({ "stage:get: called on number, not on a stage (use stage:get(...))" }, stage.get, 5, "x")
 check.raises({ "expected a parameter path (a string), got nil" }, stage.get, stage)
 check.raises({ "run.simulate: bad argument #1 'stage' (expected a stage, got table)" }, require("nanostage.run").simulate, {})
-check.raises({ "run.from_model: bad argument #1 'model' (expected userdata, got nil)" }, require("nanostage.run").from_model)
+check.raises({ "run.from_model: bad argument #1 'model' (expected a model (core.model, stage:compile()), got nil)" },
+  require("nanostage.run").from_model)
+check.raises({ "run.from_model: bad argument #1 'model' (expected a model" }, require("nanostage.run").from_model, v)
+-- the modules' functions: the function and the argument named, never "attempt to index"
+for _, c in ipairs {
+  { "modes.csv: bad argument #1 'modes' (expected a list of modes (model:modes()), got number)", "modes", "csv", 5 },
+  { "modes.logspace: bad argument #3 'n' (expected a number, got nil)", "modes", "logspace", 1, 10 },
+  { "plot.bode: bad argument #1 'r' (expected a frequency response of model:frf()", "plot", "bode", {}, "x.png" },
+  { "plot.time_history: bad argument #1 'items' (expected a non-empty list of runs or sweep cases, got table)",
+    "plot", "time_history", {}, "x.png" },
+  { "trend.markdown: bad argument #1 't' (expected a trend table of trend.table", "trend", "markdown", "x" },
+  { "trend.classify: bad argument #1 'ys' (expected a list of numbers, got table)", "trend", "classify",
+    setmetatable({}, { __len = function() return math.maxinteger end }) },
+  { "builder.body: bad argument #4 'doc' (expected a string, got nil)", "builder", "body", "1 kg", {} },
+  { "bearings.peak_stiffness: bad argument #2 'h_lo' (expected a number, got the string 'x')", "bearings", "peak_stiffness",
+    {}, "x", 1 },
+  { "bearings.fit: bad argument #1 'b' (expected a table, got nil)", "bearings", "fit" },
+  { "schema.describe: bad argument #1 'schema' (expected a table, got the string 'x')", "schema", "describe", "x" },
+  { "schema.validate: bad argument #3 'opts' (expected nil or a table, got boolean)", "schema", "validate", {}, {}, true },
+  { "report.new: bad argument #1 'title' (expected a string, got table)", "report", "new", {} },
+  { "stage.check_builds: bad argument #1 'valid' (expected the valid entries of library.check", "stage", "check_builds", { 1 }, {} },
+  { "run.display: bad argument #1 'c' (expected a string, got nil)", "run", "display" },
+} do
+  local f = require("nanostage." .. c[2])[c[3]]
+  check.raises({ c[1] }, f, table.unpack(c, 4))
+end
 check.raises({ "library.reset: unknown option 'bundeld'" }, ns.library.reset, { bundeld = false })
 local huge = ("A"):rep(1 << 20)
 for _, call in ipairs {
