@@ -61,6 +61,9 @@ M.FLOOR = 1e-11
 -- it is drawn: "below 0.01 nm (round-off)" when all of it is, else its value
 -- in words ("3.2 µm, varies < 0.01 nm"). The figures and the GUI's plots.
 function M.floor_note(signal, lo, hi)
+  api.arg("plot.floor_note", 1, "signal", signal, "string")
+  api.arg("plot.floor_note", 2, "lo", lo, "number")
+  api.arg("plot.floor_note", 3, "hi", hi, "number")
   local _, floor_unit = analysis.unit(signal)
   if math.max(math.abs(lo), math.abs(hi)) < M.FLOOR then return ("below 0.01 %s (round-off)"):format(floor_unit) end
   if hi - lo < M.FLOOR then

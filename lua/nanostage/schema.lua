@@ -149,6 +149,7 @@ end
 
 -- the closest of candidates to word (edit distance <= 2 or a prefix match), or nil
 function M.suggest(word, candidates)
+  api.arg("schema.suggest", 2, "candidates", candidates, api.list_of("a list of names", "string"))
   if type(word) ~= "string" then return nil end
   local best, bestd
   local lw = word:lower()

@@ -69,7 +69,7 @@ M.directions = { "increasing", "decreasing", "magnitude increasing", "magnitude 
 function M.check_direction(direction, who, level)
   for _, d in ipairs(M.directions) do if direction == d then return direction end end
   local s = type(direction) == "string" and schema.suggest(direction, M.directions)
-  error(("%s: unknown direction %s (expected %s)%s"):format(who, type(direction) == "string"
+  error(("%s: unknown direction %s (expected %s)%s"):format(api.excerpt(who), type(direction) == "string"
     and ("'" .. direction:sub(1, 80) .. "'") or tostring(direction), table.concat(M.directions, ", "),
     s and (" — did you mean '%s'?"):format(s) or ""), level or 2)
 end
