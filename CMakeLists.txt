@@ -1,5 +1,10 @@
 cmake_minimum_required(VERSION 3.25)
-project(nanostage VERSION 0.1.0 LANGUAGES C)
+# the fuzz build (CMAKE_C_COMPILER=clang-14, NS_FUZZ) compiles its one C++ file
+# with the matching clang++, so that one sanitizer runtime serves both
+if(NS_FUZZ AND CMAKE_C_COMPILER MATCHES "clang(-[0-9]+)?$" AND NOT CMAKE_CXX_COMPILER)
+  string(REGEX REPLACE "clang(-[0-9]+)?$" "clang++\\1" CMAKE_CXX_COMPILER "${CMAKE_C_COMPILER}")
+endif()
+project(nanostage VERSION 0.1.0 LANGUAGES C CXX) # C++: lua/shortest.cc alone
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -26,6 +31,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1>=0.2.5)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
 pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd>=0.9.75) # lua/httpd.c: the GUI server
+find_package(double-conversion 3 REQUIRED CONFIG)   # lua/shortest.cc: CSV numbers
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(KLU_LIBRARY klu REQUIRED)
 find_path(UDUNITS2_INCLUDE_DIR udunits2.h REQUIRED)
@@ -61,9 +67,10 @@ target_compile_options(ns_design PRIVATE -fno-math-errno)
 # --- Lua glue: the nanostage.core module and the nanostage host -------------
 file(GLOB NS_LUA_SOURCES CONFIGURE_DEPENDS lua/*.c)
 list(REMOVE_ITEM NS_LUA_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/lua/main.c)
+list(APPEND NS_LUA_SOURCES lua/shortest.cc)
 add_library(ns_lua OBJECT ${NS_LUA_SOURCES})
 target_include_directories(ns_lua PUBLIC lua ${LUA_INCLUDE_DIR} ${UDUNITS2_INCLUDE_DIR})
-target_link_libraries(ns_lua PUBLIC ns_kernel ns_design PkgConfig::YAML PkgConfig::PLPLOT PkgConfig::MHD ${UDUNITS2_LIBRARY})
+target_link_libraries(ns_lua PUBLIC ns_kernel ns_design PkgConfig::YAML PkgConfig::PLPLOT PkgConfig::MHD double-conversion::double-conversion ${UDUNITS2_LIBRARY})
 target_link_libraries(ns_lua PUBLIC ${GSL_LIBRARY} ${GSLCBLAS_LIBRARY} OpenSSL::Crypto)
 
 # --- the installation layout (docs/INSTALL.md): one prefix, also the build tree

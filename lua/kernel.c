@@ -13,6 +13,7 @@
 #include "ns_elements.h"
 #include "ns_lua.h"
 #include "ns_metrics.h"
+#include "ns_shortest.h"
 #include "ns_sim.h"
 #include "ns_vibration.h"
 
@@ -462,6 +463,15 @@ static int l_run_state(lua_State* L)
   return 1;
 }
 
+/* core.format_number(x) → the string the result files write for x: its
+ * shortest round-trip form (ns_shortest) */
+static int l_format_number(lua_State* L)
+{
+  char buf[NS_SHORTEST_MAX];
+  lua_pushlstring(L, buf, (size_t)ns_shortest(luaL_checknumber(L, 1), buf));
+  return 1;
+}
+
 /* run:write_csv(temp, header) → true or nil, message. Writes the CSV (the
  * header names with units, one per column) into temp, an open temporary of
  * core.fs_temp (the caller commits or discards it). A Ctrl-C or the time
@@ -501,14 +511,34 @@ static int l_run_write_csv(lua_State* L)
   }
   if (ok) ok = fputc('\n', f) != EOF;
   int cancelled = 0;
+  /* a row at a time: the time to the ns, every other number in its shortest
+   * round-trip form (ns_shortest: reads back as the same double) */
+  size_t cap = (size_t)ncol * (NS_SHORTEST_MAX + 1) + 64, len;
+  char* row = ok ? malloc(cap) : NULL;
+  if (ok && !row) ok = 0, e = ENOMEM;
   for (int i = 0; ok && i < n; i++) {
     if ((cancelled = nslua_cancelled())) break;
-    for (int c = 0; ok && c < ncol; c++) {
-      if (is_phase[c]) ok = fprintf(f, ",%s", ns_phase_name((ns_phase)r->rec->phase[i])) >= 0;
-      else ok = fprintf(f, c ? ",%.17g" : "%.9f", data[(size_t)c * (size_t)n + (size_t)i]) >= 0;
+    len = 0;
+    for (int c = 0; c < ncol; c++) {
+      double v = data[(size_t)c * (size_t)n + (size_t)i];
+      if (c) row[len++] = ',';
+      if (is_phase[c]) {
+        const char* ph = ns_phase_name((ns_phase)r->rec->phase[i]);
+        size_t pl = strlen(ph);
+        if (pl > NS_SHORTEST_MAX) pl = NS_SHORTEST_MAX; /* phase names are short words */
+        memcpy(row + len, ph, pl);
+        len += pl;
+      } else if (c == 0) {
+        int w = snprintf(row + len, 64, "%.9f", v); /* the row's 64 spare bytes */
+        len += w > 0 && w < 64 ? (size_t)w : 0;
+      } else {
+        len += (size_t)ns_shortest(v, row + len);
+      }
     }
-    if (ok) ok = fputc('\n', f) != EOF;
+    row[len++] = '\n';
+    ok = fwrite(row, 1, len, f) == len;
   }
+  free(row);
   if (!ok) e = errno;
   if (f && fclose(f) != 0 && ok) ok = 0, e = errno;
   free(data), free(is_phase);
@@ -738,4 +768,5 @@ void nslua_register_kernel(lua_State* L)
   lua_pushcfunction(L, l_run_gc), lua_setfield(L, -2, "__gc");
   lua_pop(L, 1);
   lua_pushcfunction(L, l_phase_names), lua_setfield(L, -2, "phase_names");
+  lua_pushcfunction(L, l_format_number), lua_setfield(L, -2, "format_number");
 }
