@@ -1,11 +1,13 @@
 /* Transient simulation (docs/MODEL.md §5.4) with SUNDIALS: CVODES BDF (dense or
  * KLU), CVODES Adams, or ARKODE explicit Runge–Kutta; stops at trajectory
- * breakpoints, samples at a fixed rate, locates touch-down by root finding. */
+ * breakpoints, samples at a fixed rate, checks the touch-down guards after
+ * every step and locates a touch-down in the step by bisection. */
 #define _POSIX_C_SOURCE 200809L /* clock_gettime */
 
 #include <arkode/arkode_erkstep.h>
 #include <cvodes/cvodes.h>
 #include <nvector/nvector_serial.h>
+#include <float.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sundials/sundials_context.h>
@@ -26,8 +28,10 @@ typedef struct run_ctx {
   double* f1;          /* f(x + δ e_j) */
   double* xp;          /* perturbed state */
   unsigned char* conn; /* nbody × nbody: bodies joined by an element */
-  int nroot;
+  int nroot;           /* touch-down guards (ns_element_ops.roots), checked after every step */
+  double* gv;          /* their values at the last check */
   long nrhs, njac_rhs; /* right-hand sides by the integrator, and inside FD Jacobians */
+  long nguard;         /* guard evaluations */
   /* settings.analytic_jacobian: the elements with an analytic Jacobian (skip),
    * its part of ∂ẋ/∂x (A, n×n) and scratch; all NULL otherwise */
   unsigned char* skip;
@@ -51,19 +55,20 @@ static int rhs_cb(sunrealtype t, N_Vector y, N_Vector ydot, void* user)
   return ns_rhs(c->m, c->d, t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
 }
 
-static int root_cb(sunrealtype t, N_Vector y, sunrealtype* g, void* user)
+/* the touch-down guards at (t, x) into c->gv; returns the smallest */
+static double guards(run_ctx* c, double t, const double* x)
 {
-  run_ctx* c = user;
   const ns_model* m = c->m;
-  ns_data_set_state(c->m, c->d, t, N_VGetArrayPointer(y));
-  for (int k = 0; k < m->nelement; k++) {
+  ns_data_set_state(m, c->d, t, x);
+  double gmin = INFINITY;
+  for (int k = 0, r = 0; k < m->nelement; k++) {
     const ns_element* e = &m->element[k];
-    if (e->ops->nroot) {
-      e->ops->roots(m, c->d, e, g);
-      g += e->ops->nroot;
-    }
+    if (!e->ops->nroot) continue;
+    e->ops->roots(m, c->d, e, c->gv + r);
+    for (int j = 0; j < e->ops->nroot; j++, r++) gmin = fmin(gmin, c->gv[r]);
   }
-  return 0;
+  c->nguard++;
+  return gmin;
 }
 
 /* typical magnitude of each state kind, for difference increments (the
@@ -255,10 +260,6 @@ static int integ_init(integ* g, run_ctx* c, SUNContext ctx, N_Vector y, N_Vector
     *call = "ERKStepSetMaxNumSteps";
     if ((flag = ERKStepSetMaxNumSteps(g->mem, s->max_steps))) return flag;
     if (s->max_step_s > 0 && (flag = ERKStepSetMaxStep(g->mem, s->max_step_s))) return flag;
-    if (c->nroot) {
-      *call = "ERKStepRootInit";
-      if ((flag = ERKStepRootInit(g->mem, c->nroot, root_cb))) return flag;
-    }
     return 0;
   }
   *call = "CVodeCreate";
@@ -300,10 +301,6 @@ static int integ_init(integ* g, run_ctx* c, SUNContext ctx, N_Vector y, N_Vector
     *call = "CVodeSetJacFn";
     if ((flag = CVodeSetJacFn(g->mem, jac_cb))) return flag;
   }
-  if (c->nroot) {
-    *call = "CVodeRootInit";
-    if ((flag = CVodeRootInit(g->mem, c->nroot, root_cb))) return flag;
-  }
   return 0;
 }
 
@@ -312,20 +309,65 @@ static int integ_stop(integ* g, double tstop)
   return g->kind == NS_ERK ? ERKStepSetStopTime(g->mem, tstop) : CVodeSetStopTime(g->mem, tstop);
 }
 
-static int integ_advance(integ* g, double tout, N_Vector y, double* t)
+static int integ_dky(integ* g, double t, N_Vector y)
 {
-  int flag = g->kind == NS_ERK ? ERKStepEvolve(g->mem, tout, y, t, ARK_NORMAL) : CVode(g->mem, tout, y, t, CV_NORMAL);
-  return flag;
+  return g->kind == NS_ERK ? ERKStepGetDky(g->mem, t, 0, y) : CVodeGetDky(g->mem, t, 0, y);
 }
 
-static void integ_roots(integ* g, int* info)
+/* The first touch-down in the last step (tlo, thi], where every guard is
+ * positive at tlo and one is at or below zero at thi: bisection on the
+ * smallest guard along the step's interpolant, to the time resolution of
+ * SUNDIALS' own root finding (100 units of roundoff of t and h); leaves t
+ * and y at the earliest point found with a guard ≤ 0, c->gv there. */
+static int locate_touchdown(integ* g, run_ctx* c, double tlo, double thi, N_Vector y, double* t)
 {
-  if (g->kind == NS_ERK) ERKStepGetRootInfo(g->mem, info);
-  else CVodeGetRootInfo(g->mem, info);
+  const double tol = 100 * DBL_EPSILON * (fabs(thi) + fabs(thi - tlo));
+  int flag = 0;
+  while (thi - tlo > tol) {
+    double tm = tlo + 0.5 * (thi - tlo);
+    if ((flag = integ_dky(g, tm, y)) < 0) return flag;
+    if (guards(c, tm, N_VGetArrayPointer(y)) <= 0) thi = tm;
+    else tlo = tm;
+  }
+  if ((flag = integ_dky(g, thi, y)) < 0) return flag;
+  guards(c, thi, N_VGetArrayPointer(y));
+  *t = thi;
+  return CV_ROOT_RETURN;
+}
+
+/* Advances to tout: y at tout, or at the stop time on the way (CV_NORMAL's
+ * result). With touch-down guards it goes one step at a time and checks the
+ * guards at every step's end (what root finding on them would see, at one
+ * evaluation a step); a guard at or below zero returns CV_ROOT_RETURN with t
+ * and y at the touch-down. */
+static int integ_advance(integ* g, run_ctx* c, double tout, N_Vector y, double* t)
+{
+  const int erk = g->kind == NS_ERK;
+  if (!c->nroot) return erk ? ERKStepEvolve(g->mem, tout, y, t, ARK_NORMAL) : CVode(g->mem, tout, y, t, CV_NORMAL);
+  for (;;) {
+    double tn = 0.0;
+    int flag = erk ? ERKStepGetCurrentTime(g->mem, &tn) : CVodeGetCurrentTime(g->mem, &tn);
+    if (flag < 0) return flag;
+    if (tn >= tout) { /* the last step passed tout: interpolate */
+      *t = tout;
+      return integ_dky(g, tout, y);
+    }
+    flag = erk ? ERKStepEvolve(g->mem, tout, y, t, ARK_ONE_STEP) : CVode(g->mem, tout, y, t, CV_ONE_STEP);
+    if (flag < 0) return flag;
+    if (guards(c, *t, N_VGetArrayPointer(y)) <= 0) return locate_touchdown(g, c, tn, *t, y, t);
+    if (flag == CV_TSTOP_RETURN && *t > tout) {
+      /* the step reached a stop time beyond tout: CV_NORMAL returns at tout
+       * and keeps the stop time for the next call */
+      if ((flag = integ_stop(g, *t)) < 0) return flag;
+      *t = tout;
+      return integ_dky(g, tout, y);
+    }
+    if (flag == CV_TSTOP_RETURN) return flag;
+  }
 }
 
 /* the integrator's counters since its creation (ERK) or last re-initialization (CVODE) */
-static void integ_counters(const integ* g, ns_run_stats* st, int nroot)
+static void integ_counters(const integ* g, ns_run_stats* st)
 {
   memset(st, 0, sizeof *st);
   if (g->kind == NS_ERK) {
@@ -333,7 +375,6 @@ static void integ_counters(const integ* g, ns_run_stats* st, int nroot)
     ERKStepGetNumRhsEvals(g->mem, &st->rhs_evals);
     ERKStepGetNumErrTestFails(g->mem, &st->err_test_fails);
     ERKStepGetLastStep(g->mem, &st->last_step_s);
-    if (nroot) ERKStepGetNumGEvals(g->mem, &st->root_evals);
     return;
   }
   CVodeGetNumSteps(g->mem, &st->steps);
@@ -342,7 +383,6 @@ static void integ_counters(const integ* g, ns_run_stats* st, int nroot)
   CVodeGetNumNonlinSolvIters(g->mem, &st->nonlin_iters);
   CVodeGetNumNonlinSolvConvFails(g->mem, &st->conv_fails);
   CVodeGetLastStep(g->mem, &st->last_step_s);
-  if (nroot) CVodeGetNumGEvals(g->mem, &st->root_evals);
   if (g->kind != NS_ADAMS) {
     CVodeGetNumJacEvals(g->mem, &st->jac_evals);
     CVodeGetNumLinSolvSetups(g->mem, &st->lin_setups);
@@ -350,10 +390,10 @@ static void integ_counters(const integ* g, ns_run_stats* st, int nroot)
 }
 
 /* total = base + the integrator's current counters */
-static void integ_stats(const integ* g, const ns_run_stats* base, ns_run_stats* total, int nroot)
+static void integ_stats(const integ* g, const ns_run_stats* base, ns_run_stats* total)
 {
   ns_run_stats now;
-  integ_counters(g, &now, nroot);
+  integ_counters(g, &now);
   total->steps = base->steps + now.steps;
   total->rhs_evals = base->rhs_evals + now.rhs_evals;
   total->jac_evals = base->jac_evals + now.jac_evals;
@@ -361,16 +401,15 @@ static void integ_stats(const integ* g, const ns_run_stats* base, ns_run_stats* 
   total->nonlin_iters = base->nonlin_iters + now.nonlin_iters;
   total->err_test_fails = base->err_test_fails + now.err_test_fails;
   total->conv_fails = base->conv_fails + now.conv_fails;
-  total->root_evals = base->root_evals + now.root_evals;
   total->last_step_s = now.last_step_s;
 }
 
 /* restarts at (t, y) after a discontinuity; base accumulates the counters
  * that CVodeReInit clears (ERKStepReset keeps counting) */
-static int integ_reinit(integ* g, double t, N_Vector y, ns_run_stats* base, int nroot)
+static int integ_reinit(integ* g, double t, N_Vector y, ns_run_stats* base)
 {
   if (g->kind == NS_ERK) return ERKStepReset(g->mem, t, y);
-  integ_stats(g, base, base, nroot);
+  integ_stats(g, base, base);
   return CVodeReInit(g->mem, t, y);
 }
 
@@ -407,15 +446,14 @@ static const char* worst_element(const ns_model* m, ns_data* d, double t, const 
   return w >= 0 ? m->element[w].name : "none";
 }
 
-/* touch-down: the first guard that fired */
-static int touchdown(const ns_model* m, ns_data* d, const int* info, double t, const double* x)
+/* touch-down: the first guard at or below zero (c->gv, at the state in d) */
+static int touchdown(const ns_model* m, ns_data* d, const double* gv, double t)
 {
-  ns_data_set_state(m, d, t, x);
   int r = 0;
   for (int k = 0; k < m->nelement; k++) {
     const ns_element* e = &m->element[k];
     for (int j = 0; j < e->ops->nroot; j++, r++) {
-      if (!info[r]) continue;
+      if (gv[r] > 0) continue;
       ns_guard gd;
       e->ops->touchdown_guard(m, d, e, j, &gd);
       return ns_error_set(&d->err, NS_ETOUCHDOWN, e->name, t, "%s: %s '%s' %s %.4g %s reached %s %.4g %s at t = %.6f s",
@@ -423,7 +461,7 @@ static int touchdown(const ns_model* m, ns_data* d, const int* info, double t, c
                           gd.limit * gd.scale, gd.unit, t);
     }
   }
-  return ns_error_set(&d->err, NS_ETOUCHDOWN, "root", t, "a guard root fired at t = %.6f s", t);
+  return ns_error_set(&d->err, NS_ETOUCHDOWN, "root", t, "a guard fired at t = %.6f s", t);
 }
 
 int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* rec, ns_run_stats* st)
@@ -434,13 +472,13 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   double wall0 = now_s();
   const int n = m->nstate, nb = m->nbody, ncap = rec->cap;
   const double fs = m->settings.sample_rate_hz;
-  run_ctx c = {m, d, n, NULL, NULL, NULL, NULL, 0, 0, 0, NULL, NULL, NULL, NULL};
+  run_ctx c = {m, d, n, NULL, NULL, NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL, NULL};
   for (int k = 0; k < m->nelement; k++) c.nroot += m->element[k].ops->nroot;
   c.f0 = malloc((size_t)n * sizeof(double));
   c.f1 = malloc((size_t)n * sizeof(double));
   c.xp = malloc((size_t)n * sizeof(double));
   c.conn = calloc((size_t)nb * (size_t)nb, 1);
-  int* info = malloc((size_t)(c.nroot ? c.nroot : 1) * sizeof(int));
+  c.gv = malloc((size_t)(c.nroot ? c.nroot : 1) * sizeof(double));
   if (m->settings.analytic_jacobian && (m->settings.integrator == NS_BDF_DENSE || m->settings.integrator == NS_BDF_KLU)) {
     int any = 0;
     c.skip = calloc((size_t)(m->nelement > 0 ? m->nelement : 1), 1);
@@ -452,7 +490,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
       c.Cu = malloc(nq * nq * sizeof(double));
     }
     if (!c.skip || (any && (!c.A || !c.Kq || !c.Cu))) {
-      free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(info), free(c.skip), free(c.A), free(c.Kq), free(c.Cu);
+      free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(c.gv), free(c.skip), free(c.A), free(c.Kq), free(c.Cu);
       return ns_error_set(&d->err, NS_ENOMEM, "transient", 0.0, "out of memory setting up the analytic Jacobian");
     }
   }
@@ -463,7 +501,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   int rc = NS_OK, flag = 0;
   const char* call = "malloc";
   char buf[64];
-  if (!c.f0 || !c.f1 || !c.xp || !c.conn || !info) {
+  if (!c.f0 || !c.f1 || !c.xp || !c.conn || !c.gv) {
     rc = ns_error_set(&d->err, NS_ENOMEM, "transient", 0.0, "out of memory setting up the transient");
     goto done;
   }
@@ -480,6 +518,10 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   y = N_VNew_Serial(n, ctx);
   atol = N_VNew_Serial(n, ctx);
   if (!y || !atol) { flag = -1; goto sunfail; }
+  /* the fused vector operations (one pass over the states for a linear
+   * combination of the history arrays instead of one call per term); the
+   * integrator's vectors are clones of y and inherit them */
+  N_VEnableFusedOps_Serial(y, SUNTRUE);
   memcpy(N_VGetArrayPointer(y), x0, (size_t)n * sizeof(double));
   {
     double* a = N_VGetArrayPointer(atol);
@@ -504,10 +546,6 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
     }
   }
   if ((flag = integ_init(&g, &c, ctx, y, atol, &call))) goto sunfail;
-  if (c.nroot) {
-    if (g.kind == NS_ERK) ERKStepSetNoInactiveRootWarn(g.mem);
-    else CVodeSetNoInactiveRootWarn(g.mem);
-  }
 
   const double* bp;
   int nbp = ns_trajectory_breakpoints(&m->traj, &bp), ib = 0;
@@ -537,7 +575,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
       const double eps = 1e-12 * fmax(1.0, fabs(ev));
       if (ev > t + 1e-12 * fmax(1.0, fabs(t))) {
         call = "advance";
-        flag = integ_advance(&g, ev, y, &t);
+        flag = integ_advance(&g, &c, ev, y, &t);
         if (flag == CV_ROOT_RETURN) goto root;
         if (flag < 0) goto sunfail;
         t = ev;
@@ -551,7 +589,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
         js++;
         restart = 1;
       }
-      if (restart && (flag = integ_reinit(&g, t, y, &base, c.nroot))) { call = "ReInit"; goto sunfail; }
+      if (restart && (flag = integ_reinit(&g, t, y, &base))) { call = "ReInit"; goto sunfail; }
       if (NEXT_EVENT() < INFINITY && (flag = integ_stop(&g, NEXT_EVENT()))) { call = "SetStopTime"; goto sunfail; }
     }
     if (tk > t + 1e-12 * fmax(1.0, fabs(t))) { /* a sample on a breakpoint takes the state there */
@@ -559,7 +597,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
       /* ARKODE's Hermite interpolant is of lower order than its steps: land on
        * every sample instead */
       if (g.kind == NS_ERK && (flag = integ_stop(&g, tk))) { call = "SetStopTime"; goto sunfail; }
-      flag = integ_advance(&g, tk, y, &t);
+      flag = integ_advance(&g, &c, tk, y, &t);
       if (g.kind == NS_ERK && NEXT_EVENT() < INFINITY && flag >= 0 && flag != CV_ROOT_RETURN &&
           integ_stop(&g, NEXT_EVENT())) {
         call = "SetStopTime";
@@ -573,13 +611,12 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
 #undef NEXT_EVENT
   goto done;
 
-root:
-  integ_roots(&g, info);
-  rc = touchdown(m, d, info, t, N_VGetArrayPointer(y));
+root: /* d holds the state at the touch-down (locate_touchdown) */
+  rc = touchdown(m, d, c.gv, t);
   goto done;
 
 sunfail:
-  if (g.mem) integ_stats(&g, &base, st, c.nroot);
+  if (g.mem) integ_stats(&g, &base, st);
   if (d->err.code != NS_OK && d->err.code != NS_ENONFINITE) {
     rc = d->err.code;
   } else {
@@ -594,14 +631,15 @@ sunfail:
   }
 done:
   d->piece = -1;
-  if (g.mem) integ_stats(&g, &base, st, c.nroot);
+  if (g.mem) integ_stats(&g, &base, st);
   /* our own counts: ERKStep's counter includes stages it never evaluates */
   st->rhs_evals = c.nrhs;
   st->jac_rhs_evals = c.njac_rhs;
+  st->root_evals = c.nguard;
   st->wall_s = now_s() - wall0;
   integ_free(&g);
   N_VDestroy(y), N_VDestroy(atol);
   SUNContext_Free(&ctx);
-  free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(info), free(c.skip), free(c.A), free(c.Kq), free(c.Cu);
+  free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(c.gv), free(c.skip), free(c.A), free(c.Kq), free(c.Cu);
   return rc;
 }
