@@ -1,7 +1,9 @@
 -- Benchmark: the default H-type run with every integrator at several
 -- tolerance scales — wall time, steps, RHS and Jacobian evaluations, ns per
--- RHS evaluation — and the accuracy of each against a tightly converged
--- reference, in one run so the ratios are comparable. Writes a Markdown table.
+-- RHS evaluation, the overhead (the run's wall time over its RHS evaluations
+-- times the cost of one RHS alone) — and the accuracy of each against a
+-- tightly converged reference, in one run so the ratios are comparable.
+-- Writes a Markdown table.
 --   build/nanostage run tests/bench/bench_integrators.lua [-o FILE.md]
 local ns = require "nanostage"
 local signals = require("nanostage.run").signals
@@ -26,12 +28,13 @@ local ref = cols(stage:simulate { integrator = "erk", tol_scale = 0.01 })
 -- cost of one right-hand side at the equilibrium, mid-scan
 local model = stage:compile()
 local eq = model:equilibrium()
-local t_rhs = ns.core.bench_rhs(model, eq.x, 0.3, 200000)
+local t_rhs = math.huge
+for _ = 1, 3 do t_rhs = math.min(t_rhs, (ns.core.bench_rhs(model, eq.x, 0.3, 200000))) end
 
 local rows = {}
 local lines = {
-  "| integrator | tolerances | wall s | steps | RHS evals | Jacobians | RHS in Jacobians | root evals | wall per RHS, µs | max error vs reference, nm |",
-  "|---|---|---|---|---|---|---|---|---|---|",
+  "| integrator | tolerances | wall s | steps | RHS evals | Jacobians | RHS in Jacobians | guard evals | wall per RHS, µs | overhead | max error vs reference, nm |",
+  "|---|---|---|---|---|---|---|---|---|---|---|",
 }
 for _, integ in ipairs { "adams", "bdf_dense", "bdf_klu", "erk" } do
   for _, sc in ipairs { 10, 1, 0.1 } do
@@ -44,8 +47,9 @@ for _, integ in ipairs { "adams", "bdf_dense", "bdf_klu", "erk" } do
     local st = run:stats()
     local err = maxdiff(cols(run), ref)
     rows[#rows + 1] = { integ = integ, sc = sc, wall = best, err = err }
-    lines[#lines + 1] = ("| %s | ×%g | %.3f | %d | %d | %d | %d | %d | %.2f | %.2e |"):format(integ, sc, best, st.steps,
-      st.rhs_evals, st.jac_evals, st.jac_rhs_evals, st.root_evals, 1e6 * best / (st.rhs_evals + st.jac_rhs_evals), err * 1e9)
+    local nrhs = st.rhs_evals + st.jac_rhs_evals
+    lines[#lines + 1] = ("| %s | ×%g | %.3f | %d | %d | %d | %d | %d | %.2f | %.2f | %.2e |"):format(integ, sc, best, st.steps,
+      st.rhs_evals, st.jac_evals, st.jac_rhs_evals, st.root_evals, 1e6 * best / nrhs, best / (nrhs * t_rhs), err * 1e9)
   end
 end
 lines[#lines + 1] = ""
