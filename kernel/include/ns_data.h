@@ -33,6 +33,7 @@ typedef struct ns_data {
   double s[2], sd[2], sdd[2];
 
   ns_body_state ground;
+  double ground_t; /* the time ground holds (NAN: none; set_ground reuses it) */
   ns_body_state* bs;  /* nbody */
   double* force;      /* 3·nbody: Σ F in W */
   double* moment;     /* 3·nbody: Σ M about the CoM, in W */

@@ -26,6 +26,7 @@ ns_data* ns_data_create(const ns_model* m)
   }
   ns_error_clear(&d->err);
   ns_pose_identity(&d->ground.T);
+  d->ground_t = NAN;
   d->piece = -1;
   return d;
 }
@@ -46,6 +47,11 @@ void ns_data_free(ns_data* d)
 static void set_ground(const ns_model* m, ns_data* d)
 {
   ns_body_state* g = &d->ground;
+  /* a function of t alone: the corrector's iterations, the guards and the
+   * samples at one time reuse it (a floor's spectral sum is hundreds of
+   * cosines) */
+  if (m->ground_fn && !d->equilibrium && d->ground_t == d->t) return;
+  d->ground_t = NAN;
   if (!m->ground_fn || d->equilibrium) {
     ns_pose_identity(&g->T);
     memset(g->dR, 0, sizeof g->dR);
@@ -57,6 +63,7 @@ static void set_ground(const ns_model* m, ns_data* d)
   }
   double u[6], ud[6];
   m->ground_fn(m->ground_ctx, d->t, u, ud);
+  d->ground_t = d->t;
   ns_cardan_to_dR(g->dR, u + 3);
   for (int i = 0; i < 9; i++) g->T.R[i] = g->dR[i] + (i % 4 == 0 ? 1.0 : 0.0);
   ns_v3_copy(g->T.p, u);
