@@ -344,13 +344,22 @@ static int integ_advance(integ* g, run_ctx* c, double tout, N_Vector y, double* 
 {
   const int erk = g->kind == NS_ERK;
   if (!c->nroot) return erk ? ERKStepEvolve(g->mem, tout, y, t, ARK_NORMAL) : CVode(g->mem, tout, y, t, CV_NORMAL);
-  for (;;) {
+  /* the integrators' step limit per call (settings.max_steps; 0: SUNDIALS'
+   * default 500, negative: none), which one-step calls do not see */
+  const long mxstep = c->m->settings.max_steps == 0 ? 500 : c->m->settings.max_steps;
+  for (long nstep = 0;; nstep++) {
     double tn = 0.0;
     int flag = erk ? ERKStepGetCurrentTime(g->mem, &tn) : CVodeGetCurrentTime(g->mem, &tn);
     if (flag < 0) return flag;
     if (tn >= tout) { /* the last step passed tout: interpolate */
       *t = tout;
       return integ_dky(g, tout, y);
+    }
+    if (mxstep > 0 && nstep >= mxstep) {
+      *t = tn;
+      snprintf(c->d->sun_msg, sizeof c->d->sun_msg, "%s: at t = %.9g, mxstep steps taken before reaching tout",
+               erk ? "ERKStepEvolve" : "CVode", tn);
+      return erk ? ARK_TOO_MUCH_WORK : CV_TOO_MUCH_WORK;
     }
     flag = erk ? ERKStepEvolve(g->mem, tout, y, t, ARK_ONE_STEP) : CVode(g->mem, tout, y, t, CV_ONE_STEP);
     if (flag < 0) return flag;

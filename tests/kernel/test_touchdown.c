@@ -6,7 +6,9 @@
  * step and a touch-down is located within the step: every integrator must
  * report it within 1e-9 s of t*, for a steep approach and for a grazing one
  * (the gap's rate at h_min 7 times smaller), and a throw whose lowest gap
- * stays 0.1 µm above h_min runs to the end. */
+ * stays 0.1 µm above h_min runs to the end. Stepping one step at a time keeps
+ * the integrators' limit of steps per output interval (settings.max_steps):
+ * 3 steps are too few for the first 0.1 ms. */
 #include <stdlib.h>
 #include <string.h>
 
@@ -18,7 +20,7 @@
 static const double K = 1e6, HR = 10e-6, HMIN = 0.5e-6, MASS = 1.0;
 
 /* the run's status; *t the touch-down time reported */
-static int run(ns_integrator integ, double v0, double* t, char* msg, size_t len)
+static int run(ns_integrator integ, double v0, long max_steps, double* t, char* msg, size_t len)
 {
   ns_error err;
   ns_model* m = ns_model_create();
@@ -37,6 +39,7 @@ static int run(ns_integrator integ, double v0, double* t, char* msg, size_t len)
   m->settings.rtol = 1e-12;
   m->settings.atol_pos_m = 1e-17;
   m->settings.atol_vel_mps = 1e-14;
+  if (max_steps) m->settings.max_steps = max_steps;
   CHECK(ns_model_compile(m, &err) == NS_OK);
   ns_data* d = ns_data_create(m);
   ns_recording* rec = ns_recording_create(m);
@@ -63,7 +66,7 @@ int main(void)
   for (int k = 0; k < 4; k++) {
     for (int c = 0; c < 2; c++) {
       double v0 = throws[c], want = asin((HR - HMIN) * w / -v0) / w, t = NAN;
-      int rc = run(kinds[k], v0, &t, msg, sizeof msg);
+      int rc = run(kinds[k], v0, 0, &t, msg, sizeof msg);
       printf("%-9s v0 = %g m/s: touch-down at %.12f s, analytic %.12f s (%.2g s)\n", names[k], v0, t, want, t - want);
       CHECK_MSG(rc == NS_ETOUCHDOWN, "%s, v0 = %g: status %d (%s)", names[k], v0, rc, msg);
       CHECK_MSG(fabs(t - want) <= 1e-9, "%s, v0 = %g: touch-down at %.12f s, analytic %.12f s", names[k], v0, t, want);
@@ -71,8 +74,11 @@ int main(void)
     }
     /* lowest gap 0.6 µm: no touch-down */
     double t = NAN;
-    int rc = run(kinds[k], -0.0094, &t, msg, sizeof msg);
+    int rc = run(kinds[k], -0.0094, 0, &t, msg, sizeof msg);
     CHECK_MSG(rc == NS_OK, "%s, v0 = -0.0094 m/s (lowest gap 0.6 µm): status %d (%s)", names[k], rc, msg);
+    rc = run(kinds[k], -0.05, 3, &t, msg, sizeof msg);
+    CHECK_MSG(rc == NS_ESOLVER && strstr(msg, "TOO_MUCH_WORK") && strstr(msg, "mxstep steps"),
+              "%s with max_steps 3: status %d (%s)", names[k], rc, msg);
   }
   CHECK_DONE();
 }
