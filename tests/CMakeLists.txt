@@ -31,9 +31,14 @@ foreach(src ${NS_LUA_TESTS})
 endforeach()
 
 # The golden outputs (tests/golden/golden.sh, docs/RELIABILITY.md): dumps,
-# summaries, modes and the quick studies S0, S5 byte for byte as saved.
-add_test(NAME golden/outputs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.sh check
-         $<TARGET_FILE:nanostage> ${CMAKE_CURRENT_BINARY_DIR}/tmp/golden)
+# summaries, modes and the quick studies S0, S5 byte for byte as saved. Byte
+# identity is a property of one build: a sanitizer build is compiled
+# differently (S0's Richards fit took 11 iterations there, 9 here), so that
+# build checks memory, not the last digit.
+if(NOT NS_SANITIZE)
+  add_test(NAME golden/outputs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/golden/golden.sh check
+           $<TARGET_FILE:nanostage> ${CMAKE_CURRENT_BINARY_DIR}/tmp/golden)
+endif()
 
 # The package from a stock lua5.4: `require "nanostage"` with the module built here.
 find_program(LUA54 lua5.4)

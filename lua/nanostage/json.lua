@@ -3,7 +3,7 @@
 -- lua-cjson does not promise) and lua-cjson for decoding.
 local M = {}
 
-local function encode(v, out, indent, depth)
+local function encode(v, out, indent, depth, seen)
   local t = type(v)
   if t == "nil" then
     out[#out + 1] = "null"
@@ -23,9 +23,13 @@ local function encode(v, out, indent, depth)
       return esc[c] or string.format("\\u%04x", c:byte())
     end) .. '"'
   elseif t == "table" then
+    if seen[v] then error("json: cannot encode a table that contains itself", 0) end
+    seen[v] = true
     local nl = indent and ("\n" .. string.rep(indent, depth + 1)) or ""
     local close = indent and ("\n" .. string.rep(indent, depth)) or ""
     local n = #v
+    -- a __len that is not the table's own length (e.g. math.maxinteger) would loop for ever
+    if n ~= rawlen(v) then error("json: cannot encode a table whose length (__len) is not its own", 0) end
     if n > 0 or next(v) == nil then
       local flat = true
       for i = 1, n do if type(v[i]) == "table" then flat = false end end
@@ -33,7 +37,7 @@ local function encode(v, out, indent, depth)
       for i = 1, n do
         if i > 1 then out[#out + 1] = "," end
         if not flat then out[#out + 1] = nl end
-        encode(v[i], out, indent, depth + 1)
+        encode(v[i], out, indent, depth + 1, seen)
       end
       out[#out + 1] = (flat or n == 0) and "]" or (close .. "]")
     else
@@ -47,12 +51,13 @@ local function encode(v, out, indent, depth)
       for i, k in ipairs(keys) do
         if i > 1 then out[#out + 1] = "," end
         out[#out + 1] = nl
-        encode(k, out, indent, depth + 1)
+        encode(k, out, indent, depth + 1, seen)
         out[#out + 1] = indent and ": " or ":"
-        encode(v[k], out, indent, depth + 1)
+        encode(v[k], out, indent, depth + 1, seen)
       end
       out[#out + 1] = close .. "}"
     end
+    seen[v] = nil -- shared, not cyclic, parts are fine
   else
     error("json: cannot encode a " .. t, 0)
   end
@@ -61,7 +66,7 @@ end
 -- json.encode(v [, pretty]) -> string; pretty indents with two spaces
 function M.encode(v, pretty)
   local out = {}
-  encode(v, out, pretty and "  " or nil, 0)
+  encode(v, out, pretty and "  " or nil, 0, {})
   return table.concat(out)
 end
 

@@ -109,6 +109,17 @@ end
 local _, msg = core.fs_mkdir_p(huge)
 check.ok(#msg < 4096 and msg:find("AAAA...", 1, true), "fs: a bounded excerpt: " .. #msg .. " bytes")
 
+-- json.encode on hostile tables (found by the fuzzer under ASan: a __len of
+-- math.maxinteger looped for ever; a table containing itself recursed)
+local json = require "nanostage.json"
+check.raises({ "json: cannot encode a table whose length (__len) is not its own" }, json.encode,
+  setmetatable({}, { __len = function() return math.maxinteger end }))
+local cyc = {}
+cyc.self = cyc
+check.raises({ "json: cannot encode a table that contains itself" }, json.encode, cyc)
+local shared = { 1, 2 }
+check.eq(json.encode { a = shared, b = shared }, '{"a":[1,2],"b":[1,2]}', "a shared (not cyclic) part encodes")
+
 -- 6. the randomized fuzzer (tests/fuzz/api.lua), in a scratch working
 -- directory with a time limit (300 s: slow sanitizer builds); NS_FUZZ_SEED / NS_FUZZ_CALLS pass through
 local exe = os.getenv "NANOSTAGE_EXE"
