@@ -30,6 +30,14 @@ local function build_ctx()
   }
 end
 
+-- a library reference of a parameter (schema.validate's resolve): known, or
+-- the message naming it
+local function resolve_ref(kind, name)
+  local idx = library.index()
+  if idx[kind] and idx[kind][name] then return true end
+  return nil, ("unknown %s '%s'"):format(kind, tostring(name))
+end
+
 -- ns.stage(name | {template = ..., params = {...}}) -> stage. A name loads a
 -- library stage instance (validated against its template's schema).
 function M.new(spec)
@@ -42,11 +50,7 @@ function M.new(spec)
     if type(spec.template) ~= "string" then error("ns.stage: 'template' must name a topology template", 2) end
     local t = template.load(spec.template)
     local p, problems = schema.validate(spec.params or {}, t.params, { source = "lua", where = "ns.stage",
-      resolve = function(kind, name)
-        local idx = library.index()
-        if idx[kind] and idx[kind][name] then return true end
-        return nil, ("unknown %s '%s'"):format(kind, tostring(name))
-      end })
+      resolve = resolve_ref })
     if #problems > 0 then error(table.concat(problems, "\n"), 2) end
     self.name, self.template_name, self.params = spec.name or spec.template, spec.template, p
   else
@@ -97,11 +101,7 @@ end
 local function assign(self, who, path, value, source)
   if type(path) ~= "string" then error(who .. ": bad argument #1 (parameter path expected)", 2) end
   local entry, tbl, key = locate(self, path)
-  local v, problems = schema.validate(value, entry, { source = source, path = path, resolve = function(kind, name)
-    local idx = library.index()
-    if idx[kind] and idx[kind][name] then return true end
-    return nil, ("unknown %s '%s'"):format(kind, tostring(name))
-  end })
+  local v, problems = schema.validate(value, entry, { source = source, path = path, resolve = resolve_ref })
   if #problems > 0 then error(("stage '%s': %s"):format(self.name, table.concat(problems, "; ")), 2) end
   tbl[key] = v
   self.model = nil
