@@ -4,7 +4,7 @@ cmake_minimum_required(VERSION 3.25)
 if(NS_FUZZ AND CMAKE_C_COMPILER MATCHES "clang(-[0-9]+)?$" AND NOT CMAKE_CXX_COMPILER)
   string(REGEX REPLACE "clang(-[0-9]+)?$" "clang++\\1" CMAKE_CXX_COMPILER "${CMAKE_C_COMPILER}")
 endif()
-project(nanostage VERSION 0.1.0 LANGUAGES C CXX) # C++: lua/shortest.cc alone
+project(nanostage VERSION 0.1.0 LANGUAGES C CXX) # C++: lua/services/shortest.cc alone
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -30,17 +30,17 @@ find_package(Lua 5.4 EXACT REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1>=0.2.5)
 pkg_check_modules(PLPLOT REQUIRED IMPORTED_TARGET plplot)
-pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd>=0.9.75) # lua/httpd.c: the GUI server
-find_package(double-conversion 3 REQUIRED CONFIG)   # lua/shortest.cc: CSV numbers
+pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd>=0.9.75) # lua/services/httpd.c: the GUI server
+find_package(double-conversion 3 REQUIRED CONFIG)   # lua/services/shortest.cc: CSV numbers
 find_path(KLU_INCLUDE_DIR klu.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(KLU_LIBRARY klu REQUIRED)
 find_path(UDUNITS2_INCLUDE_DIR udunits2.h REQUIRED)
 find_library(UDUNITS2_LIBRARY udunits2 REQUIRED)
 find_library(LAPACKE_LIBRARY lapacke REQUIRED)
 find_library(M_LIBRARY m REQUIRED)
-find_library(GSL_LIBRARY gsl REQUIRED)           # lua/fit.c: Richards least squares
+find_library(GSL_LIBRARY gsl REQUIRED)           # lua/bindings/fit.c: Richards least squares
 find_library(GSLCBLAS_LIBRARY gslcblas REQUIRED)
-find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto) # lua/fs.c: SHA-256 of result files
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto) # lua/services/fs.c: SHA-256 of result files
 
 # --- kernel: the numerical core (no Lua, YAML or file I/O) -------------------
 file(GLOB NS_KERNEL_SOURCES CONFIGURE_DEPENDS kernel/src/*.c)
@@ -59,17 +59,19 @@ target_compile_definitions(ns_kernel PUBLIC NS_VERSION="${PROJECT_VERSION}")
 # --- design: the design-time calculators (the orifice-fed pad's load curve),
 # outside the simulation kernel: the model never calls them; the Lua glue
 # (core.orifice_curve) and the bearing templates do. Internal: not installed.
-add_library(ns_design STATIC design/orifice.c)
-target_include_directories(ns_design PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/design)
+add_library(ns_design STATIC lua/services/orifice_design.c)
+target_include_directories(ns_design PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/lua/services)
 target_link_libraries(ns_design PUBLIC ns_kernel) # ns_error
 target_compile_options(ns_design PRIVATE -fno-math-errno)
 
 # --- Lua glue: the nanostage.core module and the nanostage host -------------
-file(GLOB NS_LUA_SOURCES CONFIGURE_DEPENDS lua/*.c)
-list(REMOVE_ITEM NS_LUA_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/lua/main.c)
-list(APPEND NS_LUA_SOURCES lua/shortest.cc)
+# lua/core.c assembles nanostage.core from the parts: lua/bindings/ (the
+# kernel's objects for Lua) and lua/services/ (YAML, units, files, processes,
+# plots, the HTTP server); lua/main.c is the host executable
+file(GLOB NS_LUA_SOURCES CONFIGURE_DEPENDS lua/core.c lua/bindings/*.c lua/services/*.c lua/services/*.cc)
+list(REMOVE_ITEM NS_LUA_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/lua/services/orifice_design.c)
 add_library(ns_lua OBJECT ${NS_LUA_SOURCES})
-target_include_directories(ns_lua PUBLIC lua ${LUA_INCLUDE_DIR} ${UDUNITS2_INCLUDE_DIR})
+target_include_directories(ns_lua PUBLIC lua lua/services ${LUA_INCLUDE_DIR} ${UDUNITS2_INCLUDE_DIR})
 target_link_libraries(ns_lua PUBLIC ns_kernel ns_design PkgConfig::YAML PkgConfig::PLPLOT PkgConfig::MHD double-conversion::double-conversion ${UDUNITS2_LIBRARY})
 target_link_libraries(ns_lua PUBLIC ${GSL_LIBRARY} ${GSLCBLAS_LIBRARY} OpenSSL::Crypto)
 
@@ -109,7 +111,55 @@ add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/nanostage.1
   DEPENDS nanostage ${CMAKE_CURRENT_SOURCE_DIR}/lua/nanostage/cli.lua VERBATIM)
 add_custom_target(manpage ALL DEPENDS ${CMAKE_BINARY_DIR}/nanostage.1)
 
-include(cmake/install.cmake)
+# --- install rules and the Debian package (docs/INSTALL.md). The installed tree
+# has the layout of the build tree (CMakeLists.txt: NS_LUADIR, NS_LUACDIR,
+# NS_DATADIR), relative to CMAKE_INSTALL_PREFIX, so a prefix can be moved.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+# the tool: the host, the Lua package, the C module for a stock lua5.4, the
+# framework's root (templates, library, examples and the bundled studies)
+install(TARGETS nanostage RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS ns_core_module LIBRARY DESTINATION ${NS_LUACDIR}/nanostage)
+install(DIRECTORY lua/nanostage/ DESTINATION ${NS_LUADIR}/nanostage FILES_MATCHING PATTERN "*.lua")
+install(DIRECTORY templates library examples gui-spec DESTINATION ${NS_DATADIR})
+install(DIRECTORY lua/gui DESTINATION ${NS_DATADIR}/lua)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES ${CMAKE_BINARY_DIR}/nanostage.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+
+# the kernel for C users: find_package(nanostage) gives nanostage::kernel;
+# pkg-config --cflags --libs nanostage gives the same
+set_target_properties(ns_kernel PROPERTIES EXPORT_NAME kernel)
+install(TARGETS ns_kernel EXPORT nanostageTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY kernel/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/nanostage)
+set(NS_CMAKEDIR ${CMAKE_INSTALL_LIBDIR}/cmake/nanostage)
+install(EXPORT nanostageTargets NAMESPACE nanostage:: DESTINATION ${NS_CMAKEDIR})
+file(WRITE ${CMAKE_BINARY_DIR}/nanostageConfig.cmake
+  "include(CMakeFindDependencyMacro)\n"
+  "find_dependency(SUNDIALS 6.4 CONFIG)\n"
+  "include(\${CMAKE_CURRENT_LIST_DIR}/nanostageTargets.cmake)\n")
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/nanostageConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/nanostageConfig.cmake ${CMAKE_BINARY_DIR}/nanostageConfigVersion.cmake
+  DESTINATION ${NS_CMAKEDIR})
+file(RELATIVE_PATH NS_PC_UP /${CMAKE_INSTALL_LIBDIR}/pkgconfig /)
+configure_file(kernel/nanostage.pc.in ${CMAKE_BINARY_DIR}/nanostage.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/nanostage.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# cpack -G DEB: the shared-library dependencies from dpkg-shlibdeps, plus the
+# modules loaded at run time (lua-cjson, the plplot cairo driver)
+set(CPACK_PACKAGE_NAME nanostage)
+set(CPACK_PACKAGE_VENDOR nanostage)
+set(CPACK_PACKAGE_CONTACT "nanostage maintainers <nanostage@localhost>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "dynamic accuracy design of nano-precision positioning stages")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SECTION science)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "lua-cjson, plplot-driver-cairo")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "lua5.4")
+include(CPack)
 
 # --- tests ------------------------------------------------------------------
 enable_testing()

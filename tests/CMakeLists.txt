@@ -8,7 +8,7 @@ foreach(src ${NS_KERNEL_TESTS})
   add_test(NAME kernel/${name} COMMAND ${name})
 endforeach()
 
-# Design-time calculators (design/, the ns_design library): tests/design/test_*.c.
+# Design-time calculators (lua/services/orifice_design.c, the ns_design library): tests/design/test_*.c.
 file(GLOB NS_DESIGN_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/design/test_*.c)
 foreach(src ${NS_DESIGN_TESTS})
   get_filename_component(name ${src} NAME_WE)

@@ -5,7 +5,7 @@
 #include "ns_element.h"
 
 /* Standard gravity g (m/s², CGPM 1901), its one home: the gravity element's
- * pull along −z, and core.g for the templates (lua/description.c). */
+ * pull along −z, and core.g for the templates (lua/bindings/description.c). */
 #define NS_G_STANDARD 9.80665
 
 extern const ns_element_ops ns_gravity_ops;  /* gravity.c: a = the body, b = ground, p = NULL */
@@ -47,7 +47,7 @@ typedef struct ns_pad_params {
 /* The Richards load law, its one home: f(h) = a/(1 + exp(b − c·h))^(1/d)
  * (c in 1/unit of h), writing df/dh into dfdh (may be NULL). With grad not
  * NULL it also writes ∂f/∂a, ∂f/∂b, ∂f/∂c, ∂f/∂d, evaluated as the
- * least-squares fit needs them (lua/fit.c: by pow, b − c·h capped at 700 so
+ * least-squares fit needs them (lua/bindings/fit.c: by pow, b − c·h capped at 700 so
  * that any trial coefficients give finite values); without, as the
  * simulation's hot path evaluates it (exp and log). The two agree to a few
  * ulps where b − c·h < 700; each is kept as it was, so that the fit's and the

@@ -162,8 +162,14 @@ end
 case() -- `nanostage simulate` interrupted: exit 130, no result files
 do
   local dir = tmp .. "/sigint_sim"
-  out, code = sh(("NANOSTAGE_PATH=%s %s simulate tfx_long -o %s & p=$!; sleep 0.8; kill -INT $p; wait $p")
-                 :format(q(abs_fixtures .. "/long"), q(exe), q(dir)))
+  -- the signal must land inside the run: on a slow (sanitizer, loaded)
+  -- machine 0.8 s may still be the library scan, which is "Ctrl-C during Lua
+  -- code" above, so wait longer until it does (tfx_long integrates for ~10 s)
+  for _, wait in ipairs { 0.8, 2, 5 } do
+    out, code = sh(("NANOSTAGE_PATH=%s %s simulate tfx_long -o %s & p=$!; sleep %s; kill -INT $p; wait $p")
+                   :format(q(abs_fixtures .. "/long"), q(exe), q(dir), wait))
+    if not (code == 130 and out:find("interrupted", 1, true)) then break end
+  end
   has(out, { "nanostage: stage 'tfx_long': run cancelled at t = " }, "Ctrl-C during simulate")
   check.ok(code == 130 and lines(out) == 1, ("simulate interrupted: status %s\n%s"):format(code, out))
   check.ok(not core.fs_exists(dir .. "/timeseries.csv") and not core.fs_exists(dir .. "/summary.json"),

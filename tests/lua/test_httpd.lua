@@ -1,4 +1,4 @@
--- core.httpd (lua/httpd.c) without a client: arguments, the port, and the
+-- core.httpd (lua/services/httpd.c) without a client: arguments, the port, and the
 -- worker contract of httpd_after_fork (the HTTP side: tests/gui/api.test.js).
 local core = require "nanostage.core"
 local check = require "check"

@@ -1,5 +1,5 @@
 /* core.orifice_curve and the orifice description reader: the lumped
- * orifice-fed pad of design/ (ns_design) for Lua. */
+ * orifice-fed pad of lua/services/orifice_design.c (ns_design) for Lua. */
 #include <limits.h>
 #include <stdlib.h>
 

@@ -711,7 +711,7 @@ static int l_plot(lua_State* L)
     lua_pop(L, 1);
   }
 
-  /* draw into a temporary beside the file (lua/fs.c), then rename it over the file */
+  /* draw into a temporary beside the file (lua/services/fs.c), then rename it over the file */
   const char* final = f.file;
   if (nslua_temp_new(L, final) != 1) return 2;
   int tmp = lua_gettop(L);
