@@ -1,5 +1,6 @@
 -- The analysis layer: what the numbers of a run mean, below run, sweep, trend
--- and plot (it requires only nanostage.core). The signal facts (which signals
+-- and plot (it requires only nanostage.core and the contract checks,
+-- nanostage.api, which require nothing). The signal facts (which signals
 -- are angles, their display units and labels, the paper's order, the phase
 -- groups) and the metrics of a run (phase statistics, PE without the static
 -- value, MA/MSD over the exposure slit, settling times after each step), and
@@ -8,8 +9,18 @@
 --   local m = analysis.metrics(run, { slit = 8e-3 })
 --   print(m.e_x.Sca.maxabs, m.e_x.MSD.max, m.e_x.settle[1])
 local core = require "nanostage.core"
+local api = require "nanostage.api"
 
 local M = {}
+
+-- the kinds of the arguments (api.arg)
+local RUN = api.is("a run (an object with run:column)", function(v)
+  return type(v) == "table" and type(v.column) == "function"
+end)
+local NAMES = api.list_of("a list of signal names", "string")
+local METRICS = "table" -- a table of analysis.metrics
+local HAS_METRICS = api.record("a case with metrics (a table with a metrics table)", { metrics = "table" })
+local CASES = api.list_of("a list of cases with metrics", HAS_METRICS)
 
 -- the order of the paper's Fig. 8 and Tables 1-4
 M.paper_order = { "e_x", "e_y", "e_thz", "e_z", "e_thx", "e_thy", "e_mx", "e_my", "e_mthz" }
@@ -23,23 +34,32 @@ M.derived = { "PE0", "MA", "MSD" }
 -- rotations m_th*, their measurement errors e_mth* and tracking errors te_th*;
 -- every other signal (translations, the sensors' readings) is a length (m)
 function M.is_angle(signal)
+  api.arg("analysis.is_angle", 1, "signal", signal, "string")
   return signal:match "^e_m?th" ~= nil or signal:match "^m_th" ~= nil or signal:match "^te_th" ~= nil
 end
 
 -- the SI unit of a signal: "rad" or "m"
-function M.si_unit(signal) return M.is_angle(signal) and "rad" or "m" end
+function M.si_unit(signal)
+  api.arg("analysis.si_unit", 1, "signal", signal, "string")
+  return M.is_angle(signal) and "rad" or "m"
+end
 
 -- display scale and unit of a signal: nm or nrad
 function M.unit(signal)
+  api.arg("analysis.unit", 1, "signal", signal, "string")
   if M.is_angle(signal) then return 1e9, "nrad" end
   return 1e9, "nm"
 end
 
 -- a readable signal name: e_thz -> e_θz
-function M.label(signal) return (signal:gsub("th", "θ")) end
+function M.label(signal)
+  api.arg("analysis.label", 1, "signal", signal, "string")
+  return (signal:gsub("th", "θ"))
+end
 
 -- the error signals of a run in the paper's order, then any others it has
 function M.signals(run)
+  api.arg("analysis.signals", 1, "run", run, "table")
   local have, out, seen = {}, {}, {}
   local list = type(run.signals) == "function" and run:signals() or M.motions
   for _, s in ipairs(list) do have[s] = true end
@@ -47,7 +67,7 @@ function M.signals(run)
     if have[s] then out[#out + 1], seen[s] = s, true end
   end
   for _, s in ipairs(list) do
-    if not seen[s] and s:match "^e_" then out[#out + 1] = s end
+    if type(s) == "string" and not seen[s] and s:match "^e_" then out[#out + 1] = s end
   end
   return out
 end
@@ -152,13 +172,16 @@ for _, k in ipairs(M.stats) do is_stat[k] = true end
 -- has no such signal or group); an unknown statistic is an error, not a nil
 -- that reads as a missing value ("maxabz")
 function M.value(m, signal, group, stat)
+  api.arg("analysis.value", 1, "m", m, METRICS)
+  api.arg("analysis.value", 2, "signal", signal, "string")
+  api.arg("analysis.value", 3, "group", group, "string")
   if not is_stat[stat] then
     error(("analysis.value: unknown statistic %s (expected %s)"):format(type(stat) == "string"
       and ("'" .. stat:sub(1, 80) .. "'") or tostring(stat), table.concat(M.stats, ", ")), 2)
   end
   local s = m[signal]
-  s = s and s[group]
-  return s and s[stat]
+  s = type(s) == "table" and s[group]
+  return type(s) == "table" and s[stat] or nil
 end
 
 -- ---- analyses of runs and sweep cases ---------------------------------------
@@ -166,6 +189,7 @@ end
 -- the relative change (max − min)/max of a metric across cases, min, max;
 -- 0 when the metric stays below 1e-11 (0.01 nm or nrad: below convergence)
 function M.spread(cases, signal, group, stat)
+  api.arg("analysis.spread", 1, "cases", cases, CASES)
   local lo, hi = math.huge, -math.huge
   for _, c in ipairs(cases) do
     local v = M.value(c.metrics, signal, group, stat or "maxabs")
@@ -178,6 +202,10 @@ end
 -- the largest |a − b| of the phase peaks (max|e|) of two cases over signals
 -- and groups, and the signal where it is (nil when no metric is in both)
 function M.largest_difference(a, b, signals, groups)
+  api.arg("analysis.largest_difference", 1, "a", a, HAS_METRICS)
+  api.arg("analysis.largest_difference", 2, "b", b, HAS_METRICS)
+  api.arg("analysis.largest_difference", 3, "signals", signals, NAMES)
+  api.arg("analysis.largest_difference", 4, "groups", groups, api.list_of("a list of phase groups", "string"))
   local d, at = 0, nil
   for _, s in ipairs(signals) do
     for _, g in ipairs(groups) do
@@ -197,6 +225,8 @@ end
 -- fall to 0.01 nm / 0.01 nrad (round-off) gets no value.
 local DECAY_WINDOWS = 8
 function M.decay(run, signals)
+  api.arg("analysis.decay", 1, "run", run, RUN)
+  api.arg("analysis.decay", 2, "signals", signals, NAMES)
   local t, phase = run:column "t", run:column "phase"
   local out = {}
   for _, name in ipairs(signals) do
@@ -241,6 +271,11 @@ end
 -- squares without intercept): {r2 = 1 − residual/total (sums of squares),
 -- coef = {...}, corr = {Pearson r of each}}; nil when a signal is missing
 function M.explain(run, target, regs)
+  api.arg("analysis.explain", 1, "run", run, api.is("a run (an object with run:columns)", function(v)
+    return type(v) == "table" and type(v.columns) == "function"
+  end))
+  api.arg("analysis.explain", 2, "target", target, "string")
+  api.arg("analysis.explain", 3, "regs", regs, NAMES)
   local have = {}
   for _, c in ipairs(run:columns()) do have[c] = true end
   if not have[target] then return nil end

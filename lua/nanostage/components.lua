@@ -10,6 +10,8 @@
 --   local components = require "nanostage.components"
 --   local A = components.template "bearing"       -- the bundled aerostatic.lua, unless overridden
 --   print(A.file, A.load(product))
+local api = require "nanostage.api"
+
 local M = {}
 
 -- set by nanostage.template: function() -> {kind = {template = t} | {files = {a, b}}}
@@ -28,11 +30,12 @@ function M.reset() kinds = nil end
 -- components.template(kind) -> the template describing component kind;
 -- raises when no template declares the kind, or two in one directory do
 function M.template(kind)
-  if type(kind) ~= "string" then error(("components.template: expected a kind name, got %s"):format(type(kind)), 2) end
+  api.arg("components.template", 1, "kind", kind, "string")
   local e = all()[kind]
   if not e then
+    local k = api.excerpt(kind)
     error(("no template declares the component kind '%s' (a template declares it with component = \"%s\"; "
-           .. "declared: %s)"):format(kind, kind, table.concat(M.kinds(), ", ")), 0)
+           .. "declared: %s)"):format(k, k, table.concat(M.kinds(), ", ")), 0)
   end
   if e.files then
     error(("component kind '%s' is declared by two templates in one directory: %s and %s (keep one, or move one "

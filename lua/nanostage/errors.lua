@@ -11,6 +11,8 @@
 --   local errors = require "nanostage.errors"
 --   local ok, e = pcall(stage.simulate, stage, {})
 --   if not ok then e = errors.of(e); print(e.kind, e.what, e.t, e.msg) end
+local api = require "nanostage.api"
+
 local M = {}
 
 M.KINDS = { "input", "solver", "touch-down", "divergence", "io", "cancelled" }
@@ -26,9 +28,10 @@ function Error.__tostring(e) return e.msg end
 function M.new(f)
   if type(f) ~= "table" then error(("errors.new: expected a table of fields, got %s"):format(type(f)), 2) end
   if not is_kind[f.kind] then
-    error(("errors.new: kind must be one of %s, got %s"):format(table.concat(M.KINDS, ", "), tostring(f.kind)), 2)
+    error(("errors.new: kind must be one of %s, got %s"):format(table.concat(M.KINDS, ", "), api.excerpt(f.kind)), 2)
   end
   if type(f.msg) ~= "string" then error("errors.new: msg must be a string", 2) end
+  if f.what ~= nil and type(f.what) ~= "string" then error("errors.new: what must be a string or nil", 2) end
   local t = tonumber(f.t)
   if t and t ~= t then t = nil end -- the kernel's NaN: no time
   return setmetatable({ code = math.tointeger(f.code) or 0, kind = f.kind, what = f.what or "", t = t,
@@ -52,10 +55,18 @@ end
 -- kernel failure: model:equilibrium() and run:ok() return msg, kind, code,
 -- what, t after their nil / false; context starts the message ("stage 'x': ")
 function M.kernel(context, msg, kind, code, what, t)
+  api.arg("errors.kernel", 1, "context", context, "string")
+  api.arg("errors.kernel", 2, "msg", msg, "string")
+  api.arg("errors.kernel", 5, "what", what, "string", true)
   return M.new { kind = kind, code = code, what = what, t = t, msg = context .. msg }
 end
 
 -- errors.fields(e) -> a plain table of e's fields (for JSON, a worker's pipe)
-function M.fields(e) return { code = e.code, kind = e.kind, what = e.what, t = e.t, msg = e.msg } end
+function M.fields(e)
+  if not M.is(e) then
+    error(("errors.fields: bad argument #1 'e' (expected an error object of errors.new, got %s)"):format(type(e)), 2)
+  end
+  return { code = e.code, kind = e.kind, what = e.what, t = e.t, msg = e.msg }
+end
 
 return M

@@ -584,7 +584,6 @@ local routes = {
   ["GET /api/compare"] = api_compare,
   ["GET /api/bearing"] = api_bearing,
 }
-M.routes = routes
 
 -- the request's token, Host and Origin; nil when they are right, else status, message
 local function gate(req)
@@ -627,7 +626,6 @@ local function handle(req)
   end
   return refuse(404, "not found")
 end
-M.handle = handle
 
 local function default_userdir()
   local xdg = os.getenv "XDG_DATA_HOME"

@@ -3,6 +3,7 @@
 -- unit, default, range and documentation, each nested table a group. `nanostage
 -- gui-spec` writes them to gui-spec/forms/; tests/gui/test_forms.lua fails
 -- when the committed files differ from what the schemas give (drift check).
+local api = require "nanostage.api"
 local json = require "nanostage.json"
 local library = require "nanostage.library"
 local schema = require "nanostage.schema"
@@ -67,6 +68,7 @@ end
 
 -- guispec.form(name) -> the JSON Schema (a Lua table) of template name
 function M.form(name)
+  api.arg("guispec.form", 1, "name", name, "string")
   local t = template.load(name)
   local doc = { ["$schema"] = "https://json-schema.org/draft/2020-12/schema",
                 ["$id"] = "nanostage:gui-spec/forms/" .. name .. ".json",
@@ -80,11 +82,15 @@ function M.form(name)
 end
 
 -- guispec.text(name) -> the file content of a form (canonical JSON)
-function M.text(name) return json.encode(M.form(name), true) .. "\n" end
+function M.text(name)
+  api.arg("guispec.text", 1, "name", name, "string")
+  return json.encode(M.form(name), true) .. "\n"
+end
 
 -- guispec.write([dir]) -> the files written: every template's form in dir
 -- (default <root>/gui-spec/forms)
 function M.write(dir)
+  api.arg("guispec.write", 1, "dir", dir, "string", true)
   local core = require "nanostage.core"
   dir = dir or (library.root() .. "/gui-spec/forms")
   local ok, err = core.fs_mkdir_p(dir)

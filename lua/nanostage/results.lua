@@ -7,6 +7,7 @@
 --   local m, why = results.verify(dir, hash)   -- nil, why: redo or refuse the set
 local core = require "nanostage.core"
 local json = require "nanostage.json"
+local api = require "nanostage.api"
 
 local M = {}
 
@@ -24,6 +25,9 @@ local function fail(msg) error(msg, 0) end
 -- written last. Leftover temporaries of dead writers are removed first.
 -- Raises on I/O errors (and on Ctrl-C) with nothing of the new set renamed in.
 function M.write(dir, files, info)
+  api.arg("results.write", 1, "dir", dir, "string")
+  api.arg("results.write", 2, "files", files, api.list_of("a list of {name, content}", "table"))
+  api.arg("results.write", 3, "info", info, "table", true)
   local ok, err = core.fs_mkdir_p(dir)
   if not ok then fail(err) end
   ok, err = core.fs_clean_temps(dir)
@@ -72,6 +76,8 @@ end
 -- when its manifest has this format (and names the run's hash run, if given)
 -- and every file it lists has its recorded size and SHA-256
 function M.verify(dir, run)
+  api.arg("results.verify", 1, "dir", dir, "string")
+  api.arg("results.verify", 2, "run", run, "string", true)
   local path = dir .. "/" .. M.MANIFEST
   local f = io.open(path, "rb")
   if not f then return nil, ("%s: no manifest (the set is incomplete or was not written by nanostage)"):format(path) end

@@ -13,6 +13,8 @@
 -- Verdict: "reproduced" when every check holds; "partly" when the finding's
 -- `partly` checks all hold (default for two or more checks: at least one check
 -- holds); else "not reproduced". A finding with `na` (a reason) is "not available".
+local api = require "nanostage.api"
+
 local M = {}
 
 M.OPS = {
@@ -42,21 +44,41 @@ local FMT = {
 }
 M.FMT = FMT
 
+-- the kinds of the arguments (api.arg): a check {what, value, op, threshold,
+-- fmt = ...} and a finding {checks = {...}, partly = {...}} or {na = reason}
+local function comparable(v) return type(v) == "number" or type(v) == "string" end
+local CHECK = api.is("a check {what, value, op, threshold} (op one of <, <=, >, >=, ==, ~=)", function(c)
+  return type(c) == "table" and type(c[1]) == "string" and (c[2] == nil or comparable(c[2]))
+    and type(c[3]) == "string" and M.OPS[c[3]] ~= nil and comparable(c[4])
+    and (c.fmt == nil or FMT[c.fmt] ~= nil)
+end)
+local CHECKS = api.list_of("a list of checks {what, value, op, threshold}", CHECK)
+local FINDING = api.is("a finding {checks = {...}, partly = {...}} or {na = reason}", function(f)
+  if type(f) ~= "table" then return false end
+  if f.na ~= nil then return type(f.na) == "string" end
+  return CHECKS.test(f.checks) and (f.partly == nil or CHECKS.test(f.partly))
+end)
+
 -- the display of value v in the check's format
 function M.show(c, v)
+  api.arg("rule.show", 1, "c", c, "table")
   local f = FMT[c.fmt or "num"]
-  if not f then error(("rule: unknown format '%s'"):format(tostring(c.fmt)), 3) end
+  if not f then error(("rule: unknown format '%s'"):format(api.excerpt(c.fmt)), 3) end
   if v == nil then return "—" end
-  return f(v)
+  if c.fmt == "name" then return f(v) end
+  return f(api.arg("rule.show", 2, "v", v, "number"))
 end
 
 -- whether check c holds (false when its value is missing or not finite)
 function M.holds(c)
+  api.arg("rule.holds", 1, "c", c, "table")
   local v, op, ref = c[2], c[3], c[4]
   local f = M.OPS[op]
   if not f then error(("rule: unknown comparison '%s' in check '%s'"):format(tostring(op), tostring(c[1])), 3) end
   if v == nil or (type(v) == "number" and v ~= v) then return false end
-  if type(v) ~= type(ref) then error(("rule: check '%s' compares a %s with a %s"):format(c[1], type(v), type(ref)), 3) end
+  if type(v) ~= type(ref) or not comparable(v) then
+    error(("rule: check '%s' compares a %s with a %s"):format(api.excerpt(c[1]), type(v), type(ref)), 3)
+  end
   return f(v, ref) and true or false
 end
 
@@ -67,6 +89,7 @@ end
 
 -- the verdict of finding f = {checks = {...}, partly = {...} | nil, na = reason | nil}
 function M.verdict(f)
+  api.arg("rule.verdict", 1, "f", f, "table")
   if f.na then return "not available" end
   local checks = f.checks
   if not checks or #checks == 0 then error("rule: a finding needs checks (or na = the reason it cannot be judged)", 2) end
@@ -88,6 +111,7 @@ end
 
 -- the rule in words: "reproduced if (a) … and (b) …; partly if …"
 function M.describe(f)
+  api.arg("rule.describe", 1, "f", f, FINDING)
   if f.na then return "not judged: " .. f.na end
   local parts = {}
   for i, c in ipairs(f.checks) do parts[i] = cond(c, letter(i)) end
@@ -104,6 +128,7 @@ end
 
 -- the numbers the rule used: "(a) 3 % — holds; (b) 0.2 % — fails"
 function M.numbers(f)
+  api.arg("rule.numbers", 1, "f", f, FINDING)
   if f.na then return "" end
   local out, all = {}, {}
   for _, c in ipairs(f.checks) do all[#all + 1] = c end
@@ -117,6 +142,8 @@ end
 
 -- the record of a judged finding for findings.json (±math.huge as "inf", "-inf")
 function M.record(f, verdict)
+  api.arg("rule.record", 1, "f", f, FINDING)
+  api.arg("rule.record", 2, "verdict", verdict, "string", true)
   local function rec(list)
     local out = {}
     for i, c in ipairs(list or {}) do

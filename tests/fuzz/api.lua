@@ -28,6 +28,7 @@ local SKIP = {
   ["core.proc_wait"] = "waits for children", ["core.bench_rhs"] = "a benchmark",
   ["nanostage.sweep"] = "forks workers", ["nanostage.cli"] = "runs commands",
   ["nanostage.study"] = "runs studies", ["nanostage.api"] = "the checks themselves (called with literals)", ["nanostage.gui.main"] = "serves the GUI until stopped",
+  ["nanostage.guispec.write"] = "writes every template's form (tests/gui/test_forms.lua)",
   ["run:write"] = "writes a whole run (seconds each; test_fs, test_host)",
   ["nanostage.run:write_csv"] = "writes a whole run (seconds each; test_fs, test_host)",
 }
@@ -114,19 +115,11 @@ end
 
 local targets = {}
 -- the functions the suite fuzzes: the core module, the objects' methods and
--- every module of the package (each lua/nanostage/*.lua) but those of OPEN,
--- whose functions do not yet check their arguments (docs/RELIABILITY.md).
--- NS_FUZZ_ONLY=PATTERN (a Lua pattern on the names below; "." for all,
--- OPEN included) chooses others.
-local OPEN = { ["nanostage.analysis"] = true, ["nanostage.rule"] = true, ["nanostage.errors"] = true,
-               ["nanostage.gui"] = true, ["nanostage.results"] = true, ["nanostage.components"] = true,
-               ["nanostage.guispec"] = true }
+-- every module of the package (each lua/nanostage/*.lua).
+-- NS_FUZZ_ONLY=PATTERN (a Lua pattern on the names below) chooses others.
 local ONLY = os.getenv "NS_FUZZ_ONLY"
 local TRACE = os.getenv "NS_FUZZ_TRACE" -- print each call before it runs
-local function in_scope(name)
-  if ONLY then return name:match(ONLY) ~= nil end
-  return not OPEN[name:match "^(nanostage%.[%w_]+)%." or ""]
-end
+local function in_scope(name) return not ONLY or name:match(ONLY) ~= nil end
 local function add(name, fn, self)
   if not SKIP[name] and in_scope(name) then targets[#targets + 1] = { name = name, fn = fn, self = self } end
 end

@@ -120,6 +120,33 @@ check.raises({ "json: cannot encode a table that contains itself" }, json.encode
 local shared = { 1, 2 }
 check.eq(json.encode { a = shared, b = shared }, '{"a":[1,2],"b":[1,2]}', "a shared (not cyclic) part encodes")
 
+-- the layered modules check their arguments (they answered "attempt to
+-- index a nil value" before; the fuzzer left them out)
+local analysis, rule, errors = require "nanostage.analysis", require "nanostage.rule", require "nanostage.errors"
+local results, components, guispec = require "nanostage.results", require "nanostage.components", require "nanostage.guispec"
+for _, c in ipairs {
+  { "analysis.is_angle: bad argument #1 'signal' (expected a string, got nil)", analysis.is_angle },
+  { "analysis.label: bad argument #1 'signal' (expected a string, got number)", analysis.label, 3 },
+  { "analysis.decay: bad argument #1 'run' (expected a run (an object with run:column), got table)", analysis.decay, {} },
+  { "analysis.value: bad argument #1 'm' (expected a table, got nil)", analysis.value, nil, "e_x", "Sca", "max" },
+  { "analysis.spread: bad argument #1 'cases' (expected a list of cases with metrics", analysis.spread, { 1 } },
+  { "rule.show: bad argument #1 'c' (expected a table, got nil)", rule.show },
+  { "rule.show: bad argument #2 'v' (expected a number, got the string 'x')", rule.show, { "w", fmt = "len" }, "x" },
+  { "rule.holds: bad argument #1 'c' (expected a table, got number)", rule.holds, 1 },
+  { "rule: check 'w' compares a table with a table", rule.holds, { "w", {}, "<", {} } },
+  { "rule.describe: bad argument #1 'f' (expected a finding", rule.describe, { checks = { { "w", 1, "<<", 2 } } } },
+  { "errors.kernel: bad argument #1 'context' (expected a string, got nil)", errors.kernel },
+  { "errors.fields: bad argument #1 'e' (expected an error object of errors.new, got table)", errors.fields, {} },
+  { "results.verify: bad argument #1 'dir' (expected a string, got boolean)", results.verify, true },
+  { "results.write: bad argument #2 'files' (expected a list of {name, content}, got number)", results.write, "d", 5 },
+  { "components.template: bad argument #1 'kind' (expected a string, got nil)", components.template },
+  { "guispec.form: bad argument #1 'name' (expected a string, got number)", guispec.form, 7 },
+} do
+  check.raises({ c[1] }, c[2], table.unpack(c, 3, 6))
+end
+check.ok(#check.raises({ "no template declares the component kind 'AAAA" }, components.template, huge) < 4096,
+  "components.template: a bounded excerpt of a huge kind")
+
 -- 6. the randomized fuzzer (tests/fuzz/api.lua), in a scratch working
 -- directory with a time limit (300 s: slow sanitizer builds); NS_FUZZ_SEED / NS_FUZZ_CALLS pass through
 local exe = os.getenv "NANOSTAGE_EXE"

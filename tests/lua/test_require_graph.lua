@@ -137,8 +137,12 @@ check.ok(graph["nanostage.stage"]["nanostage.run"], "a require inside a function
 local cyc = find_cycle(graph)
 check.ok(cyc == nil, "no require cycle in the package" .. (cyc and (": " .. table.concat(cyc, " -> ")) or ""))
 
--- the layers of docs/DESIGN_NOTES.md: the analysis layer needs only the C module
-for d in pairs(graph["nanostage.analysis"]) do check.ok(false, "nanostage.analysis requires " .. d) end
+-- the layers of docs/DESIGN_NOTES.md: the analysis layer needs only the C
+-- module and the contract checks, which need nothing
+for d in pairs(graph["nanostage.api"]) do check.ok(false, "nanostage.api requires " .. d) end
+for d in pairs(graph["nanostage.analysis"]) do
+  check.ok(d == "nanostage.api", "nanostage.analysis requires " .. d)
+end
 for _, m in ipairs { "nanostage.run", "nanostage.sweep", "nanostage.trend", "nanostage.plot" } do
   check.ok(not graph[m]["nanostage.study"], m .. " does not require the study helpers")
 end
