@@ -16,6 +16,7 @@ static const struct part {
     {"units", {nslua_register_units}},     /* pure */
     {"laws", {nslua_register_laws}},       /* pure */
     {"metrics", {nslua_register_metrics}}, /* pure */
+    {"sampling", {nslua_register_sampling}}, /* pure: GSL generators and distributions */
     {"yaml", {nslua_register_yaml}},       /* reads files */
     {"model", {nslua_register_description, nslua_register_kernel, nslua_register_linear, nslua_register_identity}}, /* run:write_csv */
     {"fit", {nslua_register_fit, nslua_register_orifice, nslua_register_map, nslua_register_vibration}}, /* a grid map reads its file */

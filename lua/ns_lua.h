@@ -22,6 +22,7 @@ void nslua_register_proc(lua_State* L);    /* proc.c: proc_* (worker processes, 
 void nslua_register_plot(lua_State* L);    /* plot.c: plot (PLplot figures) */
 void nslua_register_sandbox(lua_State* L); /* sandbox.c: sandbox_call (a memory-capped call) */
 void nslua_register_httpd(lua_State* L);   /* httpd.c: httpd (the GUI's loopback server) */
+void nslua_register_sampling(lua_State* L); /* sampling.c: rng, sobol, gauss_*, cholesky (GSL) */
 
 /* Description readers of the generators (map.c, vibration.c): fill a map or a
  * vibration from the table at index idx (SI); 0, or −1 with a message pushed. */

@@ -558,6 +558,44 @@ command {
 }
 
 command {
+  "mc", summary = "tolerance Monte Carlo: the yield of a stage and its contributors",
+  doc = "Samples the tolerances of a `kind: tolerances` file (or library component) up front, runs every sample "
+    .. "through the sweep workers (resumable), and writes DIR/report.md with the yield of each specification "
+    .. "(Wilson 95 % interval), each metric's distribution (histograms), the contributors ranked by SRC and "
+    .. "first-order/total Sobol' indices with bootstrap intervals, samples.csv and summary.json "
+    .. "(docs/MONTE_CARLO.md). The same seed and N give the same samples.csv and summary.json with any --workers.",
+  args = { { "TOLERANCES", "a tolerances YAML file, or a library name (nanostage list tolerances)" } },
+  options = {
+    { "-n", arg = "N", default = "the file's sampling.n", doc = "base samples (Saltelli: N (k + 2) runs for k factors)" },
+    { "--seed", arg = "S", default = "the file's sampling.seed", doc = "MT19937 seed of random and lhs and of the bootstrap" },
+    { "--method", arg = "M", default = "the file's sampling.method", doc = "random, lhs or sobol" },
+    { "--no-indices", doc = "no Saltelli design: N runs, yield and SRC only" },
+    { "--bootstrap", arg = "B", default = "the file's sampling.bootstrap", doc = "bootstrap resamples (0: no intervals)" },
+    { "-o", "--output", arg = "DIR", default = "out/mc-NAME", doc = "the report directory" },
+    { "--workers", arg = "W", default = "the number of processors", doc = "parallel run workers (0: none)" },
+  },
+  example = "nanostage mc s5_packaging_tolerances -n 16 --method sobol -o out/mc_s5",
+  run = function(pos, opt)
+    local function whole(name, s, lo)
+      local x = s and math.tointeger(tonumber(s))
+      if s and not (x and x >= lo) then usage_error("mc", ("%s expects a whole number ≥ %d, got '%s'"):format(name, lo, s)) end
+      return x
+    end
+    local mc = require "nanostage.mc"
+    local name = pos[1]:match "([^/]-)%.ya?ml$" or pos[1]:match "[^/]+$"
+    local r = mc.run(pos[1], { n = whole("-n", opt.n, 2), seed = whole("--seed", opt.seed, 1), method = opt.method,
+      indices = opt["no-indices"] and false or nil, bootstrap = whole("--bootstrap", opt.bootstrap, 0),
+      workers = whole("--workers", opt.workers, 0), dir = opt.output or ("out/mc-" .. name) })
+    for _, y in ipairs(r.yield) do
+      say(("%s: yield %.1f %% (%d of %d), 95 %% Wilson interval [%.1f %%, %.1f %%]\n"):format(y.spec, 100 * y.yield,
+        y.pass, y.total, 100 * y.lo, 100 * y.hi))
+    end
+    say(("%d runs (%d failed) in %.0f s; wrote %s/report.md\n"):format(r.runs, #r.failed, r.wall_s, r.dir))
+    return 0
+  end,
+}
+
+command {
   "gui", summary = "the design GUI in the browser (docs/GUI.md)",
   doc = "Serves the design GUI on the loopback interface (docs/GUI.md).",
   options = {

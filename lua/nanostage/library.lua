@@ -8,7 +8,7 @@ local M = {}
 
 -- kinds the framework knows about, whether or not a schema is registered yet
 M.known_kinds = { "bearing", "interferometer", "motor", "isolator", "guide", "trajectory",
-                  "environment", "stage", "servo", "flatness", "material" }
+                  "environment", "stage", "servo", "flatness", "material", "tolerances" }
 
 -- keys every component may have besides its kind's parameters
 local RESERVED = { kind = true, name = true, base = true, source = true, sources = true }

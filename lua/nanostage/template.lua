@@ -306,8 +306,10 @@ end
 components.provider = component_templates
 
 -- registers the library kinds: a component kind's schema is its template's
--- (nanostage.components); a stage's schema is its topology template's
+-- (nanostage.components); a stage's schema is its topology template's; the
+-- tolerances of a Monte Carlo are nanostage.tolerances'
 function M.register_kinds()
+  require("nanostage.tolerances").register()
   for kind in pairs(component_templates()) do
     local ok, t = pcall(components.template, kind)
     if ok then library.register_kind(kind, t.params, t.check)
