@@ -12,6 +12,7 @@
 local core = require "nanostage.core"
 local ns = require "nanostage"
 local analysis = require "nanostage.analysis"
+local api = require "nanostage.api"
 local estimators = require "nanostage.estimators"
 local json = require "nanostage.json"
 local library = require "nanostage.library"
@@ -23,6 +24,9 @@ local sweep = require "nanostage.sweep"
 local tolerances = require "nanostage.tolerances"
 
 local M = {}
+
+-- the metatable of a result of M.run (M.write takes only these)
+M.Result = {}
 
 M.FORMAT = "nanostage-mc/1"
 M.CONFIDENCE = 0.95
@@ -184,7 +188,8 @@ end
 -- src, failed, summary (what summary.json holds)}. Raises on a bad file, a
 -- missing signal, or a failure of the sweep itself (a failed run is data).
 function M.run(what, opts)
-  opts = opts or {}
+  opts = api.options("mc.run", opts, { "n", "seed", "method", "indices", "bootstrap", "dir", "workers", "progress" })
+  if opts.dir ~= nil and type(opts.dir) ~= "string" then fail "mc.run: opts.dir must be a directory name" end
   local t0 = core.proc_clock()
   local v, file = M.load(what)
   local spec, problems = tolerances.resolve(v)
@@ -258,6 +263,7 @@ function M.run(what, opts)
                    factors = factors, spec = spec, file = file, failed = res.failed, yield = {}, metrics = {},
                    src = {}, sobol = {}, computed = res.computed, reused = res.reused, design = design,
                    bootstrap = nboot }
+  setmetatable(result, M.Result)
   for si, s in ipairs(spec.specs) do
     local pass = 0
     for _, dsg in ipairs(sample) do if dsg.pass[si] then pass = pass + 1 end end
@@ -317,12 +323,17 @@ function M.run(what, opts)
       local S, T, V = nil, nil, 0
       local slo, shi, tlo, thi = {}, {}, {}, {}
       if #rows >= 2 then
-        S, T, V = estimators.sobol(yA, yB, yAB, rows)
+        -- the complete rows only, renumbered 1 .. #rows
+        local cA, cB, cAB = {}, {}, {}
+        for fi = 1, #factors do cAB[fi] = {} end
+        for i, j in ipairs(rows) do
+          cA[i], cB[i] = yA[j], yB[j]
+          for fi = 1, #factors do cAB[fi][i] = yAB[fi][j] end
+        end
+        S, T, V = estimators.sobol(cA, cB, cAB)
         if S and nboot > 0 then
           local lo, hi = estimators.bootstrap(#rows, nboot, rng, function(pick)
-            local sel = {}
-            for i, r in ipairs(pick) do sel[i] = rows[r] end
-            local s, t = estimators.sobol(yA, yB, yAB, sel)
+            local s, t = estimators.sobol(cA, cB, cAB, pick)
             local out = {}
             for fi = 1, #factors do
               out[fi] = s and s[fi] or 0 / 0
@@ -465,6 +476,7 @@ end
 
 -- M.write(result): report.md, summary.json, samples.csv and the figures in result.dir
 function M.write(r)
+  api.arg("mc.write", 1, "r", r, api.is("a result of mc.run", function(v) return getmetatable(v) == M.Result end))
   local spec = r.spec
   local dir = r.dir
   write(dir .. "/samples.csv", samples_csv(r))

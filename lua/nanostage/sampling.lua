@@ -8,8 +8,65 @@
 --   local sampling = require "nanostage.sampling"
 --   local A, B = sampling.unit("lhs", 64, 3, 1, true)
 local core = require "nanostage.core"
+local api = require "nanostage.api"
+local tolerances = require "nanostage.tolerances"
 
 local M = {}
+
+local MAX_NUMBERS = 10000000 -- points × dimensions of one design
+
+local function whole(lo, hi, what)
+  return api.is(what, function(v) return math.type(v) == "integer" and v >= lo and v <= hi end)
+end
+local RNG = api.is("a generator (core.rng)", function(v)
+  return type(v) == "userdata" and getmetatable(v) == getmetatable(core.rng(1)) end)
+local function num(v) return type(v) == "number" and v == v and math.abs(v) < math.huge end
+-- a parameter as nanostage.tolerances resolves it (the fields its distribution uses)
+local function is_param(p)
+  if type(p) ~= "table" then return false end
+  if p.dist == "choice" then
+    if type(p.raw_values) ~= "table" or #p.raw_values == 0 then return false end
+    if p.weights ~= nil then
+      if type(p.weights) ~= "table" or #p.weights ~= #p.raw_values then return false end
+      for _, w in ipairs(p.weights) do if not (num(w) and w > 0) then return false end end
+    end
+    return true
+  end
+  local need = ({ normal = { "nominal", "sigma" }, uniform = { "nominal", "half_width" },
+                  truncated_normal = { "nominal", "sigma", "lower", "upper" } })[p.dist]
+  if not need then return false end
+  for _, k in ipairs(need) do if not num(p[k]) then return false end end
+  return p.dist ~= "truncated_normal" or (p.sigma > 0 and p.lower < p.upper)
+end
+local PARAM = api.is("a parameter of tolerances.resolve ({dist, nominal, sigma | half_width | ...})", is_param)
+-- the factors of M.factors: each {first, dims, params, group?}; returns the columns they need, or nil
+local function columns(fs)
+  if type(fs) ~= "table" or #fs == 0 then return nil end
+  local d = 0
+  for _, f in ipairs(fs) do
+    if type(f) ~= "table" or math.type(f.first) ~= "integer" or math.type(f.dims) ~= "integer" or f.first < 1
+       or f.dims < 1 or type(f.params) ~= "table" then return nil end
+    if f.group then
+      local L = type(f.group) == "table" and f.group.cholesky
+      if type(L) ~= "table" or #L ~= f.dims or #f.params ~= f.dims then return nil end
+      for i = 1, f.dims do
+        if type(L[i]) ~= "table" or type(f.params[i]) ~= "table" or not num(f.params[i].nominal) then return nil end
+        for j = 1, i do if not num(L[i][j]) then return nil end end
+      end
+    elseif not is_param(f.params[1]) then
+      return nil
+    end
+    d = math.max(d, f.first + f.dims - 1)
+  end
+  return d
+end
+local FACTORS = api.is("the factors of sampling.factors", function(v) return columns(v) ~= nil end)
+local UNITS = api.list_of("a list of numbers in (0, 1)", api.is("", function(u) return type(u) == "number" and u > 0 and u < 1 end))
+local MATRIX = api.is("a list of equally long lists of numbers in (0, 1)", function(X)
+  if type(X) ~= "table" or #X == 0 then return false end
+  for _, r in ipairs(X) do if not (UNITS.test(r) and #r == #X[1]) then return false end end
+  return true
+end)
 
 -- the random unit matrix: n rows of d uniforms in (0, 1), row by row
 local function random_rows(r, n, d)
@@ -27,6 +84,9 @@ end
 -- i = perm_k(i) (a Fisher–Yates shuffle), uniform within it; dimension by
 -- dimension, each its shuffle then its n offsets
 function M.lhs(r, n, d)
+  api.arg("sampling.lhs", 1, "r", r, RNG)
+  api.arg("sampling.lhs", 2, "n", n, whole(1, MAX_NUMBERS, "a whole number of points"))
+  api.arg("sampling.lhs", 3, "d", d, whole(1, MAX_NUMBERS // n, ("a whole number of dimensions (n d ≤ %d)"):format(MAX_NUMBERS)))
   local X = {}
   for i = 1, n do X[i] = {} end
   for k = 1, d do
@@ -49,6 +109,10 @@ end
 -- point is (½, …, ½), whose halves A_1 = B_1 would make the first Saltelli
 -- row a copy of itself, so it is skipped. two: also B.
 function M.unit(method, n, d, seed, two)
+  api.arg("sampling.unit", 1, "method", method, api.is("random, lhs or sobol", function(v)
+    return v == "random" or v == "lhs" or v == "sobol" end))
+  api.arg("sampling.unit", 2, "n", n, whole(1, MAX_NUMBERS // 2, "a whole number of points"))
+  api.arg("sampling.unit", 3, "d", d, whole(1, MAX_NUMBERS // (2 * n), ("a whole number of dimensions (2 n d ≤ %d)"):format(MAX_NUMBERS)))
   if method == "sobol" then
     local P = core.sobol(two and 2 * d or d, n + 1)
     local A, B = {}, two and {} or nil
@@ -58,13 +122,12 @@ function M.unit(method, n, d, seed, two)
     end
     return A, B
   end
+  api.arg("sampling.unit", 4, "seed", seed, whole(1, 4294967295, "a whole number in [1, 4294967295]"))
   local r = core.rng(seed)
   if method == "random" then
     return random_rows(r, n, d), two and random_rows(r, n, d) or nil
-  elseif method == "lhs" then
-    return M.lhs(r, n, d), two and M.lhs(r, n, d) or nil
   end
-  error(("sampling: unknown method '%s' (random, lhs, sobol)"):format(tostring(method)), 2)
+  return M.lhs(r, n, d), two and M.lhs(r, n, d) or nil
 end
 
 -- the factors of a resolved tolerance spec (nanostage.tolerances): each
@@ -72,6 +135,8 @@ end
 -- then each correlated group, one factor of its members' dimensions.
 -- factor = {name, params = {p, ...}, group = g | nil, dims, first (its first column)}
 function M.factors(spec)
+  api.arg("sampling.factors", 1, "spec", spec, api.is("a spec of tolerances.resolve", function(v)
+    return type(v) == "table" and getmetatable(v) == tolerances.Spec end))
   local out, col = {}, 1
   for _, p in ipairs(spec.params) do
     if not spec.in_group[p.path] then
@@ -101,6 +166,8 @@ end
 -- returns the value (SI number, or the choice as written) and its number for
 -- the regression (the choice's index from 0)
 function M.value(p, u)
+  api.arg("sampling.value", 1, "p", p, PARAM)
+  api.arg("sampling.value", 2, "u", u, api.is("a number in [0, 1]", function(v) return type(v) == "number" and v >= 0 and v <= 1 end))
   if p.dist == "normal" then return p.nominal + p.sigma * core.gauss_quantile(u)
   elseif p.dist == "uniform" then return p.nominal + p.half_width * (2 * u - 1)
   elseif p.dist == "truncated_normal" then
@@ -119,6 +186,9 @@ end
 -- parameter values of one unit point (a group: x = centre + L z, z_j =
 -- Φ⁻¹(u_j), L the Cholesky factor of its covariance)
 function M.point(factors, urow)
+  api.arg("sampling.point", 1, "factors", factors, FACTORS)
+  api.arg("sampling.point", 2, "urow", urow, api.is("a unit point with a coordinate per column of the factors",
+    function(v) return UNITS.test(v) and #v >= columns(factors) end))
   local values, numbers = {}, {}
   for _, f in ipairs(factors) do
     if f.group then
@@ -141,6 +211,16 @@ end
 -- sampling.saltelli(A, B, factors) -> the rows of A_B^(f) for each factor f:
 -- A with the columns of f from B (Saltelli et al. 2010)
 function M.saltelli(A, B, factors)
+  api.arg("sampling.saltelli", 1, "A", A, MATRIX)
+  api.arg("sampling.saltelli", 2, "B", B, api.is("a matrix of A's shape", function(v) return MATRIX.test(v) and #v == #A and #v[1] == #A[1] end))
+  api.arg("sampling.saltelli", 3, "factors", factors, api.is("factors within A's columns", function(v)
+    if type(v) ~= "table" or #v == 0 then return false end
+    for _, f in ipairs(v) do
+      if type(f) ~= "table" or math.type(f.first) ~= "integer" or math.type(f.dims) ~= "integer" or f.first < 1
+         or f.dims < 1 or f.first + f.dims - 1 > #A[1] then return false end
+    end
+    return true
+  end))
   local out = {}
   for fi, f in ipairs(factors) do
     local M_ = {}

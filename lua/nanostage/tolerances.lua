@@ -11,8 +11,12 @@ local core = require "nanostage.core"
 local analysis = require "nanostage.analysis"
 local library = require "nanostage.library"
 local schema = require "nanostage.schema"
+local api = require "nanostage.api"
 
 local M = {}
+
+-- the metatable of a resolved spec (sampling.factors takes only these)
+M.Spec = {}
 
 M.DISTRIBUTIONS = { "normal", "uniform", "truncated_normal", "choice" }
 M.METHODS = { "random", "lhs", "sobol" }
@@ -369,7 +373,28 @@ end
 -- metrics = {name = ...}, metric_names, specs = {...}, simulate, sampling};
 -- problems = {{keys, message}} (keys into the file, for its file:line:col;
 -- the kind's check).
+local function is_component(v)
+  if type(v) ~= "table" or type(v.stage) ~= "string" or type(v.sampling) ~= "table" then return false end
+  if v.simulate ~= nil and type(v.simulate) ~= "table" then return false end
+  if v.groups ~= nil then
+    if type(v.groups) ~= "table" then return false end
+    for _, g in ipairs(v.groups) do
+      if type(g) ~= "table" or type(g.name) ~= "string" or type(g.parameters) ~= "table" or type(g.correlation) ~= "table" then
+        return false
+      end
+      for _, p in ipairs(g.parameters) do if type(p) ~= "string" then return false end end
+      for _, row in ipairs(g.correlation) do
+        if type(row) ~= "table" then return false end
+        for _, x in ipairs(row) do if type(x) ~= "number" then return false end end
+      end
+    end
+  end
+  return true
+end
+local COMPONENT = api.is("a validated tolerances component (library.load)", is_component)
+
 function M.resolve(v)
+  api.arg("tolerances.resolve", 1, "v", v, COMPONENT)
   local problems = {}
   local info, err = stage_info(v.stage)
   if not info then return nil, { { { "stage" }, err } } end
@@ -438,7 +463,7 @@ function M.resolve(v)
   spec.metrics = resolve_metrics(v.metrics, problems)
   spec.metric_names = sorted_keys(spec.metrics)
   spec.specs = resolve_specs(v.specifications, spec.metrics, problems)
-  return spec, problems
+  return setmetatable(spec, M.Spec), problems
 end
 
 -- registers the kind with the library (nanostage.template's register_kinds)

@@ -18,20 +18,8 @@ local lib = tmp .. "/lib"
 assert(ns.core.fs_mkdir_p(lib .. "/trajectories"))
 assert(ns.core.fs_mkdir_p(lib .. "/tolerances"))
 
-local function put(path, text) assert(ns.core.fs_write_atomic(path, text)) end
-local function read(path)
-  local f = assert(io.open(path, "r"))
-  local s = f:read "a"
-  f:close()
-  return s
-end
-local function q(s) return "'" .. tostring(s):gsub("'", "'\\''") .. "'" end
-local function sh(cmd)
-  local p = io.popen("( " .. cmd .. " ) 2>&1; echo \"rc=$?\"")
-  local out = p:read "a"
-  p:close()
-  return out:gsub("rc=%d+\n?$", ""), tonumber(out:match "rc=(%d+)\n?$")
-end
+local put, q, sh = check.write, check.q, check.sh
+local function read(path) return assert(check.read(path), path) end
 
 put(lib .. "/trajectories/mc_short.yaml", [[
 kind: trajectory
