@@ -74,6 +74,11 @@ typedef struct ns_element {
  * (rad, Trans·Rz·Ry·Rx, docs/MODEL.md §8). NULL means the ground is at rest. */
 typedef void (*ns_ground_fn)(const void* ctx, double t, double u[6], double udot[6]);
 
+/* The largest state count for which NS_BDF takes the dense solver: from 24
+ * states on KLU with the coloured difference Jacobian costs less
+ * (tests/bench/bench_scaling.lua, docs/PERFORMANCE.md "Cost against model size"). */
+#define NS_BDF_DENSE_MAX_STATES 12
+
 typedef enum ns_integrator {
   NS_BDF_DENSE = 0, /* CVODE BDF + Newton, dense direct solver */
   NS_BDF_KLU,       /* CVODE BDF + Newton, SuiteSparse KLU on the sparse Jacobian */
@@ -83,6 +88,8 @@ typedef enum ns_integrator {
                        (a one-step method loses nothing by the restart at every
                        controller update, a multistep one restarts at order 1),
                        else Adams */
+  NS_BDF,           /* chosen by ns_model_compile by the state count: NS_BDF_DENSE
+                       up to NS_BDF_DENSE_MAX_STATES states, else NS_BDF_KLU */
   NS_INTEGRATOR_COUNT
 } ns_integrator;
 
@@ -154,7 +161,8 @@ typedef struct ns_model {
    * servo's command (continuous mode), then each element kind's step */
   int nstep;
   ns_step_fn step[NS_STEP_MAX];
-  int auto_integrator; /* the settings asked for NS_AUTO (resolved again when the servo changes) */
+  ns_integrator asked_integrator; /* as the settings gave it: NS_AUTO and NS_BDF are resolved
+                                     again when the servo or trajectory changes */
   int compiled;
 } ns_model;
 

@@ -320,7 +320,7 @@ static int check_trajectory(const ns_trajectory* tr, ns_error* err)
 /* What depends on the run's part (trajectory, servo), built at compile time
  * and again when either is replaced: each kind's trajectory tabulation, the
  * state size, the servo (plant, gains, states, command step), the integrator
- * NS_AUTO stands for, the steps before the element loop. */
+ * NS_AUTO or NS_BDF stands for, the steps before the element loop. */
 static int link_run(ns_model* m, ns_error* err)
 {
   int rc;
@@ -331,7 +331,9 @@ static int link_run(ns_model* m, ns_error* err)
   m->nstate = NS_BODY_STATES * m->nbody;
   m->nstep = 0;
   if ((rc = ns_model_compile_servo(m, err))) return rc;
-  if (m->auto_integrator) m->settings.integrator = m->servo.mode == NS_SERVO_SAMPLED ? NS_ERK : NS_ADAMS;
+  if (m->asked_integrator == NS_AUTO) m->settings.integrator = m->servo.mode == NS_SERVO_SAMPLED ? NS_ERK : NS_ADAMS;
+  if (m->asked_integrator == NS_BDF)
+    m->settings.integrator = m->nstate <= NS_BDF_DENSE_MAX_STATES ? NS_BDF_DENSE : NS_BDF_KLU;
   /* each kind's step once, in the order the kinds first appear */
   for (int k = 0; k < m->nelement; k++) {
     ns_step_fn st = m->element[k].ops->step;
@@ -388,7 +390,7 @@ int ns_model_compile(ns_model* m, ns_error* err)
     ns_element* e = &m->element[k];
     if (e->ops->prepare && (rc = e->ops->prepare(m, e, err))) return rc;
   }
-  m->auto_integrator = m->settings.integrator == NS_AUTO;
+  m->asked_integrator = m->settings.integrator;
   if ((rc = link_run(m, err))) return rc;
   m->compiled = 1;
   return NS_OK;

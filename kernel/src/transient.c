@@ -28,6 +28,9 @@ typedef struct run_ctx {
   double* f1;          /* f(x + δ e_j) */
   double* xp;          /* perturbed state */
   unsigned char* conn; /* nbody × nbody: bodies joined by an element */
+  int* colour;         /* nbody: the bodies perturbed together in a difference Jacobian */
+  int ncolour;
+  double* dx;          /* n: the difference increments of one Jacobian */
   int nroot;           /* touch-down guards (ns_element_ops.roots), checked after every step */
   double* gv;          /* their values at the last check */
   long nrhs, njac_rhs; /* right-hand sides by the integrator, and inside FD Jacobians */
@@ -81,51 +84,102 @@ static double typical(const ns_model* m, int j)
   return k < 6 ? 1e-6 : 1e-4;
 }
 
-/* forward-difference Jacobian column by column (the RHS allocates nothing,
- * a column costs one evaluation); calls put(col, f1 - f0 scaled) */
+/* A distance-2 colouring of the bodies (greedy, in body order): no body is
+ * joined (conn) to two bodies of one colour, so the state entries k of all
+ * bodies of a colour can be perturbed in one right-hand side and each row
+ * body's difference belongs to the one perturbed body it is joined to (the
+ * Curtis–Powell–Reid grouping). With controller states, whose rows depend on
+ * every state, every body is a colour of its own. Returns the colours. */
+static int colour_bodies(const unsigned char* conn, int nb, int singletons, int* colour)
+{
+  int ncolour = 0;
+  for (int b = 0; b < nb; b++) {
+    int c = singletons ? b : 0;
+    for (int clash = 1; clash && !singletons; c += clash) {
+      clash = 0;
+      for (int o = 0; o < b && !clash; o++)
+        for (int i = 0; colour[o] == c && i < nb && !clash; i++) clash = conn[i * nb + b] && conn[i * nb + o];
+    }
+    colour[b] = c;
+    if (c >= ncolour) ncolour = c + 1;
+  }
+  return ncolour;
+}
+
+/* writes (f1 − fx)/dx of column j into J: the rows of the bodies joined to
+ * column j's body (every body for a controller column), then the controller's
+ * rows; a sparse column's entries start at colptr[j] (its pattern, set by
+ * fd_jacobian in the same order) */
+static void put_column(run_ctx* c, int j, const double* fx, SUNMatrix J, int sparse)
+{
+  const int n = c->n, nb = c->m->nbody, nbs = NS_BODY_STATES * nb;
+  const int bj = j < nbs ? j / NS_BODY_STATES : -1; /* -1: a controller state reaches every body */
+  sunrealtype* val = sparse ? SUNSparseMatrix_Data(J) : NULL;
+  sunindextype p = sparse ? SUNSparseMatrix_IndexPointers(J)[j] : 0;
+  const double dx = c->dx[j];
+  for (int bi = 0; bi < nb; bi++) {
+    if (bj >= 0 && !c->conn[bi * nb + bj]) continue;
+    for (int i = NS_BODY_STATES * bi; i < NS_BODY_STATES * (bi + 1); i++) {
+      double v = (c->f1[i] - fx[i]) / dx;
+      if (c->A) v += c->A[(size_t)i * n + j];
+      if (sparse) val[p++] = v;
+      else SM_ELEMENT_D(J, i, j) = v;
+    }
+  }
+  for (int i = nbs; i < n; i++) {
+    double v = (c->f1[i] - fx[i]) / dx;
+    if (sparse) val[p++] = v;
+    else SM_ELEMENT_D(J, i, j) = v;
+  }
+}
+
+/* forward-difference Jacobian (the RHS allocates nothing): one evaluation
+ * per colour and body state entry (colour_bodies), then one per controller
+ * state. Each column's increment and difference are those of a column-by-
+ * column Jacobian, and so are its values, bit for bit: a row's right-hand
+ * side reads only the bodies it is joined to, of which one is perturbed. */
 static int fd_jacobian(run_ctx* c, double t, const double* x, const double* fx, SUNMatrix J, int sparse)
 {
   const int n = c->n, nb = c->m->nbody, nbs = NS_BODY_STATES * nb;
   memcpy(c->xp, x, (size_t)n * sizeof(double));
-  sunindextype* colptr = sparse ? SUNSparseMatrix_IndexPointers(J) : NULL;
-  sunindextype* rowval = sparse ? SUNSparseMatrix_IndexValues(J) : NULL;
-  sunrealtype* val = sparse ? SUNSparseMatrix_Data(J) : NULL;
-  sunindextype nz = 0;
-  for (int j = 0; j < n; j++) {
-    double dx = 1.4901161193847656e-08 * fmax(fabs(x[j]), typical(c->m, j));
-    c->xp[j] = x[j] + dx;
+  if (sparse) { /* the pattern, column by column */
+    sunindextype* colptr = SUNSparseMatrix_IndexPointers(J);
+    sunindextype* rowval = SUNSparseMatrix_IndexValues(J);
+    sunindextype nz = 0;
+    for (int j = 0; j < n; j++) {
+      int bj = j < nbs ? j / NS_BODY_STATES : -1;
+      colptr[j] = nz;
+      for (int bi = 0; bi < nb; bi++) {
+        if (bj >= 0 && !c->conn[bi * nb + bj]) continue;
+        for (int i = NS_BODY_STATES * bi; i < NS_BODY_STATES * (bi + 1); i++) rowval[nz++] = i;
+      }
+      for (int i = nbs; i < n; i++) rowval[nz++] = i;
+    }
+    colptr[n] = nz;
+  }
+  const int npass = c->ncolour * NS_BODY_STATES + (n - nbs);
+  for (int pass = 0; pass < npass; pass++) {
+    int colour = pass < c->ncolour * NS_BODY_STATES ? pass / NS_BODY_STATES : -1, k = pass % NS_BODY_STATES;
+    /* the columns of this pass: entry k of every body of the colour, or one controller state */
+    for (int b = 0; b < nb; b++) {
+      if (colour != c->colour[b]) continue;
+      int j = NS_BODY_STATES * b + k;
+      c->dx[j] = 1.4901161193847656e-08 * fmax(fabs(x[j]), typical(c->m, j));
+      c->xp[j] = x[j] + c->dx[j];
+    }
+    int jc = colour < 0 ? nbs + pass - c->ncolour * NS_BODY_STATES : -1;
+    if (jc >= 0) {
+      c->dx[jc] = 1.4901161193847656e-08 * fmax(fabs(x[jc]), typical(c->m, jc));
+      c->xp[jc] = x[jc] + c->dx[jc];
+    }
     c->njac_rhs++;
     int rc = ns_rhs(c->m, c->d, t, c->xp, c->f1);
-    c->xp[j] = x[j];
+    memcpy(c->xp, x, (size_t)n * sizeof(double));
     if (rc) return rc;
-    int bj = j < nbs ? j / NS_BODY_STATES : -1; /* -1: a controller state reaches every body */
-    if (sparse) colptr[j] = nz;
-    for (int bi = 0; bi < nb; bi++) {
-      if (bj >= 0 && !c->conn[bi * nb + bj]) continue;
-      for (int k = 0; k < NS_BODY_STATES; k++) {
-        int i = NS_BODY_STATES * bi + k;
-        double v = (c->f1[i] - fx[i]) / dx;
-        if (c->A) v += c->A[(size_t)i * n + j];
-        if (sparse) {
-          rowval[nz] = i;
-          val[nz++] = v;
-        } else {
-          SM_ELEMENT_D(J, i, j) = v;
-        }
-      }
-    }
-    /* the controller's rows depend on every state */
-    for (int i = nbs; i < n; i++) {
-      double v = (c->f1[i] - fx[i]) / dx;
-      if (sparse) {
-        rowval[nz] = i;
-        val[nz++] = v;
-      } else {
-        SM_ELEMENT_D(J, i, j) = v;
-      }
-    }
+    for (int b = 0; b < nb; b++)
+      if (colour == c->colour[b]) put_column(c, NS_BODY_STATES * b + k, fx, J, sparse);
+    if (jc >= 0) put_column(c, jc, fx, J, sparse);
   }
-  if (sparse) colptr[n] = nz;
   return 0;
 }
 
@@ -481,12 +535,14 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   double wall0 = now_s();
   const int n = m->nstate, nb = m->nbody, ncap = rec->cap;
   const double fs = m->settings.sample_rate_hz;
-  run_ctx c = {m, d, n, NULL, NULL, NULL, NULL, 0, NULL, 0, 0, 0, NULL, NULL, NULL, NULL};
+  run_ctx c = {.m = m, .d = d, .n = n};
   for (int k = 0; k < m->nelement; k++) c.nroot += m->element[k].ops->nroot;
   c.f0 = malloc((size_t)n * sizeof(double));
   c.f1 = malloc((size_t)n * sizeof(double));
   c.xp = malloc((size_t)n * sizeof(double));
   c.conn = calloc((size_t)nb * (size_t)nb, 1);
+  c.colour = malloc((size_t)(nb > 0 ? nb : 1) * sizeof(int));
+  c.dx = malloc((size_t)n * sizeof(double));
   c.gv = malloc((size_t)(c.nroot ? c.nroot : 1) * sizeof(double));
   if (m->settings.analytic_jacobian && (m->settings.integrator == NS_BDF_DENSE || m->settings.integrator == NS_BDF_KLU)) {
     int any = 0;
@@ -499,7 +555,8 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
       c.Cu = malloc(nq * nq * sizeof(double));
     }
     if (!c.skip || (any && (!c.A || !c.Kq || !c.Cu))) {
-      free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(c.gv), free(c.skip), free(c.A), free(c.Kq), free(c.Cu);
+      free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(c.colour), free(c.dx), free(c.gv), free(c.skip),
+        free(c.A), free(c.Kq), free(c.Cu);
       return ns_error_set(&d->err, NS_ENOMEM, "transient", 0.0, "out of memory setting up the analytic Jacobian");
     }
   }
@@ -510,7 +567,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   int rc = NS_OK, flag = 0;
   const char* call = "malloc";
   char buf[64];
-  if (!c.f0 || !c.f1 || !c.xp || !c.conn || !c.gv) {
+  if (!c.f0 || !c.f1 || !c.xp || !c.conn || !c.colour || !c.dx || !c.gv) {
     rc = ns_error_set(&d->err, NS_ENOMEM, "transient", 0.0, "out of memory setting up the transient");
     goto done;
   }
@@ -521,6 +578,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
   }
   /* feedback joins the measured bodies to the driven ones: a dense pattern */
   if (m->servo.mode == NS_SERVO_CONTINUOUS) memset(c.conn, 1, (size_t)nb * (size_t)nb);
+  c.ncolour = colour_bodies(c.conn, nb, n > NS_BODY_STATES * nb, c.colour);
   call = "SUNContext_Create";
   if ((flag = SUNContext_Create(NULL, &ctx))) goto sunfail;
   call = "N_VNew_Serial";
@@ -649,6 +707,7 @@ done:
   integ_free(&g);
   N_VDestroy(y), N_VDestroy(atol);
   SUNContext_Free(&ctx);
-  free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(c.gv), free(c.skip), free(c.A), free(c.Kq), free(c.Cu);
+  free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(c.colour), free(c.dx), free(c.gv), free(c.skip), free(c.A),
+    free(c.Kq), free(c.Cu);
   return rc;
 }

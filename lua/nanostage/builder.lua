@@ -107,8 +107,9 @@ end
 -- integration settings (the description's `settings`)
 function B.solver()
   return { "table", default = {}, doc = "integration settings", fields = {
-    integrator = { "enum", values = { "auto", "bdf_dense", "bdf_klu", "adams", "erk" }, default = "auto",
-                   doc = "SUNDIALS integrator; auto: erk under a sampled servo, else adams (docs/TRAJECTORY_AND_METRICS.md)" },
+    integrator = { "enum", values = { "auto", "bdf", "bdf_dense", "bdf_klu", "adams", "erk" }, default = "auto",
+                   doc = "SUNDIALS integrator; auto: erk under a sampled servo, else adams; bdf: bdf_dense up to 12 states, "
+                         .. "else bdf_klu (docs/TRAJECTORY_AND_METRICS.md)" },
     rtol = { "dimensionless", default = 1e-8, range = { 0, 1e-3 }, open = "lo",
              doc = "relative tolerance (above 1e-3 the errors are not resolved at all)" },
     atol_pos = { "length", default = "1e-13 m", range = { 0 }, open = true, doc = "absolute tolerance, positions" },

@@ -266,7 +266,7 @@ command {
   options = {
     { "-o", "--output", arg = "DIR", default = "out/STAGE", doc = "the result directory" },
     { "--integrator", arg = "NAME", default = "the stage's solver.integrator",
-      doc = "adams, bdf_dense, bdf_klu or erk" },
+      doc = "auto, adams, bdf, bdf_dense, bdf_klu or erk" },
   },
   example = "nanostage simulate htype_reference -o out/htype_reference",
   run = function(pos, opt)
