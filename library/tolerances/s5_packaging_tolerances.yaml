@@ -7,7 +7,7 @@
 # |mean| of the positioning error < 20 nm and its largest std < 35 nm, on
 # e_x and e_y; as is and with the static-balance value removed (an
 # interferometer zeroed at rest). Which tolerance decides the yield?
-#   nanostage mc s5_packaging_tolerances -o out/mc_s5
+#   nanostage mc s5_packaging_tolerances -o out/mc_s5   (N = 8: 80 runs; -n 16: 160)
 kind: tolerances
 name: s5_packaging_tolerances
 stage: htype_packaging_optimized
@@ -32,4 +32,4 @@ specifications:
   sb_removed:
     - {metric: pe_mean_sb_removed, op: "<", limit: 20 nm}
     - {metric: pe_std, op: "<", limit: 35 nm}
-sampling: {n: 16, seed: 1, method: sobol}
+sampling: {n: 8, seed: 1, method: sobol}
