@@ -40,6 +40,9 @@ find_library(LAPACKE_LIBRARY lapacke REQUIRED)
 find_library(M_LIBRARY m REQUIRED)
 find_library(GSL_LIBRARY gsl REQUIRED)           # lua/bindings/fit.c: Richards least squares
 find_library(GSLCBLAS_LIBRARY gslcblas REQUIRED)
+pkg_check_modules(HDF5 REQUIRED IMPORTED_TARGET hdf5-serial) # lua/services/hdf5.c: sweep results (serial C API)
+# lua/services/mpi.c: sweeps on the ranks of an mpirun job (docs/CLUSTER.md); optional
+pkg_check_modules(MPI IMPORTED_TARGET ompi-c)
 find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto) # lua/services/fs.c: SHA-256 of result files
 
 # --- kernel: the numerical core (no Lua, YAML or file I/O) -------------------
@@ -69,11 +72,12 @@ target_compile_options(ns_design PRIVATE -fno-math-errno)
 # kernel's objects for Lua) and lua/services/ (YAML, units, files, processes,
 # plots, the HTTP server); lua/main.c is the host executable
 file(GLOB NS_LUA_SOURCES CONFIGURE_DEPENDS lua/core.c lua/bindings/*.c lua/services/*.c lua/services/*.cc)
-list(REMOVE_ITEM NS_LUA_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/lua/services/orifice_design.c)
+list(REMOVE_ITEM NS_LUA_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/lua/services/orifice_design.c
+                               ${CMAKE_CURRENT_SOURCE_DIR}/lua/services/mpi.c)
 add_library(ns_lua OBJECT ${NS_LUA_SOURCES})
 target_include_directories(ns_lua PUBLIC lua lua/services ${LUA_INCLUDE_DIR} ${UDUNITS2_INCLUDE_DIR})
 target_link_libraries(ns_lua PUBLIC ns_kernel ns_design PkgConfig::YAML PkgConfig::PLPLOT PkgConfig::MHD double-conversion::double-conversion ${UDUNITS2_LIBRARY})
-target_link_libraries(ns_lua PUBLIC ${GSL_LIBRARY} ${GSLCBLAS_LIBRARY} OpenSSL::Crypto)
+target_link_libraries(ns_lua PUBLIC ${GSL_LIBRARY} ${GSLCBLAS_LIBRARY} OpenSSL::Crypto PkgConfig::HDF5)
 
 # --- the installation layout (docs/INSTALL.md): one prefix, also the build tree
 # PREFIX/bin/nanostage, PREFIX/share/lua/5.4/nanostage/*.lua (the Lua package),
@@ -91,6 +95,17 @@ add_library(ns_core_module MODULE $<TARGET_OBJECTS:ns_lua>)
 target_link_libraries(ns_core_module PRIVATE ns_lua)
 set_target_properties(ns_core_module PROPERTIES PREFIX "" OUTPUT_NAME core
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${NS_LUACDIR}/nanostage)
+
+# nanostage/mpi.so: the MPI calls of a sweep on an mpirun job, its own module so
+# that only a run under mpirun loads libmpi (lua/nanostage/cluster.lua)
+if(MPI_FOUND)
+  add_library(ns_mpi_module MODULE lua/services/mpi.c)
+  target_include_directories(ns_mpi_module PRIVATE ${LUA_INCLUDE_DIR})
+  target_link_libraries(ns_mpi_module PRIVATE PkgConfig::MPI)
+  set_target_properties(ns_mpi_module PROPERTIES PREFIX "" OUTPUT_NAME mpi
+    LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${NS_LUACDIR}/nanostage)
+  install(TARGETS ns_mpi_module LIBRARY DESTINATION ${NS_LUACDIR}/nanostage)
+endif()
 
 # the nanostage host: Lua 5.4 embedded, the package preloaded; build/nanostage
 # links to build/bin/nanostage, so the build tree is a prefix like an installation
@@ -158,7 +173,7 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_DEPENDS "lua-cjson, plplot-driver-cairo")
-set(CPACK_DEBIAN_PACKAGE_SUGGESTS "lua5.4")
+set(CPACK_DEBIAN_PACKAGE_SUGGESTS "lua5.4, openmpi-bin, python3-h5py") # mpirun (docs/CLUSTER.md), reading results.h5
 include(CPack)
 
 # --- tests ------------------------------------------------------------------

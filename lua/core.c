@@ -21,6 +21,7 @@ static const struct part {
     {"model", {nslua_register_description, nslua_register_kernel, nslua_register_linear, nslua_register_identity}}, /* run:write_csv */
     {"fit", {nslua_register_fit, nslua_register_orifice, nslua_register_map, nslua_register_vibration}}, /* a grid map reads its file */
     {"fs", {nslua_register_fs}},
+    {"hdf5", {nslua_register_hdf5}},
     {"proc", {nslua_register_proc}},
     {"plot", {nslua_register_plot}},
     {"httpd", {nslua_register_httpd}}, /* the GUI's loopback server */

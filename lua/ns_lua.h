@@ -18,6 +18,7 @@ void nslua_register_map(lua_State* L);       /* map.c: map */
 void nslua_register_vibration(lua_State* L); /* vibration.c: vibration */
 void nslua_register_bench(lua_State* L);  /* bench.c: bench_rhs */
 void nslua_register_metrics(lua_State* L); /* metrics.c: metrics_* (phase metrics on Lua arrays) */
+void nslua_register_hdf5(lua_State* L);    /* hdf5.c: h5_write, h5_read (sweep results) */
 void nslua_register_proc(lua_State* L);    /* proc.c: proc_* (worker processes, lock files) */
 void nslua_register_plot(lua_State* L);    /* plot.c: plot (PLplot figures) */
 void nslua_register_sandbox(lua_State* L); /* sandbox.c: sandbox_call (a memory-capped call) */

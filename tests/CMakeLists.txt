@@ -40,6 +40,18 @@ if(NOT NS_SANITIZE)
            $<TARGET_FILE:nanostage> ${CMAKE_CURRENT_BINARY_DIR}/tmp/golden)
 endif()
 
+# Sweeps on an mpirun job and the HDF5 results (tests/cluster/, docs/CLUSTER.md):
+# the 3-rank run's files byte for byte the forked run's, resume after a killed
+# rank; the HDF5 file read back with Debian's h5py. Skipped (77) without
+# mpirun or python3-h5py. The MPI test runs in the sanitizer build too, with
+# OpenMPI's own allocations at exit suppressed (tests/fuzz/lsan.supp).
+add_test(NAME cluster/mpi COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cluster/test_mpi.sh
+         $<TARGET_FILE:nanostage> ${CMAKE_CURRENT_BINARY_DIR}/tmp/cluster_mpi)
+add_test(NAME cluster/hdf5 COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cluster/test_hdf5.sh
+         $<TARGET_FILE:nanostage> ${CMAKE_CURRENT_BINARY_DIR}/tmp/cluster_hdf5)
+set_tests_properties(cluster/mpi cluster/hdf5 PROPERTIES SKIP_RETURN_CODE 77
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/lsan.supp")
+
 # The package from a stock lua5.4: `require "nanostage"` with the module built here.
 find_program(LUA54 lua5.4)
 if(LUA54)

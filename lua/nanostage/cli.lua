@@ -220,7 +220,8 @@ command {
   "run", summary = "run a Lua design script",
   doc = "Runs a Lua design script with the nanostage package loaded (local ns = require \"nanostage\"). "
     .. "The words after SCRIPT are the script's arguments (arg[1], ...; arg[0] is SCRIPT), except -o DIR, "
-    .. "which ns.output() returns.",
+    .. "which ns.output() returns. Under `mpirun -n N`, the script's sweeps run their cases on the N-1 "
+    .. "worker ranks (docs/CLUSTER.md).",
   args = { { "SCRIPT", "the Lua script (text; precompiled chunks are refused)" } },
   rest = "ARGS",
   options = { { "-o", "--output", arg = "DIR", keep = true, default = "the script's own choice",
@@ -516,12 +517,15 @@ command {
 command {
   "study", summary = "run a bundled study (S0-S6) and write its report",
   doc = "Runs a bundled study of examples/studies/ (or all of them); each writes DIR/report.md with "
-    .. "figures, trend tables beside the paper's, and data (docs/STUDIES_GUIDE.md).",
+    .. "figures, trend tables beside the paper's, and data (docs/STUDIES_GUIDE.md). Under `mpirun -n N` the "
+    .. "sweeps' cases run on the N-1 worker ranks and the files are those of a plain run (docs/CLUSTER.md).",
   args = { { "S<N>|all", "a study id (S0 ... S6) or all" } },
   options = {
     { "--quick", doc = "coarser sweeps and shorter runs (a smoke test, not the paper's numbers)" },
     { "-o", "--output", arg = "DIR", default = "out/studies/S<N>", doc = "the report directory" },
     { "--workers", arg = "N", default = "the number of processors", doc = "parallel sweep workers (0: none)" },
+    { "--hdf5", doc = "also write each sweep's case table and time series as one HDF5 file beside its CSV "
+                      .. "(sweeps/all.h5; docs/RESULTS.md)" },
   },
   example = "nanostage study S0 -o out/s0",
   run = function(pos, opt)
@@ -545,7 +549,8 @@ command {
     for _, s in ipairs(chosen) do
       local out = opt.output
       if out and #chosen > 1 then out = out .. "/" .. s.id end
-      study.options = { quick = opt.quick or false, output = out or ("out/studies/" .. s.id), workers = workers }
+      study.options = { quick = opt.quick or false, output = out or ("out/studies/" .. s.id), workers = workers,
+                        hdf5 = opt.hdf5 and "series" or nil }
       require("nanostage").options.output = study.options.output -- for scripts that use ns.output()
       local chunk, msg = loadfile(s.file, "t")
       if not chunk then error(msg, 0) end
@@ -699,12 +704,24 @@ function M.main(argv, host)
     err(("unknown command '%s' (commands: %s; see nanostage --help)"):format(cmd, table.concat(order, ", ")))
     return 2
   end
+  -- under mpirun: MPI started, and a worker rank's outputs in its scratch directory (docs/CLUSTER.md)
+  local cluster = require "nanostage.cluster"
+  local okc, cerr = pcall(cluster.start)
+  if not okc then
+    err(tostring(cerr))
+    return 1
+  end
   local ok, res = xpcall(function()
     local pos, opt = parse(c, argv, 2)
     if not pos then say(M.help(cmd)) return 0 end
+    if cluster.worker() then
+      for _, o in ipairs(c.options or {}) do
+        if o[2] == "--output" then opt.output = cluster.scratch() .. "/output" end
+      end
+    end
     return c.run(pos, opt, argv)
   end, function(e)
-    if type(e) == "table" and e.usage then return e end
+    if type(e) == "table" and (e.usage or cluster.ended(e)) then return e end
     local msg = tostring(e)
     if host.traceback then return debug.traceback(msg, 2) end
     -- protected: a pending Ctrl-C or time limit raised here keeps the message
@@ -714,12 +731,14 @@ function M.main(argv, host)
   if not ok then
     if type(res) == "table" and res.usage then
       err(res.usage)
-      return 2
+      return cluster.finish(2, cluster.worker() and res.usage)
     end
+    if cluster.ended(res) then return cluster.finish(1) end
+    if cluster.worker() then return cluster.finish(1, tostring(res)) end -- rank 0 reports
     err(tostring(res))
-    return 1
+    return cluster.finish(1)
   end
-  return res or 0
+  return cluster.finish(res or 0)
 end
 
 M.commands = commands

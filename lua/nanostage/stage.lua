@@ -126,6 +126,12 @@ function Stage:get(path)
   return tbl[key]
 end
 
+-- stage:unit(path) -> the SI unit of a quantity parameter ("m", "Pa"), or nil
+function Stage:unit(path)
+  local entry = locate(self, path)
+  return type(entry) == "table" and schema.unit_of(entry[1]) or nil
+end
+
 -- a copy of the stage (parameters independent)
 function Stage:copy()
   local o = setmetatable({}, Stage)

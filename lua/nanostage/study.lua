@@ -26,7 +26,7 @@ end
 
 -- ---- the context of a study script ---------------------------------------
 
--- study.context(id[, stage]) -> ctx = {id, quick, dir, workers}: from the
+-- study.context(id[, stage]) -> ctx = {id, quick, dir, workers, hdf5}: from the
 -- `nanostage study` command (M.options), or from the script's arguments when
 -- run with `nanostage run SCRIPT [--quick] [-o DIR]`; with a library stage
 -- name, also that stage: local ctx, stage = study.context("S1", "htype_reference")
@@ -45,7 +45,7 @@ function M.context(id, stage)
   if not ok then error(err, 0) end
   ok, err = core.fs_clean_temps(dir) -- figures and tables a killed run left half-written
   if not ok then error(err, 0) end
-  local ctx = { id = id, quick = quick, dir = dir, workers = o.workers, started = core.proc_clock() }
+  local ctx = { id = id, quick = quick, dir = dir, workers = o.workers, hdf5 = o.hdf5, started = core.proc_clock() }
   if stage then return ctx, ns.stage(stage) end
   return ctx
 end
@@ -73,9 +73,11 @@ function M.fmt(v, signal)
 end
 
 -- the sweep options of a study: one case directory under the report (so
--- identical cases of different sweeps run once), a CSV per sweep, workers
+-- identical cases of different sweeps run once), a CSV per sweep, workers,
+-- and with `study --hdf5` (ctx.hdf5) an HDF5 file per sweep with the series
 function M.sweep_opts(ctx, name, extra)
-  local o = { dir = ctx.dir .. "/sweeps", csv = name .. ".csv", workers = ctx.workers, name = ctx.id .. " " .. name }
+  local o = { dir = ctx.dir .. "/sweeps", csv = name .. ".csv", workers = ctx.workers, name = ctx.id .. " " .. name,
+              hdf5 = ctx.hdf5 }
   for k, v in pairs(extra or {}) do o[k] = v end
   return o
 end

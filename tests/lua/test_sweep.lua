@@ -35,7 +35,14 @@ check.ok(json.encode(full.cases[1].metrics) == json.encode(full.cases[3].metrics
 local f = assert(io.open(full.csv))
 local header = f:read "l"
 f:close()
-check.ok(header == "case,drive.y.dx,signal,group,stat,value,unit", "CSV header: " .. header)
+check.ok(header == "case,drive.y.dx,drive.y.dx unit,signal,group,stat,value,unit", "CSV header: " .. header)
+-- the parameter as its SI number and unit (values were "0 mm", "5 mm", "0 mm")
+local rows = {}
+for line in io.lines(full.csv) do rows[#rows + 1] = line end
+check.ok(rows[2]:match "^drive%.y%.dx = 0 mm,0,m,e_x," ~= nil, "CSV row: value 0, unit m: " .. rows[2])
+local five
+for _, r in ipairs(rows) do five = five or r:match "^drive%.y%.dx = 5 mm,([^,]*),m," end
+check.ok(tonumber(five) == 0.005, "CSV: 5 mm as 0.005 (m): " .. tostring(five))
 
 -- interrupted after one case, then resumed
 local d2 = check.tmpdir "sweep_resume"
@@ -89,6 +96,19 @@ local cmp = sweep.compare(stage, { { "nonlinear", {} }, { "constant", { ["pads.m
   opts(check.tmpdir "sweep_cmp", { series = { "e_x" } }))
 check.ok(cmp.cases[1].label == "nonlinear" and cmp.cases[2].label == "constant", "compare labels in order")
 check.ok(cmp.cases[1].series.e_x.t[1] == 0 and #cmp.cases[1].series.phases > 3, "series kept")
+-- the series live in cases/<id>.h5, not in the case's JSON
+do
+  local id = cmp.cases[1].id
+  local jf = assert(io.open(cmp.dir .. "/cases/" .. id .. ".json"))
+  local text = jf:read "a"
+  jf:close()
+  check.ok(not text:find('"series"', 1, true), "no series in the case JSON")
+  local node = assert(core.h5_read(cmp.dir .. "/cases/" .. id .. ".h5"))
+  check.ok(node.attrs.format == sweep.SERIES_FORMAT and node.groups.series.groups.e_x.datasets.v.attrs.unit == "m",
+    "series file: format and unit")
+  local v = node.groups.series.groups.e_x.datasets.v.data
+  check.ok(#v == #cmp.cases[1].series.e_x.v and v[#v] == cmp.cases[1].series.e_x.v[#v], "series read back whole")
+end
 check.ok(cmp.cases[1].metrics.e_x.Sca.maxabs ~= cmp.cases[2].metrics.e_x.Sca.maxabs, "variants differ")
 local grid = sweep.grid(stage, { ["drive.y.dx"] = { "0 mm" }, ["drive.y.dz"] = { "0 mm", "5 mm" } },
   opts(check.tmpdir "sweep_grid", { workers = 1 }))

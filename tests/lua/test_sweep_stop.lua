@@ -121,7 +121,8 @@ do -- the limit leaves the worker time to start on a loaded machine (or under AS
   check.ok(not text:find("did not stop", 1, true), "stopped by the sweep, not by the host's last resort:\n" .. text)
 end
 
--- disk errors in a worker reach the user with their message
+-- disk errors in a worker reach the user with their message (the series
+-- file, written first and larger than 100 blocks, hits the limit)
 local big = check.write(tmp .. "/big.lua", [[
 local ns = require "nanostage"
 require("nanostage.sweep").one(ns.stage "htype_reference", "drive.y.dx", { "0 mm" },
@@ -131,7 +132,7 @@ do
   local dir = tmp .. "/efbig"
   local out, code = sh(("NANOSTAGE_NO_TRACEBACK=1 sh -c 'ulimit -f 100; exec %s run %s %s'"):format(q(exe), q(big), q(dir)))
   check.ok(code == 1, "EFBIG in a worker: status 1\n" .. out)
-  check.contains(out, { "1 of 1 cases failed", "drive.y.dx = 0 mm: cannot write '" .. dir .. "/cases/", ".json': File too large" },
+  check.contains(out, { "1 of 1 cases failed", "drive.y.dx = 0 mm: cannot write '" .. dir .. "/cases/", ".h5': File too large" },
     "EFBIG message")
   check.ok(not out:find("worker exited with status", 1, true), "not a bare exit status")
 end
@@ -144,7 +145,7 @@ do -- ENOSPC: a 64 KiB tmpfs in a private mount namespace (root only; skipped el
     print "test_sweep_stop: ENOSPC case skipped (no private tmpfs mount here)"
   else
     check.ok(code == 1, "ENOSPC in a worker: status 1\n" .. out)
-    check.contains(out, { "drive.y.dx = 0 mm: cannot write '" .. dir .. "/cases/", ".json': No space left on device" },
+    check.contains(out, { "drive.y.dx = 0 mm: cannot write '" .. dir .. "/cases/", ".h5': No space left on device" },
       "ENOSPC message")
   end
 end
