@@ -63,11 +63,18 @@ local function holds(c)
   if v == nil or v == null or (type(v) == "number" and v ~= v) then return false end
   return CMP[c.op](v, ref)
 end
--- sweeps/<name>.csv: case,<parameter>,signal,group,stat,value,unit
+-- sweeps/<name>.csv: case, the parameter columns (a quantity's SI number and
+-- its unit, or a variant's name), signal, group, stat, value, unit: the
+-- columns by the header's names
 local function csv_values(path)
   local f = assert(io.open(path), path)
   local out = {}
-  f:read "l"
+  local col = {}
+  local k = 0
+  for name in (f:read "l" .. ","):gmatch "([^,]*)," do
+    k = k + 1
+    col[name] = col[name] or k
+  end
   for line in f:lines() do
     local fields, i = {}, 1
     while i <= #line do
@@ -79,7 +86,7 @@ local function csv_values(path)
         fields[#fields + 1], i = line:sub(i, j - 1), j + 1
       end
     end
-    local case, sg, g, st, v = fields[1], fields[3], fields[4], fields[5], tonumber(fields[6])
+    local case, sg, g, st, v = fields[1], fields[col.signal], fields[col.group], fields[col.stat], tonumber(fields[col.value])
     out[case] = out[case] or {}
     out[case][sg .. "|" .. g .. "|" .. st] = v
   end
