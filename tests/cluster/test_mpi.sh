@@ -59,8 +59,9 @@ ls "${TMPDIR:-/tmp}" | grep -q "^nanostage-rank[0-9]*\.$$" && check 1 "the worke
 # a worker rank killed mid-sweep: the job aborts; the same command resumes
 NS_TEST_WORKERS=2 mpirun --oversubscribe -n 3 "$exe" run "$here/sweep_job.lua" -o killed > killed.out 2> killed.err &
 job=$!
-i=0
-while [ $i -lt 600 ] && ! grep -q '"label"' killed/sw/manifest.json 2>/dev/null; do sleep 0.2; i=$((i + 1)); done
+# (as soon as the manifest records a case, however long that takes: the
+# sanitizer build on a loaded machine needs minutes)
+while kill -0 $job 2>/dev/null && ! grep -q '"label"' killed/sw/manifest.json 2>/dev/null; do sleep 0.2; done
 victim=
 for p in $(pgrep -P $job); do
   tr '\0' '\n' < /proc/$p/environ 2>/dev/null | grep -q '^OMPI_COMM_WORLD_RANK=2$' && victim=$p
@@ -69,7 +70,8 @@ done
 wait $job
 rc=$?
 [ -n "$victim" ] && [ $rc != 0 ]; check $? "rank 2 killed (pid ${victim:-none}): mpirun ended with status $rc"
-done_before=$(grep -c '"label"' killed/sw/manifest.json)
+done_before=$(grep -c '"label"' killed/sw/manifest.json 2>/dev/null)
+done_before=${done_before:-0}
 mpirun --oversubscribe -n 3 "$exe" run "$here/sweep_job.lua" -o killed > resumed.out 2> resumed.err
 check $? "the resumed run"
 reused=$(sed -n 's/.*reused=\([0-9]*\).*/\1/p' resumed.out)
