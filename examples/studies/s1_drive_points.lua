@@ -15,8 +15,10 @@ local vals = ctx.quick and { 0, 10 } or { -20, -10, 0, 10, 20 }
 local values = {}
 for i, v in ipairs(vals) do values[i] = mm(v) end
 
+-- the paper's Table 1 row of Δz_Fx is signed (the offset itself decreasing, "Δz_Fx ↓"), those of Δx_Fy and Δz_Fy
+-- are magnitudes (|Δx_Fy|, |Δz_Fy|: the metric at ±v averaged)
 local rows = {
-  { name = "Δz_Fx", path = "drive.x.dz", values = values },
+  { name = "Δz_Fx", path = "drive.x.dz", values = values, direction = "decreasing" },
   { name = "|Δx_Fy|", path = "drive.y.dx", values = values },
   { name = "|Δz_Fy|", path = "drive.y.dz", values = values },
 }
@@ -41,17 +43,18 @@ local function extract(run)
   }
 end
 -- the closed-loop variant: the same rows with the base on its isolators and the servo on; 0 and the extreme
--- (the trend averages ±v, so +20 mm stands for both signs)
+-- (the magnitude rows average ±v, so +20 mm stands for both signs; the signed Δz_Fx row needs both: −20, 0, 20)
 local cvals = ctx.quick and { 0, 10 } or { 0, 20 }
 local cvalues = {}
 for i, v in ipairs(cvals) do cvalues[i] = mm(v) end
+rows[1].cvalues = ctx.quick and cvalues or { mm(-20), mm(0), mm(20) }
 -- each instance's sweeps (open and closed loop), CSVs under its prefix; the reference also runs the diagnostic
 -- (the same offsets with AB_bs_h 20 mm above the beam's CoM height)
 local runs = {}
 for _, inst in ipairs(study.INSTANCES) do
   local groups = {}
   for _, row in ipairs(rows) do
-    study.add_loops(groups, row, cvalues, { csv = inst.csv })
+    study.add_loops(groups, row, row.cvalues or cvalues, { csv = inst.csv })
     if inst.closed == false then groups[#groups] = nil end
   end
   if not inst.csv then
@@ -236,32 +239,25 @@ r:section "Setup"
 r:para("Two stages (docs/STUDIES.md, \"Two instances\"): %s, base clamped, open loop, no flatness error, no floor "
   .. "vibration. The library's scan–step–scan (scan 100 mm at 250 mm/s, 9.81 m/s²; step 40 mm at 400 mm/s, 6.03 m/s²; "
   .. "0.5 s settle window). Each offset swept alone over %s mm%s on each stage; metrics in every phase of every error "
-  .. "signal this build has (%s). MA/MSD use an 8 mm slit at the scan speed (%.0f ms).",
+  .. "signal this build has (%s). MA/MSD use an 8 mm slit at the scan speed (%.0f ms). As in the paper's Table 1, "
+  .. "the Δz_Fx row is signed (its trend read as Δz_Fx itself decreases, from +20 to −20 mm) and the Δx_Fy and Δz_Fy "
+  .. "rows are magnitudes (|Δx_Fy|, |Δz_Fy| decreasing, the metric at ±v averaged).",
   study.instances_text(), table.concat(vals, ", "), ctx.quick and " (quick mode: two values)" or "",
   table.concat(ref.res["Δz_Fx"].cases[1].metrics._info.signals, ", "),
   1e3 * ref.res["Δz_Fx"].cases[1].metrics._info.window_s)
 r:para("Closed-loop variant (docs/STUDIES.md: every study also runs closed loop, the base kept on its isolators): the same "
   .. "stages and offsets with `base.mount = isolated` (1.5 Hz isolators) and `servo = servo_150hz` (docs/SERVO.md: PID "
   .. "on the interferometer-measured x, y and θz, 150 Hz on x and y, 50 Hz on yaw, added to the ideal-joint "
-  .. "feed-forward), each offset over %s mm (0 and the extreme; the trend averages ±v anyway; fewer values than open "
-  .. "loop to keep `study all` within its time budget). The "
+  .. "feed-forward), Δx_Fy and Δz_Fy over %s mm (0 and the extreme; their trend averages ±v anyway), the signed Δz_Fx "
+  .. "over %s mm; fewer values than open loop to keep `study all` within its time budget. The "
   .. "errors are still the motion errors of the operating point in the metrology frame (on the base).",
-  table.concat(cvals, ", "))
+  table.concat(cvals, ", "), table.concat(ctx.quick and cvals or { -20, 0, 20 }, ", "))
 
 r:section "Summary"
 study.summary(r, runs, "Table 1")
 
 r:section "Trend table"
-for _, run in ipairs(runs) do
-  r:subsection(("`%s`"):format(run.inst.stage))
-  study.trend_section(r, run.t, "offset", PAPER_MD, PAPER)
-  r:subsection(("`%s`, closed loop"):format(run.inst.stage))
-  if run.tc then
-    run.cdiff = select(2, study.closed_trend_section(r, run.t, run.tc, "offset", PAPER))
-  else
-    r:para("`%s`: %s", run.inst.stage, run.inst.closed_why)
-  end
-end
+study.instance_trends(r, runs, "offset", PAPER_MD, PAPER)
 
 r:section "Findings"
 for _, run in ipairs(runs) do
@@ -271,9 +267,38 @@ for _, run in ipairs(runs) do
   r:para("Table 1 overall: %d of the paper's %d arrows have the same direction here, %d the opposite, %d show no "
     .. "substantial effect in our model; %d arrows appear only here.", tot.agree, tot.paper, tot.opposite, tot.missed,
     tot.extra)
+  -- the signed row: how its arrows compare, and the likely reason where they do not agree
+  local dz = study.compare_trends(run.t, PAPER)[1]
+  local why
+  if dz[4] + dz[3] == 0 then
+    why = " No slider error changes with Δz_Fx here (finding 1: the beam's pitch does not reach the slider)."
+  elseif dz[4] > 0 then
+    -- which phases agree and which are opposite
+    local by = { agree = {}, opposite = {} }
+    for _, sg in ipairs(run.t.signals) do
+      for g, want in pairs(study.parse_cell(PAPER["Δz_Fx"][sg])) do
+        local got = run.t.rows[1].cells[sg][g].symbol:gsub("%*", "")
+        local k = got == want and "agree" or ((got == "↑" or got == "↓") and "opposite" or nil)
+        if k then by[k][g] = (by[k][g] or 0) + 1 end
+      end
+    end
+    local function list(t)
+      local out = {}
+      for _, g in ipairs(study.groups) do if t[g] then out[#out + 1] = ("%s %d"):format(g, t[g]) end end
+      return #out > 0 and table.concat(out, ", ") or "none"
+    end
+    why = (" By phase: agreeing %s; opposite %s. Where they are opposite, the paper's errors rise as Δz_Fx "
+      .. "decreases and ours fall. Why the sign differs is not isolated here: the x force's moment pitches the beam, "
+      .. "whose pitch reaches the slider through AB_bs_h (%.0f mm below the slider's CoM in `%s`), and the slider also "
+      .. "pitches about those pads under its own inertia; whether the two add or offset, and so the sign of the trend, "
+      .. "depends on the heights of the pads and the CoMs, which the paper does not print.")
+      :format(list(by.agree), list(by.opposite), -1e3 * ns.stage(run.inst.stage):get "bs_h.dz", run.inst.stage)
+  end
+  r:para("The signed Δz_Fx row alone (the paper's arrows read as Δz_Fx decreases, from +20 to −20 mm): %d of its %d arrows "
+    .. "agree, %d are opposite, %d show no substantial effect.%s", dz[3], dz[2], dz[4], dz[5], why or "")
   r:subsection(("`%s`, closed loop"):format(run.inst.stage))
   if not run.closed_f then
-    r:para("`%s`: %s", run.inst.stage, run.inst.closed_why)
+    study.closed_not_run(r, run.inst)
     goto next
   end
   r:para("Each of the paper's findings judged by the same rule on the closed-loop sweeps (base isolated, `servo_150hz`). "
@@ -287,10 +312,12 @@ end
 r:section "Figures"
 local res, resc = ref.res, ref.resc
 local function positive(path) return function(c) return c.si[path] >= 0 end end
-local cases = study.pick(res["Δz_Fx"].cases, positive "drive.x.dz")
+-- (Δz_Fx is signed, as its Table 1 row: both ends and 0, three curves a legend holds; the magnitude rows v ≥ 0)
+local function ends_and_zero(c) return c.si["drive.x.dz"] == 0 or math.abs(c.si["drive.x.dz"]) >= math.abs(vals[#vals]) * 1e-3 - 1e-12 end
+local cases = study.pick(res["Δz_Fx"].cases, ends_and_zero)
 study.figure(ctx, r, plot.time_history, cases, "fig8_dz_fx.png", { title = "S1: error time histories, Δz_Fx (Fig. 8 layout)" },
-  "`htype_reference`: error time histories for Δz_Fx ≥ 0, phases shaded (Sca, Scw, St, PE).")
-cases = study.pick(runs[2].res["Δz_Fx"].cases, positive "drive.x.dz")
+  "`htype_reference`: error time histories for Δz_Fx at both ends of the sweep and 0, phases shaded (Sca, Scw, St, PE).")
+cases = study.pick(runs[2].res["Δz_Fx"].cases, ends_and_zero)
 study.figure(ctx, r, plot.time_history, cases, "paper_fig8_dz_fx.png",
   { title = "S1 htype_paper: error time histories, Δz_Fx (Fig. 8 layout)" },
   "`htype_paper`: the same Δz_Fx sweep on the paper-faithful stage.")

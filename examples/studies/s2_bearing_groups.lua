@@ -8,7 +8,8 @@ local study = require "nanostage.study"
 local report = require "nanostage.report"
 local plot = require "nanostage.plot"
 
-local ctx, stage = study.context("S2", "htype_reference")
+local ns = require "nanostage"
+local ctx = study.context "S2"
 local function mmv(list)
   local out = {}
   for i, v in ipairs(list) do out[i] = ("%g mm"):format(v) end
@@ -114,42 +115,78 @@ end
 local g1 = {}
 for _, row in ipairs(A_ROWS) do study.add_loops(g1, row, mmv(coffs), { prefix = "A ", closed_prefix = "cA " }) end
 for _, row in ipairs(B_ROWS) do study.add_loops(g1, row, cbearings, { prefix = "B ", closed_prefix = "cB " }) end
-local b1 = study.batch(ctx, stage, g1, { csv = "groups.csv" })
-local b2 = study.batch(ctx, stage, {
+local g2 = {
   { name = "C", variants = variants, csv = "models.csv" },
   { name = "cC", variants = cvariants, set = study.CLOSED, cost = 1.7, suffix = ", closed loop", csv = "closed_models.csv" },
-}, { series = true, csv = "all_models.csv", tolerate = true, tag = "decay, samples",
-  -- the decay rates of every case; plain samples of the pair the difference figure subtracts
-  extract = function(run, _, case)
-    local sg = study.signals(run)
-    return { decay = study.decay(run, sg),
-             samples = (case.label == "nonlinear" or case.label == "constant") and study.samples(run, sg, 4) or nil }
-  end })
-local function tables(pre)
-  local tA_, rA = study.trend_of(b1, pre .. "A ", A_ROWS)
-  local tB_, rB = study.trend_of(b1, pre .. "B ", B_ROWS, { groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" } })
-  local CC = {}
-  for _, c in ipairs(b2[pre .. "C"].cases) do CC[(c.label:gsub(", closed loop$", ""))] = c end
-  return tA_, rA, tB_, rB, CC
+}
+-- each instance (study.INSTANCES): the same sweeps, its CSVs under its prefix (htype_paper: open loop only)
+local runs = {}
+for _, inst in ipairs(study.INSTANCES) do
+  local stage = ns.stage(inst.stage)
+  -- (a case that touches down is a result: it is left out of its trend and listed in the report)
+  local b1 = study.batch(ctx, stage, study.instance_groups(inst, g1, { csv = "groups.csv", tolerate = true }))
+  local gi = g2
+  if ctx.quick and inst.csv then
+    -- (quick mode, a second instance: only the plain and the film-error pairs, as the closed-loop quick set; the
+    -- preload pair and the trio in the full study)
+    local qv = {}
+    for _, v in ipairs(variants) do
+      if not (v[1]:match ":" or v[1]:match "preload") then qv[#qv + 1] = v end
+    end
+    gi = { { name = "C", variants = qv, csv = "models.csv" } }
+  end
+  local g, o = study.instance_groups(inst, gi, { series = true, csv = "all_models.csv", tolerate = true,
+    tag = "decay, samples",
+    -- the decay rates of every case; plain samples of the pair the difference figure subtracts
+    extract = function(run, _, case)
+      local sg = study.signals(run)
+      return { decay = study.decay(run, sg),
+               samples = (case.label == "nonlinear" or case.label == "constant") and study.samples(run, sg, 4) or nil }
+    end })
+  local b2 = study.batch(ctx, stage, g, o)
+  local function tables(pre)
+    if not b1[pre .. "A " .. A_ROWS[1].name] then return nil end
+    local tA_, rA = study.trend_of(b1, pre .. "A ", A_ROWS)
+    local tB_, rB = study.trend_of(b1, pre .. "B ", B_ROWS, { groups = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" } })
+    local CC = {}
+    for _, c in ipairs(b2[pre .. "C"].cases) do CC[(c.label:gsub(", closed loop$", ""))] = c end
+    return tA_, rA, tB_, rB, CC
+  end
+  local failed = {}
+  for _, grp in pairs(b1) do
+    for _, f in ipairs(grp.failed) do failed[#failed + 1] = ("%s: %s"):format(f.label, f.message) end
+  end
+  table.sort(failed)
+  local run = { inst = inst, b2 = b2, failed = failed, op_dz = stage:get "operating_point.dz", bs_h_dz = stage:get "bs_h.dz",
+                dz_fx = stage:get "drive.x.dz", dz_fy = stage:get "drive.y.dz" }
+  run.tA, run.resA, run.tB, run.resB, run.C = tables ""
+  run.tAc, run.resAc, run.tBc, run.resBc, run.Cc = tables "c"
+  local sfx = inst.csv and ("_" .. inst.csv:gsub("_$", "")) or ""
+  study.write_trends(ctx, run.tA, run.tAc, sfx)
+  study.write_trends(ctx, run.tB, run.tBc, "_stiffness" .. sfx)
+  runs[#runs + 1] = run
 end
-local tA, resA, tB, resB, C = tables ""
-local tAc, resAc, tBc, resBc, Cc = tables "c"
-for _, row in ipairs(B_ROWS) do row.cases = resB[row.name].cases end
-study.write_trends(ctx, tA, tAc)
-study.write_trends(ctx, tB, tBc, "_stiffness")
 
 -- ---- the report ------------------------------------------------------------
 local r = report.new "S2 Aerostatic bearing group configurations (paper §3.2, Figs. 10-16, Tables 2-3)"
 r:section "Setup"
-r:para("Stage `htype_reference`, scan–step–scan, open loop, base clamped, no flatness error or floor vibration. "
+r:para("Two stages (docs/STUDIES.md, \"Two instances\"): %s; scan–step–scan, open loop, base clamped, no flatness "
+  .. "error or floor vibration. "
   .. "a) Each group centre swept alone over %s mm (the five the paper finds without effect over −10, 0, 10 mm). b) Each group's bearing product over %s (its rated pad "
   .. "stiffness, from the static equilibrium, orders the sweep). c) `pads.model = nonlinear` against `constant` "
   .. "(each pad's constant-stiffness equivalent at its rated gap), then with magnet and vacuum preload errors of "
   .. "+15 N per pad (AB_bb_v, AB_bs_v), with a +2 µm error of the AB_bs_h clearance, and with three nonlinear "
   .. "AB_bs_h pads of equal rated stiffness 19.05 N/µm (the library's S2c trio, each at its rated film thickness "
   .. "bs_h.gap = h_r; AB_bs_h is the group our stage's errors run through, see b).%s",
-  table.concat(offs, ", "), table.concat(bearings, ", "), ctx.quick and " Quick mode: two values per sweep." or "")
-r:para("Closed-loop variant (docs/STUDIES.md: every study also runs closed loop, keeping the isolators): the same stage "
+  study.instances_text(), table.concat(offs, ", "), table.concat(bearings, ", "),
+  ctx.quick and " Quick mode: two values per sweep." or "")
+r:para("On `%s` each swept value replaces the stage's own: its AB_bs_h pads sit %.0f mm below the slider's CoM "
+  .. "(bs_h.dz = %.0f mm, the guide faces' mid-height), so the Δz_bsh row moves them to within ±10 mm of the CoM, as "
+  .. "the paper's sweep does on its stage; the stage's other offsets (Δz_Fx = %.1f mm, Δz_Fy = %.0f mm) stay "
+  .. "as they are. The group names and products are the template's, the same on both stages.", runs[2].inst.stage,
+  -1e3 * runs[2].bs_h_dz, 1e3 * runs[2].bs_h_dz, 1e3 * runs[2].dz_fx, 1e3 * runs[2].dz_fy)
+r:para("Closed-loop variant on `htype_reference` (docs/STUDIES.md: every study also runs closed loop, keeping the "
+  .. "isolators; `htype_paper`: see its closed-loop subsections): the same stage "
   .. "and design factors with `base.mount = isolated` and `servo = servo_150hz` (PID on the interferometer-measured x, y "
   .. "and θz, docs/SERVO.md), each group centre over %s mm (0 and one extreme; the trend averages ±v anyway; at +10 mm of Δy_bsh the "
   .. "AB_bs_h pads touch down in closed loop, so the −10 mm side), the "
@@ -158,36 +195,49 @@ r:para("Closed-loop variant (docs/STUDIES.md: every study also runs closed loop,
   .. "closed loop, which decides the trio's finding). Fewer values than open loop, to keep `study all` within its time budget.",
   table.concat(coffs, ", "), table.concat(cbearings, ", "))
 
-r:section "Trend table"
-r:subsection "Table 2: group centres (a)"
-local totA = study.trend_section(r, tA, "offset", PAPER2_MD, PAPER2)
-r:subsection "Table 2, closed loop"
-local ctotA, cdiffA = study.closed_trend_section(r, tA, tAc, "offset", PAPER2)
-r:subsection "Table 3: group stiffness (b)"
-local kr = {}
-for _, row in ipairs(B_ROWS) do
-  local ks = {}
-  for _, c in ipairs(row.cases) do ks[#ks + 1] = ("%s %.1f N/µm"):format(c.values[row.path], row.value(c) * 1e-6) end
-  kr[#kr + 1] = { row.name, table.concat(ks, "; ") }
-end
-r:table({ "group", "rated pad stiffness by bearing" }, kr)
-local totB = study.trend_section(r, tB, "stiffness", PAPER3_MD, PAPER3)
-r:subsection "Table 3, closed loop"
-local ctotB, cdiffB = study.closed_trend_section(r, tB, tBc, "stiffness", PAPER3)
-r:subsection "Constant versus nonlinear models (c)"
-local sig = tA.signals
-local crow = {}
-for _, g in ipairs { "Sca", "Scw", "St", "PE" } do
-  for _, s in ipairs(sig) do
-    local a, b = study.value(C.nonlinear.metrics, s, g, "maxabs"), study.value(C.constant.metrics, s, g, "maxabs")
-    if a and b and math.max(a, b) > 1e-11 then
-      crow[#crow + 1] = { g, study.label(s), study.fmt(a, s), study.fmt(b, s), study.fmt(a - b, s) }
+local sig = runs[1].tA.signals
+local function trend_sections(run)
+  local tA, tB, tAc, tBc, C = run.tA, run.tB, run.tAc, run.tBc, run.C
+  local stage = run.inst.stage
+  r:subsection(("`%s`: Table 2, group centres (a)"):format(stage))
+  if #run.failed > 0 then
+    r:para("Cases of a) and b) on `%s` that do not finish (left out of their trends; a touch-down is the design's "
+      .. "answer, not a solver failure): %s.", stage, table.concat(run.failed, "; "))
+  end
+  study.trend_section(r, tA, "offset", PAPER2_MD, PAPER2)
+  r:subsection(("`%s`: Table 3, group stiffness (b)"):format(stage))
+  local kr = {}
+  for _, row in ipairs(B_ROWS) do
+    local ks = {}
+    for _, c in ipairs(run.resB[row.name].cases) do
+      ks[#ks + 1] = ("%s %.1f N/µm"):format(c.values[row.path], row.value(c) * 1e-6)
+    end
+    kr[#kr + 1] = { row.name, table.concat(ks, "; ") }
+  end
+  r:table({ "group", "rated pad stiffness by bearing" }, kr)
+  study.trend_section(r, tB, "stiffness", PAPER3_MD, PAPER3)
+  r:subsection(("`%s`: constant versus nonlinear models (c)"):format(stage))
+  local crow = {}
+  for _, g in ipairs { "Sca", "Scw", "St", "PE" } do
+    for _, s in ipairs(sig) do
+      local a, b = study.value(C.nonlinear.metrics, s, g, "maxabs"), study.value(C.constant.metrics, s, g, "maxabs")
+      if a and b and math.max(a, b) > 1e-11 then
+        crow[#crow + 1] = { g, study.label(s), study.fmt(a, s), study.fmt(b, s), study.fmt(a - b, s) }
+      end
     end
   end
+  r:table({ "phase", "signal", "nonlinear max|e|", "constant max|e|", "difference" }, crow)
+  r:subsection(("`%s`, closed loop"):format(stage))
+  if not tAc then
+    study.closed_not_run(r, run.inst)
+    return
+  end
+  r:para "Table 2 (group centres):"
+  run.cdiffA = select(2, study.closed_trend_section(r, tA, tAc, "offset", PAPER2))
+  r:para "Table 3 (group stiffness):"
+  run.cdiffB = select(2, study.closed_trend_section(r, tB, tBc, "stiffness", PAPER3))
 end
-r:table({ "phase", "signal", "nonlinear max|e|", "constant max|e|", "difference" }, crow)
 
-r:section "Findings"
 -- closed loop: what the servo and the isolated base change, finding by finding (the numbers come with the finding)
 local function same(f, o, yes, no) return f.result == o.result and yes or no end
 local CL_WHY = {
@@ -218,6 +268,7 @@ local CL_WHY = {
     or "Open loop the comparison ran; closed loop the pad rated at its stiffness peak does not survive "
     .. "the run, so the trio cannot be compared, which answers the design question: that pad is the worst choice here." end,
 }
+local CUR -- the run (instance) being judged
 local function findings(tA, tB, resA, resB, C, closed)
 local out = {}
 local r = { finding = function(_, f) out[#out + 1] = f end }
@@ -259,8 +310,11 @@ do
     checks = { { "offsets of the five whose Table 2 row has no substantial cell", quiet, ">=", 5, fmt = "count",
       at = "substantial cells: " .. table.concat(parts, ", ") } },
     partly = { { "offsets of the five whose Table 2 row has no substantial cell", quiet, ">=", 3, fmt = "count" } },
-    reason = #why > 0 and ("Where our model disagrees: " .. table.concat(why, "; ") .. ". The paper's stage evidently "
-        .. "does not have these paths (its motor reaction and flexure arrangement are not printed).")
+    reason = #why > 0 and ("Where our model disagrees: " .. table.concat(why, "; ") .. ". " .. (CUR.inst.csv
+        and ("`%s` has the y motor's reaction on the beam by the paper's own description (§2.1), so the first path "
+          .. "is the paper's stage's too; that its sweep shows no effect suggests a stiffer beam–slider yaw coupling "
+          .. "or motor reaction path than ours (neither is printed)."):format(CUR.inst.stage)
+        or "The paper's stage evidently does not have these paths (its motor reaction and flexure arrangement are not printed)."))
         or "The beam's groups reach O_t only through AB_bs_h." }
 end
 do
@@ -275,8 +329,9 @@ do
         fmt = "pct", at = ("%d of %d"):format(sb, nx + ny) } },
     partly = { { "SB cells with a substantial change in the Δx_bsv and Δy_bsv rows", sb, ">=", 2, fmt = "count" } },
     reason = ("With Δx_bsv = 10 mm the slider's weight sits off the vacuum-preloaded pad group's centre and tilts it "
-      .. "at rest: SB of e_θy %s, e_x %s (the tilt times the 70 mm height of O_t).")
-      :format(c0 and study.fmt(c0.metrics.e_thy.SB.mean, "e_thy") or "—", c0 and study.fmt(c0.metrics.e_x.SB.mean, "e_x") or "—") }
+      .. "at rest: SB of e_θy %s, e_x %s (the tilt times the %.0f mm height of O_t above the slider's CoM).")
+      :format(c0 and study.fmt(c0.metrics.e_thy.SB.mean, "e_thy") or "—", c0 and study.fmt(c0.metrics.e_x.SB.mean, "e_x") or "—",
+        1e3 * CUR.op_dz) }
 end
 do
   local _, gy = arrows(tA, "|Δy_bsh|")
@@ -299,7 +354,11 @@ do
           .. "the slider through its CoM and the y errors stay at round-off whatever the AB_bs_h centre; the "
           .. "paper's y positioning error needs a compliant y path (e.g. a y-motor stiffness or an off-axis y "
           .. "reaction) that the reference stage does not have."
-        or "The off-centre AB_bs_h group turns the slider's yaw into a y motion at O_t.") }
+        or ((pe and pe.symbol == "↓") and "The off-centre AB_bs_h group turns the slider's yaw into a y motion at O_t."
+          or ("y moves here, but e_y's settle-window peak does not follow |Δy_bsh|: what moves y in `%s` does not "
+            .. "pass through the AB_bs_h group's y centre (a likely source, not isolated here: the y force acting "
+            .. "%.0f mm above the slider's CoM, Δz_Fy, which rolls the slider in every step).")
+            :format(CUR.inst.stage, 1e3 * CUR.dz_fy))) }
 end
 do
   local nv = arrows(tB, "K_bbv")
@@ -331,10 +390,11 @@ do
       { "Sca/Scw/St cells of the K_bsh row falling as the stiffness rises", down.K_bsh, ">=", 2, fmt = "count" } },
     partly = { { "such cells of both rows together", down.K_bsv + down.K_bsh, ">=", 2, fmt = "count" } },
     reason = ("K_bsh stiffens the slider's yaw and x support on the beam, so the same inertia forces give smaller "
-      .. "deflections. %s"):format(down.K_bsv < 2 and ("AB_bs_v carries the slider in z, θx and θy, which "
-        .. "the symmetric reference stage does not excite (largest |e_z|, |e_θx|, |e_θy| in the K_bsv sweep: "
-        .. study.fmt(ez, "e_z") .. "); in the paper's stage, with its offsets, they are excited. With the "
-        .. "offsets of S5 this changes (see S5).") or "") }
+      .. "deflections. %s"):format(down.K_bsv < 2 and ("AB_bs_v carries the slider in z, θx and θy (largest "
+        .. "|e_z|, |e_θx|, |e_θy| in the K_bsv sweep: " .. study.fmt(ez, "e_z") .. "); " .. (CUR.inst.csv
+          and "here they are excited, but a stiffer AB_bs_v does not lower two Sca/Scw/St peaks."
+          or "the symmetric reference stage does not excite them; in the paper's stage, with its offsets, they are "
+            .. "excited. With the offsets of S5 this changes (see S5).")) or "") }
 end
 do
   -- nonlinear vs constant: a peak counts as smaller (larger) when it differs by more than 1 % and 0.5 nm/nrad
@@ -424,7 +484,7 @@ do
       .. "matter here, as in b)." }
   -- the trio
   local missing = {}
-  for _, f in ipairs(closed and b2.cC.failed or {}) do missing[#missing + 1] = ("%s: %s"):format(f.label, f.message) end
+  for _, f in ipairs(closed and CUR.b2.cC.failed or {}) do missing[#missing + 1] = ("%s: %s"):format(f.label, f.message) end
   if #missing > 0 then
     r:finding { paper = "§3.2.2", quote = Q2, claim = CLAIM2,
       checks = { { "pads of the trio whose run reaches the end", 3 - #missing, ">=", 3, fmt = "count",
@@ -452,30 +512,57 @@ do
       { "the pad closest to the constant model", best:sub(1, 1), "==", "A", fmt = "name",
         at = ("farthest: %s; largest |nonlinear − constant| in nm/nrad: %s"):format(worst:sub(1, 1), table.concat(parts, ", ")) } },
     reason = (best == TRIO[1][1] and "At the stiffness peak dk/dh = 0, so the first correction to the constant model vanishes."
-        or ("Here %s is the closest and %s the farthest. The paper's argument (dk/dh = 0 at the peak) holds for a single "
+        or worst == TRIO[1][1] and ("Here %s is the closest and %s the farthest. The paper's argument (dk/dh = 0 at the peak) holds for a single "
           .. "pad; AB_bs_h is an opposed pair whose gaps move in opposite directions, so the first-order terms cancel in "
           .. "the pair and the second-order one, k''(h)·δ², decides — and it is largest (most negative: the pair "
-          .. "softens either way) at the peak."):format(best:sub(1, 1), worst:sub(1, 1))) .. " The three constant "
+          .. "softens either way) at the peak."):format(best:sub(1, 1), worst:sub(1, 1))
+        or ("Here %s is the closest and %s the farthest; A, rated at its stiffness peak, is neither. In the opposed "
+          .. "AB_bs_h pair the first-order terms cancel and the second-order one decides, which is largest at the peak "
+          .. "only for small gap changes; where the gaps move further, the curves' shapes away from h_r decide. Which of "
+          .. "this stage's gap motions changes the ranking is not isolated here."):format(best:sub(1, 1), worst:sub(1, 1))) .. " The three constant "
       .. "equivalents on AB_bs_h are the same spring, so each pad is compared with A's." }
 end
 return out
 end
-local open_f = findings(tA, tB, resA, resB, C, false)
-for _, f in ipairs(open_f) do f.result = r:finding(f) end
-r:para("Tables 2 and 3 overall: %d of the paper's %d arrows reproduced with the same direction, %d opposite, %d with "
-  .. "no substantial effect here, %d arrows only here.", totA.agree + totB.agree, totA.paper + totB.paper,
-  totA.opposite + totB.opposite, totA.missed + totB.missed, totA.extra + totB.extra)
+-- the findings of each instance, open and closed loop, and the paper's arrows
+for _, run in ipairs(runs) do
+  CUR = run
+  run.open_f = findings(run.tA, run.tB, run.resA, run.resB, run.C, false)
+  if run.tAc then run.closed_f = findings(run.tAc, run.tBc, run.resAc, run.resBc, run.Cc, true) end
+  run.tot = study.add_totals(select(2, study.compare_trends(run.tA, PAPER2)), select(2, study.compare_trends(run.tB, PAPER3)))
+  run.ctot = run.tAc and study.add_totals(select(2, study.compare_trends(run.tAc, PAPER2)),
+    select(2, study.compare_trends(run.tBc, PAPER3)))
+end
 
-r:subsection "Closed loop"
-r:para("Each of the paper's findings judged by the same rule on the closed-loop runs (base isolated, `servo_150hz`). "
-  .. "Tables 2 and 3 closed loop: %d of the paper's %d arrows agree (open loop %d), %d opposite, %d without effect; of "
-  .. "the cells with an arrow in either loop %d keep their symbol, %d change.", ctotA.agree + ctotB.agree,
-  ctotA.paper + ctotB.paper, totA.agree + totB.agree, ctotA.opposite + ctotB.opposite, ctotA.missed + ctotB.missed,
-  cdiffA.same + cdiffB.same, cdiffA.changed + cdiffB.changed)
-local closed_f = findings(tAc, tBc, resAc, resBc, Cc, true)
-study.closed_findings(r, open_f, closed_f, CL_WHY)
+r:section "Summary"
+study.summary(r, runs, "Tables 2–3")
+
+r:section "Trend table"
+for _, run in ipairs(runs) do trend_sections(run) end
+
+r:section "Findings"
+for _, run in ipairs(runs) do
+  CUR = run
+  r:subsection(("`%s`"):format(run.inst.stage))
+  for _, f in ipairs(run.open_f) do f.result = r:finding(f) end
+  local tot = run.tot
+  r:para("Tables 2 and 3 overall: %d of the paper's %d arrows reproduced with the same direction, %d opposite, %d with "
+    .. "no substantial effect here, %d arrows only here.", tot.agree, tot.paper, tot.opposite, tot.missed, tot.extra)
+  r:subsection(("`%s`, closed loop"):format(run.inst.stage))
+  if run.closed_f then
+    local ctot = run.ctot
+    r:para("Each of the paper's findings judged by the same rule on the closed-loop runs (base isolated, `servo_150hz`). "
+      .. "Tables 2 and 3 closed loop: %d of the paper's %d arrows agree (open loop %d), %d opposite, %d without effect; of "
+      .. "the cells with an arrow in either loop %d keep their symbol, %d change.", ctot.agree, ctot.paper, tot.agree,
+      ctot.opposite, ctot.missed, run.cdiffA.same + run.cdiffB.same, run.cdiffA.changed + run.cdiffB.changed)
+    study.closed_findings(r, run.open_f, run.closed_f, CL_WHY)
+  else
+    study.closed_not_run(r, run.inst)
+  end
+end
 
 r:section "Figures"
+local C, Cc, resA = runs[1].C, runs[1].Cc, runs[1].resA
 study.figure(ctx, r, plot.time_history, { C.nonlinear, C.constant }, "fig13_models.png",
   { title = "S2c: nonlinear vs constant bearing models (Fig. 13)" },
   "Nonlinear against constant-stiffness bearing models, same rated operating point.")
@@ -499,8 +586,20 @@ study.figure(ctx, r, plot.bars, trio, "fig16_trio.png", { title = "S2c: three no
 local bsv = study.pick(resA["|Δx_bsv|"].cases, function(c) return c.si["bs_v.dx"] >= 0 end)
 study.figure(ctx, r, plot.bars, bsv, "bars_dx_bsv.png", { title = "S2a: phase maxima across Δx_bsv" },
   "Largest |error| per phase across Δx_bsv (SB: static balance).")
+local P = runs[2]
+study.figure(ctx, r, plot.difference, { P.C.nonlinear, P.C.constant }, "paper_fig13_models_difference.png",
+  { title = "S2c htype_paper: nonlinear − constant bearing model, each error (Fig. 13)" },
+  "`htype_paper`: the difference of the two models' errors, sample by sample (2.5 kHz).")
+if P.C[TRIO[2][1]] then
+  local ptrio = {}
+  for _, tr in ipairs(TRIO) do ptrio[#ptrio + 1] = P.C[tr[1]] end
+  study.figure(ctx, r, plot.bars, ptrio, "paper_fig16_trio.png",
+    { title = "S2c htype_paper: three nonlinear AB_bs_h pads of equal rated stiffness (Fig. 16)" },
+    "`htype_paper`: phase maxima of the three equal-stiffness nonlinear models.")
+end
 
 r:section "Data"
 r:para "- `trend.csv`: Table 2 cells; `sweeps/<path>.csv`: every metric of every case; `sweeps/models.csv`: the model comparisons."
 r:para "- `trend_stiffness.csv`: Table 3 cells; `trend_closed.csv`, `trend_stiffness_closed.csv`: the closed-loop Tables 2 and 3; `sweeps/closed_*.csv`: every metric of every closed-loop case."
+r:para "- `htype_paper` (open loop): `trend_paper.csv`, `trend_stiffness_paper.csv`; `sweeps/paper_<path>.csv`, `sweeps/paper_models.csv`."
 study.finish(ctx, r)

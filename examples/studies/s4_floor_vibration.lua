@@ -10,6 +10,7 @@ local plot = require "nanostage.plot"
 local rule = require "nanostage.rule"
 local trend = require "nanostage.trend"
 
+local ns = require "nanostage"
 local ctx, stage = study.context("S4", "htype_reference")
 local r = report.new "S4 Foundation vibrations (paper §3.4, Fig. 18)"
 if not pcall(stage.get, stage, "environment") then
@@ -39,7 +40,6 @@ for _, a in ipairs(amps) do
 end
 study.library(ctx, files)
 local PLANES = { "flatness.bs_xy", "flatness.bs_x", "flatness.bm_y" }
-for _, p in ipairs(PLANES) do stage:set(p, "s4_planes") end
 local top = envs[#envs]
 local iso_set = { { "base.mount", "isolated" } }
 local function VIB(v) return v == "quiet" and 2 or 5 end -- cost hints: the vibrating cases first
@@ -58,25 +58,40 @@ if not ctx.quick then
   groups[#groups + 1] = { name = "isolated", path = "environment", values = { "quiet" }, set = iso_set, cost = VIB,
     suffix = ", isolated", csv = "isolated.csv" }
 end
-local all = study.batch(ctx, stage, groups, { series = true })
-local nl, cl, iso = all.nonlinear, all.constant, all.isolated
-local nlc = all.closed
 local STD = { Sca = "std", Scw = "std", St = "std", PE = "std", SS = "std" }
 local function trend_of(res)
   return trend.table({ cases = res.cases }, { { name = "amplitude", path = "environment", direction = "increasing",
     value = function(c) return amp_of[c.values.environment] end } }, { groups = { "Sca", "Scw", "St", "PE", "SS" }, stat = STD })
 end
-local t, tc = trend_of(nl), trend_of(nlc)
-study.write_trends(ctx, t, tc)
+-- each instance (study.INSTANCES) with the same maps on its planes and the same floor; the isolated open-loop
+-- record runs on the reference only (it records what the open-loop isolated base does, which needs one stage)
+local runs = {}
+for _, inst in ipairs(study.INSTANCES) do
+  local st = ns.stage(inst.stage)
+  for _, p in ipairs(PLANES) do st:set(p, "s4_planes") end
+  local g = {}
+  for _, grp in ipairs(groups) do
+    if not (inst.csv and grp.name == "isolated") then g[#g + 1] = grp end
+  end
+  g = study.instance_groups(inst, g)
+  local all = study.batch(ctx, st, g, { series = true, csv = inst.csv and (inst.csv .. "all.csv") or nil })
+  local run = { inst = inst, nl = all.nonlinear, cl = all.constant, iso = all.isolated, nlc = all.closed }
+  run.t = trend_of(run.nl)
+  run.tc = run.nlc and trend_of(run.nlc)
+  study.write_trends(ctx, run.t, run.tc, inst.csv and ("_" .. inst.csv:gsub("_$", "")))
+  runs[#runs + 1] = run
+end
+local ref = runs[1]
+local iso = ref.iso
 
 r:section "Setup"
-r:para("Stage `htype_reference` with its base clamped to the vibrating floor, open loop, scan–step–scan, "
+r:para("Two stages (docs/STUDIES.md, \"Two instances\"): %s, each with its base clamped to the vibrating floor, open loop, scan–step–scan, "
   .. "0.5 µm PV random flatness maps on all three planes, white floor displacement noise 1–80 Hz of %s µm RMS in x, "
   .. "y and z (environments generated into `library/`; 100 seeded spectral components per direction), nonlinear and "
   .. "constant bearing models.%s docs/STUDIES.md puts S4 on the isolators; open loop, the isolated base rocks and drifts "
   .. "under the scan's reactions by far more than any studied effect (%s), so the trend is computed on the clamped "
   .. "base, where the floor moves the base and the interferometers with it; the isolated case is reported below "
-  .. "for the record.", table.concat(amps, ", "), ctx.quick and " Quick mode: no vibration and one amplitude." or "",
+  .. "for the record (on `htype_reference`).", study.instances_text(), table.concat(amps, ", "), ctx.quick and " Quick mode: no vibration and one amplitude." or "",
   iso and ("largest |e_x| " .. study.fmt(iso.cases[1].metrics.e_x.AL.maxabs, "e_x") .. " without vibration")
     or "about 0.8 mm of e_x, see the full mode")
 r:para("Closed-loop variant (docs/STUDIES.md: the closed-loop variants keep the isolators): the same stage and maps with "
@@ -87,17 +102,10 @@ r:para("Closed-loop variant (docs/STUDIES.md: the closed-loop variants keep the 
   .. "almost all of it; the base then moves under the floor's residual and, far more, under the stage's own "
   .. "reactions. The interferometers sit on the base, so the servo holds the slider to the base; the errors, "
   .. "measured in the metrology frame on the base, see the floor only through what the isolators pass and the "
-  .. "loop does not reject.", amps[#amps])
-r:section "Trend table"
-r:para "The paper prints no table for S4; the computed trends as the amplitude increases, read from each phase's standard deviation (the vibration, not the scan's peaks):"
-r:raw(trend.markdown(t, "floor vibration"))
-r:subsection "Closed loop"
-local _, cdiff = study.closed_trend_section(r, t, tc, "floor vibration", nil, "base on its isolators, `servo_150hz`; no "
-  .. "vibration against the largest amplitude")
-
-r:section "Findings"
+  .. "loop does not reject. On `htype_reference` only (`htype_paper`: see its closed-loop subsections).", amps[#amps])
 local PEAKS = { "Sca", "Scw", "St", "PE" } -- the phases whose peaks the model comparisons read
 local Q3
+local CUR -- the run (instance) being judged
 local function findings(nl, cl, t, closed)
 local out = {}
 local first, last = nl.cases[1].metrics, nl.cases[#nl.cases].metrics
@@ -122,6 +130,11 @@ local function rise(s)
 end
 local function ratio(a, b) return a <= 0 and 0 or (b > 0 and a / b or math.huge) end
 local ctrl = math.max(rise "e_x", rise "e_y")
+-- how a test recomputes a rise from the sweep's CSV (nanostage.rule, from = {"rise", ...})
+local csv = "sweeps/" .. (CUR.inst.csv or "") .. (closed and "closed_" or "") .. "nonlinear.csv"
+local function from(signals)
+  return { "rise", csv, nl.cases[1].label, nl.cases[#nl.cases].label, signals, "SS", "std" }
+end
 local guided = 0
 for _, s in ipairs { "e_z", "e_thx", "e_thy" } do
   local base = first[s].SS.std or 0
@@ -133,10 +146,10 @@ out[#out + 1] = { paper = "§3.4.2", quote = "The disturbances in x, y, and Rz d
   claim = "x, y and θz are disturbed most by the floor; z, θx and θy less by the floor than by the flatness errors.",
   -- "disturbed" needs a rise of at least 1 nm (1 nrad): a hundred times the round-off floor
   checks = {
-    { "rise of the SS std: the larger of e_x, e_y", ctrl, ">=", 1e-9, fmt = "len" },
+    { "rise of the SS std: the larger of e_x, e_y", ctrl, ">=", 1e-9, fmt = "len", from = from { "e_x", "e_y" } },
     { "rise of the SS std: the larger of e_x, e_y / e_z", ratio(ctrl, rise "e_z"), ">=", 2, fmt = "ratio",
       at = ("%s against %s"):format(study.fmt(ctrl, "e_x"), study.fmt(rise "e_z", "e_z")) },
-    { "rise of the SS std of e_θz", rise "e_thz", ">=", 1e-9, fmt = "ang" },
+    { "rise of the SS std of e_θz", rise "e_thz", ">=", 1e-9, fmt = "ang", from = from { "e_thz" } },
     { "rise of the SS std: e_θz / the larger of e_θx, e_θy", ratio(rise "e_thz", math.max(rise "e_thx", rise "e_thy")),
       ">=", 2, fmt = "ratio", at = ("%s against %s"):format(study.fmt(rise "e_thz", "e_thz"),
         study.fmt(math.max(rise "e_thx", rise "e_thy"), "e_thx")) },
@@ -147,7 +160,11 @@ out[#out + 1] = { paper = "§3.4.2", quote = "The disturbances in x, y, and Rz d
     .. "The motion axes have no elastic restraint, so the floor's motion, which the clamped base follows, is not "
     .. "followed by the slider, which only its feed-forward drives; in the guided directions the pads (tens of "
     .. "N/µm) tie the slider to the base. The floor noise here is translational (no ground rotation), so θz sees it "
-    .. "only through a coupling of x and y into yaw, which the symmetric instance does not have.")
+    .. "only through a coupling of x and y into yaw" .. (CUR.inst.csv
+      and (", weak in `" .. CUR.inst.stage .. "` too: its offsets from the symmetric layout are heights (the drive points, "
+        .. "AB_bs_h below the CoMs), which turn x and y forces into pitch and roll; a yaw coupling needs an offset in the "
+        .. "x-y plane (Δx_Fy, Δx_bsh), which this stage, like the reference, does not have nominally.")
+      or ", which the symmetric instance does not have."))
     :format(amps[#amps], study.fmt(rise "e_x", "e_x"), study.fmt(rise "e_y", "e_y"), study.fmt(rise "e_thz", "e_thz"),
       study.fmt(rise "e_z", "e_z"), study.fmt(rise "e_thx", "e_thx"), study.fmt(rise "e_thy", "e_thy")) }
 local function gap(a, b) return (study.largest_difference(a, b, t.signals, PEAKS)) end
@@ -164,22 +181,14 @@ if cl then
 end
 return out, { first = first, last = last, d0 = cl and gap(nl.cases[1], cl.cases[1]), d1 = cl and gap(nl.cases[#nl.cases], cl.cases[#cl.cases]) }
 end
-local open_f, on = findings(nl, cl, t, false)
-for _, f in ipairs(open_f) do f.result = r:finding(f) end
-if not cl then r:para "Quick mode: the nonlinear–constant comparison runs in the full study only." end
-if iso then
-  local q = iso.cases[1].metrics
-  r:para("For the record, open loop on the isolators without floor vibration: PE std of e_x %s, SS peak of e_x %s, "
-    .. "largest |e_x| %s — the open-loop base's own motion (docs/STUDIES.md, \"The reference stage\") dominates, with or "
-    .. "without the floor; the closed-loop variant below runs on the isolators.",
-    study.fmt(q.e_x.PE.std, "e_x"), study.fmt(q.e_x.SS.maxabs, "e_x"), study.fmt(q.e_x.AL.maxabs, "e_x"))
+-- the findings of each instance, open and closed loop
+for _, run in ipairs(runs) do
+  CUR = run
+  run.open_f, run.on = findings(run.nl, run.cl, run.t, false)
+  if run.nlc then run.closed_f, run.cn = findings(run.nlc, nil, run.tc, true) end
 end
-r:subsection "Closed loop"
-local closed_f, cn = findings(nlc, nil, tc, true)
-r:para("Each of the paper's findings judged by the same rule on the closed-loop runs (base on its isolators, "
-  .. "`servo_150hz`; the floor acts through the isolators). Of the trend cells with an arrow in either loop %d keep "
-  .. "their symbol, %d change.", cdiff.same, cdiff.changed)
 local function d(m0, m1, s) return study.fmt(m1[s].PE.std - m0[s].PE.std, s) end
+local on, cn -- the numbers of the run being printed
 local CL_WHY = {
   function(f, o)
     return ("Rise of the PE std from no vibration to %g µm RMS, open loop (clamped) against closed loop (isolated): e_x "
@@ -198,24 +207,61 @@ local CL_WHY = {
 -- the nonlinear–constant difference closed loop, inferred from the nonlinear runs alone: if the floor changes no
 -- phase peak of the nonlinear model by more than δ, and the constant model (the same filtered floor, the same
 -- loop) responds by as little, their difference cannot grow by more than about 2δ
-if on.d0 then
-  local dn = study.largest_difference(nlc.cases[1], nlc.cases[#nlc.cases], tc.signals, PEAKS)
-  local bound = {
-    "upper bound of the difference's growth closed loop: 2 × the largest change of a nonlinear phase peak",
-    2 * dn, ">=", 0.05e-6, fmt = "len" }
-  closed_f[#closed_f + 1] = { paper = "§3.4.2", quote = Q3, claim = open_f[3].claim,
-    checks = rule.holds(bound) and nil or { bound },
-    na = rule.holds(bound) and "the bound from the nonlinear runs does not decide (the constant model is not run closed loop)" or nil,
-    reason = ("Closed loop the floor at %g µm RMS changes no phase peak of the nonlinear model by more than %.3g nm/nrad "
-      .. "(open loop: the nonlinear–constant difference %.4g → %.4g nm/nrad). The constant-model pair is not run closed "
-      .. "loop (time budget of `study all`); the constant model sees the same filtered floor through the same loop, so "
-      .. "the difference can grow by about 2 × %.3g nm/nrad at most; the rule compares that bound with the lower end "
-      .. "of the paper's range, 0.05 µm.")
-      :format(amps[#amps], dn * 1e9, on.d0 * 1e9, on.d1 * 1e9, dn * 1e9) }
+for _, run in ipairs(runs) do
+  if run.closed_f and run.on.d0 then
+    local nlc, tc, o = run.nlc, run.tc, run.on
+    local dn = study.largest_difference(nlc.cases[1], nlc.cases[#nlc.cases], tc.signals, PEAKS)
+    local bound = {
+      "upper bound of the difference's growth closed loop: 2 × the largest change of a nonlinear phase peak",
+      2 * dn, ">=", 0.05e-6, fmt = "len" }
+    run.closed_f[#run.closed_f + 1] = { paper = "§3.4.2", quote = Q3, claim = run.open_f[3].claim,
+      checks = rule.holds(bound) and nil or { bound },
+      na = rule.holds(bound) and "the bound from the nonlinear runs does not decide (the constant model is not run closed loop)" or nil,
+      reason = ("Closed loop the floor at %g µm RMS changes no phase peak of the nonlinear model by more than %.3g nm/nrad "
+        .. "(open loop: the nonlinear–constant difference %.4g → %.4g nm/nrad). The constant-model pair is not run closed "
+        .. "loop (time budget of `study all`); the constant model sees the same filtered floor through the same loop, so "
+        .. "the difference can grow by about 2 × %.3g nm/nrad at most; the rule compares that bound with the lower end "
+        .. "of the paper's range, 0.05 µm.")
+        :format(amps[#amps], dn * 1e9, o.d0 * 1e9, o.d1 * 1e9, dn * 1e9) }
+  end
 end
-study.closed_findings(r, open_f, closed_f, CL_WHY) -- (the third finding's reason is its own)
+
+r:section "Summary"
+study.summary(r, runs, nil)
+
+r:section "Trend table"
+r:para "The paper prints no table for S4; the computed trends as the amplitude increases, read from each phase's standard deviation (the vibration, not the scan's peaks):"
+study.instance_trends(r, runs, "floor vibration", nil, nil, {
+  open = function(run) r:raw(trend.markdown(run.t, "floor vibration")) end,
+  note = "base on its isolators, `servo_150hz`; no vibration against the largest amplitude" })
+
+r:section "Findings"
+for _, run in ipairs(runs) do
+  CUR, on, cn = run, run.on, run.cn
+  r:subsection(("`%s`"):format(run.inst.stage))
+  for _, f in ipairs(run.open_f) do f.result = r:finding(f) end
+  if not run.cl then r:para "Quick mode: the nonlinear–constant comparison runs in the full study only." end
+  if run.iso then
+  local q = iso.cases[1].metrics
+  r:para("For the record, open loop on the isolators without floor vibration: PE std of e_x %s, SS peak of e_x %s, "
+    .. "largest |e_x| %s — the open-loop base's own motion (docs/STUDIES.md, \"The reference stage\") dominates, with or "
+    .. "without the floor; the closed-loop variant below runs on the isolators.",
+    study.fmt(q.e_x.PE.std, "e_x"), study.fmt(q.e_x.SS.maxabs, "e_x"), study.fmt(q.e_x.AL.maxabs, "e_x"))
+  end
+  r:subsection(("`%s`, closed loop"):format(run.inst.stage))
+  if not run.closed_f then
+    study.closed_not_run(r, run.inst)
+    goto next
+  end
+  r:para("Each of the paper's findings judged by the same rule on the closed-loop runs (base on its isolators, "
+    .. "`servo_150hz`; the floor acts through the isolators). Of the trend cells with an arrow in either loop %d keep "
+    .. "their symbol, %d change.", run.cdiff.same, run.cdiff.changed)
+  study.closed_findings(r, run.open_f, run.closed_f, CL_WHY) -- (the third finding's reason is its own)
+  ::next::
+end
 
 r:section "Figures"
+local nl, nlc = ref.nl, ref.nlc
 local function rms(c) return ("%g µm RMS"):format(amp_of[c.values.environment]) end
 local items = study.pick(nl.cases, nil, rms)
 study.figure(ctx, r, plot.time_history, items, "fig18_vibration.png", { title = "S4: floor vibration amplitudes (Fig. 18)" },
@@ -230,7 +276,14 @@ local citems = study.pick(nlc.cases, nil, rms)
 study.figure(ctx, r, plot.time_history, citems, "fig18_vibration_closed.png",
   { title = "S4 closed loop (isolated base, servo_150hz): floor vibration" },
   "Closed loop on the isolators: error time histories without floor vibration and at the largest amplitude.")
+study.figure(ctx, r, plot.time_history, study.pick(runs[2].nl.cases, nil, rms), "paper_fig18_vibration.png",
+  { title = "S4 htype_paper: floor vibration amplitudes (Fig. 18)" },
+  "`htype_paper`: the same floor and maps on the paper-faithful stage.")
 
 r:section "Data"
-r:para "- `trend.csv`, `trend_closed.csv`; `sweeps/nonlinear.csv`, `sweeps/constant.csv`, `sweeps/isolated.csv`, `sweeps/closed_nonlinear.csv`: every metric of every case; `library/`: the environments and maps."
+r:para("- `htype_reference`: `trend.csv`, `trend_closed.csv`; `sweeps/nonlinear.csv`, %s`sweeps/closed_nonlinear.csv`: "
+  .. "every metric of every case.", ctx.quick and "" or "`sweeps/constant.csv`, `sweeps/isolated.csv`, ")
+r:para("- `htype_paper`: `trend_paper.csv`; `sweeps/paper_nonlinear.csv`%s: every metric of every case (open loop; the "
+  .. "isolated open-loop record is the reference's only).", ctx.quick and "" or ", `sweeps/paper_constant.csv`")
+r:para "- `library/`: the environments and maps (the same on both stages)."
 study.finish(ctx, r)

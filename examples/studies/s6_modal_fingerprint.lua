@@ -64,7 +64,7 @@ local yaw_mode = find_mode(clamped, "beam thz")
 local abbe = {}
 for _, dx in ipairs { 0, 0.005 } do
   local s = stage:copy()
-  s:set("drive.y.dx", dx)
+  s:set_si("drive.y.dx", dx)
   local r = s:compile():frf("motor_y", { 1, yaw_mode.frequency_hz, 100 })
   abbe[#abbe + 1] = { dx = dx, at_1hz = r.e_thz.magnitude[1], at_mode = r.e_thz.magnitude[2], at_100hz = r.e_thz.magnitude[3] }
 end

@@ -9,7 +9,9 @@
 -- from (optional): how the number follows from a sweep CSV, so that a test can
 -- recompute it (tests/lua/test_studies.lua): {"spread", csv, signals, group, stat}
 -- (the largest (max − min)/max across the CSV's cases over the signals, 0 below
--- 0.01 nm / 0.01 nrad) or {"value", csv, case, signal, group, stat}.
+-- 0.01 nm / 0.01 nrad), {"value", csv, case, signal, group, stat} or {"rise",
+-- csv, case_from, case_to, signals, group, stat} (the largest rise of the metric
+-- from one case to the other over the signals, 0 below 0.01 nm / 0.01 nrad).
 -- Verdict: "reproduced" when every check holds; "partly" when the finding's
 -- `partly` checks all hold (default for two or more checks: at least one check
 -- holds); else "not reproduced". A finding with `na` (a reason) is "not available".

@@ -274,6 +274,58 @@ function M.tally(fs)
     n["not available"] > 0 and (" (+%d n/a)"):format(n["not available"]) or "")
 end
 
+-- study.instance_groups(inst, groups) -> the study.batch groups of one
+-- instance: copies of groups with each csv (and opts.csv, when given)
+-- under the instance's prefix inst.csv, the closed-loop groups (set =
+-- M.CLOSED) left out where inst.closed == false; returns groups, opts
+function M.instance_groups(inst, groups, opts)
+  local out = {}
+  for _, g in ipairs(groups) do
+    if not (inst.closed == false and g.set == M.CLOSED) then
+      local c = {}
+      for k, v in pairs(g) do c[k] = v end
+      if c.csv and inst.csv then c.csv = inst.csv .. c.csv end
+      out[#out + 1] = c
+    end
+  end
+  local o = {}
+  for k, v in pairs(opts or {}) do o[k] = v end
+  if o.csv and inst.csv then o.csv = inst.csv .. o.csv end
+  return out, o
+end
+
+-- the file name of an instance's output: "trend.csv" -> "trend_paper.csv"
+-- for htype_paper (suffix before the extension), unchanged for the reference
+function M.instance_file(inst, name)
+  if not inst.csv then return name end
+  local base, ext = name:match "^(.-)(%.[^.]+)$"
+  return (base or name) .. "_" .. inst.csv:gsub("_$", "") .. (ext or "")
+end
+
+-- the paragraph of an instance's closed-loop subsection when its closed loop is not run
+function M.closed_not_run(r, inst)
+  r:para("`%s`: %s", inst.stage, inst.closed_why)
+end
+
+-- the trend section of a study on the instances: for each run = {inst, t,
+-- tc} a subsection "`stage`" with the open-loop table beside the paper's
+-- (M.trend_section; o.open(run) instead, where given) and one "`stage`, closed
+-- loop" with the closed-loop table (M.closed_trend_section, o.note; sets
+-- run.cdiff) or why it is not run (M.closed_not_run)
+function M.instance_trends(r, runs, title, paper_md, paper, o)
+  o = o or {}
+  for _, run in ipairs(runs) do
+    r:subsection(("`%s`"):format(run.inst.stage))
+    if o.open then o.open(run) else M.trend_section(r, run.t, title, paper_md, paper) end
+    r:subsection(("`%s`, closed loop"):format(run.inst.stage))
+    if run.tc then
+      run.cdiff = select(2, M.closed_trend_section(r, run.t, run.tc, title, paper, o.note))
+    else
+      M.closed_not_run(r, run.inst)
+    end
+  end
+end
+
 -- "`htype_reference` (the designer's symmetric reference) and ..." for a setup paragraph
 function M.instances_text()
   local parts = {}
@@ -283,21 +335,36 @@ end
 
 -- the summary section's table of a two-instance study: for each run = {inst,
 -- open_f, closed_f, tot, ctot} (findings with .result; tot, ctot: the paper
--- table's agreement totals open and closed loop, study.compare_trends, or nil)
--- the verdict counts and the arrows; tables names the paper's table(s)
+-- table's agreement totals open and closed loop, study.compare_trends, or nil;
+-- no_closed: the closed-loop cells' text when closed_f is nil, default "not run")
+-- the verdict counts and the arrows; tables names the paper's table(s), nil
+-- for a study without one
 function M.summary(r, runs, tables)
   local rows = {}
   for _, run in ipairs(runs) do
     local function arrows(t)
       return t and ("%d / %d / %d of %d"):format(t.agree, t.opposite, t.missed, t.paper) or "—"
     end
+    local none = run.no_closed or "not run"
     rows[#rows + 1] = { "`" .. run.inst.stage .. "`", #run.open_f, M.tally(run.open_f),
-      run.closed_f and M.tally(run.closed_f) or "not run", arrows(run.tot), run.closed_f and arrows(run.ctot) or "not run" }
+      run.closed_f and M.tally(run.closed_f) or none, tables and arrows(run.tot) or "—",
+      tables and (run.closed_f and arrows(run.ctot) or none) or "—" }
   end
-  r:para("The paper's findings judged by their rules on each stage (R / P / N: reproduced / partly / not reproduced), "
-    .. "and the paper's %s arrows: same / opposite / no effect here:", tables or "table")
-  r:table({ "stage", "findings", "open loop R / P / N", "closed loop R / P / N", tables .. " open: same / opp. / none",
-    tables .. " closed: same / opp. / none" }, rows)
+  r:para("The paper's findings judged by their rules on each stage (R / P / N: reproduced / partly / not reproduced)%s:",
+    tables and (", and the paper's %s arrows: same / opposite / no effect here"):format(tables) or " (the paper prints no trend table for this study)")
+  local t = tables or "table"
+  r:table({ "stage", "findings", "open loop R / P / N", "closed loop R / P / N", t .. " open: same / opp. / none",
+    t .. " closed: same / opp. / none" }, rows)
+end
+
+-- the sum of agreement totals (study.compare_trends) of a study's tables, nil when none is given
+function M.add_totals(...)
+  local out
+  for _, t in ipairs { ... } do
+    out = out or { agree = 0, opposite = 0, missed = 0, extra = 0, paper = 0 }
+    for k in pairs(out) do out[k] = out[k] + (t[k] or 0) end
+  end
+  return out
 end
 
 -- the settings that switch a study's stage to its closed-loop variant: the

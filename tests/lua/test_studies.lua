@@ -107,6 +107,15 @@ local function recompute(dir, from)
     end
     return best
   end
+  if from[1] == "rise" then
+    local best = 0
+    for _, sg in ipairs(from[5]) do
+      local key = sg .. "|" .. from[6] .. "|" .. from[7]
+      local a, b = cases[from[3]] and cases[from[3]][key], cases[from[4]] and cases[from[4]][key]
+      if a and b and b - a > 1e-11 then best = math.max(best, b - a) end
+    end
+    return best
+  end
   return cases[from[3]] and cases[from[3]][from[4] .. "|" .. from[5] .. "|" .. from[6]]
 end
 -- the stage subsections of a report's Findings section: {{name, open = text of "### `name`", closed = text
@@ -146,6 +155,7 @@ local function printed_verdicts(text)
   return open, closed
 end
 
+local nfrom_paper = 0 -- the numbers recomputed from htype_paper's CSVs (sweeps/paper_*.csv)
 local LABEL = { reproduced = "reproduced", partly = "partly reproduced", ["not reproduced"] = "not reproduced",
   ["not available"] = "not available" }
 local function check_findings(id, dir, text)
@@ -171,6 +181,7 @@ local function check_findings(id, dir, text)
           local v = recompute(dir, c.from)
           check.near(v, num(c.value), 1e-9 * math.max(1, math.abs(num(c.value))), id .. ": " .. c.what .. " from " .. c.from[2])
           nfrom = nfrom + 1
+          if c.from[2]:find("/paper_", 1, true) then nfrom_paper = nfrom_paper + 1 end
         end
       end
       local partly = false
@@ -229,21 +240,27 @@ for _, s in ipairs(all) do
   local subs = instance_subsections(text:match "\n## Findings\n(.-)\n## Figures\n" or "")
   for _, sub in ipairs(subs) do
     local function tally(t, closed)
-      local n = { ["reproduced"] = 0, ["partly reproduced"] = 0, ["not reproduced"] = 0 }
+      local n = { ["reproduced"] = 0, ["partly reproduced"] = 0, ["not reproduced"] = 0, ["not available"] = 0 }
       for v in ("\n" .. (t or "")):gmatch(closed and "\n%- closed loop: %*%*([^*]+)%*%*" or "\n%- %*%*([^*]+)%*%*") do
         if n[v] then n[v] = n[v] + 1 end
       end
-      return ("%d / %d / %d"):format(n["reproduced"], n["partly reproduced"], n["not reproduced"])
+      return ("%d / %d / %d%s"):format(n["reproduced"], n["partly reproduced"], n["not reproduced"],
+        n["not available"] > 0 and (" (+%d n/a)"):format(n["not available"]) or "")
     end
     local row = text:match("\n| `" .. sub.name:gsub("%p", "%%%0") .. "` | [^\n]+")
     check.ok(row, ("%s: a summary row for %s"):format(s.id, sub.name))
     local cells = {}
     for c in row:gmatch "|([^|]*)" do cells[#cells + 1] = c:match "^%s*(.-)%s*$" end
     check.eq(cells[3], tally(sub.open), ("%s %s: open-loop tally in the summary"):format(s.id, sub.name))
-    check.eq(cells[4], sub.closed and sub.closed:find("not run closed loop", 1, true) and "not run"
-      or tally(sub.closed, true), ("%s %s: closed-loop tally in the summary"):format(s.id, sub.name))
+    -- (a stage without closed-loop verdicts of the paper's findings, S5's reference schemes: "—")
+    check.eq(cells[4], sub.closed == nil and "—" or (sub.closed:find("not run closed loop", 1, true) and "not run"
+      or tally(sub.closed, true)), ("%s %s: closed-loop tally in the summary"):format(s.id, sub.name))
   end
-  if s.id == "S1" then check.ok(#subs == 2, "S1 runs on htype_reference and htype_paper") end
+  -- every study of the paper but S0 (the bearing models alone, no stage) runs on both instances
+  if s.n >= 1 then
+    check.ok(#subs == 2 and subs[1].name == "htype_reference" and subs[2].name == "htype_paper",
+      s.id .. " runs on htype_reference and htype_paper")
+  end
   nfrom_all = nfrom_all + nf
   -- S1-S4: the closed-loop variant beside the open-loop one: its trend table in the trend section,
   -- a closed-loop line for every finding, a closed-loop figure
@@ -274,6 +291,8 @@ for _, s in ipairs(all) do
   end
 end
 check.ok(nfrom_all >= 6, ("numbers recomputed from the sweeps' CSVs: %d"):format(nfrom_all))
+-- htype_paper's too: S1 (4 spreads), S4 (2 rises), S5 (2 values)
+check.ok(nfrom_paper >= 8, ("numbers of htype_paper recomputed from its CSVs: %d"):format(nfrom_paper))
 -- S5 prints Table 6's verdict on the specification
 local p = io.popen(("%q study S5 --quick -o %q 2>&1"):format(exe, base .. "/S5"))
 local out = p:read "a"
