@@ -16,4 +16,8 @@ typedef struct ns_eq_report {
  * x (nstate values) and the report; leaves d at the solution. */
 int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep);
 
+/* The position DOFs the equilibrium holds: held[6 i + k] = 1 when DOF k of
+ * body i is held by its motors (6 · nbody values). */
+void ns_equilibrium_held(const ns_model* m, unsigned char* held);
+
 #endif

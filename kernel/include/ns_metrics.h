@@ -45,6 +45,14 @@ void ns_stats_finite(const double* x, int n, ns_stats* out);
  * an empty selection gives n = 0 and NaNs. */
 void ns_stats_group(const double* x, const unsigned char* phase, int n, ns_group g, ns_stats* out);
 
+/* The derivatives of group g's mean, std and rms (as ns_stats_group) along
+ * dx, dx[i] = ∂x[i]/∂p, by the chain rule on their definitions: ∂mean =
+ * mean(dx), ∂std = mean((x − mean)·dx)/std, ∂rms = mean(x·dx)/rms over the
+ * selected samples (SB: sample 0, ∂std = 0). NaN where the selection is
+ * empty or not finite, or std (rms) is 0. */
+void ns_stats_group_derivative(const double* x, const double* dx, const unsigned char* phase, int n, ns_group g,
+                               double* dmean, double* dstd, double* drms);
+
 /* The full table for one signal: out[g] = ns_stats_group(x, phase, n, g) for
  * every group. */
 void ns_metrics_table(const double* x, const unsigned char* phase, int n, ns_stats out[NS_GROUP_COUNT]);

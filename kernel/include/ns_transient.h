@@ -20,4 +20,33 @@ typedef struct ns_run_stats {
  * step size and the element with the largest contribution. */
 int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* rec, ns_run_stats* st);
 
+/* Hooks into a CVODES run (the forward sensitivities, sensitivity.c), each
+ * given the integrator's memory (CVODES's void*): init once the integrator is
+ * set up (y: the state vector, an N_Vector to clone; newton: 1 under BDF,
+ * 0 under Adams' fixed-point iteration); before_reinit and after_reinit
+ * around every restart at t (breakpoints); sample after sample i at (t, x)
+ * was recorded. Each returns 0 or a negative status with d->err filled,
+ * which ends the run. */
+typedef struct ns_transient_hook {
+  void* user;
+  int (*init)(void* user, void* cvode_mem, void* y, int newton);
+  int (*before_reinit)(void* user, void* cvode_mem, double t);
+  int (*after_reinit)(void* user, void* cvode_mem, double t);
+  int (*sample)(void* user, void* cvode_mem, int i, double t, const double* x);
+} ns_transient_hook;
+
+/* ns_simulate with hook (NULL: ns_simulate). A hook needs a CVODES
+ * integrator: under ARKODE's ERK it fails with NS_EINVAL. */
+int ns_simulate_hooked(const ns_model* m, ns_data* d, const double* x0, ns_recording* rec, ns_run_stats* st,
+                       const ns_transient_hook* hook);
+
+/* The hook's user pointer of the run whose CVODES user data is
+ * cvode_user_data (what CVODES passes to a callback such as the sensitivity
+ * right-hand side). */
+void* ns_transient_hook_user(void* cvode_user_data);
+
+/* The typical magnitude of state j (m, rad, m/s, rad/s; the servo's
+ * controller states nm-scale), the floor of difference increments. */
+double ns_state_scale(const ns_model* m, int j);
+
 #endif

@@ -21,8 +21,7 @@ typedef struct eq_ctx {
   double* xd; /* scratch derivative */
 } eq_ctx;
 
-/* held[6 i + k]: position DOF k of body i held by its motors */
-static void held_dofs(const ns_model* m, unsigned char* held)
+void ns_equilibrium_held(const ns_model* m, unsigned char* held)
 {
   memset(held, 0, 6 * (size_t)m->nbody);
   for (int k = 0; k < m->nelement; k++) {
@@ -179,7 +178,7 @@ int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep)
     free(held), free(map), free(xd);
     return ns_error_set(&d->err, NS_ENOMEM, "equilibrium", 0.0, "out of memory in the static equilibrium");
   }
-  held_dofs(m, held);
+  ns_equilibrium_held(m, held);
   int n = 0;
   for (int i = 0; i < m->nbody; i++)
     for (int k = 0; k < 6; k++)

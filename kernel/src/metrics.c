@@ -112,6 +112,26 @@ void ns_stats_group(const double* x, const unsigned char* phase, int n, ns_group
   stats_select(x, phase, n, g, g == NS_GROUP_AL, 0, out);
 }
 
+void ns_stats_group_derivative(const double* x, const double* dx, const unsigned char* phase, int n, ns_group g,
+                               double* dmean, double* dstd, double* drms)
+{
+  ns_stats st;
+  ns_stats_group(x, phase, n, g, &st);
+  *dmean = *dstd = *drms = NAN;
+  if (st.n == 0 || !isfinite(st.mean)) return;
+  const int sb = g == NS_GROUP_SB, all = g == NS_GROUP_AL;
+  double sd = 0.0, sdx = 0.0, sxx = 0.0;
+  for (int i = 0; i < (sb ? 1 : n); i++) {
+    if (!sb && !all && !selected(phase, i, g)) continue;
+    sd += dx[i];
+    sdx += (x[i] - st.mean) * dx[i];
+    sxx += x[i] * dx[i];
+  }
+  *dmean = sd / st.n;
+  *dstd = sb ? 0.0 : st.std > 0 ? sdx / st.n / st.std : NAN;
+  *drms = st.rms > 0 ? sxx / st.n / st.rms : NAN;
+}
+
 void ns_metrics_table(const double* x, const unsigned char* phase, int n, ns_stats out[NS_GROUP_COUNT])
 {
   for (int g = 0; g < NS_GROUP_COUNT; g++) ns_stats_group(x, phase, n, (ns_group)g, &out[g]);

@@ -39,7 +39,10 @@ typedef struct run_ctx {
    * its part of ∂ẋ/∂x (A, n×n) and scratch; all NULL otherwise */
   unsigned char* skip;
   double *A, *Kq, *Cu;
+  const ns_transient_hook* hook; /* NULL, or the sensitivity analysis' */
 } run_ctx;
+
+void* ns_transient_hook_user(void* cvode_user_data) { return ((run_ctx*)cvode_user_data)->hook->user; }
 
 /* ---- callbacks ------------------------------------------------------------ */
 
@@ -74,10 +77,9 @@ static double guards(run_ctx* c, double t, const double* x)
   return gmin;
 }
 
-/* typical magnitude of each state kind, for difference increments (the
- * servo's controller states, after the bodies', are nm-scale errors and their
- * integrals) */
-static double typical(const ns_model* m, int j)
+/* the servo's controller states, after the bodies', are nm-scale errors and
+ * their integrals */
+double ns_state_scale(const ns_model* m, int j)
 {
   if (j >= NS_BODY_STATES * m->nbody) return 1e-9;
   int k = j % NS_BODY_STATES;
@@ -164,12 +166,12 @@ static int fd_jacobian(run_ctx* c, double t, const double* x, const double* fx, 
     for (int b = 0; b < nb; b++) {
       if (colour != c->colour[b]) continue;
       int j = NS_BODY_STATES * b + k;
-      c->dx[j] = 1.4901161193847656e-08 * fmax(fabs(x[j]), typical(c->m, j));
+      c->dx[j] = 1.4901161193847656e-08 * fmax(fabs(x[j]), ns_state_scale(c->m, j));
       c->xp[j] = x[j] + c->dx[j];
     }
     int jc = colour < 0 ? nbs + pass - c->ncolour * NS_BODY_STATES : -1;
     if (jc >= 0) {
-      c->dx[jc] = 1.4901161193847656e-08 * fmax(fabs(x[jc]), typical(c->m, jc));
+      c->dx[jc] = 1.4901161193847656e-08 * fmax(fabs(x[jc]), ns_state_scale(c->m, jc));
       c->xp[jc] = x[jc] + c->dx[jc];
     }
     c->njac_rhs++;
@@ -469,11 +471,15 @@ static void integ_stats(const integ* g, const ns_run_stats* base, ns_run_stats* 
 
 /* restarts at (t, y) after a discontinuity; base accumulates the counters
  * that CVodeReInit clears (ERKStepReset keeps counting) */
-static int integ_reinit(integ* g, double t, N_Vector y, ns_run_stats* base)
+static int integ_reinit(integ* g, run_ctx* c, double t, N_Vector y, ns_run_stats* base)
 {
   if (g->kind == NS_ERK) return ERKStepReset(g->mem, t, y);
   integ_stats(g, base, base);
-  return CVodeReInit(g->mem, t, y);
+  const ns_transient_hook* h = c->hook;
+  int flag = h && h->before_reinit ? h->before_reinit(h->user, g->mem, t) : 0;
+  if (!flag) flag = CVodeReInit(g->mem, t, y);
+  if (!flag && h && h->after_reinit) flag = h->after_reinit(h->user, g->mem, t);
+  return flag;
 }
 
 static void integ_free(integ* g)
@@ -529,13 +535,21 @@ static int touchdown(const ns_model* m, ns_data* d, const double* gv, double t)
 
 int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* rec, ns_run_stats* st)
 {
+  return ns_simulate_hooked(m, d, x0, rec, st, NULL);
+}
+
+int ns_simulate_hooked(const ns_model* m, ns_data* d, const double* x0, ns_recording* rec, ns_run_stats* st,
+                       const ns_transient_hook* hook)
+{
   memset(st, 0, sizeof *st);
   ns_error_clear(&d->err);
   rec->n = 0;
   double wall0 = now_s();
   const int n = m->nstate, nb = m->nbody, ncap = rec->cap;
   const double fs = m->settings.sample_rate_hz;
-  run_ctx c = {.m = m, .d = d, .n = n};
+  run_ctx c = {.m = m, .d = d, .n = n, .hook = hook};
+  if (hook && m->settings.integrator == NS_ERK)
+    return ns_error_set(&d->err, NS_EINVAL, "transient", 0.0, "a hooked run needs a CVODES integrator, not ERK");
   for (int k = 0; k < m->nelement; k++) c.nroot += m->element[k].ops->nroot;
   c.f0 = malloc((size_t)n * sizeof(double));
   c.f1 = malloc((size_t)n * sizeof(double));
@@ -613,6 +627,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
     }
   }
   if ((flag = integ_init(&g, &c, ctx, y, atol, &call))) goto sunfail;
+  if (hook && hook->init && (rc = hook->init(hook->user, g.mem, y, g.kind != NS_ADAMS))) goto done;
 
   const double* bp;
   int nbp = ns_trajectory_breakpoints(&m->traj, &bp), ib = 0;
@@ -630,6 +645,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
     if (sampled && (rc = ns_servo_sample(m, d))) goto done;
   }
   if ((rc = record(m, d, rec, 0.0, x0))) goto done;
+  if (hook && hook->sample && (rc = hook->sample(hook->user, g.mem, 0, 0.0, x0))) goto done;
   if (NEXT_EVENT() < INFINITY && (flag = integ_stop(&g, NEXT_EVENT()))) { call = "SetStopTime"; goto sunfail; }
   for (int k = 1; k < ncap; k++) {
     double tk = k / fs;
@@ -656,7 +672,7 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
         js++;
         restart = 1;
       }
-      if (restart && (flag = integ_reinit(&g, t, y, &base))) { call = "ReInit"; goto sunfail; }
+      if (restart && (flag = integ_reinit(&g, &c, t, y, &base))) { call = "ReInit"; goto sunfail; }
       if (NEXT_EVENT() < INFINITY && (flag = integ_stop(&g, NEXT_EVENT()))) { call = "SetStopTime"; goto sunfail; }
     }
     if (tk > t + 1e-12 * fmax(1.0, fabs(t))) { /* a sample on a breakpoint takes the state there */
@@ -674,6 +690,8 @@ int ns_simulate(const ns_model* m, ns_data* d, const double* x0, ns_recording* r
       if (flag < 0) goto sunfail;
     }
     if ((rc = record(m, d, rec, tk, N_VGetArrayPointer(y)))) goto done;
+    if (hook && hook->sample && (rc = hook->sample(hook->user, g.mem, rec->n - 1, tk, N_VGetArrayPointer(y))))
+      goto done;
   }
 #undef NEXT_EVENT
   goto done;

@@ -1,0 +1,441 @@
+/* Forward parametric sensitivities (docs/SENSITIVITY.md): the parameter
+ * descriptors (which model field a target moves, what must be refreshed, why
+ * a field cannot move during a run), the equilibrium's ∂x0/∂p by the
+ * implicit-function theorem, and the CVODES staggered sensitivity problem
+ * hooked into the transient run (ns_simulate_hooked), with its right-hand
+ * sides and the recorded signals' derivatives by central differences. */
+#include <cvodes/cvodes.h>
+#include <float.h>
+#include <lapacke.h>
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
+
+#include "ns_elements.h"
+#include "ns_sensitivity.h"
+#include "ns_sim.h"
+
+/* ---- the descriptors -------------------------------------------------------- */
+
+enum { OBJ_MARKER, OBJ_BODY, OBJ_ELEMENT };
+
+typedef struct sens_kind {
+  const char* name;
+  int object;                  /* OBJ_* */
+  const ns_element_ops* ops;   /* OBJ_ELEMENT: the element kind */
+  int ncomp;                   /* components 0 .. ncomp − 1 */
+  /* the field of object index, component comp */
+  double* (*field)(ns_model* m, int index, int comp);
+  /* NULL, or why this object's field cannot move during a run */
+  const char* (*fixed)(const ns_model* m, int index, int comp);
+} sens_kind;
+
+static double* marker_p(ns_model* m, int i, int c) { return &m->marker[i].T.p[c]; }
+static double* body_mass(ns_model* m, int i, int c) { return (void)c, &m->body[i].mass_kg; }
+static ns_pad_params* pad(ns_model* m, int i) { return m->element[i].p; }
+static double* pad_a(ns_model* m, int i, int c) { return (void)c, &pad(m, i)->load.a_N; }
+static double* pad_k0(ns_model* m, int i, int c) { return (void)c, &pad(m, i)->load.k0_Npm; }
+static double* pad_c(ns_model* m, int i, int c) { return (void)c, &pad(m, i)->c_Nspm; }
+static double* pad_P0(ns_model* m, int i, int c) { return (void)c, &pad(m, i)->P0_N; }
+static double* pad_h0(ns_model* m, int i, int c) { return (void)c, &pad(m, i)->h0_m; }
+static double* bushing_K(ns_model* m, int i, int c) { return &((ns_bushing_params*)m->element[i].p)->K[c]; }
+static double* bushing_C(ns_model* m, int i, int c) { return &((ns_bushing_params*)m->element[i].p)->C[c]; }
+
+/* a marker moves when only actuators and bushings read it, and they read it
+ * in every evaluation; pads tabulate their path over the flatness map, the
+ * operating point and the sensors' layout are built at compile time */
+static const char* marker_fixed(const ns_model* m, int i, int c)
+{
+  (void)c;
+  if (i == m->op_marker) return "it is the operating point (the sensors' layout is built from it at compile time)";
+  int used = 0;
+  for (int k = 0; k < m->nelement; k++) {
+    const ns_element* e = &m->element[k];
+    if (e->ops == &ns_pad_ops && ((const ns_pad_params*)e->p)->marker == i)
+      return "it is a pad's acting point (its path over the flatness map is tabulated at compile time)";
+    if (e->ops == &ns_actuator_ops && ((const ns_actuator_params*)e->p)->marker == i) used = 1;
+    if (e->ops == &ns_bushing_ops) {
+      const ns_bushing_params* b = e->p;
+      if (b->marker_a == i || b->marker_b == i) used = 1;
+    }
+  }
+  return used ? NULL : "no actuator or bushing acts there (nothing of a run reads it)";
+}
+
+/* the servo's gains are designed from the masses at compile time: a
+ * sensitivity would hold them while a rebuilt stage redesigns them */
+static const char* mass_fixed(const ns_model* m, int i, int c)
+{
+  (void)i, (void)c;
+  return m->servo.mode != NS_SERVO_NONE ? "the servo's gains are designed from the masses when the model is compiled"
+                                        : NULL;
+}
+
+static const char* load_richards(const ns_model* m, int i, int c)
+{
+  (void)c;
+  return ((const ns_pad_params*)m->element[i].p)->load.kind == NS_LOAD_RICHARDS ? NULL
+                                                                                : "the pad's load model is not Richards";
+}
+
+static const char* load_linear(const ns_model* m, int i, int c)
+{
+  (void)c;
+  return ((const ns_pad_params*)m->element[i].p)->load.kind == NS_LOAD_LINEAR ? NULL
+                                                                              : "the pad's load model is not linear";
+}
+
+static const sens_kind KINDS[] = {
+  {"marker.p", OBJ_MARKER, NULL, 3, marker_p, marker_fixed},
+  {"body.mass", OBJ_BODY, NULL, 1, body_mass, mass_fixed},
+  {"pad.load.a", OBJ_ELEMENT, &ns_pad_ops, 1, pad_a, load_richards},
+  {"pad.load.k0", OBJ_ELEMENT, &ns_pad_ops, 1, pad_k0, load_linear},
+  {"pad.c", OBJ_ELEMENT, &ns_pad_ops, 1, pad_c, NULL},
+  {"pad.P0", OBJ_ELEMENT, &ns_pad_ops, 1, pad_P0, NULL},
+  {"pad.h0", OBJ_ELEMENT, &ns_pad_ops, 1, pad_h0, NULL},
+  {"bushing.K", OBJ_ELEMENT, &ns_bushing_ops, 36, bushing_K, NULL},
+  {"bushing.C", OBJ_ELEMENT, &ns_bushing_ops, 36, bushing_C, NULL},
+};
+#define NKIND ((int)(sizeof KINDS / sizeof KINDS[0]))
+
+int ns_sens_kind_count(void) { return NKIND; }
+
+const char* ns_sens_kind_name(int kind) { return kind >= 0 && kind < NKIND ? KINDS[kind].name : NULL; }
+
+int ns_sens_target_resolve(const ns_model* m, const char* kind, const char* object, int comp, double weight,
+                           ns_sens_target* out, ns_error* err)
+{
+  int k = 0;
+  while (k < NKIND && strcmp(KINDS[k].name, kind) != 0) k++;
+  if (k == NKIND) {
+    char list[256] = "";
+    for (int j = 0; j < NKIND; j++)
+      snprintf(list + strlen(list), sizeof list - strlen(list), "%s%s", j ? ", " : "", KINDS[j].name);
+    return ns_error_set(err, NS_EINVAL, kind, NAN, "sensitivity: unknown field kind '%s' (expected one of %s)", kind,
+                        list);
+  }
+  const sens_kind* K = &KINDS[k];
+  int i = -1;
+  if (K->object == OBJ_MARKER) i = ns_model_find_marker(m, object);
+  else if (K->object == OBJ_BODY) i = ns_model_find_body(m, object) >= 0 ? ns_model_find_body(m, object) : -1; /* not the ground */
+  else if ((i = ns_model_find_element(m, object)) >= 0 && m->element[i].ops != K->ops)
+    return ns_error_set(err, NS_EINVAL, object, NAN, "sensitivity: element '%s' is a %s, %s needs a %s", object,
+                        m->element[i].ops->kind, K->name, K->ops->kind);
+  if (i < 0)
+    return ns_error_set(err, NS_EINVAL, object, NAN, "sensitivity: %s: the model has no %s '%s'", K->name,
+                        K->object == OBJ_MARKER ? "marker" : K->object == OBJ_BODY ? "body" : K->ops->kind, object);
+  if (comp < 0 || comp >= K->ncomp)
+    return ns_error_set(err, NS_EINVAL, object, NAN, "sensitivity: %s of '%s': component %d, expected 0 to %d", K->name,
+                        object, comp, K->ncomp - 1);
+  if (!isfinite(weight))
+    return ns_error_set(err, NS_EINVAL, object, NAN, "sensitivity: %s of '%s': the weight must be finite", K->name,
+                        object);
+  const char* why = K->fixed ? K->fixed(m, i, comp) : NULL;
+  if (why)
+    return ns_error_set(err, NS_EINVAL, object, NAN, "sensitivity: %s of '%s' cannot move during a run: %s", K->name,
+                        object, why);
+  out->kind = k, out->index = i, out->comp = comp, out->weight = weight;
+  out->nominal = *K->field((ns_model*)m, i, comp);
+  return NS_OK;
+}
+
+void ns_sens_perturb(ns_model* m, const ns_sens_param* p, double delta)
+{
+  for (int j = 0; j < p->ntarget; j++) {
+    const ns_sens_target* t = &p->target[j];
+    *KINDS[t->kind].field(m, t->index, t->comp) = delta == 0.0 ? t->nominal : t->nominal + t->weight * delta;
+  }
+}
+
+int ns_sens_check(const ns_model* m, ns_error* err)
+{
+  if (m->settings.integrator == NS_ERK)
+    return ns_error_set(err, NS_EINVAL, "solver.integrator", NAN,
+                        "sensitivities need a CVODES integrator (solver.integrator bdf_dense, bdf_klu or adams); "
+                        "this model runs erk%s, and ARKODE's explicit Runge-Kutta has no forward sensitivity analysis",
+                        m->asked_integrator == NS_AUTO ? " (auto chose it for the sampled servo)" : "");
+  if (m->servo.mode == NS_SERVO_SAMPLED)
+    return ns_error_set(err, NS_EINVAL, "servo", NAN,
+                        "sensitivities need an open-loop or continuous servo: a sampled servo holds its command "
+                        "between updates outside the state, so ∂u/∂p is not integrated");
+  return NS_OK;
+}
+
+int ns_sens_nsignal(const ns_model* m) { return 6 + m->solver.n; }
+
+/* the central-difference scale: the cube root of the unit roundoff */
+#define DQ_EPS 6.0554544523933395e-06
+
+/* ---- the equilibrium: ∂x0/∂p ------------------------------------------------- */
+
+/* the force balance r of the free DOFs (map) at the rest state x */
+static int balance(const ns_model* m, ns_data* d, const double* x, int nq, const int* map, double* r)
+{
+  memset(d->servo_u, 0, sizeof d->servo_u); /* held by the motors, no feedback (ns_equilibrium) */
+  int rc = ns_data_set_rest(m, d, x);
+  if (rc) return rc;
+  for (int j = 0; j < nq; j++) {
+    int s = map[j], i = s / NS_BODY_STATES, k = s % NS_BODY_STATES;
+    r[j] = k < 3 ? d->force[3 * i + k] : d->moment[3 * i + k - 3];
+  }
+  return NS_OK;
+}
+
+int ns_sens_initial(ns_model* m, ns_data* d, const double* x0, int np, const ns_sens_param* P, double* s0)
+{
+  const int n = m->nstate, nb = m->nbody;
+  memset(s0, 0, (size_t)np * (size_t)n * sizeof(double));
+  if (np == 0) return NS_OK;
+  unsigned char* held = malloc(6 * (size_t)nb + 1);
+  int* map = malloc((6 * (size_t)nb + 1) * sizeof(int));
+  double* x = malloc((size_t)n * sizeof(double));
+  double* rp = malloc((6 * (size_t)nb + 1) * sizeof(double));
+  double* rm = malloc((6 * (size_t)nb + 1) * sizeof(double));
+  double* A = malloc((36 * (size_t)nb * (size_t)nb + 1) * sizeof(double));
+  double* B = malloc((6 * (size_t)nb * (size_t)np + 1) * sizeof(double));
+  int* piv = malloc((6 * (size_t)nb + 1) * sizeof(int));
+  int rc = NS_OK, nq = 0;
+  if (!held || !map || !x || !rp || !rm || !A || !B || !piv) {
+    rc = ns_error_set(&d->err, NS_ENOMEM, "sensitivity", 0.0, "out of memory in the equilibrium's sensitivities");
+    goto done;
+  }
+  ns_equilibrium_held(m, held);
+  for (int i = 0; i < nb; i++)
+    for (int k = 0; k < 6; k++)
+      if (!held[6 * i + k]) map[nq++] = NS_BODY_STATES * i + k;
+  memcpy(x, x0, (size_t)n * sizeof(double));
+  /* A = ∂r/∂q (column-major for LAPACK), B = −∂r/∂p */
+  for (int j = 0; j < nq && !rc; j++) {
+    double h = DQ_EPS * fmax(fabs(x0[map[j]]), ns_state_scale(m, map[j]));
+    x[map[j]] = x0[map[j]] + h;
+    rc = balance(m, d, x, nq, map, rp);
+    x[map[j]] = x0[map[j]] - h;
+    if (!rc) rc = balance(m, d, x, nq, map, rm);
+    x[map[j]] = x0[map[j]];
+    for (int i = 0; i < nq; i++) A[(size_t)j * nq + i] = (rp[i] - rm[i]) / (2 * h);
+  }
+  for (int k = 0; k < np && !rc; k++) {
+    double h = DQ_EPS * P[k].pbar;
+    ns_sens_perturb(m, &P[k], h);
+    rc = balance(m, d, x, nq, map, rp);
+    ns_sens_perturb(m, &P[k], -h);
+    if (!rc) rc = balance(m, d, x, nq, map, rm);
+    ns_sens_perturb(m, &P[k], 0.0);
+    for (int i = 0; i < nq; i++) B[(size_t)k * nq + i] = -(rp[i] - rm[i]) / (2 * h);
+  }
+  if (rc) goto done;
+  if (nq > 0) {
+    lapack_int info = LAPACKE_dgesv(LAPACK_COL_MAJOR, nq, np, A, nq, piv, B, nq);
+    if (info != 0) {
+      rc = ns_error_set(&d->err, NS_ESOLVER, "sensitivity", 0.0,
+                        "the equilibrium's stiffness matrix is singular (LAPACK dgesv info %d): ∂x0/∂p is undefined",
+                        (int)info);
+      goto done;
+    }
+  }
+  for (int k = 0; k < np; k++)
+    for (int j = 0; j < nq; j++) s0[(size_t)k * n + map[j]] = B[(size_t)k * nq + j];
+  /* the continuous servo's start (derivative filters at the error) moves with the state */
+  if (m->servo.mode == NS_SERVO_CONTINUOUS) {
+    const int ns = n - m->servo.state0;
+    double* zp = malloc((size_t)ns * sizeof(double) * 2);
+    if (!zp) {
+      rc = ns_error_set(&d->err, NS_ENOMEM, "sensitivity", 0.0, "out of memory in the equilibrium's sensitivities");
+      goto done;
+    }
+    for (int k = 0; k < np && !rc; k++) {
+      double* sk = s0 + (size_t)k * n;
+      double mx = 1.0 / P[k].pbar;
+      for (int j = 0; j < m->servo.state0; j++) mx = fmax(mx, fabs(sk[j]) / fmax(fabs(x0[j]), ns_state_scale(m, j)));
+      double sg = DQ_EPS / mx;
+      for (int sgn = 0; sgn < 2 && !rc; sgn++) {
+        double h = sgn ? -sg : sg;
+        for (int j = 0; j < n; j++) x[j] = x0[j] + h * sk[j];
+        ns_sens_perturb(m, &P[k], h);
+        ns_data_set_state(m, d, 0.0, x);
+        rc = ns_servo_start(m, d, zp + (size_t)sgn * ns);
+        ns_sens_perturb(m, &P[k], 0.0);
+      }
+      for (int j = 0; j < ns; j++) sk[m->servo.state0 + j] = (zp[j] - zp[ns + j]) / (2 * sg);
+    }
+    free(zp);
+  }
+done:
+  free(held), free(map), free(x), free(rp), free(rm), free(A), free(B), free(piv);
+  return rc;
+}
+
+/* ---- the run ------------------------------------------------------------------ */
+
+typedef struct sens_ctx {
+  ns_model* m;
+  ns_data* d;
+  int np, nsig, n;
+  const ns_sens_param* P;
+  const double* s0;
+  double* de;     /* the output */
+  N_Vector* yS;   /* np sensitivities */
+  double t_held;  /* yS holds s(t_held) (the start, a restart): samples there read it */
+  double *xp, *fp, *fm, *ML, *meas, *em, *sp; /* scratch */
+  SUNNonlinearSolver nls; /* Adams: the sensitivities' fixed-point solver */
+} sens_ctx;
+
+/* the difference increment along (s, e_k): DQ_EPS relative to the state's
+ * and the parameter's scales */
+static double dq_step(const sens_ctx* c, const double* x, const double* s, int k)
+{
+  double mx = 1.0 / c->P[k].pbar;
+  for (int j = 0; j < c->n; j++) mx = fmax(mx, fabs(s[j]) / fmax(fabs(x[j]), ns_state_scale(c->m, j)));
+  return DQ_EPS / mx;
+}
+
+/* ṡ_k = (f(x + σ s_k, p + σ e_k) − f(x − σ s_k, p − σ e_k)) / 2σ = J s_k + ∂f/∂p_k */
+static int sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector* yS, N_Vector* ySdot, void* user,
+                    N_Vector tmp1, N_Vector tmp2)
+{
+  (void)ydot, (void)tmp1, (void)tmp2;
+  sens_ctx* c = ns_transient_hook_user(user);
+  const double* x = N_VGetArrayPointer(y);
+  for (int k = 0; k < Ns; k++) {
+    const double* s = N_VGetArrayPointer(yS[k]);
+    double* sd = N_VGetArrayPointer(ySdot[k]);
+    double sg = dq_step(c, x, s, k);
+    int rc = 0;
+    for (int sgn = 0; sgn < 2 && !rc; sgn++) {
+      double h = sgn ? -sg : sg;
+      for (int j = 0; j < c->n; j++) c->xp[j] = x[j] + h * s[j];
+      ns_sens_perturb(c->m, &c->P[k], h);
+      rc = ns_rhs(c->m, c->d, t, c->xp, sgn ? c->fm : c->fp);
+      ns_sens_perturb(c->m, &c->P[k], 0.0);
+    }
+    if (rc) return rc;
+    for (int j = 0; j < c->n; j++) sd[j] = (c->fp[j] - c->fm[j]) / (2 * sg);
+  }
+  return 0;
+}
+
+static int sens_fail(sens_ctx* c, const char* call, int flag, double t)
+{
+  return ns_error_set(&c->d->err, NS_ESOLVER, "sensitivity", t, "sensitivity: %s failed (%s) at t = %.9g s; %s", call,
+                      CVodeGetReturnFlagName(flag), t, c->d->sun_msg);
+}
+
+static int hook_init(void* user, void* mem, void* y, int newton)
+{
+  sens_ctx* c = user;
+  if (!(c->yS = N_VCloneVectorArray(c->np, y)))
+    return ns_error_set(&c->d->err, NS_ENOMEM, "sensitivity", 0.0, "out of memory for the sensitivities");
+  for (int k = 0; k < c->np; k++) memcpy(N_VGetArrayPointer(c->yS[k]), c->s0 + (size_t)k * c->n, (size_t)c->n * sizeof(double));
+  c->t_held = 0.0;
+  int flag = CVodeSensInit(mem, c->np, CV_STAGGERED, sens_rhs, c->yS);
+  if (flag) return sens_fail(c, "CVodeSensInit", flag, 0.0);
+  double pbar[NS_SENS_PARAMS_MAX];
+  for (int k = 0; k < c->np; k++) pbar[k] = c->P[k].pbar;
+  if ((flag = CVodeSetSensParams(mem, NULL, pbar, NULL))) return sens_fail(c, "CVodeSetSensParams", flag, 0.0);
+  if ((flag = CVodeSensEEtolerances(mem))) return sens_fail(c, "CVodeSensEEtolerances", flag, 0.0);
+  if ((flag = CVodeSetSensErrCon(mem, SUNTRUE))) return sens_fail(c, "CVodeSetSensErrCon", flag, 0.0);
+  if (!newton) {
+    /* Adams: fixed-point iteration for the sensitivities too (Newton's would need a linear solver) */
+    if (!(c->nls = SUNNonlinSol_FixedPointSens(c->np, (N_Vector)y, 0, ((N_Vector)y)->sunctx)))
+      return ns_error_set(&c->d->err, NS_ENOMEM, "sensitivity", 0.0, "out of memory for the sensitivities' solver");
+    if ((flag = CVodeSetNonlinearSolverSensStg(mem, c->nls)))
+      return sens_fail(c, "CVodeSetNonlinearSolverSensStg", flag, 0.0);
+  }
+  return 0;
+}
+
+/* s(t) into yS: held at the start and at a restart, else the interpolant */
+static int sens_at(sens_ctx* c, void* mem, double t)
+{
+  if (t == c->t_held) return 0;
+  int flag = CVodeGetSensDky(mem, t, 0, c->yS);
+  if (flag) return sens_fail(c, "CVodeGetSensDky", flag, t);
+  c->t_held = t;
+  return 0;
+}
+
+static int hook_before_reinit(void* user, void* mem, double t) { return sens_at(user, mem, t); }
+
+static int hook_after_reinit(void* user, void* mem, double t)
+{
+  sens_ctx* c = user;
+  int flag = CVodeSensReInit(mem, CV_STAGGERED, c->yS);
+  return flag ? sens_fail(c, "CVodeSensReInit", flag, t) : 0;
+}
+
+/* the signals (motion errors, measurement errors) at (t, x) into out */
+static int signals(sens_ctx* c, double t, const double* x, double* out)
+{
+  ns_data_set_state(c->m, c->d, t, x);
+  ns_motion_errors(c->m, c->d, out);
+  if (c->nsig == 6) return 0;
+  int rc = ns_sensors_read(c->m, c->d, c->ML, c->meas, c->em);
+  memcpy(out + 6, c->em, (size_t)(c->nsig - 6) * sizeof(double));
+  return rc;
+}
+
+/* ∂(signal)/∂p_k at sample i: central differences along (s_k, e_k) */
+static int hook_sample(void* user, void* mem, int i, double t, const double* x)
+{
+  sens_ctx* c = user;
+  int rc = sens_at(c, mem, t);
+  if (rc) return rc;
+  const int held = c->d->piece;
+  c->d->piece = -1; /* as the recording reads a sample (transient.c: record) */
+  double sp[12], sm[12]; /* 6 motion errors, at most 6 measured DOFs */
+  for (int k = 0; k < c->np && !rc; k++) {
+    const double* s = N_VGetArrayPointer(c->yS[k]);
+    double sg = dq_step(c, x, s, k);
+    for (int sgn = 0; sgn < 2 && !rc; sgn++) {
+      double h = sgn ? -sg : sg;
+      for (int j = 0; j < c->n; j++) c->xp[j] = x[j] + h * s[j];
+      ns_sens_perturb(c->m, &c->P[k], h);
+      rc = signals(c, t, c->xp, sgn ? sm : sp);
+      ns_sens_perturb(c->m, &c->P[k], 0.0);
+    }
+    double* out = c->de + ((size_t)i * c->np + k) * c->nsig;
+    for (int j = 0; j < c->nsig; j++) out[j] = (sp[j] - sm[j]) / (2 * sg);
+  }
+  c->d->piece = held;
+  return rc;
+}
+
+int ns_sens_simulate(ns_model* m, ns_data* d, const double* x0, int np, const ns_sens_param* P, ns_recording* rec,
+                     ns_run_stats* st, double* de)
+{
+  memset(st, 0, sizeof *st);
+  rec->n = 0;
+  ns_error_clear(&d->err);
+  int rc = ns_sens_check(m, &d->err);
+  if (rc) return rc;
+  if (np < 1 || np > NS_SENS_PARAMS_MAX)
+    return ns_error_set(&d->err, NS_EINVAL, "sensitivity", NAN, "sensitivity: %d parameters, expected 1 to %d", np,
+                        NS_SENS_PARAMS_MAX);
+  for (int k = 0; k < np; k++)
+    if (!(P[k].pbar > 0) || !isfinite(P[k].pbar) || P[k].ntarget < 1 || P[k].ntarget > NS_SENS_TARGETS_MAX)
+      return ns_error_set(&d->err, NS_EINVAL, P[k].name, NAN,
+                          "sensitivity: parameter '%s' needs a finite scale > 0 and 1 to %d targets", P[k].name,
+                          NS_SENS_TARGETS_MAX);
+  const int n = m->nstate, nsig = ns_sens_nsignal(m);
+  sens_ctx c = {m, d, np, nsig, n, P, NULL, de, NULL, 0.0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
+  double* s0 = malloc((size_t)np * (size_t)n * sizeof(double));
+  c.xp = malloc((size_t)n * sizeof(double));
+  c.fp = malloc((size_t)n * sizeof(double));
+  c.fm = malloc((size_t)n * sizeof(double));
+  c.ML = malloc((size_t)(m->nchannel + 1) * sizeof(double));
+  c.meas = malloc((size_t)(nsig + 1) * sizeof(double));
+  c.em = malloc((size_t)(nsig + 1) * sizeof(double));
+  if (!s0 || !c.xp || !c.fp || !c.fm || !c.ML || !c.meas || !c.em) {
+    rc = ns_error_set(&d->err, NS_ENOMEM, "sensitivity", 0.0, "out of memory for the sensitivities");
+  } else if (!(rc = ns_sens_initial(m, d, x0, np, P, s0))) {
+    c.s0 = s0;
+    ns_transient_hook hook = {&c, hook_init, hook_before_reinit, hook_after_reinit, hook_sample};
+    rc = ns_simulate_hooked(m, d, x0, rec, st, &hook);
+  }
+  if (c.yS) N_VDestroyVectorArray(c.yS, np);
+  SUNNonlinSolFree(c.nls);
+  free(s0), free(c.xp), free(c.fp), free(c.fm), free(c.ML), free(c.meas), free(c.em);
+  return rc;
+}
