@@ -6,6 +6,8 @@
 #include <lauxlib.h>
 #include <lua.h>
 
+#include "ns_transient.h" /* ns_run_stats, ns_error: the run object */
+
 void nslua_register_yaml(lua_State* L);   /* yaml.c: load_yaml */
 void nslua_register_units(lua_State* L);  /* units.c: units_* */
 void nslua_register_kernel(lua_State* L); /* kernel.c: the model and run objects, phase_names */
@@ -53,6 +55,34 @@ typedef struct lmodel {
 } lmodel;
 
 void nslua_register_description(lua_State* L); /* description.c: model */
+
+/* A run (kernel.c, metatable "nanostage.run") keeps its model alive through a
+ * registry reference; a run with sensitivities also holds np parameters and
+ * de[(i·np + k)·nsig + j] = ∂(signal j)/∂p_k at sample i (ns_sens_simulate). */
+struct ns_recording;
+struct ns_sens_param;
+typedef struct lrun {
+  struct ns_recording* rec;
+  ns_run_stats st;
+  int model_ref;
+  const struct ns_model* m;
+  int status;
+  ns_error err; /* the failure when status != 0 */
+  struct ns_sens_param* P; /* owned; NULL without sensitivities */
+  int np, nsig;
+  double* de; /* the run's second user value's block */
+} lrun;
+/* The run at index i (raises when closed or its model is); the samples of
+ * its column name into buf (rec->n values), 0 when there is none (kernel.c). */
+lrun* nslua_checkrun(lua_State* L, int i);
+int nslua_run_column(const lrun* r, const char* name, double* buf);
+/* sensitivity.c: the parameters at index idx ({{name, pbar, targets =
+ * {{kind, object, comp, weight}...}}...}) resolved on m into a fresh array
+ * *P (the caller frees); returns their number (≥ 1) or raises a Lua error
+ * naming the parameter and target. nslua_sens_methods adds the runs'
+ * sensitivity methods to the table on top of the stack. */
+int nslua_sens_params(lua_State* L, int idx, const struct ns_model* m, struct ns_sens_param** P);
+void nslua_sens_methods(lua_State* L);
 void nslua_register_laws(lua_State* L);        /* description.c: load_eval, interferometer_eval */
 
 /* Names shared by the description reader and the run objects (description.c). */

@@ -77,7 +77,9 @@ int ns_sens_nsignal(const ns_model* m);
 /* The transient run with sensitivities: ns_sens_check, ns_sens_initial,
  * then ns_simulate with CVODES forward sensitivities (CV_STAGGERED,
  * right-hand sides by central differences along (s_k, e_k) through
- * ns_sens_perturb, error control on them with tolerances atol/pbar).
+ * ns_sens_perturb; the steps are the state's: the sensitivities' local
+ * errors are not in the error test, docs/SENSITIVITY.md says why; their
+ * corrector's weights are the state's tolerances divided by pbar).
  * Fills rec and st as ns_simulate does, and de[(i·np + k)·nsig + j] =
  * ∂(signal j)/∂p_k at sample i (de holds rec->cap · np · nsig values;
  * nsig = ns_sens_nsignal). The model's fields are at their nominal values

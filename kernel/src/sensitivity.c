@@ -165,8 +165,15 @@ int ns_sens_check(const ns_model* m, ns_error* err)
 
 int ns_sens_nsignal(const ns_model* m) { return 6 + m->solver.n; }
 
-/* the central-difference scale: the cube root of the unit roundoff */
-#define DQ_EPS 6.0554544523933395e-06
+/* The central differences' increments, relative to the scales (a state's
+ * ns_state_scale, a parameter's pbar). The right-hand side's rounding is not
+ * the unit roundoff of its result: elements read world poses (0.1 m) and the
+ * motion is µm, so it sits near 1e-17 m; an increment of 1e-4 of a µm scale
+ * (1e-10 m) keeps that noise at 1e-7 relative and the truncation (the pads'
+ * curvature scale is 1 µm) at 1e-8. The signals are as smooth as geometry
+ * and their readings are metres long (rounding 1e-16 m): 1e-3. */
+#define DQ_EPS 1e-4
+#define DQ_EPS_SIGNAL 1e-3
 
 /* ---- the equilibrium: ∂x0/∂p ------------------------------------------------- */
 
@@ -282,16 +289,71 @@ typedef struct sens_ctx {
   SUNNonlinearSolver nls; /* Adams: the sensitivities' fixed-point solver */
 } sens_ctx;
 
-/* the difference increment along (s, e_k): DQ_EPS relative to the state's
- * and the parameter's scales */
-static double dq_step(const sens_ctx* c, const double* x, const double* s, int k)
+/* an evaluation at (t, x) with the parameters as perturbed: the right-hand
+ * side (n values) or the recorded signals (nsig values) */
+typedef int (*eval_fn)(sens_ctx* c, double t, const double* x, double* out);
+
+static int eval_rhs(sens_ctx* c, double t, const double* x, double* out) { return ns_rhs(c->m, c->d, t, x, out); }
+
+/* the signals (motion errors, measurement errors) at (t, x) */
+static int eval_signals(sens_ctx* c, double t, const double* x, double* out)
 {
-  double mx = 1.0 / c->P[k].pbar;
-  for (int j = 0; j < c->n; j++) mx = fmax(mx, fabs(s[j]) / fmax(fabs(x[j]), ns_state_scale(c->m, j)));
-  return DQ_EPS / mx;
+  ns_data_set_state(c->m, c->d, t, x);
+  ns_motion_errors(c->m, c->d, out);
+  if (c->nsig == 6) return 0;
+  int rc = ns_sensors_read(c->m, c->d, c->ML, c->meas, c->em);
+  memcpy(out + 6, c->em, (size_t)(c->nsig - 6) * sizeof(double));
+  return rc;
 }
 
-/* ṡ_k = (f(x + σ s_k, p + σ e_k) − f(x − σ s_k, p − σ e_k)) / 2σ = J s_k + ∂f/∂p_k */
+/* g at (x + h·s, p_k + hp), parameters restored */
+static int eval_at(sens_ctx* c, eval_fn g, int k, double t, const double* x, const double* s, double h, double hp,
+                   double* out)
+{
+  for (int j = 0; j < c->n; j++) c->xp[j] = x[j] + h * s[j];
+  ns_sens_perturb(c->m, &c->P[k], hp);
+  int rc = g(c, t, c->xp, out);
+  ns_sens_perturb(c->m, &c->P[k], 0.0);
+  return rc;
+}
+
+/* the simultaneous increment serves while the state's and the parameter's
+ * ideal increments are within this factor of each other (CVODES' rhomax) */
+#define RHO_MAX 10.0
+
+/* out (nout values) = the derivative of g along (s, e_k) = ∂g/∂x·s + ∂g/∂p_k
+ * by central differences: the state's increment σy makes σy·s eps of
+ * each state's scale, the parameter's σp = eps·pbar; one pair of
+ * evaluations along (σ s, σ) when they are close (σ the smaller), else a
+ * pair for each part (the noise of one increment for both would reach the
+ * tolerances of a parameter whose sensitivities are small) */
+static int directional(sens_ctx* c, eval_fn g, int nout, int k, double t, const double* x, const double* s,
+                       double eps, double* out)
+{
+  double mx = 0.0;
+  for (int j = 0; j < c->n; j++) mx = fmax(mx, fabs(s[j]) / fmax(fabs(x[j]), ns_state_scale(c->m, j)));
+  const double sp = eps * c->P[k].pbar, sy = mx > 0 ? eps / mx : INFINITY;
+  /* the pairs of increments (of the state along s, of p_k) */
+  double hy[2] = {0.0, 0.0}, hp[2] = {0.0, 0.0};
+  int npair = 0;
+  if (sy <= RHO_MAX * sp && sp <= RHO_MAX * sy) {
+    hy[0] = hp[0] = fmin(sy, sp), npair = 1;
+  } else {
+    if (mx > 0) hy[npair++] = sy;
+    hp[npair++] = sp;
+  }
+  for (int i = 0; i < nout; i++) out[i] = 0.0;
+  for (int q = 0; q < npair; q++) {
+    double h = hy[q] > 0 ? hy[q] : hp[q];
+    int rc = eval_at(c, g, k, t, x, s, hy[q], hp[q], c->fp);
+    if (!rc) rc = eval_at(c, g, k, t, x, s, -hy[q], -hp[q], c->fm);
+    if (rc) return rc;
+    for (int i = 0; i < nout; i++) out[i] += (c->fp[i] - c->fm[i]) / (2 * h);
+  }
+  return 0;
+}
+
+/* ṡ_k = J s_k + ∂f/∂p_k */
 static int sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector* yS, N_Vector* ySdot, void* user,
                     N_Vector tmp1, N_Vector tmp2)
 {
@@ -299,19 +361,8 @@ static int sens_rhs(int Ns, sunrealtype t, N_Vector y, N_Vector ydot, N_Vector* 
   sens_ctx* c = ns_transient_hook_user(user);
   const double* x = N_VGetArrayPointer(y);
   for (int k = 0; k < Ns; k++) {
-    const double* s = N_VGetArrayPointer(yS[k]);
-    double* sd = N_VGetArrayPointer(ySdot[k]);
-    double sg = dq_step(c, x, s, k);
-    int rc = 0;
-    for (int sgn = 0; sgn < 2 && !rc; sgn++) {
-      double h = sgn ? -sg : sg;
-      for (int j = 0; j < c->n; j++) c->xp[j] = x[j] + h * s[j];
-      ns_sens_perturb(c->m, &c->P[k], h);
-      rc = ns_rhs(c->m, c->d, t, c->xp, sgn ? c->fm : c->fp);
-      ns_sens_perturb(c->m, &c->P[k], 0.0);
-    }
+    int rc = directional(c, eval_rhs, c->n, k, t, x, N_VGetArrayPointer(yS[k]), DQ_EPS, N_VGetArrayPointer(ySdot[k]));
     if (rc) return rc;
-    for (int j = 0; j < c->n; j++) sd[j] = (c->fp[j] - c->fm[j]) / (2 * sg);
   }
   return 0;
 }
@@ -335,7 +386,10 @@ static int hook_init(void* user, void* mem, void* y, int newton)
   for (int k = 0; k < c->np; k++) pbar[k] = c->P[k].pbar;
   if ((flag = CVodeSetSensParams(mem, NULL, pbar, NULL))) return sens_fail(c, "CVodeSetSensParams", flag, 0.0);
   if ((flag = CVodeSensEEtolerances(mem))) return sens_fail(c, "CVodeSensEEtolerances", flag, 0.0);
-  if ((flag = CVodeSetSensErrCon(mem, SUNTRUE))) return sens_fail(c, "CVodeSetSensErrCon", flag, 0.0);
+  /* the state's error test sets the steps: with the sensitivities in it, the
+   * near-zero ones (a symmetric stage's) failed it on difference noise, 25×
+   * the steps on htype_reference (docs/SENSITIVITY.md) */
+  if ((flag = CVodeSetSensErrCon(mem, SUNFALSE))) return sens_fail(c, "CVodeSetSensErrCon", flag, 0.0);
   if (!newton) {
     /* Adams: fixed-point iteration for the sensitivities too (Newton's would need a linear solver) */
     if (!(c->nls = SUNNonlinSol_FixedPointSens(c->np, (N_Vector)y, 0, ((N_Vector)y)->sunctx)))
@@ -365,39 +419,16 @@ static int hook_after_reinit(void* user, void* mem, double t)
   return flag ? sens_fail(c, "CVodeSensReInit", flag, t) : 0;
 }
 
-/* the signals (motion errors, measurement errors) at (t, x) into out */
-static int signals(sens_ctx* c, double t, const double* x, double* out)
-{
-  ns_data_set_state(c->m, c->d, t, x);
-  ns_motion_errors(c->m, c->d, out);
-  if (c->nsig == 6) return 0;
-  int rc = ns_sensors_read(c->m, c->d, c->ML, c->meas, c->em);
-  memcpy(out + 6, c->em, (size_t)(c->nsig - 6) * sizeof(double));
-  return rc;
-}
-
-/* ∂(signal)/∂p_k at sample i: central differences along (s_k, e_k) */
+/* ∂(signal)/∂p_k at sample i */
 static int hook_sample(void* user, void* mem, int i, double t, const double* x)
 {
   sens_ctx* c = user;
   int rc = sens_at(c, mem, t);
-  if (rc) return rc;
   const int held = c->d->piece;
   c->d->piece = -1; /* as the recording reads a sample (transient.c: record) */
-  double sp[12], sm[12]; /* 6 motion errors, at most 6 measured DOFs */
-  for (int k = 0; k < c->np && !rc; k++) {
-    const double* s = N_VGetArrayPointer(c->yS[k]);
-    double sg = dq_step(c, x, s, k);
-    for (int sgn = 0; sgn < 2 && !rc; sgn++) {
-      double h = sgn ? -sg : sg;
-      for (int j = 0; j < c->n; j++) c->xp[j] = x[j] + h * s[j];
-      ns_sens_perturb(c->m, &c->P[k], h);
-      rc = signals(c, t, c->xp, sgn ? sm : sp);
-      ns_sens_perturb(c->m, &c->P[k], 0.0);
-    }
-    double* out = c->de + ((size_t)i * c->np + k) * c->nsig;
-    for (int j = 0; j < c->nsig; j++) out[j] = (sp[j] - sm[j]) / (2 * sg);
-  }
+  for (int k = 0; k < c->np && !rc; k++)
+    rc = directional(c, eval_signals, c->nsig, k, t, x, N_VGetArrayPointer(c->yS[k]), DQ_EPS_SIGNAL,
+                     c->de + ((size_t)i * c->np + k) * c->nsig);
   c->d->piece = held;
   return rc;
 }
@@ -422,8 +453,8 @@ int ns_sens_simulate(ns_model* m, ns_data* d, const double* x0, int np, const ns
   sens_ctx c = {m, d, np, nsig, n, P, NULL, de, NULL, 0.0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
   double* s0 = malloc((size_t)np * (size_t)n * sizeof(double));
   c.xp = malloc((size_t)n * sizeof(double));
-  c.fp = malloc((size_t)n * sizeof(double));
-  c.fm = malloc((size_t)n * sizeof(double));
+  c.fp = malloc((size_t)(n > nsig ? n : nsig) * sizeof(double));
+  c.fm = malloc((size_t)(n > nsig ? n : nsig) * sizeof(double));
   c.ML = malloc((size_t)(m->nchannel + 1) * sizeof(double));
   c.meas = malloc((size_t)(nsig + 1) * sizeof(double));
   c.em = malloc((size_t)(nsig + 1) * sizeof(double));

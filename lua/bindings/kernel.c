@@ -13,21 +13,12 @@
 #include "ns_elements.h"
 #include "ns_lua.h"
 #include "ns_metrics.h"
+#include "ns_sensitivity.h"
 #include "ns_shortest.h"
 #include "ns_sim.h"
 #include "ns_vibration.h"
 
 #define RUN_MT "nanostage.run"
-
-/* A run keeps its model alive through a registry reference. */
-typedef struct lrun {
-  ns_recording* rec;
-  ns_run_stats st;
-  int model_ref;
-  const ns_model* m;
-  int status;
-  ns_error err; /* the failure when status != 0 */
-} lrun;
 
 static lmodel* checkmodel(lua_State* L, int i)
 {
@@ -201,7 +192,9 @@ int nslua_raise_interrupt(lua_State* L)
   return lua_error(L);
 }
 
-/* model:simulate(x0) → run (its status tells success; run:error() the message) */
+/* model:simulate(x0 [, params]) → run (its status tells success; run:ok() the
+ * message); with params (sensitivity.c's nslua_sens_params) the run carries
+ * the forward sensitivities of its error signals (run:sensitivity...) */
 static int new_block(lua_State* L)
 {
   lua_newuserdatauv(L, (size_t)lua_tointeger(L, 1), 0);
@@ -212,6 +205,7 @@ static int l_simulate(lua_State* L)
 {
   const ns_model* m = checkmodel(L, 1)->m;
   luaL_checktype(L, 2, LUA_TTABLE);
+  lua_settop(L, 3); /* the optional parameters at 3, the blocks above */
   /* the recording is bounded before the run starts, and its block is a Lua
    * userdata, counted against the memory cap (--max-memory) like any Lua value */
   long ns = ns_recording_samples(m);
@@ -232,14 +226,33 @@ static int l_simulate(lua_State* L)
     return lua_error(L);
   }
   int block = lua_gettop(L);
+  ns_sens_param* P = NULL;
+  int np = lua_isnoneornil(L, 3) ? 0 : nslua_sens_params(L, 3, m, &P), sblock = 0;
+  if (np > 0) { /* the sensitivities' block, also under the memory cap */
+    lua_pushcfunction(L, new_block);
+    lua_pushinteger(L, (lua_Integer)((size_t)(ns > 0 ? ns : 1) * (size_t)np * (size_t)ns_sens_nsignal(m) * sizeof(double)));
+    if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
+      free(P);
+      lua_pushfstring(L, "the sensitivities of %d samples need more memory than the cap leaves (--max-memory, "
+                      "NANOSTAGE_MAX_MEMORY); fewer parameters or a lower solver.sample_rate", (int)ns);
+      return lua_error(L);
+    }
+    sblock = lua_gettop(L);
+  }
   double* x0 = check_state(L, 2, m);
-  lrun* r = lua_newuserdatauv(L, sizeof *r, 1);
+  lrun* r = lua_newuserdatauv(L, sizeof *r, 2);
   memset(r, 0, sizeof *r);
   r->model_ref = LUA_NOREF;
   luaL_setmetatable(L, RUN_MT);
   lua_pushvalue(L, block);
   lua_setiuservalue(L, -2, 1); /* the run owns its recording's block */
   r->rec = ns_recording_place(m, lua_touserdata(L, block));
+  r->P = P, r->np = np, r->nsig = ns_sens_nsignal(m);
+  if (sblock) {
+    lua_pushvalue(L, sblock);
+    lua_setiuservalue(L, -2, 2); /* and the sensitivities' */
+    r->de = lua_touserdata(L, sblock);
+  }
   ns_data* d = ns_data_create(m);
   if (!d) {
     free(x0);
@@ -249,7 +262,8 @@ static int l_simulate(lua_State* L)
   r->model_ref = luaL_ref(L, LUA_REGISTRYINDEX);
   r->m = m;
   d->cancel = g_cancel;
-  r->status = ns_simulate(m, d, x0, r->rec, &r->st);
+  r->status = np ? ns_sens_simulate(checkmodel(L, 1)->m, d, x0, np, P, r->rec, &r->st, r->de)
+                 : ns_simulate(m, d, x0, r->rec, &r->st);
   if (r->status) r->err = d->err;
   if (r->status == NS_ECANCEL) {
     nslua_take_interrupt(L); /* the run's message reports it: the count hook must not raise it again */
@@ -259,7 +273,7 @@ static int l_simulate(lua_State* L)
   return 1;
 }
 
-static lrun* checkrun(lua_State* L, int i)
+lrun* nslua_checkrun(lua_State* L, int i)
 {
   lrun* r = luaL_checkudata(L, i, RUN_MT);
   if (!r->rec) luaL_argerror(L, i, "run is closed");
@@ -274,6 +288,8 @@ static lrun* checkrun(lua_State* L, int i)
 static int l_run_gc(lua_State* L)
 {
   lrun* r = luaL_checkudata(L, 1, RUN_MT);
+  free(r->P);
+  r->P = NULL, r->np = 0, r->de = NULL;
   r->rec = NULL; /* its block is the run's user value, collected with it */
   if (r->model_ref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, r->model_ref);
   r->model_ref = LUA_NOREF;
@@ -283,14 +299,13 @@ static int l_run_gc(lua_State* L)
 /* run:ok() → true, or false, message, kind, code, what, t (push_error) */
 static int l_run_ok(lua_State* L)
 {
-  lrun* r = checkrun(L, 1);
+  lrun* r = nslua_checkrun(L, 1);
   lua_pushboolean(L, r->status == 0);
   if (r->status == 0) return 1;
   return 1 + push_error(L, r->status, &r->err);
 }
 
-/* the samples of one named column into buf (n values); 0 if unknown */
-static int column(const lrun* r, const char* name, double* buf)
+int nslua_run_column(const lrun* r, const char* name, double* buf)
 {
   const ns_recording* rec = r->rec;
   const int n = rec->n;
@@ -344,7 +359,7 @@ static int column(const lrun* r, const char* name, double* buf)
 /* run:columns() → the names of every column, in CSV order */
 static int l_run_columns(lua_State* L)
 {
-  lrun* r = checkrun(L, 1);
+  lrun* r = nslua_checkrun(L, 1);
   lua_newtable(L);
   int k = 0;
   const char* fixed[] = {"t", "phase", "x", "y"};
@@ -368,7 +383,7 @@ static int l_run_columns(lua_State* L)
 /* run:column(name) → array of samples ("phase" gives phase names) */
 static int l_run_column(lua_State* L)
 {
-  lrun* r = checkrun(L, 1);
+  lrun* r = nslua_checkrun(L, 1);
   const char* name = luaL_checkstring(L, 2);
   const int n = r->rec->n;
   if (strcmp(name, "phase") == 0) {
@@ -378,7 +393,7 @@ static int l_run_column(lua_State* L)
   }
   double* buf = malloc(((size_t)n + 1) * sizeof(double));
   if (!buf) return luaL_error(L, "out of memory");
-  if (!column(r, name, buf)) {
+  if (!nslua_run_column(r, name, buf)) {
     free(buf);
     return luaL_argerror(L, 2, lua_pushfstring(L, "no column named '%s'", NSLUA_EXCERPT_OF(name)));
   }
@@ -402,7 +417,7 @@ static void push_stats(lua_State* L, const ns_stats* s)
  * motion errors (or the named columns) */
 static int l_run_metrics(lua_State* L)
 {
-  lrun* r = checkrun(L, 1);
+  lrun* r = nslua_checkrun(L, 1);
   const int n = r->rec->n;
   double* buf = malloc(((size_t)n + 1) * sizeof(double));
   if (!buf) return luaL_error(L, "out of memory");
@@ -415,7 +430,7 @@ static int l_run_metrics(lua_State* L)
       name = lua_tostring(L, -1);
       lua_pop(L, 1);
     }
-    if (!name || !column(r, name, buf)) {
+    if (!name || !nslua_run_column(r, name, buf)) {
       free(buf);
       return luaL_argerror(L, 2, lua_pushfstring(L, "no column named '%s'", name ? NSLUA_EXCERPT_OF(name) : "?"));
     }
@@ -435,7 +450,7 @@ static int l_run_metrics(lua_State* L)
 /* run:stats() → solver statistics */
 static int l_run_stats(lua_State* L)
 {
-  lrun* r = checkrun(L, 1);
+  lrun* r = nslua_checkrun(L, 1);
   const ns_run_stats* s = &r->st;
   lua_createtable(L, 0, 12);
   lua_pushinteger(L, s->steps), lua_setfield(L, -2, "steps");
@@ -456,7 +471,7 @@ static int l_run_stats(lua_State* L)
 /* run:state(i) → the full state at sample i (1-based) */
 static int l_run_state(lua_State* L)
 {
-  lrun* r = checkrun(L, 1);
+  lrun* r = nslua_checkrun(L, 1);
   lua_Integer i = luaL_checkinteger(L, 2);
   luaL_argcheck(L, i >= 1 && i <= r->rec->n, 2, "sample index out of range");
   nslua_push_array(L, r->rec->state + (size_t)r->m->nstate * (size_t)(i - 1), r->m->nstate);
@@ -478,7 +493,7 @@ static int l_format_number(lua_State* L)
  * limit stops the write within a row. */
 static int l_run_write_csv(lua_State* L)
 {
-  lrun* r = checkrun(L, 1);
+  lrun* r = nslua_checkrun(L, 1);
   const char* path;
   int fd = nslua_temp_fd(L, 2, &path);
   luaL_checktype(L, 3, LUA_TTABLE);
@@ -497,7 +512,7 @@ static int l_run_write_csv(lua_State* L)
     lua_rawgeti(L, cols, c + 1);
     const char* name = lua_tostring(L, -1);
     is_phase[c] = strcmp(name, "phase") == 0;
-    if (!is_phase[c]) column(r, name, data + (size_t)c * (size_t)n);
+    if (!is_phase[c]) nslua_run_column(r, name, data + (size_t)c * (size_t)n);
     lua_pop(L, 1);
   }
   int dfd = dup(fd);
@@ -764,6 +779,7 @@ void nslua_register_kernel(lua_State* L)
   lua_pop(L, 1);
   luaL_newmetatable(L, RUN_MT);
   luaL_newlib(L, run_methods);
+  nslua_sens_methods(L);
   lua_setfield(L, -2, "__index");
   lua_pushcfunction(L, l_run_gc), lua_setfield(L, -2, "__gc");
   lua_pop(L, 1);

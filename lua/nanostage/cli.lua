@@ -488,6 +488,49 @@ command {
 }
 
 command {
+  "sensitivity", summary = "gradients of a stage's smooth metrics by CVODES forward sensitivities",
+  doc = "One run of a library stage with CVODES forward sensitivities (docs/SENSITIVITY.md): the gradient of "
+    .. "every error signal's smooth metrics (mean, std and rms of Sca, Scw, St, PE) with respect to each "
+    .. "parameter, at the stage's design (or the one --set gives). A parameter is a schema path, as stage:set "
+    .. "takes it (drive.x.dz), or a model field KIND:OBJECT[COMP] (body.mass:slider, pad.c:AB_bs_h_*). Prints "
+    .. "the table (PE mean, PE std and the rms per phase, in nm or nrad per mm of an offset) and writes "
+    .. "DIR/sensitivity.json and DIR/sensitivity.csv (SI per SI). Needs a CVODES integrator: auto runs "
+    .. "bdf_dense; erk and a sampled servo are refused.",
+  args = { { "STAGE", "a stage of the library (nanostage list stage)" } },
+  options = {
+    { "--params", arg = "P1,P2,...", default = "required", doc = "the parameters, comma-separated" },
+    { "--set", arg = "PATH=VALUE,...", default = "the stage's values", doc = "the design point (stage:set values)" },
+    { "--integrator", arg = "NAME", default = "bdf_dense (auto) or the stage's", doc = "bdf_dense, bdf_klu or adams" },
+    { "--tol-scale", arg = "X", default = "1", doc = "multiplies every solver tolerance" },
+    { "-o", "--output", arg = "DIR", default = "out/STAGE-sensitivity", doc = "the result directory" },
+  },
+  example = "nanostage sensitivity htype_reference --params drive.x.dz,drive.y.dx --set drive.x.dz=10mm",
+  run = function(pos, opt)
+    local ns = require "nanostage"
+    local sens = require "nanostage.sensitivity"
+    if not opt.params then usage_error("sensitivity", "which parameters? (--params P1,P2,...)") end
+    local stage = ns.stage(pos[1])
+    for item in (opt.set or ""):gmatch "[^,]+" do
+      local path, value = item:match "^%s*([^=]-)%s*=%s*(.-)%s*$"
+      if not path then usage_error("sensitivity", ("--set expects PATH=VALUE, got '%s'"):format(item)) end
+      stage:set(path, tonumber(value) or value)
+    end
+    local params = {}
+    for p in opt.params:gmatch "[^,]+" do params[#params + 1] = p:match "^%s*(.-)%s*$" end
+    local integ = opt.integrator
+    if not integ and stage:get "solver.integrator" == "auto" then integ = "bdf_dense" end
+    local tol = opt["tol-scale"] and tonumber(opt["tol-scale"])
+    if opt["tol-scale"] and not tol then usage_error("sensitivity", "--tol-scale expects a number") end
+    local result = sens.analyze(stage, params, { integrator = integ, tol_scale = tol })
+    local dir = opt.output or ("out/" .. pos[1] .. "-sensitivity")
+    sens.write(result, stage, dir)
+    say(sens.table(result, stage), "\n")
+    say(result.run:stats_line(), "; wrote ", dir, "/\n")
+    return 0
+  end,
+}
+
+command {
   "list", summary = "the library's components (or the templates)",
   doc = "Lists the library's components by kind (bundled, NANOSTAGE_PATH and user directories), or the "
     .. "template names with `list templates`.",

@@ -32,10 +32,12 @@ function M.display(c)
 end
 
 -- simulate(stage, opts) -> run; opts: trajectory (library name), integrator,
--- tol_scale (multiplies every tolerance), sample_rate (Hz). Raises an error
+-- tol_scale (multiplies every tolerance), sample_rate (Hz), sensitivity (the
+-- parameters of nanostage.sensitivity: the run carries their forward
+-- sensitivities, run.core:sensitivity...). Raises an error
 -- object (nanostage.errors: the kernel's kind, code, what, t; the message
 -- "stage 'NAME': ...") when the equilibrium or the run fails.
-local SIMULATE_OPTIONS = { "integrator", "sample_rate", "tol_scale", "trajectory" }
+local SIMULATE_OPTIONS = { "integrator", "sample_rate", "sensitivity", "tol_scale", "trajectory" }
 function M.simulate(stage, opts)
   -- a stage by what it does (run sits below nanostage.stage: no require of it here)
   if type(stage) ~= "table" or type(stage.compile) ~= "function" or type(stage.copy) ~= "function" then
@@ -57,19 +59,21 @@ function M.simulate(stage, opts)
       end
     end
   end
-  local run = M.from_model(s:compile(), s.name, s.template_name)
+  local run = M.from_model(s:compile(), s.name, s.template_name, opts.sensitivity)
   run.stage = s
   return run
 end
 
--- from_model(model, name, template) -> run of a compiled model (e.g. loaded
--- from a dump): equilibrium, then the transient; raises the kernel's error
--- object (errors.kernel)
-function M.from_model(model, name, template_name)
+-- from_model(model, name, template[, sensitivity]) -> run of a compiled model
+-- (e.g. loaded from a dump): equilibrium, then the transient (with the
+-- sensitivities of the parameters given); raises the kernel's error object
+-- (errors.kernel)
+function M.from_model(model, name, template_name, sensitivity)
   api.arg("run.from_model", 1, "model", model, MODEL)
   local eq, msg, kind, code, what, t = model:equilibrium()
   if not eq then error(errors.kernel(("stage '%s': "):format(name), msg, kind, code, what, t), 0) end
-  local r = model:simulate(eq.x)
+  local okp, r = pcall(model.simulate, model, eq.x, sensitivity)
+  if not okp then errors.raise { kind = "input", msg = ("stage '%s': %s"):format(name, tostring(r)) } end
   local ok
   ok, msg, kind, code, what, t = r:ok()
   if not ok then error(errors.kernel(("stage '%s': "):format(name), msg, kind, code, what, t), 0) end
