@@ -68,7 +68,7 @@ typedef struct lrun {
   const struct ns_model* m;
   int status;
   ns_error err; /* the failure when status != 0 */
-  struct ns_sens_param* P; /* owned; NULL without sensitivities */
+  struct ns_sens_param* P; /* the run's third user value's block; NULL without sensitivities */
   int np, nsig;
   double* de; /* the run's second user value's block */
 } lrun;
@@ -77,9 +77,9 @@ typedef struct lrun {
 lrun* nslua_checkrun(lua_State* L, int i);
 int nslua_run_column(const lrun* r, const char* name, double* buf);
 /* sensitivity.c: the parameters at index idx ({{name, pbar, targets =
- * {{kind, object, comp, weight}...}}...}) resolved on m into a fresh array
- * *P (the caller frees); returns their number (≥ 1) or raises a Lua error
- * naming the parameter and target. nslua_sens_methods adds the runs'
+ * {{kind, object, comp, weight}...}}...}) resolved on m into *P, a Lua
+ * block pushed on the stack (collected with it); returns their number (≥ 1)
+ * or raises a Lua error naming the parameter and target. nslua_sens_methods adds the runs'
  * sensitivity methods to the table on top of the stack. */
 int nslua_sens_params(lua_State* L, int idx, const struct ns_model* m, struct ns_sens_param** P);
 void nslua_sens_methods(lua_State* L);

@@ -287,13 +287,18 @@ typedef struct sens_ctx {
   double t_held;  /* yS holds s(t_held) (the start, a restart): samples there read it */
   double *xp, *fp, *fm, *ML, *meas, *em, *sp; /* scratch */
   SUNNonlinearSolver nls; /* Adams: the sensitivities' fixed-point solver */
+  long nrhs;              /* right-hand sides evaluated here */
 } sens_ctx;
 
 /* an evaluation at (t, x) with the parameters as perturbed: the right-hand
  * side (n values) or the recorded signals (nsig values) */
 typedef int (*eval_fn)(sens_ctx* c, double t, const double* x, double* out);
 
-static int eval_rhs(sens_ctx* c, double t, const double* x, double* out) { return ns_rhs(c->m, c->d, t, x, out); }
+static int eval_rhs(sens_ctx* c, double t, const double* x, double* out)
+{
+  c->nrhs++;
+  return ns_rhs(c->m, c->d, t, x, out);
+}
 
 /* the signals (motion errors, measurement errors) at (t, x) */
 static int eval_signals(sens_ctx* c, double t, const double* x, double* out)
@@ -450,7 +455,7 @@ int ns_sens_simulate(ns_model* m, ns_data* d, const double* x0, int np, const ns
                           "sensitivity: parameter '%s' needs a finite scale > 0 and 1 to %d targets", P[k].name,
                           NS_SENS_TARGETS_MAX);
   const int n = m->nstate, nsig = ns_sens_nsignal(m);
-  sens_ctx c = {m, d, np, nsig, n, P, NULL, de, NULL, 0.0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
+  sens_ctx c = {m, d, np, nsig, n, P, NULL, de, NULL, 0.0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, 0};
   double* s0 = malloc((size_t)np * (size_t)n * sizeof(double));
   c.xp = malloc((size_t)n * sizeof(double));
   c.fp = malloc((size_t)(n > nsig ? n : nsig) * sizeof(double));
@@ -464,6 +469,7 @@ int ns_sens_simulate(ns_model* m, ns_data* d, const double* x0, int np, const ns
     c.s0 = s0;
     ns_transient_hook hook = {&c, hook_init, hook_before_reinit, hook_after_reinit, hook_sample};
     rc = ns_simulate_hooked(m, d, x0, rec, st, &hook);
+    st->sens_rhs_evals = c.nrhs;
   }
   if (c.yS) N_VDestroyVectorArray(c.yS, np);
   SUNNonlinSolFree(c.nls);

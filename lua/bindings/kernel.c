@@ -228,11 +228,11 @@ static int l_simulate(lua_State* L)
   int block = lua_gettop(L);
   ns_sens_param* P = NULL;
   int np = lua_isnoneornil(L, 3) ? 0 : nslua_sens_params(L, 3, m, &P), sblock = 0;
+  const int pblock = np ? lua_gettop(L) : 0;
   if (np > 0) { /* the sensitivities' block, also under the memory cap */
     lua_pushcfunction(L, new_block);
     lua_pushinteger(L, (lua_Integer)((size_t)(ns > 0 ? ns : 1) * (size_t)np * (size_t)ns_sens_nsignal(m) * sizeof(double)));
     if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
-      free(P);
       lua_pushfstring(L, "the sensitivities of %d samples need more memory than the cap leaves (--max-memory, "
                       "NANOSTAGE_MAX_MEMORY); fewer parameters or a lower solver.sample_rate", (int)ns);
       return lua_error(L);
@@ -240,7 +240,7 @@ static int l_simulate(lua_State* L)
     sblock = lua_gettop(L);
   }
   double* x0 = check_state(L, 2, m);
-  lrun* r = lua_newuserdatauv(L, sizeof *r, 2);
+  lrun* r = lua_newuserdatauv(L, sizeof *r, 3);
   memset(r, 0, sizeof *r);
   r->model_ref = LUA_NOREF;
   luaL_setmetatable(L, RUN_MT);
@@ -252,6 +252,8 @@ static int l_simulate(lua_State* L)
     lua_pushvalue(L, sblock);
     lua_setiuservalue(L, -2, 2); /* and the sensitivities' */
     r->de = lua_touserdata(L, sblock);
+    lua_pushvalue(L, pblock);
+    lua_setiuservalue(L, -2, 3); /* and its parameters' */
   }
   ns_data* d = ns_data_create(m);
   if (!d) {
@@ -288,8 +290,7 @@ lrun* nslua_checkrun(lua_State* L, int i)
 static int l_run_gc(lua_State* L)
 {
   lrun* r = luaL_checkudata(L, 1, RUN_MT);
-  free(r->P);
-  r->P = NULL, r->np = 0, r->de = NULL;
+  r->P = NULL, r->np = 0, r->de = NULL; /* blocks of its user values */
   r->rec = NULL; /* its block is the run's user value, collected with it */
   if (r->model_ref != LUA_NOREF) luaL_unref(L, LUA_REGISTRYINDEX, r->model_ref);
   r->model_ref = LUA_NOREF;
@@ -463,6 +464,7 @@ static int l_run_stats(lua_State* L)
   lua_pushinteger(L, s->conv_fails), lua_setfield(L, -2, "conv_fails");
   lua_pushinteger(L, s->root_evals), lua_setfield(L, -2, "root_evals");
   lua_pushnumber(L, s->wall_s), lua_setfield(L, -2, "wall_s");
+  if (r->np) lua_pushinteger(L, s->sens_rhs_evals), lua_setfield(L, -2, "sens_rhs_evals");
   lua_pushinteger(L, r->rec->n), lua_setfield(L, -2, "samples");
   lua_pushstring(L, nslua_integrators[r->m->settings.integrator]), lua_setfield(L, -2, "integrator");
   return 1;

@@ -9,11 +9,11 @@
 #include "ns_sensitivity.h"
 #include "ns_sim.h"
 
-/* raises "sensitivity parameter '<name>': <message>" after freeing P */
+/* raises "sensitivity parameter '<name>': <message>" */
 static int sens_error(lua_State* L, ns_sens_param* P, const char* name, const char* msg)
 {
+  (void)P; /* a Lua block: collected */
   lua_pushfstring(L, "sensitivity parameter '%s': %s", name, msg);
-  free(P);
   return lua_error(L);
 }
 
@@ -23,8 +23,9 @@ int nslua_sens_params(lua_State* L, int idx, const ns_model* m, ns_sens_param** 
   int np = (int)luaL_len(L, idx);
   if (np < 1 || np > NS_SENS_PARAMS_MAX)
     return luaL_argerror(L, idx, lua_pushfstring(L, "expected 1 to %d parameters, got %d", NS_SENS_PARAMS_MAX, np));
-  ns_sens_param* P = calloc((size_t)np, sizeof *P);
-  if (!P) return luaL_error(L, "out of memory");
+  ns_sens_param* P = lua_newuserdatauv(L, (size_t)np * sizeof *P, 0); /* left on the stack */
+  memset(P, 0, (size_t)np * sizeof *P);
+  const int top = lua_gettop(L);
   for (int k = 0; k < np; k++) {
     lua_rawgeti(L, idx, k + 1);
     if (!lua_istable(L, -1)) return sens_error(L, P, "?", "expected a table {name, pbar, targets}");
@@ -56,7 +57,7 @@ int nslua_sens_params(lua_State* L, int idx, const ns_model* m, ns_sens_param** 
       lua_pop(L, 5);
     }
     P[k].ntarget = nt;
-    lua_pop(L, 2);
+    lua_settop(L, top);
   }
   *out = P;
   return np;

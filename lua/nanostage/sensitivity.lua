@@ -182,8 +182,47 @@ function M.analyze(stage, paths, opts)
   for k, v in pairs(opts) do o[k] = v end
   o.sensitivity = params
   local r = run.simulate(stage, o)
-  return { stage = stage.name, params = params, run = r, signals = r.core:sensitivity_signals(),
+  local signals, values = r.core:sensitivity_signals(), {}
+  local m = r.core:metrics(signals)
+  for _, sig in ipairs(signals) do
+    values[sig] = {}
+    for _, g in ipairs(M.groups) do
+      local st = m[sig][g] or {}
+      values[sig][g] = { mean = st.mean, std = st.std, rms = st.rms }
+    end
+  end
+  return { stage = stage.name, params = params, run = r, signals = signals, values = values,
            gradients = r.core:sensitivity_metrics() }
+end
+
+-- sensitivity.arrows(result[, threshold]) -> {param = {signal = {group =
+-- symbol}}}: the trend-table reading of the rms gradients (nanostage.trend's
+-- symbols, direction "magnitude decreasing" as the studies' tables): the
+-- linearized change of the rms over one scale pbar of the parameter against
+-- threshold (default 10 %) of its value: "—" below, else "↓" when the rms
+-- grows with the parameter (it falls as the offset's magnitude decreases,
+-- for a positive nominal) and "↑" when it shrinks
+function M.arrows(result, threshold)
+  threshold = threshold or 0.10
+  local out = {}
+  for _, p in ipairs(result.params) do
+    out[p.name] = {}
+    local dir = p.nominal < 0 and -1 or 1 -- the magnitude grows with p above zero
+    for _, sig in ipairs(result.signals) do
+      out[p.name][sig] = {}
+      for _, g in ipairs(M.groups) do
+        local grad = (((result.gradients[p.name] or {})[sig] or {})[g] or {}).rms
+        local v = result.values[sig][g].rms
+        local a = "—"
+        local change = grad and math.abs(grad * p.pbar)
+        if change and v and change >= threshold * math.abs(v) and change >= 1e-11 then
+          a = grad * dir > 0 and "↓" or "↑"
+        end
+        out[p.name][sig][g] = a
+      end
+    end
+  end
+  return out
 end
 
 -- the display unit of a parameter path's value: mm for lengths, else SI
@@ -220,6 +259,9 @@ function M.rows(result, stage)
   return out
 end
 
+-- s padded to w characters (UTF-8: θ, arrows)
+local function pad(s, w) return s .. (" "):rep(math.max(0, w - (utf8.len(s) or #s))) end
+
 -- a signed size in three digits, "·" for none
 local function num(v) return v and ("%+.3g"):format(v) or "·" end
 
@@ -237,7 +279,7 @@ function M.table(result, stage)
     lines[#lines + 1] = head
     for _, sig in ipairs(result.signals) do
       local ss, su = analysis.unit(sig)
-      local line = ("  %-8s"):format(analysis.label(sig))
+      local line = "  " .. pad(analysis.label(sig), 8)
       for _, c in ipairs(cols) do
         local g = ((result.gradients[p.name] or {})[sig] or {})[c[1]]
         local v = g and g[c[2]]
@@ -245,6 +287,21 @@ function M.table(result, stage)
       end
       lines[#lines + 1] = line .. "  " .. su
     end
+  end
+  -- the trend-table reading (nanostage.trend's symbols, magnitude decreasing)
+  local arrows = M.arrows(result)
+  lines[#lines + 1] = "trends (rms of Sca Scw St PE as |parameter| decreases; — : < 10 % over one scale):"
+  local head = ("  %-22s"):format("")
+  for _, sig in ipairs(result.signals) do head = head .. pad(analysis.label(sig), 8) end
+  lines[#lines + 1] = head
+  for _, p in ipairs(result.params) do
+    local line = ("  %-22s"):format(p.name)
+    for _, sig in ipairs(result.signals) do
+      local cell = {}
+      for _, g in ipairs(M.groups) do cell[#cell + 1] = arrows[p.name][sig][g] end
+      line = line .. pad(table.concat(cell), 8)
+    end
+    lines[#lines + 1] = line
   end
   return table.concat(lines, "\n")
 end
@@ -262,7 +319,8 @@ function M.write(result, stage, dir)
       r.si and core.format_number(r.si) or "", r.value and core.format_number(r.value) or "", r.unit)
   end
   local doc = { format = "nanostage-sensitivity/1", stage = result.stage, params = result.params,
-                signals = result.signals, gradients = result.gradients, stats = result.run:stats() }
+                signals = result.signals, values = result.values, gradients = result.gradients,
+                trends = M.arrows(result), stats = result.run:stats() }
   local files = { dir .. "/sensitivity.json", dir .. "/sensitivity.csv" }
   for i, text in ipairs { json.encode(doc, true) .. "\n", table.concat(csv, "\n") .. "\n" } do
     local okw, ew = core.fs_write_atomic(files[i], text)
