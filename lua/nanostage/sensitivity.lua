@@ -17,6 +17,17 @@ local M = {}
 M.groups = { "Sca", "Scw", "St", "PE" }
 M.stats = { "mean", "std", "rms" }
 
+-- the kinds of the arguments (api.arg)
+local STAGE = api.is("a stage (nanostage.stage)", function(v)
+  return type(v) == "table" and type(v.compile) == "function" and type(v.copy) == "function"
+    and type(v.get) == "function" and type(v.template) == "table"
+end)
+local RESULT = api.is("a result of sensitivity.analyze", function(v)
+  return type(v) == "table" and type(v.params) == "table" and type(v.signals) == "table"
+    and type(v.gradients) == "table" and type(v.values) == "table"
+end)
+local PATHS = api.list_of("a list of parameter names (strings)", "string")
+
 local function fail(msg, what) errors.raise { kind = "input", msg = msg, what = what or "" } end
 
 -- the changed numbers between two descriptions: {path = {a, b, where}}, where
@@ -121,6 +132,7 @@ local function scale_of(v) return v ~= 0 and math.abs(v) or 0.01 end
 -- A path KIND:OBJECT[COMP] names model fields directly (body.mass:slider,
 -- pad.c:AB_bs_h_*): weight 1, pbar the nominal value.
 function M.parameter(stage, path)
+  api.arg("sensitivity.parameter", 1, "stage", stage, STAGE)
   api.arg("sensitivity.parameter", 2, "path", path, "string")
   if path:find(":", 1, true) then return field_parameter(stage, path) end
   local ok, v = pcall(stage.get, stage, path)
@@ -166,10 +178,9 @@ end
 -- Raises an input error for a bad parameter, an ARKODE integrator or a
 -- sampled servo (named), and the run's error object when it fails.
 function M.analyze(stage, paths, opts)
-  if type(stage) ~= "table" or type(stage.compile) ~= "function" then
-    error(("sensitivity.analyze: bad argument #1 'stage' (expected a stage, got %s)"):format(type(stage)), 2)
-  end
-  api.arg("sensitivity.analyze", 2, "paths", paths, "table")
+  api.arg("sensitivity.analyze", 1, "stage", stage, STAGE)
+  api.arg("sensitivity.analyze", 2, "paths", paths, PATHS)
+  api.arg("sensitivity.analyze", 3, "opts", opts, "table", true)
   if #paths == 0 then fail "sensitivity: no parameters (--params p1,p2,...)" end
   local seen, params = {}, {}
   for _, p in ipairs(paths) do
@@ -203,6 +214,8 @@ end
 -- grows with the parameter (it falls as the offset's magnitude decreases,
 -- for a positive nominal) and "↑" when it shrinks
 function M.arrows(result, threshold)
+  api.arg("sensitivity.arrows", 1, "result", result, RESULT)
+  api.arg("sensitivity.arrows", 2, "threshold", threshold, "number", true)
   threshold = threshold or 0.10
   local out = {}
   for _, p in ipairs(result.params) do
@@ -241,6 +254,8 @@ end
 -- the rows of the result: one per (parameter, signal, group, stat), values
 -- in SI per SI and in display units (nm or nrad per mm, kg, ...)
 function M.rows(result, stage)
+  api.arg("sensitivity.rows", 1, "result", result, RESULT)
+  api.arg("sensitivity.rows", 2, "stage", stage, STAGE)
   local out = {}
   for _, p in ipairs(result.params) do
     local ps, pu = param_unit(stage, p.name)
@@ -269,6 +284,8 @@ local function num(v) return v and ("%+.3g"):format(v) or "·" end
 -- per parameter and signal, the gradients of PE mean, PE std and of the rms
 -- of Sca, Scw, St, in the signal's display unit per the parameter's
 function M.table(result, stage)
+  api.arg("sensitivity.table", 1, "result", result, RESULT)
+  api.arg("sensitivity.table", 2, "stage", stage, STAGE)
   local lines = {}
   local cols = { { "PE", "mean" }, { "PE", "std" }, { "Sca", "rms" }, { "Scw", "rms" }, { "St", "rms" } }
   for _, p in ipairs(result.params) do
@@ -310,6 +327,9 @@ end
 -- DIR/sensitivity.json (parameters, their targets, the gradients in SI) and
 -- DIR/sensitivity.csv (one row per parameter, signal, group, statistic)
 function M.write(result, stage, dir)
+  api.arg("sensitivity.write", 1, "result", result, RESULT)
+  api.arg("sensitivity.write", 2, "stage", stage, STAGE)
+  api.arg("sensitivity.write", 3, "dir", dir, "string")
   local ok, e = core.fs_mkdir_p(dir)
   if not ok then errors.raise { kind = "io", msg = e, what = dir } end
   local rows = M.rows(result, stage)
@@ -320,7 +340,7 @@ function M.write(result, stage, dir)
   end
   local doc = { format = "nanostage-sensitivity/1", stage = result.stage, params = result.params,
                 signals = result.signals, values = result.values, gradients = result.gradients,
-                trends = M.arrows(result), stats = result.run:stats() }
+                trends = M.arrows(result), stats = type(result.run) == "table" and result.run:stats() or nil }
   local files = { dir .. "/sensitivity.json", dir .. "/sensitivity.csv" }
   for i, text in ipairs { json.encode(doc, true) .. "\n", table.concat(csv, "\n") .. "\n" } do
     local okw, ew = core.fs_write_atomic(files[i], text)
