@@ -500,7 +500,7 @@ command {
   options = {
     { "--params", arg = "P1,P2,...", default = "required", doc = "the parameters, comma-separated" },
     { "--set", arg = "PATH=VALUE,...", default = "the stage's values", doc = "the design point (stage:set values)" },
-    { "--integrator", arg = "NAME", default = "bdf_dense (auto) or the stage's", doc = "bdf_dense, bdf_klu or adams" },
+    { "--integrator", arg = "NAME", default = "bdf_dense (auto) or the stage's", doc = "bdf, bdf_dense, bdf_klu or adams" },
     { "--tol-scale", arg = "X", default = "1", doc = "multiplies every solver tolerance" },
     { "-o", "--output", arg = "DIR", default = "out/STAGE-sensitivity", doc = "the result directory" },
   },
