@@ -56,11 +56,24 @@ static size_t parse_size(const char* s)
   while (*end == ' ') end++;
   double mult = 1;
   switch (*end) {
-  case 'k': case 'K': mult = 1024.0, end++; break;
-  case 'm': case 'M': mult = 1024.0 * 1024, end++; break;
-  case 'g': case 'G': mult = 1024.0 * 1024 * 1024, end++; break;
-  case 't': case 'T': mult = 1024.0 * 1024 * 1024 * 1024, end++; break;
-  default: break;
+  case 'k':
+  case 'K':
+    mult = 1024.0, end++;
+    break;
+  case 'm':
+  case 'M':
+    mult = 1024.0 * 1024, end++;
+    break;
+  case 'g':
+  case 'G':
+    mult = 1024.0 * 1024 * 1024, end++;
+    break;
+  case 't':
+  case 'T':
+    mult = 1024.0 * 1024 * 1024 * 1024, end++;
+    break;
+  default:
+    break;
   }
   if (mult > 1 && end[0] == 'i' && end[1] == 'B') end += 2;
   else if (*end == 'B') end++;
@@ -188,8 +201,10 @@ static void push_prefix(lua_State* L)
       luaL_error(L, "no nanostage installation at %s (from NANOSTAGE_ROOT): %s", env, strerror(errno));
   } else {
     if (!realpath("/proc/self/exe", path))
-      luaL_error(L, "cannot find the executable's location (/proc/self/exe: %s); set NANOSTAGE_ROOT "
-                    "to the installation prefix", strerror(errno));
+      luaL_error(L,
+                 "cannot find the executable's location (/proc/self/exe: %s); set NANOSTAGE_ROOT "
+                 "to the installation prefix",
+                 strerror(errno));
     prefix = dirname(dirname(path));
   }
   const char* cli = lua_pushfstring(L, "%s/" NS_LUADIR "/nanostage/cli.lua", prefix);
@@ -203,31 +218,31 @@ static void push_prefix(lua_State* L)
 /* load, loadfile, dofile and require's Lua-file searcher accept text only:
  * precompiled chunks (string.dump, luac) can crash the VM, so none is loaded */
 static const char TEXT_ONLY[] =
-  "local rawload, rawloadfile, pack, unpack, select = load, loadfile, table.pack, table.unpack, select\n"
-  "function load(...)\n"
-  "  local a, n = pack(...), select('#', ...)\n"
-  "  a[3] = 't'\n"
-  "  return rawload(unpack(a, 1, n < 3 and 3 or n))\n"
-  "end\n"
-  "function loadfile(...)\n"
-  "  local a, n = pack(...), select('#', ...)\n"
-  "  a[2] = 't'\n"
-  "  return rawloadfile(unpack(a, 1, n < 2 and 2 or n))\n"
-  "end\n"
-  "function dofile(name)\n"
-  "  local f, e = rawloadfile(name, 't')\n"
-  "  if not f then error(e, 2) end\n"
-  "  return f()\n"
-  "end\n"
-  "package.searchers[2] = function(name)\n"
-  "  local path, err = package.searchpath(name, package.path)\n"
-  "  if not path then return err end\n"
-  "  local f, e = rawloadfile(path, 't')\n"
-  "  if not f then\n"
-  "    error((\"error loading module '%s' from file '%s':\\n\\t%s\"):format(name, path, e), 2)\n"
-  "  end\n"
-  "  return f, path\n"
-  "end\n";
+    "local rawload, rawloadfile, pack, unpack, select = load, loadfile, table.pack, table.unpack, select\n"
+    "function load(...)\n"
+    "  local a, n = pack(...), select('#', ...)\n"
+    "  a[3] = 't'\n"
+    "  return rawload(unpack(a, 1, n < 3 and 3 or n))\n"
+    "end\n"
+    "function loadfile(...)\n"
+    "  local a, n = pack(...), select('#', ...)\n"
+    "  a[2] = 't'\n"
+    "  return rawloadfile(unpack(a, 1, n < 2 and 2 or n))\n"
+    "end\n"
+    "function dofile(name)\n"
+    "  local f, e = rawloadfile(name, 't')\n"
+    "  if not f then error(e, 2) end\n"
+    "  return f()\n"
+    "end\n"
+    "package.searchers[2] = function(name)\n"
+    "  local path, err = package.searchpath(name, package.path)\n"
+    "  if not path then return err end\n"
+    "  local f, e = rawloadfile(path, 't')\n"
+    "  if not f then\n"
+    "    error((\"error loading module '%s' from file '%s':\\n\\t%s\"):format(name, path, e), 2)\n"
+    "  end\n"
+    "  return f, path\n"
+    "end\n";
 
 /* runs require("nanostage.cli").main(argv) and returns its exit status */
 static int pmain(lua_State* L)
@@ -340,8 +355,10 @@ int main(int argc, char** argv)
     code = lua_isinteger(L, -1) ? (int)lua_tointeger(L, -1) : 0;
   }
   if (cap.hit && code != 0)
-    fprintf(stderr, "nanostage: the Lua heap reached its cap of %.0f MiB (raise it with --max-memory SIZE "
-                    "or NANOSTAGE_MAX_MEMORY)\n", (double)cap.limit / (1024.0 * 1024.0));
+    fprintf(stderr,
+            "nanostage: the Lua heap reached its cap of %.0f MiB (raise it with --max-memory SIZE "
+            "or NANOSTAGE_MAX_MEMORY)\n",
+            (double)cap.limit / (1024.0 * 1024.0));
   lua_close(L);
   if (code != 0 && sigint_count > 0) code = 130; /* the shell's convention for SIGINT */
   return code;

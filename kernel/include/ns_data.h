@@ -21,11 +21,11 @@ typedef struct ns_body_state {
 
 typedef struct ns_data {
   double t;
-  int equilibrium; /* 1: velocities zero, ground and trajectory at rest */
-  int piece;       /* ≥ 0: the trajectory piece of the integration segment the
-                      run is in (ns_trajectory_eval_piece), so that the
-                      right-hand side at a stop time keeps the segment's
-                      piece; −1: the piece containing t (half-open) */
+  int equilibrium;           /* 1: velocities zero, ground and trajectory at rest */
+  int piece;                 /* ≥ 0: the trajectory piece of the integration segment the
+                                run is in (ns_trajectory_eval_piece), so that the
+                                right-hand side at a stop time keeps the segment's
+                                piece; −1: the piece containing t (half-open) */
   const unsigned char* skip; /* NULL, or per element: 1 leaves it out of the element loop (the
                               * part of a Jacobian that is analytic) */
 
@@ -33,13 +33,13 @@ typedef struct ns_data {
   double s[2], sd[2], sdd[2];
 
   ns_body_state ground;
-  double ground_t; /* the time ground holds (NAN: none; set_ground reuses it) */
-  ns_body_state* bs;  /* nbody */
-  double* force;      /* 3·nbody: Σ F in W */
-  double* moment;     /* 3·nbody: Σ M about the CoM, in W */
-  double* act_force;  /* per element (actuators: assigned scalar force, N) */
-  double* magnitude;  /* per element: Σ |f|₁ of the forces it applied, last evaluation (N) */
-  int current;        /* element being evaluated (for magnitudes) */
+  double ground_t;   /* the time ground holds (NAN: none; set_ground reuses it) */
+  ns_body_state* bs; /* nbody */
+  double* force;     /* 3·nbody: Σ F in W */
+  double* moment;    /* 3·nbody: Σ M about the CoM, in W */
+  double* act_force; /* per element (actuators: assigned scalar force, N) */
+  double* magnitude; /* per element: Σ |f|₁ of the forces it applied, last evaluation (N) */
+  int current;       /* element being evaluated (for magnitudes) */
 
   /* servo (docs/MODEL.md §4.5): the command u (N, N, N·m) the actuators add, the
    * error e = reference − measured it came from, the sampled controller's
@@ -49,7 +49,7 @@ typedef struct ns_data {
   double* servo_ML;
 
   ns_error err;
-  char sun_msg[256]; /* the last SUNDIALS error message */
+  char sun_msg[256];    /* the last SUNDIALS error message */
   volatile int* cancel; /* optional: non-zero stops a run between steps */
 } ns_data;
 

@@ -24,13 +24,13 @@ enum {
 
 /* A linear solver measured = S · readings, built once from the nominal layout. */
 typedef struct ns_disp {
-  int n_channel;                       /* columns of S */
-  int n_dof;                           /* rows of S: the measured DOFs */
-  unsigned mask;                       /* NS_DOF_* bits of the measured DOFs */
-  int dof[6];                          /* DOF index (0..5) of each row of S */
-  double A[NS_DISP_MAX_CHANNELS * 6];  /* sensitivity rows [d_kᵀ, (p_k × d_k)ᵀ], n_channel × 6 */
-  double S[6 * NS_DISP_MAX_CHANNELS];  /* row-major n_dof × n_channel; m or rad per m */
-  double cond;                         /* condition number of the column-scaled layout */
+  int n_channel;                      /* columns of S */
+  int n_dof;                          /* rows of S: the measured DOFs */
+  unsigned mask;                      /* NS_DOF_* bits of the measured DOFs */
+  int dof[6];                         /* DOF index (0..5) of each row of S */
+  double A[NS_DISP_MAX_CHANNELS * 6]; /* sensitivity rows [d_kᵀ, (p_k × d_k)ᵀ], n_channel × 6 */
+  double S[6 * NS_DISP_MAX_CHANNELS]; /* row-major n_dof × n_channel; m or rad per m */
+  double cond;                        /* condition number of the column-scaled layout */
 } ns_disp;
 
 /* A DOF's short name: "x", "y", "z", "θx", "θy", "θz" (i = 0..5), or "?". */
@@ -67,7 +67,7 @@ void ns_disp_apply(const ns_disp* s, const double* readings, double* measured);
  * channel k meets the plane of its mirror frame M_k, minus o_G), in G, for
  * k < ifm->n_channel. Returns NS_OK, or NS_EINVAL when a beam runs parallel to its
  * mirror plane. */
-int ns_disp_layout(const ns_ifm* ifm, const ns_pose* W_I, const ns_pose* W_M, const ns_pose* W_G,
-                   const double* o_G, double (*d)[3], double (*p)[3], ns_error* err);
+int ns_disp_layout(const ns_ifm* ifm, const ns_pose* W_I, const ns_pose* W_M, const ns_pose* W_G, const double* o_G,
+                   double (*d)[3], double (*p)[3], ns_error* err);
 
 #endif

@@ -40,8 +40,7 @@ typedef struct ns_motor {
  * generalized force per body [ΣF (W); ΣM (body frame)], q the position
  * deviations (δr, θ) and u the velocities (δv, ω) of the state. Returns 0, or
  * a negative status with d->err filled. */
-typedef int (*ns_element_jacobian_fn)(const ns_model* m, ns_data* d, const ns_element* e, int nq, double* K,
-                                      double* C);
+typedef int (*ns_element_jacobian_fn)(const ns_model* m, ns_data* d, const ns_element* e, int nq, double* K, double* C);
 
 #define NS_ELEMENT_ROOTS_MAX 8
 
@@ -117,8 +116,8 @@ int ns_jacobian_analytic_part(const ns_model* m, ns_data* d, const unsigned char
  * the kinds: ρ = R_bᵀ(p_a(c) − p_b) and its velocity in b's frame
  * vr = R_bᵀ(v_a(c) − v_b) − ω_b × ρ, and (t not NULL) their tangents along
  * the bodies' tangents t. */
-void ns_relative_kinematics(const ns_model* m, const ns_data* d, int a, const double c[3], int b,
-                            const ns_tangent* t, double rho[3], double vr[3], double drho[3], double dvr[3]);
+void ns_relative_kinematics(const ns_model* m, const ns_data* d, int a, const double c[3], int b, const ns_tangent* t,
+                            double rho[3], double vr[3], double drho[3], double dvr[3]);
 
 /* Whether element e is a motor (fills mo when it is and mo is not NULL). */
 static inline int ns_element_motor(const ns_element* e, ns_motor* mo)

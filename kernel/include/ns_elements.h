@@ -25,22 +25,22 @@ typedef enum { NS_DIR_NOMINAL, NS_DIR_SURFACE } ns_pad_direction;
  * f0 + k0·(hr − h); table: PCHIP through (h, F), linear outside. */
 typedef struct ns_load_model {
   ns_load_kind kind;
-  double a_N, b, c, d, h_unit_m;  /* Richards */
-  double f0_N, k0_Npm, hr_m;      /* linear */
-  int n;                          /* table */
+  double a_N, b, c, d, h_unit_m; /* Richards */
+  double f0_N, k0_Npm, hr_m;     /* linear */
+  int n;                         /* table */
   double h_m[NS_TABLE_MAX], F_N[NS_TABLE_MAX], dF[NS_TABLE_MAX];
 } ns_load_model;
 
 typedef struct ns_pad_params {
-  int marker;            /* acting point F on body a */
-  int surface;           /* guide surface on body b */
+  int marker;  /* acting point F on body a */
+  int surface; /* guide surface on body b */
   ns_load_model load;
   ns_preload_kind preload;
-  double P0_N;           /* constant or magnet preload at the design gap */
-  double gm_m;           /* magnet: magnetic gap beyond the film */
-  double c_Nspm;         /* squeeze-film damping */
-  double h0_m;           /* design gap */
-  double hmin_m;         /* touch-down threshold */
+  double P0_N;   /* constant or magnet preload at the design gap */
+  double gm_m;   /* magnet: magnetic gap beyond the film */
+  double c_Nspm; /* squeeze-film damping */
+  double h0_m;   /* design gap */
+  double hmin_m; /* touch-down threshold */
   ns_pad_direction direction;
 } ns_pad_params;
 
@@ -81,10 +81,10 @@ int ns_add_bushing(ns_model* m, const char* name, const ns_bushing_params* p, ns
 typedef enum { NS_ACT_ASSIGN, NS_ACT_CONSTANT } ns_act_source;
 
 typedef struct ns_actuator_params {
-  int marker;        /* acting point P on the mover (body a) */
-  int stator;        /* body b: a reaction frame (ground), the base, ... */
-  double dir[3];     /* force direction, in the stator's axes (normalized) */
-  int axis;          /* 0 = x, 1 = y: the motion axis it drives */
+  int marker;    /* acting point P on the mover (body a) */
+  int stator;    /* body b: a reaction frame (ground), the base, ... */
+  double dir[3]; /* force direction, in the stator's axes (normalized) */
+  int axis;      /* 0 = x, 1 = y: the motion axis it drives */
   ns_act_source source;
   double constant_N; /* NS_ACT_CONSTANT */
   double limit_N;    /* > 0: the total force saturates at ±limit_N (servo runs); 0 = none */

@@ -25,9 +25,9 @@ typedef struct ns_error {
 /* Fills e (if non-NULL) and returns code. what may be NULL. */
 int ns_error_set(ns_error* e, int code, const char* what, double t_s, const char* fmt, ...)
 #if defined(__GNUC__)
-  __attribute__((format(printf, 5, 6)))
+    __attribute__((format(printf, 5, 6)))
 #endif
-  ;
+    ;
 
 /* Clears e to NS_OK. */
 void ns_error_clear(ns_error* e);

@@ -13,9 +13,10 @@
 
 /* Steps of the central differences, and whether analytic Jacobians are used. */
 typedef struct ns_linear_opts {
-  double step_pos_m, step_ang_rad;       /* position steps (default 1e-9 m, 1e-9 rad) */
-  double step_vel_mps, step_omega_radps; /* velocity steps (default 1e-6 m/s, 1e-6 rad/s: the forces are linear in the rates) */
-  int richardson;                        /* 1 (default): Richardson-extrapolated, O(h⁴) */
+  double step_pos_m, step_ang_rad; /* position steps (default 1e-9 m, 1e-9 rad) */
+  double step_vel_mps,
+      step_omega_radps; /* velocity steps (default 1e-6 m/s, 1e-6 rad/s: the forces are linear in the rates) */
+  int richardson;       /* 1 (default): Richardson-extrapolated, O(h⁴) */
   /* 1: an element whose kind has an analytic Jacobian (ns_element_ops.jacobian:
    * pads, bushings) takes it, and is left out of the differences; 0 (the
    * default): differences for every element */
@@ -76,10 +77,10 @@ typedef struct ns_mode {
   double damped_hz;     /* |Im λ|/2π */
   double damping_ratio; /* −Re λ/|λ|; for an overdamped match, φᵀCφ/(2ω φᵀMφ) */
   double lambda_re, lambda_im;
-  double mac;           /* mass-weighted MAC of φ with the eigenvector of λ */
-  int overdamped;       /* 1 when the matched eigenvalue of A is real */
-  int axis;             /* rigid: 0 = x, 1 = y motion axis (from its motors), −1 otherwise */
-  int body, dof;        /* the coordinate with the largest kinetic-energy fraction */
+  double mac;     /* mass-weighted MAC of φ with the eigenvector of λ */
+  int overdamped; /* 1 when the matched eigenvalue of A is real */
+  int axis;       /* rigid: 0 = x, 1 = y motion axis (from its motors), −1 otherwise */
+  int body, dof;  /* the coordinate with the largest kinetic-energy fraction */
 } ns_mode;
 
 /* The modes of a linearized model, sorted: rigid modes (motion axes first),
@@ -112,8 +113,8 @@ void ns_modes_free(ns_modes* out);
  * per frequency the nout outputs). Returns NS_OK, or NS_EINVAL with err
  * filled when the dynamic stiffness is singular (f = 0 with rigid-body
  * modes), NS_ENOMEM. */
-int ns_frf(const ns_linear* lin, const double* b, const double* Y, int nout, const double* f_hz, int nf,
-           double* re, double* im, ns_error* err);
+int ns_frf(const ns_linear* lin, const double* b, const double* Y, int nout, const double* f_hz, int nf, double* re,
+           double* im, ns_error* err);
 
 /* "x", "y", "z", "thx", "thy", "thz" for coordinate k of a body (0..5). */
 const char* ns_linear_dof_name(int k);

@@ -8,11 +8,11 @@
 #include "ns_error.h"
 
 typedef enum ns_map_kind {
-  NS_MAP_NONE = 0,   /* e ≡ 0 */
-  NS_MAP_WAVINESS,   /* Σ cosine components, given */
-  NS_MAP_RANDOM,     /* Σ cosine components, drawn from a power-law PSD, PV-scaled */
-  NS_MAP_GRID,       /* measured heights on a regular grid, bicubic Hermite (C¹) */
-  NS_MAP_POLYNOMIAL  /* quadratic: bow and twist */
+  NS_MAP_NONE = 0,  /* e ≡ 0 */
+  NS_MAP_WAVINESS,  /* Σ cosine components, given */
+  NS_MAP_RANDOM,    /* Σ cosine components, drawn from a power-law PSD, PV-scaled */
+  NS_MAP_GRID,      /* measured heights on a regular grid, bicubic Hermite (C¹) */
+  NS_MAP_POLYNOMIAL /* quadratic: bow and twist */
 } ns_map_kind;
 
 #define NS_MAP_MAX_COMPONENTS 256 /* cosine components of waviness and random maps */
@@ -67,8 +67,8 @@ int ns_map_copy(ns_map* dst, const ns_map* src, ns_error* err);
 
 /* Waviness: e = Σ_i amp[i] cos(2π (u cos θ_i + v sin θ_i)/λ_i + φ_i);
  * 0 < n ≤ NS_MAP_MAX_COMPONENTS, λ > 0, finite amplitudes. */
-int ns_map_waviness(ns_map* map, int n, const double amp_m[], const double wavelength_m[],
-                    const double angle_rad[], const double phase_rad[], ns_error* err);
+int ns_map_waviness(ns_map* map, int n, const double amp_m[], const double wavelength_m[], const double angle_rad[],
+                    const double phase_rad[], ns_error* err);
 
 /* Random: NS_MAP_MAX_COMPONENTS components (32 radial frequencies × 8
  * directions) of an isotropic field whose radial PSD (variance per unit
@@ -81,22 +81,20 @@ int ns_map_waviness(ns_map* map, int n, const double amp_m[], const double wavel
  * then scaled so max − min over the region equals pv_m to 1e-9 relative
  * (extrema from a fine grid, refined by projected Newton). pv > 0,
  * 0 < λ_min < L, u0 < u1, v0 < v1. */
-int ns_map_random(ns_map* map, double pv_m, double lambda_min_m, double exponent, double u0,
-                  double u1, double v0, double v1, uint64_t seed, ns_error* err);
+int ns_map_random(ns_map* map, double pv_m, double lambda_min_m, double exponent, double u0, double u1, double v0,
+                  double v1, uint64_t seed, ns_error* err);
 
 /* The same with the band [1/λ_max, 1/λ_min] instead of [1/L, 1/λ_min]
  * (λ_min < λ_max; λ_max ≤ 0 means L): a waviness band such as 20–60 mm. */
-int ns_map_random_band(ns_map* map, double pv_m, double lambda_min_m, double lambda_max_m,
-                       double exponent, double u0, double u1, double v0, double v1, uint64_t seed,
-                       ns_error* err);
+int ns_map_random_band(ns_map* map, double pv_m, double lambda_min_m, double lambda_max_m, double exponent, double u0,
+                       double u1, double v0, double v1, uint64_t seed, ns_error* err);
 
 /* Grid: heights z[j·nu + i] (m) at (u[i], v[j]), strictly increasing node
  * coordinates, nu, nv ≥ 2. Bicubic Hermite with node slopes from the
  * three-point (non-uniform) finite-difference formula, one-sided at the
  * edges; outside the grid the same tensor form continues linearly with the
  * edge value and slope (C¹ everywhere). The arrays are copied. */
-int ns_map_grid(ns_map* map, int nu, int nv, const double u_m[], const double v_m[],
-                const double z_m[], ns_error* err);
+int ns_map_grid(ns_map* map, int nu, int nv, const double u_m[], const double v_m[], const double z_m[], ns_error* err);
 
 /* Grid from CSV text: the first non-comment row is a corner cell (ignored)
  * then the u coordinates; every further row is v then one height per u.
@@ -104,8 +102,8 @@ int ns_map_grid(ns_map* map, int nu, int nv, const double u_m[], const double v_
  * commas. Coordinates are multiplied by coord_scale and heights by
  * height_scale to give m. Errors name source:line:col ("missing cell",
  * "not a number: 'abc'"). */
-int ns_map_grid_csv(ns_map* map, const char* text, const char* source, double coord_scale,
-                    double height_scale, ns_error* err);
+int ns_map_grid_csv(ns_map* map, const char* text, const char* source, double coord_scale, double height_scale,
+                    ns_error* err);
 
 /* Polynomial: coef = a0, a_u, a_v, a_uu, a_vv, a_uv about (u_c, v_c):
  * bow is a_uu, a_vv, twist a_uv. */
@@ -115,13 +113,13 @@ int ns_map_polynomial(ns_map* map, const double coef[6], double u_c_m, double v_
  * box-constrained Newton refinement of the best candidates (for cosine-sum
  * maps; other kinds keep the grid value refined by bisection of the
  * gradient). Any out pointer may be NULL. NS_ENOMEM or NS_OK. */
-int ns_map_extrema(const ns_map* map, double u0, double u1, double v0, double v1, int ngrid,
-                   double* emin, double argmin[2], double* emax, double argmax[2], ns_error* err);
+int ns_map_extrema(const ns_map* map, double u0, double u1, double v0, double v1, int ngrid, double* emin,
+                   double argmin[2], double* emax, double argmax[2], ns_error* err);
 
 /* The i-th realised cosine component of a waviness or random map as amplitude
  * (m), wavelength (m), direction angle (rad, in (−π, π]) and phase (rad).
  * Returns NS_OK, or NS_EINVAL when i is out of 0..map->n−1. */
-int ns_map_component_info(const ns_map* map, int i, double* amp_m, double* wavelength_m,
-                          double* angle_rad, double* phase_rad);
+int ns_map_component_info(const ns_map* map, int i, double* amp_m, double* wavelength_m, double* angle_rad,
+                          double* phase_rad);
 
 #endif

@@ -13,18 +13,50 @@ typedef struct ns_pose {
   double p[3];
 } ns_pose;
 
-static inline void ns_v3_set(double* o, double x, double y, double z) { o[0] = x; o[1] = y; o[2] = z; }
-static inline void ns_v3_copy(double* o, const double* a) { o[0] = a[0]; o[1] = a[1]; o[2] = a[2]; }
-static inline void ns_v3_add(double* o, const double* a, const double* b) { o[0] = a[0] + b[0]; o[1] = a[1] + b[1]; o[2] = a[2] + b[2]; }
-static inline void ns_v3_sub(double* o, const double* a, const double* b) { o[0] = a[0] - b[0]; o[1] = a[1] - b[1]; o[2] = a[2] - b[2]; }
-static inline void ns_v3_scale(double* o, const double* a, double s) { o[0] = s * a[0]; o[1] = s * a[1]; o[2] = s * a[2]; }
-static inline void ns_v3_axpy(double* o, double s, const double* a) { o[0] += s * a[0]; o[1] += s * a[1]; o[2] += s * a[2]; }
+static inline void ns_v3_set(double* o, double x, double y, double z)
+{
+  o[0] = x;
+  o[1] = y;
+  o[2] = z;
+}
+static inline void ns_v3_copy(double* o, const double* a)
+{
+  o[0] = a[0];
+  o[1] = a[1];
+  o[2] = a[2];
+}
+static inline void ns_v3_add(double* o, const double* a, const double* b)
+{
+  o[0] = a[0] + b[0];
+  o[1] = a[1] + b[1];
+  o[2] = a[2] + b[2];
+}
+static inline void ns_v3_sub(double* o, const double* a, const double* b)
+{
+  o[0] = a[0] - b[0];
+  o[1] = a[1] - b[1];
+  o[2] = a[2] - b[2];
+}
+static inline void ns_v3_scale(double* o, const double* a, double s)
+{
+  o[0] = s * a[0];
+  o[1] = s * a[1];
+  o[2] = s * a[2];
+}
+static inline void ns_v3_axpy(double* o, double s, const double* a)
+{
+  o[0] += s * a[0];
+  o[1] += s * a[1];
+  o[2] += s * a[2];
+}
 static inline double ns_v3_dot(const double* a, const double* b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 static inline double ns_v3_norm(const double* a) { return sqrt(ns_v3_dot(a, a)); }
 static inline void ns_v3_cross(double* o, const double* a, const double* b)
 {
   double x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2], z = a[0] * b[1] - a[1] * b[0];
-  o[0] = x; o[1] = y; o[2] = z;
+  o[0] = x;
+  o[1] = y;
+  o[2] = z;
 }
 
 /* o = R a and o = R^T a (o may not alias a) */

@@ -113,18 +113,18 @@ typedef struct ns_settings {
  * nominal beam direction and hit point relative to the operating point, in the
  * metrology frame (ns_disp_layout), filled by ns_model_compile. */
 typedef struct ns_channel_ref {
-  int ifm, k;   /* interferometer index and channel index within it */
-  double d[3];  /* unit beam direction */
-  double p[3];  /* hit point − operating point (m); NaN without an operating point */
+  int ifm, k;  /* interferometer index and channel index within it */
+  double d[3]; /* unit beam direction */
+  double p[3]; /* hit point − operating point (m); NaN without an operating point */
 } ns_channel_ref;
 
 /* One displacement solver (docs/MODEL.md §3.3): its input channels, the requested
  * DOFs, and S, built by ns_model_compile from the nominal layout. */
 typedef struct ns_solver {
-  int n;                                   /* 0: the model has no solver */
-  int channel[NS_DISP_MAX_CHANNELS];       /* global channel index of each column */
-  unsigned mask;                           /* requested NS_DOF_* bits */
-  ns_disp disp;                            /* S (rows = measured DOFs) */
+  int n;                             /* 0: the model has no solver */
+  int channel[NS_DISP_MAX_CHANNELS]; /* global channel index of each column */
+  unsigned mask;                     /* requested NS_DOF_* bits */
+  ns_disp disp;                      /* S (rows = measured DOFs) */
 } ns_solver;
 
 typedef struct ns_model {
@@ -148,7 +148,7 @@ typedef struct ns_model {
   ns_ifm* ifm;
   ns_channel_ref* channel; /* nchannel, after compile */
   ns_solver solver;
-  ns_pose op_nominal_G;    /* the operating point in the metrology frame, nominal pose */
+  ns_pose op_nominal_G; /* the operating point in the metrology frame, nominal pose */
 
   ns_ground_fn ground_fn;
   const void* ground_ctx;
@@ -174,14 +174,14 @@ void ns_settings_default(ns_settings* s);
 
 /* Builders (before ns_model_compile). Each returns the new object's index
  * (≥ 0) or a negative status with err filled. Units are SI. */
-int ns_model_add_body(ns_model* m, const char* name, double mass_kg, const double J[9],
-                      const double r0[3], int rides, ns_error* err);
+int ns_model_add_body(ns_model* m, const char* name, double mass_kg, const double J[9], const double r0[3], int rides,
+                      ns_error* err);
 int ns_model_add_marker(ns_model* m, const char* name, int body, const ns_pose* T, ns_error* err);
-int ns_model_add_surface(ns_model* m, const char* name, int body, const double o[3],
-                         const double u[3], const double n[3], ns_error* err);
+int ns_model_add_surface(ns_model* m, const char* name, int body, const double o[3], const double u[3],
+                         const double n[3], ns_error* err);
 /* Takes ownership of p (freed with ops->free) whether or not it succeeds. */
-int ns_model_add_element(ns_model* m, const struct ns_element_ops* ops, const char* name, int a,
-                         int b, void* p, ns_error* err);
+int ns_model_add_element(ns_model* m, const struct ns_element_ops* ops, const char* name, int a, int b, void* p,
+                         ns_error* err);
 
 /* Adds interferometer *ifm (copied): its mount body ifm->body, its mirror's body
  * and every channel name (unique across the model) are checked. Returns its

@@ -12,18 +12,18 @@ typedef struct ns_recording {
   int n, cap, nact; /* samples written; samples the trajectory needs; actuators */
   double* t;
   unsigned char* phase;
-  double* s;     /* 2 per sample: ideal x, y */
-  double* e;     /* 6 per sample: e_x, e_y, e_z, e_θx, e_θy, e_θz */
-  double* act;   /* nact per sample: actuator forces, N, in element order */
-  double* state; /* nstate per sample */
-  int* act_element; /* element index of each actuator column */
+  double* s;           /* 2 per sample: ideal x, y */
+  double* e;           /* 6 per sample: e_x, e_y, e_z, e_θx, e_θy, e_θz */
+  double* act;         /* nact per sample: actuator forces, N, in element order */
+  double* state;       /* nstate per sample */
+  int* act_element;    /* element index of each actuator column */
   int nchannel, nmeas; /* interferometer channels; measured DOFs of the solver */
-  double* ML;    /* nchannel per sample: readings (m), channels in global order */
-  double* meas;  /* nmeas per sample: measured DOFs (m, rad), solver row order */
-  double* em;    /* nmeas per sample: measurement-result errors (m, rad) */
-  int nservo;    /* 3 with a servo, else 0 */
-  double* u;     /* nservo per sample: servo commands u_x (N), u_y (N), u_θz (N·m) */
-  double* te;    /* nservo per sample: the servo's error e = reference − measured (m, m, rad) */
+  double* ML;          /* nchannel per sample: readings (m), channels in global order */
+  double* meas;        /* nmeas per sample: measured DOFs (m, rad), solver row order */
+  double* em;          /* nmeas per sample: measurement-result errors (m, rad) */
+  int nservo;          /* 3 with a servo, else 0 */
+  double* u;           /* nservo per sample: servo commands u_x (N), u_y (N), u_θz (N·m) */
+  double* te;          /* nservo per sample: the servo's error e = reference − measured (m, m, rad) */
 } ns_recording;
 
 /* The most samples a recording holds: 5e7 (5000 s at 10 kHz). A longer run

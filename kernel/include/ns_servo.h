@@ -36,24 +36,24 @@ typedef struct ns_notch {
  * law is u = kp e + ki ∫e dt + kd ė_f with ė_f = s/(τ s + 1) e. */
 typedef struct ns_servo_axis {
   int on;
-  double bandwidth_hz;     /* > 0: gains from the rule (ns_servo_design); 0: kp..tau_s as given */
-  double phase_margin_rad; /* rule: phase margin at the crossover */
-  double integrator_ratio; /* rule: crossover / integrator corner frequency (β) */
+  double bandwidth_hz;      /* > 0: gains from the rule (ns_servo_design); 0: kp..tau_s as given */
+  double phase_margin_rad;  /* rule: phase margin at the crossover */
+  double integrator_ratio;  /* rule: crossover / integrator corner frequency (β) */
   double kp, ki, kd, tau_s; /* the gains (designed at compile time when bandwidth_hz > 0) */
   int nnotch;
   ns_notch notch[NS_SERVO_NOTCH_MAX];
-  double bound;            /* |e| above this stops the run ("servo unstable"); m or rad */
-  double plant;            /* rigid-body mass (kg) or yaw inertia (kg·m²), filled at compile */
-  int meas_row;            /* row of the solver's result used as "measured" (ifm source) */
+  double bound; /* |e| above this stops the run ("servo unstable"); m or rad */
+  double plant; /* rigid-body mass (kg) or yaw inertia (kg·m²), filled at compile */
+  int meas_row; /* row of the solver's result used as "measured" (ifm source) */
 } ns_servo_axis;
 
 typedef struct ns_servo {
   ns_servo_mode mode;
   ns_servo_source source;
-  double rate_hz;          /* sampled mode: controller rate, ≤ the sample rate */
+  double rate_hz; /* sampled mode: controller rate, ≤ the sample rate */
   ns_servo_axis axis[NS_SERVO_AXES];
-  int state0;              /* continuous: index of axis 0's first controller state */
-  double s0[2];            /* trajectory at t = 0 (the nominal pose's reference) */
+  int state0;   /* continuous: index of axis 0's first controller state */
+  double s0[2]; /* trajectory at t = 0 (the nominal pose's reference) */
 } ns_servo;
 
 /* Short name of axis i: "x", "y", "θz". */

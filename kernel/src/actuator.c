@@ -71,14 +71,14 @@ static int actuator_prepare(const ns_model* m, ns_element* e, ns_error* err)
 static int assign_step(const ns_model* m, ns_data* d, const double* x, double* xdot);
 
 const ns_element_ops ns_actuator_ops = {
-  .kind = "actuator",
-  .force = actuator_force,
-  .report = actuator_report,
-  .motor = actuator_motor,
-  .motor_line = actuator_line,
-  .step = assign_step,
-  .free = actuator_free,
-  .prepare = actuator_prepare,
+    .kind = "actuator",
+    .force = actuator_force,
+    .report = actuator_report,
+    .motor = actuator_motor,
+    .motor_line = actuator_line,
+    .step = assign_step,
+    .free = actuator_free,
+    .prepare = actuator_prepare,
 };
 
 int ns_add_actuator(ns_model* m, const char* name, const ns_actuator_params* in, ns_error* err)
@@ -91,10 +91,11 @@ int ns_add_actuator(ns_model* m, const char* name, const ns_actuator_params* in,
     return ns_error_set(err, NS_EINVAL, name, NAN, "actuator '%s': axis must be x (0) or y (1)", name);
   double n = ns_v3_norm(in->dir);
   if (!(n > 0) || !isfinite(n) || !isfinite(in->constant_N) || !(in->limit_N >= 0) || !isfinite(in->limit_N))
-    return ns_error_set(err, NS_EINVAL, name, NAN, "actuator '%s': direction must be finite and non-zero, the force limit finite and ≥ 0", name);
-  if (in->source == NS_ACT_ASSIGN && fabs(in->dir[in->axis]) < 1e-6 * n)
     return ns_error_set(err, NS_EINVAL, name, NAN,
-                        "actuator '%s': direction has no component along its axis %c", name, in->axis ? 'y' : 'x');
+                        "actuator '%s': direction must be finite and non-zero, the force limit finite and ≥ 0", name);
+  if (in->source == NS_ACT_ASSIGN && fabs(in->dir[in->axis]) < 1e-6 * n)
+    return ns_error_set(err, NS_EINVAL, name, NAN, "actuator '%s': direction has no component along its axis %c", name,
+                        in->axis ? 'y' : 'x');
   if (in->source == NS_ACT_ASSIGN) {
     int nm = 0;
     for (int k = 0; k < m->nelement; k++) {
@@ -102,8 +103,9 @@ int ns_add_actuator(ns_model* m, const char* name, const ns_actuator_params* in,
       if (ns_element_motor(&m->element[k], &mo) && mo.axis == in->axis) nm++;
     }
     if (nm >= NS_AXIS_MOTORS_MAX)
-      return ns_error_set(err, NS_EINVAL, name, NAN, "actuator '%s': axis %c has %d motors already, the most there can be",
-                          name, in->axis ? 'y' : 'x', NS_AXIS_MOTORS_MAX);
+      return ns_error_set(err, NS_EINVAL, name, NAN,
+                          "actuator '%s': axis %c has %d motors already, the most there can be", name,
+                          in->axis ? 'y' : 'x', NS_AXIS_MOTORS_MAX);
   }
   ns_actuator_params* p = malloc(sizeof *p);
   if (!p) return ns_error_set(err, NS_ENOMEM, name, NAN, "out of memory adding actuator '%s'", name);
@@ -195,7 +197,7 @@ static int assign_step(const ns_model* m, ns_data* d, const double* x, double* x
     double F = mass * d->sdd[axis];
     const double* Mz = NULL;
     if (m->servo.mode != NS_SERVO_NONE) {
-      F += d->servo_u[axis]; /* feedforward + feedback */
+      F += d->servo_u[axis];                         /* feedforward + feedback */
       if (axis == 0) Mz = &d->servo_u[NS_SERVO_THZ]; /* the servo's yaw moment through the x motors */
     }
     for (int j = 0; j < n; j++) c[j] = acting_coord(m, d, &m->element[idx[j]], across);

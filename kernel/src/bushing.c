@@ -7,8 +7,8 @@
 
 /* wrench on A in W (force, moment about P_A's world position); w (may be
  * NULL) gets it in P_B's axes and q the relative pose [δ; φ] and its rates */
-static void bushing_wrench(const ns_model* m, const ns_element* e, const ns_data* d, double fW[3],
-                           double mW[3], double pA[3], double w_out[6], double q_out[12])
+static void bushing_wrench(const ns_model* m, const ns_element* e, const ns_data* d, double fW[3], double mW[3],
+                           double pA[3], double w_out[6], double q_out[12])
 {
   const ns_bushing_params* p = e->p;
   const ns_marker* ma = &m->marker[p->marker_a];
@@ -143,12 +143,12 @@ static void bushing_tangent(const ns_model* m, const ns_data* d, const ns_elemen
   }
   /* body-frame vectors and their tangents: R_iᵀ v → −η_i × R_iᵀ v + R_iᵀ δv */
   double Rf[3], dRf[3], Rm[3], dRm[3];
-#define BODY_TANGENT(R, eta, v, dv, Rv, dRv) \
-  do {                                     \
-    ns_m3_mul_tv(Rv, R, v);                \
-    ns_m3_mul_tv(dRv, R, dv);              \
-    ns_v3_cross(x, eta, Rv);               \
-    ns_v3_sub(dRv, dRv, x);                \
+#define BODY_TANGENT(R, eta, v, dv, Rv, dRv)                                                                           \
+  do {                                                                                                                 \
+    ns_m3_mul_tv(Rv, R, v);                                                                                            \
+    ns_m3_mul_tv(dRv, R, dv);                                                                                          \
+    ns_v3_cross(x, eta, Rv);                                                                                           \
+    ns_v3_sub(dRv, dRv, x);                                                                                            \
   } while (0)
   /* A: F = f_W, M = c_a × R_aᵀ f_W + R_aᵀ m_W */
   BODY_TANGENT(A->T.R, t[0].eta, fW, dfW, Rf, dRf);
@@ -174,11 +174,11 @@ static int bushing_jacobian(const ns_model* m, ns_data* d, const ns_element* e, 
 static void bushing_free(void* p) { free(p); }
 
 const ns_element_ops ns_bushing_ops = {
-  .kind = "bushing",
-  .force = bushing_force,
-  .report = bushing_report,
-  .jacobian = bushing_jacobian,
-  .free = bushing_free,
+    .kind = "bushing",
+    .force = bushing_force,
+    .report = bushing_report,
+    .jacobian = bushing_jacobian,
+    .free = bushing_free,
 };
 
 int ns_add_bushing(ns_model* m, const char* name, const ns_bushing_params* in, ns_error* err)
@@ -195,5 +195,6 @@ int ns_add_bushing(ns_model* m, const char* name, const ns_bushing_params* in, n
   ns_bushing_params* p = malloc(sizeof *p);
   if (!p) return ns_error_set(err, NS_ENOMEM, name, NAN, "out of memory adding bushing '%s'", name);
   *p = *in;
-  return ns_model_add_element(m, &ns_bushing_ops, name, m->marker[p->marker_a].body, m->marker[p->marker_b].body, p, err);
+  return ns_model_add_element(m, &ns_bushing_ops, name, m->marker[p->marker_a].body, m->marker[p->marker_b].body, p,
+                              err);
 }

@@ -180,8 +180,8 @@ static int element_forces(const ns_model* m, ns_data* d)
     int rc = e->ops->force(m, d, e);
     if (rc) return rc;
     if (!isfinite(d->magnitude[k]))
-      return ns_error_set(&d->err, NS_ENONFINITE, e->name, d->t,
-                          "%s '%s' produced a non-finite force at t = %.9g s", e->ops->kind, e->name, d->t);
+      return ns_error_set(&d->err, NS_ENONFINITE, e->name, d->t, "%s '%s' produced a non-finite force at t = %.9g s",
+                          e->ops->kind, e->name, d->t);
   }
   return 0;
 }

@@ -19,11 +19,10 @@ const char* ns_dof_name(int i)
 
 int ns_disp_2p1(const double* XY1Y2, double D_b, double* x_y_thz, ns_error* err)
 {
-  if (!XY1Y2 || !x_y_thz)
-    return ns_error_set(err, NS_EINVAL, "2+1 solver", NAN, "ns_disp_2p1: missing argument");
+  if (!XY1Y2 || !x_y_thz) return ns_error_set(err, NS_EINVAL, "2+1 solver", NAN, "ns_disp_2p1: missing argument");
   if (!(D_b > 0) || !isfinite(D_b))
-    return ns_error_set(err, NS_EINVAL, "2+1 solver", NAN,
-                        "2+1 solver: beam spacing D_b must be positive (got %g m)", D_b);
+    return ns_error_set(err, NS_EINVAL, "2+1 solver", NAN, "2+1 solver: beam spacing D_b must be positive (got %g m)",
+                        D_b);
   x_y_thz[0] = XY1Y2[0];
   x_y_thz[1] = 0.5 * (XY1Y2[1] + XY1Y2[2]);
   x_y_thz[2] = (XY1Y2[1] - XY1Y2[2]) / D_b;
@@ -41,26 +40,22 @@ static void append(char* buf, size_t cap, const char* item, int* first)
 
 static void channel_label(char* out, size_t cap, const char* const* names, int k)
 {
-  if (names && names[k] && names[k][0])
-    snprintf(out, cap, "%s", names[k]);
-  else
-    snprintf(out, cap, "#%d", k);
+  if (names && names[k] && names[k][0]) snprintf(out, cap, "%s", names[k]);
+  else snprintf(out, cap, "#%d", k);
 }
 
 int ns_disp_build(ns_disp* s, int n, const double (*d)[3], const double (*p)[3], unsigned mask,
                   const char* const* names, ns_error* err)
 {
   const char* what = "displacement solver";
-  if (!s || !d || !p)
-    return ns_error_set(err, NS_EINVAL, what, NAN, "ns_disp_build: s, d and p are required");
+  if (!s || !d || !p) return ns_error_set(err, NS_EINVAL, what, NAN, "ns_disp_build: s, d and p are required");
   memset(s, 0, sizeof *s);
   if (n < 1 || n > NS_DISP_MAX_CHANNELS)
-    return ns_error_set(err, NS_EINVAL, what, NAN,
-                        "displacement solver: %d channels (1..%d allowed)", n,
+    return ns_error_set(err, NS_EINVAL, what, NAN, "displacement solver: %d channels (1..%d allowed)", n,
                         NS_DISP_MAX_CHANNELS);
   if (mask == 0 || (mask & ~NS_DOF_ALL))
-    return ns_error_set(err, NS_EINVAL, what, NAN,
-                        "displacement solver: DOF mask 0x%x is empty or has unknown bits", mask);
+    return ns_error_set(err, NS_EINVAL, what, NAN, "displacement solver: DOF mask 0x%x is empty or has unknown bits",
+                        mask);
 
   /* sensitivity rows [d_kᵀ, (p_k × d_k)ᵀ] */
   for (int k = 0; k < n; k++) {
@@ -70,7 +65,8 @@ int ns_disp_build(ns_disp* s, int n, const double (*d)[3], const double (*p)[3],
       channel_label(lab, sizeof lab, names, k);
       return ns_error_set(err, NS_EINVAL, what, NAN,
                           "displacement solver: channel %s needs a unit beam direction and a "
-                          "finite hit point (|d| = %g)", lab, nd);
+                          "finite hit point (|d| = %g)",
+                          lab, nd);
     }
     double* row = s->A + 6 * k;
     ns_v3_copy(row, d[k]);
@@ -98,8 +94,7 @@ int ns_disp_build(ns_disp* s, int n, const double (*d)[3], const double (*p)[3],
   double sv[6], u[NS_DISP_MAX_CHANNELS * 6], vt[36], superb[6];
   lapack_int info = LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'S', 'A', n, m, a, m, sv, u, r, vt, m, superb);
   if (info != 0)
-    return ns_error_set(err, NS_ESOLVER, what, NAN,
-                        "displacement solver: LAPACK dgesvd failed (info %d)", (int)info);
+    return ns_error_set(err, NS_ESOLVER, what, NAN, "displacement solver: LAPACK dgesvd failed (info %d)", (int)info);
   int rank = 0;
   for (int i = 0; i < r; i++)
     if (sv[i] > RANK_TOL * sv[0]) rank++;
@@ -136,10 +131,7 @@ int ns_disp_build(ns_disp* s, int n, const double (*d)[3], const double (*p)[3],
   return NS_OK;
 }
 
-double ns_disp_S(const ns_disp* s, int row, int col)
-{
-  return s->S[s->n_channel * row + col];
-}
+double ns_disp_S(const ns_disp* s, int row, int col) { return s->S[s->n_channel * row + col]; }
 
 void ns_disp_apply(const ns_disp* s, const double* readings, double* measured)
 {
@@ -150,8 +142,8 @@ void ns_disp_apply(const ns_disp* s, const double* readings, double* measured)
   }
 }
 
-int ns_disp_layout(const ns_ifm* ifm, const ns_pose* W_I, const ns_pose* W_M, const ns_pose* W_G,
-                   const double* o_G, double (*d)[3], double (*p)[3], ns_error* err)
+int ns_disp_layout(const ns_ifm* ifm, const ns_pose* W_I, const ns_pose* W_M, const ns_pose* W_G, const double* o_G,
+                   double (*d)[3], double (*p)[3], ns_error* err)
 {
   if (!ifm || !W_I || !W_M || !W_G || !o_G || !d || !p)
     return ns_error_set(err, NS_EINVAL, NULL, NAN, "ns_disp_layout: missing argument");
@@ -168,8 +160,8 @@ int ns_disp_layout(const ns_ifm* ifm, const ns_pose* W_I, const ns_pose* W_M, co
     double dn = ns_v3_dot(dir, nrm), rel[3], hit[3];
     if (fabs(dn) < 1e-9)
       return ns_error_set(err, NS_EINVAL, ch->fm.name, NAN,
-                          "channel '%s' of interferometer '%s': beam parallel to its mirror plane",
-                          ch->fm.name, ifm->name);
+                          "channel '%s' of interferometer '%s': beam parallel to its mirror plane", ch->fm.name,
+                          ifm->name);
     ns_v3_sub(rel, W_Mk.p, W_Ik.p);
     ns_v3_copy(hit, W_Ik.p);
     ns_v3_axpy(hit, ns_v3_dot(rel, nrm) / dn, dir);

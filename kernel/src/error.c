@@ -29,27 +29,42 @@ void ns_error_clear(ns_error* e)
 const char* ns_error_name(int code)
 {
   switch (code) {
-  case NS_OK: return "ok";
-  case NS_EINVAL: return "invalid argument";
-  case NS_ENOMEM: return "out of memory";
-  case NS_ETOUCHDOWN: return "bearing touch-down";
-  case NS_ESOLVER: return "solver failure";
-  case NS_ENONFINITE: return "non-finite value";
-  case NS_ECANCEL: return "cancelled";
-  case NS_ESTATE: return "call out of order";
-  default: return "unknown error";
+  case NS_OK:
+    return "ok";
+  case NS_EINVAL:
+    return "invalid argument";
+  case NS_ENOMEM:
+    return "out of memory";
+  case NS_ETOUCHDOWN:
+    return "bearing touch-down";
+  case NS_ESOLVER:
+    return "solver failure";
+  case NS_ENONFINITE:
+    return "non-finite value";
+  case NS_ECANCEL:
+    return "cancelled";
+  case NS_ESTATE:
+    return "call out of order";
+  default:
+    return "unknown error";
   }
 }
 
 const char* ns_error_kind(int code)
 {
   switch (code) {
-  case NS_OK: return "";
-  case NS_ETOUCHDOWN: return "touch-down";
+  case NS_OK:
+    return "";
+  case NS_ETOUCHDOWN:
+    return "touch-down";
   case NS_ESOLVER:
-  case NS_ENOMEM: return "solver";
-  case NS_ENONFINITE: return "divergence";
-  case NS_ECANCEL: return "cancelled";
-  default: return "input";
+  case NS_ENOMEM:
+    return "solver";
+  case NS_ENONFINITE:
+    return "divergence";
+  case NS_ECANCEL:
+    return "cancelled";
+  default:
+    return "input";
   }
 }

@@ -24,7 +24,7 @@ static void gravity_report(const ns_model* m, const ns_data* d, const ns_element
 }
 
 const ns_element_ops ns_gravity_ops = {
-  .kind = "gravity",
-  .force = gravity_force,
-  .report = gravity_report,
+    .kind = "gravity",
+    .force = gravity_force,
+    .report = gravity_report,
 };

@@ -9,10 +9,7 @@
  * returning beam and R's axis, that still counts as a path */
 #define FM_MIN_COS 1e-9
 
-static const char* fm_name(const ns_fm* fm)
-{
-  return fm->name[0] ? fm->name : "interferometer";
-}
+static const char* fm_name(const ns_fm* fm) { return fm->name[0] ? fm->name : "interferometer"; }
 
 static int all_finite(const double* a, int n)
 {
@@ -21,10 +18,7 @@ static int all_finite(const double* a, int n)
   return 1;
 }
 
-static void copy_name(char* dst, const char* src)
-{
-  snprintf(dst, NS_IFM_NAME_MAX, "%s", src ? src : "");
-}
+static void copy_name(char* dst, const char* src) { snprintf(dst, NS_IFM_NAME_MAX, "%s", src ? src : ""); }
 
 int ns_fm_init(ns_fm* fm, const char* name, double L_n, double x_A, double y_A, ns_error* err)
 {
@@ -33,8 +27,8 @@ int ns_fm_init(ns_fm* fm, const char* name, double L_n, double x_A, double y_A, 
   copy_name(fm->name, name);
   if (!isfinite(L_n) || !isfinite(x_A) || !isfinite(y_A) || L_n < 0)
     return ns_error_set(err, NS_EINVAL, fm_name(fm), NAN,
-                        "interferometer '%s': L_n >= 0, x_A and y_A must be finite (got %g, %g, %g m)",
-                        fm_name(fm), L_n, x_A, y_A);
+                        "interferometer '%s': L_n >= 0, x_A and y_A must be finite (got %g, %g, %g m)", fm_name(fm),
+                        L_n, x_A, y_A);
   fm->L_n = L_n;
   fm->x_A = x_A;
   fm->y_A = y_A;
@@ -66,20 +60,16 @@ static int check_extent(const ns_fm* fm, const char* pt, const double* xy, ns_er
   return ns_error_set(err, NS_EINVAL, fm_name(fm), NAN,
                       "beam misses mirror: channel '%s' hit point %s at (x, y) = (%.6g, %.6g) mm "
                       "in the mirror frame, outside its half-extent (%.6g, %.6g) mm",
-                      fm_name(fm), pt, 1e3 * xy[0], 1e3 * xy[1], 1e3 * fm->half_x,
-                      1e3 * fm->half_y);
+                      fm_name(fm), pt, 1e3 * xy[0], 1e3 * xy[1], 1e3 * fm->half_x, 1e3 * fm->half_y);
 }
 
-int ns_fm_trace(const ns_fm* fm, const ns_pose* I_M, const ns_pose* M_Mk, ns_fm_path* out,
-                ns_error* err)
+int ns_fm_trace(const ns_fm* fm, const ns_pose* I_M, const ns_pose* M_Mk, ns_fm_path* out, ns_error* err)
 {
   if (!fm || !I_M || !out)
-    return ns_error_set(err, NS_EINVAL, fm ? fm_name(fm) : NULL, NAN,
-                        "ns_fm_trace: fm, I_M and out are required");
+    return ns_error_set(err, NS_EINVAL, fm ? fm_name(fm) : NULL, NAN, "ns_fm_trace: fm, I_M and out are required");
   const char* nm = fm_name(fm);
   if (!all_finite(I_M->R, 9) || !all_finite(I_M->p, 3))
-    return ns_error_set(err, NS_ENONFINITE, nm, NAN,
-                        "channel '%s': the mirror pose is not finite", nm);
+    return ns_error_set(err, NS_ENONFINITE, nm, NAN, "channel '%s': the mirror pose is not finite", nm);
 
   /* eq. 3: A_M T = (I_A T)⁻¹ I_M T with I_A T = Trans(x_A, y_A, −L_n) */
   ns_pose A_M = *I_M;
@@ -95,11 +85,13 @@ int ns_fm_trace(const ns_fm* fm, const ns_pose* I_M, const ns_pose* M_Mk, ns_fm_
   if (fabs(cos_B) < FM_MIN_COS)
     return ns_error_set(err, NS_EINVAL, nm, NAN,
                         "channel '%s': mirror normal perpendicular to the beam "
-                        "(cos of incidence %.3g)", nm, cos_B);
+                        "(cos of incidence %.3g)",
+                        nm, cos_B);
   if (cos_B < 0)
     return ns_error_set(err, NS_EINVAL, nm, NAN,
                         "channel '%s': the beam meets the back of the mirror "
-                        "(mirror z axis points toward the interferometer)", nm);
+                        "(mirror z axis points toward the interferometer)",
+                        nm);
 
   /* eqs. 4–5: B on the plane V·(P − P_M) = 0 with x = y = 0 */
   double* A = out->A;
@@ -109,7 +101,8 @@ int ns_fm_trace(const ns_fm* fm, const ns_pose* I_M, const ns_pose* M_Mk, ns_fm_
   if (!(B[2] > 0))
     return ns_error_set(err, NS_EINVAL, nm, NAN,
                         "channel '%s': the mirror lies behind the exit point (B at z = %.6g mm "
-                        "in the exit-point frame)", nm, 1e3 * B[2]);
+                        "in the exit-point frame)",
+                        nm, 1e3 * B[2]);
 
   /* eq. 6: A mirrored about the normal line through B */
   double* A1 = out->A1;
@@ -123,7 +116,8 @@ int ns_fm_trace(const ns_fm* fm, const ns_pose* I_M, const ns_pose* M_Mk, ns_fm_
   if (!(BA1[2] < -FM_MIN_COS * nBA1))
     return ns_error_set(err, NS_EINVAL, nm, NAN,
                         "channel '%s': the reflected beam does not return to the interferometer "
-                        "(incidence angle %.6g deg >= 45 deg)", nm, acos(cos_B) * 57.29577951308232);
+                        "(incidence angle %.6g deg >= 45 deg)",
+                        nm, acos(cos_B) * 57.29577951308232);
   double* C = out->C;
   double s = -B[2] / BA1[2];
   for (int i = 0; i < 3; i++) C[i] = B[i] + s * BA1[i];
@@ -166,8 +160,7 @@ int ns_fm_trace(const ns_fm* fm, const ns_pose* I_M, const ns_pose* M_Mk, ns_fm_
   /* a surface displaced by e along +z_M (away from the beam) lengthens each
    * reflection by 2 e cos(incidence), to first order in e */
   out->L = out->L_geom + 2.0 * out->e_B * out->cos_B + 2.0 * out->e_E * out->cos_E;
-  if (!isfinite(out->L))
-    return ns_error_set(err, NS_ENONFINITE, nm, NAN, "channel '%s': path length not finite", nm);
+  if (!isfinite(out->L)) return ns_error_set(err, NS_ENONFINITE, nm, NAN, "channel '%s': path length not finite", nm);
   return NS_OK;
 }
 
@@ -179,8 +172,7 @@ int ns_fm_length(const ns_fm* fm, const ns_pose* I_M, double* L, ns_error* err)
   return rc;
 }
 
-int ns_ifm_init(ns_ifm* ifm, const char* name, int body, const ns_pose* body_I,
-                const ns_mirror* mirror, ns_error* err)
+int ns_ifm_init(ns_ifm* ifm, const char* name, int body, const ns_pose* body_I, const ns_mirror* mirror, ns_error* err)
 {
   if (!ifm || !body_I || !mirror)
     return ns_error_set(err, NS_EINVAL, name, NAN, "ns_ifm_init: ifm, body_I and mirror are required");
@@ -194,17 +186,14 @@ int ns_ifm_init(ns_ifm* ifm, const char* name, int body, const ns_pose* body_I,
 
 int ns_ifm_add_channel(ns_ifm* ifm, const ns_ifm_channel* ch, int* k, ns_error* err)
 {
-  if (!ifm || !ch)
-    return ns_error_set(err, NS_EINVAL, NULL, NAN, "ns_ifm_add_channel: ifm and ch are required");
+  if (!ifm || !ch) return ns_error_set(err, NS_EINVAL, NULL, NAN, "ns_ifm_add_channel: ifm and ch are required");
   if (ifm->n_channel >= NS_IFM_MAX_CHANNELS)
-    return ns_error_set(err, NS_EINVAL, ifm->name, NAN,
-                        "interferometer '%s': more than %d channels", ifm->name,
+    return ns_error_set(err, NS_EINVAL, ifm->name, NAN, "interferometer '%s': more than %d channels", ifm->name,
                         NS_IFM_MAX_CHANNELS);
   for (int j = 0; j < ifm->n_channel; j++)
     if (strcmp(ifm->ch[j].fm.name, ch->fm.name) == 0)
-      return ns_error_set(err, NS_EINVAL, ifm->name, NAN,
-                          "interferometer '%s': channel name '%s' used twice", ifm->name,
-                          ch->fm.name);
+      return ns_error_set(err, NS_EINVAL, ifm->name, NAN, "interferometer '%s': channel name '%s' used twice",
+                          ifm->name, ch->fm.name);
   int n = ifm->n_channel++;
   ifm->ch[n] = *ch;
   ifm->ch[n].L0 = 0.0;
@@ -212,8 +201,7 @@ int ns_ifm_add_channel(ns_ifm* ifm, const ns_ifm_channel* ch, int* k, ns_error* 
   return NS_OK;
 }
 
-void ns_ifm_channel_pose(const ns_ifm* ifm, int k, const ns_pose* W_I, const ns_pose* W_M,
-                         ns_pose* Ik_Mk)
+void ns_ifm_channel_pose(const ns_ifm* ifm, int k, const ns_pose* W_I, const ns_pose* W_M, ns_pose* Ik_Mk)
 {
   ns_pose W_Ik, W_Mk;
   ns_pose_mul(&W_Ik, W_I, &ifm->ch[k].I_Ik);
@@ -221,11 +209,9 @@ void ns_ifm_channel_pose(const ns_ifm* ifm, int k, const ns_pose* W_I, const ns_
   ns_pose_invmul(Ik_Mk, &W_Ik, &W_Mk);
 }
 
-int ns_ifm_lengths(const ns_ifm* ifm, const ns_pose* W_I, const ns_pose* W_M, double* L,
-                   ns_error* err)
+int ns_ifm_lengths(const ns_ifm* ifm, const ns_pose* W_I, const ns_pose* W_M, double* L, ns_error* err)
 {
-  if (!ifm || !W_I || !W_M || !L)
-    return ns_error_set(err, NS_EINVAL, NULL, NAN, "ns_ifm_lengths: missing argument");
+  if (!ifm || !W_I || !W_M || !L) return ns_error_set(err, NS_EINVAL, NULL, NAN, "ns_ifm_lengths: missing argument");
   for (int k = 0; k < ifm->n_channel; k++) {
     ns_pose Ik_Mk;
     ns_fm_path path;
@@ -246,8 +232,7 @@ int ns_ifm_set_nominal(ns_ifm* ifm, const ns_pose* W_I0, const ns_pose* W_M0, ns
   return NS_OK;
 }
 
-int ns_ifm_read(const ns_ifm* ifm, const ns_pose* W_I, const ns_pose* W_M, double* ML,
-                ns_error* err)
+int ns_ifm_read(const ns_ifm* ifm, const ns_pose* W_I, const ns_pose* W_M, double* ML, ns_error* err)
 {
   int rc = ns_ifm_lengths(ifm, W_I, W_M, ML, err);
   if (rc) return rc;

@@ -93,8 +93,8 @@ static void rot_cross(double o[3], const double R[9], const double a[3], const d
   ns_m3_mul_v(o, R, c);
 }
 
-void ns_relative_kinematics(const ns_model* m, const ns_data* d, int a, const double c[3], int b,
-                            const ns_tangent* t, double rho[3], double vr[3], double drho[3], double dvr[3])
+void ns_relative_kinematics(const ns_model* m, const ns_data* d, int a, const double c[3], int b, const ns_tangent* t,
+                            double rho[3], double vr[3], double drho[3], double dvr[3])
 {
   (void)m;
   const ns_body_state* A = ns_body_state_of(d, a);

@@ -199,8 +199,8 @@ int ns_linearize(const ns_model* m, ns_data* d, const double* x0, const ns_linea
                     gen_forces, skip, nq, col, tmp);
     if (rc) goto done;
     for (int r = 0; r < nq; r++) Cu[(size_t)r * nq + j] = -col[r];
-    rc = difference(m, d, x, q_state(j), ang ? opts->step_ang_rad : opts->step_pos_m, opts->richardson,
-                    motion_errors, skip, 6, col, tmp);
+    rc = difference(m, d, x, q_state(j), ang ? opts->step_ang_rad : opts->step_pos_m, opts->richardson, motion_errors,
+                    skip, 6, col, tmp);
     if (rc) goto done;
     for (int r = 0; r < 6; r++) lin->Y[(size_t)r * nq + j] = col[r];
   }
@@ -458,8 +458,8 @@ int ns_modes_compute(const ns_model* m, ns_data* d, const ns_linear* lin, double
   memcpy(Mc, lin->M, qq * sizeof(double));
   lapack_int info = LAPACKE_dsygv(LAPACK_ROW_MAJOR, 1, 'V', 'U', nq, Phi, nq, Mc, nq, w2);
   if (info != 0) {
-    rc = ns_error_set(err, NS_ESOLVER, "modes", NAN, "undamped eigenproblem failed (LAPACK dsygv info %d)%s",
-                      (int)info, info > nq ? ": the mass matrix is not positive definite" : "");
+    rc = ns_error_set(err, NS_ESOLVER, "modes", NAN, "undamped eigenproblem failed (LAPACK dsygv info %d)%s", (int)info,
+                      info > nq ? ": the mass matrix is not positive definite" : "");
     goto done;
   }
   double wmax = 0.0;
@@ -584,14 +584,14 @@ int ns_frf(const ns_linear* lin, const double* b, const double* Y, int nout, con
   }
   for (int f = 0; f < nf; f++) {
     const double w = 2 * NS_PI * f_hz[f];
-    for (size_t i = 0; i < (size_t)nq * (size_t)nq; i++)
-      Z[i] = (lin->K[i] - w * w * lin->M[i]) + I * (w * lin->C[i]);
+    for (size_t i = 0; i < (size_t)nq * (size_t)nq; i++) Z[i] = (lin->K[i] - w * w * lin->M[i]) + I * (w * lin->C[i]);
     for (int i = 0; i < nq; i++) q[i] = b[i];
     lapack_int info = LAPACKE_zgesv(LAPACK_ROW_MAJOR, nq, 1, Z, nq, piv, q, 1);
     if (info != 0) {
       rc = ns_error_set(err, NS_EINVAL, "frf", NAN,
                         "frequency response at %.6g Hz: the dynamic stiffness is singular (LAPACK zgesv info %d)%s",
-                        f_hz[f], (int)info, f_hz[f] == 0 ? "; a model with rigid-body modes has no static compliance" : "");
+                        f_hz[f], (int)info,
+                        f_hz[f] == 0 ? "; a model with rigid-body modes has no static compliance" : "");
       goto done;
     }
     for (int o = 0; o < nout; o++) {

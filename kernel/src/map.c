@@ -50,10 +50,8 @@ static int hermite_weights(const double* g, int n, double x, double w[4], double
   int lo = 0, hi = n - 1; /* g[lo] <= x < g[hi] */
   while (hi - lo > 1) {
     int mid = (lo + hi) / 2;
-    if (g[mid] <= x)
-      lo = mid;
-    else
-      hi = mid;
+    if (g[mid] <= x) lo = mid;
+    else hi = mid;
   }
   double D = g[lo + 1] - g[lo], t = (x - g[lo]) / D, t2 = t * t, t3 = t2 * t;
   w[0] = 2 * t3 - 3 * t2 + 1;
@@ -104,9 +102,12 @@ double ns_map_eval(const ns_map* map, double u, double v, double grad[2])
 {
   switch (map ? map->kind : NS_MAP_NONE) {
   case NS_MAP_WAVINESS:
-  case NS_MAP_RANDOM: return eval_cosines(map, u, v, grad);
-  case NS_MAP_GRID: return eval_grid(map, u, v, grad);
-  case NS_MAP_POLYNOMIAL: return eval_poly(map, u, v, grad);
+  case NS_MAP_RANDOM:
+    return eval_cosines(map, u, v, grad);
+  case NS_MAP_GRID:
+    return eval_grid(map, u, v, grad);
+  case NS_MAP_POLYNOMIAL:
+    return eval_poly(map, u, v, grad);
   case NS_MAP_NONE:
   default:
     if (grad) grad[0] = grad[1] = 0.0;
@@ -131,9 +132,11 @@ int ns_map_hessian(const ns_map* map, double u, double v, double hess[3])
   case NS_MAP_POLYNOMIAL:
     hess[0] = 2 * map->poly[3], hess[1] = map->poly[5], hess[2] = 2 * map->poly[4];
     return NS_OK;
-  case NS_MAP_GRID: return NS_EINVAL;
+  case NS_MAP_GRID:
+    return NS_EINVAL;
   case NS_MAP_NONE:
-  default: return NS_OK;
+  default:
+    return NS_OK;
   }
 }
 
@@ -178,25 +181,22 @@ int ns_map_copy(ns_map* dst, const ns_map* src, ns_error* err)
 
 /* ---- waviness ---- */
 
-int ns_map_waviness(ns_map* map, int n, const double amp_m[], const double wavelength_m[],
-                    const double angle_rad[], const double phase_rad[], ns_error* err)
+int ns_map_waviness(ns_map* map, int n, const double amp_m[], const double wavelength_m[], const double angle_rad[],
+                    const double phase_rad[], ns_error* err)
 {
   ns_map_free(map);
   if (n < 1 || n > NS_MAP_MAX_COMPONENTS)
-    return ns_error_set(err, NS_EINVAL, "map", NAN,
-                        "waviness: number of components must be 1..%d (got %d)",
+    return ns_error_set(err, NS_EINVAL, "map", NAN, "waviness: number of components must be 1..%d (got %d)",
                         NS_MAP_MAX_COMPONENTS, n);
   for (int i = 0; i < n; i++) {
     if (!isfinite(amp_m[i]))
       return ns_error_set(err, NS_EINVAL, "map", NAN, "waviness component %d: amplitude must be finite", i + 1);
     if (!(isfinite(wavelength_m[i]) && wavelength_m[i] > 0))
-      return ns_error_set(err, NS_EINVAL, "map", NAN,
-                          "waviness component %d: wavelength must be > 0 (got %g m)", i + 1,
+      return ns_error_set(err, NS_EINVAL, "map", NAN, "waviness component %d: wavelength must be > 0 (got %g m)", i + 1,
                           wavelength_m[i]);
     double th = angle_rad ? angle_rad[i] : 0.0, ph = phase_rad ? phase_rad[i] : 0.0;
     if (!isfinite(th) || !isfinite(ph))
-      return ns_error_set(err, NS_EINVAL, "map", NAN,
-                          "waviness component %d: angle and phase must be finite", i + 1);
+      return ns_error_set(err, NS_EINVAL, "map", NAN, "waviness component %d: angle and phase must be finite", i + 1);
     double k = 2.0 * PI / wavelength_m[i];
     map->c[i] = (ns_map_component){amp_m[i], k * cos(th), k * sin(th), ph};
   }
@@ -205,11 +205,10 @@ int ns_map_waviness(ns_map* map, int n, const double amp_m[], const double wavel
   return NS_OK;
 }
 
-int ns_map_component_info(const ns_map* map, int i, double* amp_m, double* wavelength_m,
-                          double* angle_rad, double* phase_rad)
+int ns_map_component_info(const ns_map* map, int i, double* amp_m, double* wavelength_m, double* angle_rad,
+                          double* phase_rad)
 {
-  if (!map || (map->kind != NS_MAP_WAVINESS && map->kind != NS_MAP_RANDOM) || i < 0 || i >= map->n)
-    return NS_EINVAL;
+  if (!map || (map->kind != NS_MAP_WAVINESS && map->kind != NS_MAP_RANDOM) || i < 0 || i >= map->n) return NS_EINVAL;
   const ns_map_component* c = &map->c[i];
   double k = hypot(c->ku_radpm, c->kv_radpm);
   if (amp_m) *amp_m = c->amp_m;
@@ -239,8 +238,7 @@ static double refine(const ns_map* m, double s, const double lo[2], const double
     }
     H[0][1] = H[1][0] = 0.5 * (H[0][1] + H[1][0]);
     int fr[2];
-    for (int a = 0; a < 2; a++)
-      fr[a] = !((x[a] <= lo[a] && g[a] <= 0) || (x[a] >= hi[a] && g[a] >= 0));
+    for (int a = 0; a < 2; a++) fr[a] = !((x[a] <= lo[a] && g[a] <= 0) || (x[a] >= hi[a] && g[a] >= 0));
     double d[2] = {0, 0};
     if (fr[0] && fr[1]) {
       double det = H[0][0] * H[1][1] - H[0][1] * H[1][0];
@@ -277,8 +275,8 @@ static double refine(const ns_map* m, double s, const double lo[2], const double
 
 #define NCAND 16
 
-int ns_map_extrema(const ns_map* map, double u0, double u1, double v0, double v1, int ngrid,
-                   double* emin, double argmin[2], double* emax, double argmax[2], ns_error* err)
+int ns_map_extrema(const ns_map* map, double u0, double u1, double v0, double v1, int ngrid, double* emin,
+                   double argmin[2], double* emax, double argmax[2], ns_error* err)
 {
   if (ngrid < 2) ngrid = 2;
   int nu = ngrid, nv = ngrid;
@@ -374,15 +372,14 @@ static double power_integral(double a, double b, double beta)
   return (pow(b, 1.0 - beta) - pow(a, 1.0 - beta)) / (1.0 - beta);
 }
 
-int ns_map_random(ns_map* map, double pv_m, double lambda_min_m, double exponent, double u0,
-                  double u1, double v0, double v1, uint64_t seed, ns_error* err)
+int ns_map_random(ns_map* map, double pv_m, double lambda_min_m, double exponent, double u0, double u1, double v0,
+                  double v1, uint64_t seed, ns_error* err)
 {
   return ns_map_random_band(map, pv_m, lambda_min_m, 0.0, exponent, u0, u1, v0, v1, seed, err);
 }
 
-int ns_map_random_band(ns_map* map, double pv_m, double lambda_min_m, double lambda_max_m,
-                       double exponent, double u0, double u1, double v0, double v1, uint64_t seed,
-                       ns_error* err)
+int ns_map_random_band(ns_map* map, double pv_m, double lambda_min_m, double lambda_max_m, double exponent, double u0,
+                       double u1, double v0, double v1, uint64_t seed, ns_error* err)
 {
   ns_map_free(map);
   const char* w = "map";
@@ -395,19 +392,15 @@ int ns_map_random_band(ns_map* map, double pv_m, double lambda_min_m, double lam
   double L = fmax(u1 - u0, v1 - v0);
   if (!(isfinite(lambda_min_m) && lambda_min_m > 0 && (lambda_max_m > 0 || lambda_min_m < L)))
     return ns_error_set(err, NS_EINVAL, w, NAN,
-                        "random: lambda_min must be > 0 and below the surface size %g m (got %g m)", L,
-                        lambda_min_m);
-  if (!isfinite(lambda_max_m))
-    return ns_error_set(err, NS_EINVAL, w, NAN, "random: lambda_max must be finite");
+                        "random: lambda_min must be > 0 and below the surface size %g m (got %g m)", L, lambda_min_m);
+  if (!isfinite(lambda_max_m)) return ns_error_set(err, NS_EINVAL, w, NAN, "random: lambda_max must be finite");
   if (lambda_max_m > 0) {
     if (!(lambda_max_m > lambda_min_m))
-      return ns_error_set(err, NS_EINVAL, w, NAN,
-                          "random: lambda_max must exceed lambda_min %g m (got %g m)", lambda_min_m,
-                          lambda_max_m);
+      return ns_error_set(err, NS_EINVAL, w, NAN, "random: lambda_max must exceed lambda_min %g m (got %g m)",
+                          lambda_min_m, lambda_max_m);
     L = lambda_max_m;
   }
-  if (!isfinite(exponent))
-    return ns_error_set(err, NS_EINVAL, w, NAN, "random: exponent must be finite");
+  if (!isfinite(exponent)) return ns_error_set(err, NS_EINVAL, w, NAN, "random: exponent must be finite");
 
   /* draw the components */
   ns_rng r;
@@ -464,30 +457,29 @@ static void deriv1(const double* x, int n, const double* f, size_t fs, double* d
     double h1 = x[c] - x[c - 1], h2 = x[c + 1] - x[c];
     double fm = f[(size_t)(c - 1) * fs], f0 = f[(size_t)c * fs], fp = f[(size_t)(c + 1) * fs];
     double r;
-    if (i == c)
-      r = -h2 / (h1 * (h1 + h2)) * fm + (h2 - h1) / (h1 * h2) * f0 + h1 / (h2 * (h1 + h2)) * fp;
+    if (i == c) r = -h2 / (h1 * (h1 + h2)) * fm + (h2 - h1) / (h1 * h2) * f0 + h1 / (h2 * (h1 + h2)) * fp;
     else if (i == 0)
       r = -(2 * h1 + h2) / (h1 * (h1 + h2)) * fm + (h1 + h2) / (h1 * h2) * f0 - h1 / (h2 * (h1 + h2)) * fp;
-    else
-      r = h2 / (h1 * (h1 + h2)) * fm - (h1 + h2) / (h1 * h2) * f0 + (2 * h2 + h1) / (h2 * (h1 + h2)) * fp;
+    else r = h2 / (h1 * (h1 + h2)) * fm - (h1 + h2) / (h1 * h2) * f0 + (2 * h2 + h1) / (h2 * (h1 + h2)) * fp;
     d[(size_t)i * ds] = r;
   }
 }
 
-int ns_map_grid(ns_map* map, int nu, int nv, const double u_m[], const double v_m[],
-                const double z_m[], ns_error* err)
+int ns_map_grid(ns_map* map, int nu, int nv, const double u_m[], const double v_m[], const double z_m[], ns_error* err)
 {
   ns_map_free(map);
   const char* w = "map";
   if (nu < 2 || nv < 2 || (double)nu * nv > NS_MAP_GRID_MAX)
-    return ns_error_set(err, NS_EINVAL, w, NAN,
-                        "grid: needs at least 2×2 and at most %d nodes (got %d×%d)", NS_MAP_GRID_MAX, nu, nv);
+    return ns_error_set(err, NS_EINVAL, w, NAN, "grid: needs at least 2×2 and at most %d nodes (got %d×%d)",
+                        NS_MAP_GRID_MAX, nu, nv);
   for (int i = 0; i < nu; i++)
     if (!isfinite(u_m[i]) || (i && !(u_m[i] > u_m[i - 1])))
-      return ns_error_set(err, NS_EINVAL, w, NAN, "grid: u coordinates must increase strictly (node %d: %g m)", i + 1, u_m[i]);
+      return ns_error_set(err, NS_EINVAL, w, NAN, "grid: u coordinates must increase strictly (node %d: %g m)", i + 1,
+                          u_m[i]);
   for (int j = 0; j < nv; j++)
     if (!isfinite(v_m[j]) || (j && !(v_m[j] > v_m[j - 1])))
-      return ns_error_set(err, NS_EINVAL, w, NAN, "grid: v coordinates must increase strictly (node %d: %g m)", j + 1, v_m[j]);
+      return ns_error_set(err, NS_EINVAL, w, NAN, "grid: v coordinates must increase strictly (node %d: %g m)", j + 1,
+                          v_m[j]);
   size_t nn = (size_t)nu * (size_t)nv;
   for (size_t k = 0; k < nn; k++)
     if (!isfinite(z_m[k]))
@@ -526,8 +518,8 @@ static int parse_cell(const char* s, const char* e, double* out)
   return (*end != 0 || !isfinite(*out)) ? -1 : 0;
 }
 
-int ns_map_grid_csv(ns_map* map, const char* text, const char* source, double coord_scale,
-                    double height_scale, ns_error* err)
+int ns_map_grid_csv(ns_map* map, const char* text, const char* source, double coord_scale, double height_scale,
+                    ns_error* err)
 {
   ns_map_free(map);
   const char* src = source ? source : "(grid)";
@@ -563,8 +555,9 @@ int ns_map_grid_csv(ns_map* map, const char* text, const char* source, double co
           if (want && parse_cell(c, ce, &val)) {
             int blank = 1;
             for (const char* t = c; t < ce; t++) blank &= isspace((unsigned char)*t) != 0;
-            rc = ns_error_set(err, NS_EINVAL, src, NAN, blank ? "%s:%d:%d: missing cell" : "%s:%d:%d: not a number: '%.*s'",
-                              src, line, (int)(c - p) + 1, (int)(ce - c), c);
+            rc = ns_error_set(err, NS_EINVAL, src, NAN,
+                              blank ? "%s:%d:%d: missing cell" : "%s:%d:%d: not a number: '%.*s'", src, line,
+                              (int)(c - p) + 1, (int)(ce - c), c);
             break;
           }
           if (row == 0 && col > 0) u[col - 1] = val * coord_scale;
@@ -591,12 +584,14 @@ int ns_map_grid_csv(ns_map* map, const char* text, const char* source, double co
     if (pass == 0) {
       nv = row - 1;
       if (nu < 2 || nv < 2) {
-        rc = ns_error_set(err, NS_EINVAL, src, NAN, "%s: a grid needs a header row of at least 2 u values and at least 2 data rows (got %d×%d)",
+        rc = ns_error_set(err, NS_EINVAL, src, NAN,
+                          "%s: a grid needs a header row of at least 2 u values and at least 2 data rows (got %d×%d)",
                           src, nu < 0 ? 0 : nu, nv < 0 ? 0 : nv);
         break;
       }
       if ((double)nu * nv > NS_MAP_GRID_MAX) {
-        rc = ns_error_set(err, NS_EINVAL, src, NAN, "%s: grid too large (%d×%d > %d nodes)", src, nu, nv, NS_MAP_GRID_MAX);
+        rc = ns_error_set(err, NS_EINVAL, src, NAN, "%s: grid too large (%d×%d > %d nodes)", src, nu, nv,
+                          NS_MAP_GRID_MAX);
         break;
       }
       u = malloc((size_t)nu * sizeof(double));

@@ -6,15 +6,13 @@
 void ns_m3_mul(double* O, const double* A, const double* B)
 {
   for (int i = 0; i < 3; i++)
-    for (int j = 0; j < 3; j++)
-      O[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
+    for (int j = 0; j < 3; j++) O[3 * i + j] = A[3 * i] * B[j] + A[3 * i + 1] * B[3 + j] + A[3 * i + 2] * B[6 + j];
 }
 
 void ns_m3_tmul(double* O, const double* A, const double* B)
 {
   for (int i = 0; i < 3; i++)
-    for (int j = 0; j < 3; j++)
-      O[3 * i + j] = A[i] * B[j] + A[3 + i] * B[3 + j] + A[6 + i] * B[6 + j];
+    for (int j = 0; j < 3; j++) O[3 * i + j] = A[i] * B[j] + A[3 + i] * B[3 + j] + A[6 + i] * B[6 + j];
 }
 
 void ns_m3_mult(double* O, const double* A, const double* B)
@@ -35,9 +33,15 @@ void ns_cardan_to_R(double* R, const double* th)
   double ca = cos(th[0]), sa = sin(th[0]);
   double cb = cos(th[1]), sb = sin(th[1]);
   double cp = cos(th[2]), sp = sin(th[2]);
-  R[0] = cp * cb; R[1] = cp * sb * sa - sp * ca; R[2] = cp * sb * ca + sp * sa;
-  R[3] = sp * cb; R[4] = sp * sb * sa + cp * ca; R[5] = sp * sb * ca - cp * sa;
-  R[6] = -sb;     R[7] = cb * sa;                R[8] = cb * ca;
+  R[0] = cp * cb;
+  R[1] = cp * sb * sa - sp * ca;
+  R[2] = cp * sb * ca + sp * sa;
+  R[3] = sp * cb;
+  R[4] = sp * sb * sa + cp * ca;
+  R[5] = sp * sb * ca - cp * sa;
+  R[6] = -sb;
+  R[7] = cb * sa;
+  R[8] = cb * ca;
 }
 
 /* cos x − 1 without cancellation */

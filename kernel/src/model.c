@@ -94,8 +94,8 @@ static int all_finite(const double* x, int n)
 static int spd_inverse(double* Ji, const double* J)
 {
   double d1 = J[0], d2 = J[0] * J[4] - J[1] * J[3];
-  double det = J[0] * (J[4] * J[8] - J[5] * J[7]) - J[1] * (J[3] * J[8] - J[5] * J[6]) +
-               J[2] * (J[3] * J[7] - J[4] * J[6]);
+  double det =
+      J[0] * (J[4] * J[8] - J[5] * J[7]) - J[1] * (J[3] * J[8] - J[5] * J[6]) + J[2] * (J[3] * J[7] - J[4] * J[6]);
   if (!(d1 > 0 && d2 > 0 && det > 0)) return 0;
   Ji[0] = (J[4] * J[8] - J[5] * J[7]) / det;
   Ji[1] = (J[2] * J[7] - J[1] * J[8]) / det;
@@ -109,14 +109,15 @@ static int spd_inverse(double* Ji, const double* J)
   return 1;
 }
 
-int ns_model_add_body(ns_model* m, const char* name, double mass_kg, const double J[9],
-                      const double r0[3], int rides, ns_error* err)
+int ns_model_add_body(ns_model* m, const char* name, double mass_kg, const double J[9], const double r0[3], int rides,
+                      ns_error* err)
 {
   if (check_open(m, name, err) || check_name(name, "body", err)) return err ? err->code : NS_EINVAL;
   if (ns_model_find_body(m, name) >= 0 || strcmp(name, "ground") == 0)
     return ns_error_set(err, NS_EINVAL, name, NAN, "body '%s' is defined twice", name);
   if (!(mass_kg > 0) || !isfinite(mass_kg))
-    return ns_error_set(err, NS_EINVAL, name, NAN, "body '%s': mass must be positive and finite, got %g kg", name, mass_kg);
+    return ns_error_set(err, NS_EINVAL, name, NAN, "body '%s': mass must be positive and finite, got %g kg", name,
+                        mass_kg);
   if (!all_finite(J, 9) || !all_finite(r0, 3))
     return ns_error_set(err, NS_EINVAL, name, NAN, "body '%s': inertia and position must be finite", name);
   for (int i = 0; i < 3; i++)
@@ -158,8 +159,8 @@ int ns_model_add_marker(ns_model* m, const char* name, int body, const ns_pose* 
   return m->nmarker++;
 }
 
-int ns_model_add_surface(ns_model* m, const char* name, int body, const double o[3],
-                         const double u[3], const double n[3], ns_error* err)
+int ns_model_add_surface(ns_model* m, const char* name, int body, const double o[3], const double u[3],
+                         const double n[3], ns_error* err)
 {
   if (check_open(m, name, err) || check_name(name, "surface", err) || check_body(m, body, name, err))
     return err ? err->code : NS_EINVAL;
@@ -167,7 +168,8 @@ int ns_model_add_surface(ns_model* m, const char* name, int body, const double o
   if (!all_finite(o, 3) || !(nn > 0) || !(nu > 0) || !isfinite(nn) || !isfinite(nu))
     return ns_error_set(err, NS_EINVAL, name, NAN, "surface '%s': origin, u and n must be finite and non-zero", name);
   if (fabs(ns_v3_dot(u, n)) > 1e-9 * nn * nu)
-    return ns_error_set(err, NS_EINVAL, name, NAN, "surface '%s': in-plane axis u is not perpendicular to the normal n", name);
+    return ns_error_set(err, NS_EINVAL, name, NAN, "surface '%s': in-plane axis u is not perpendicular to the normal n",
+                        name);
   if (grow((void**)&m->surface, &m->cap_surface, m->nsurface, sizeof *m->surface))
     return ns_error_set(err, NS_ENOMEM, name, NAN, "out of memory adding surface '%s'", name);
   ns_surface* s = &m->surface[m->nsurface];
@@ -181,8 +183,7 @@ int ns_model_add_surface(ns_model* m, const char* name, int body, const double o
   return m->nsurface++;
 }
 
-int ns_model_add_element(ns_model* m, const ns_element_ops* ops, const char* name, int a, int b,
-                         void* p, ns_error* err)
+int ns_model_add_element(ns_model* m, const ns_element_ops* ops, const char* name, int a, int b, void* p, ns_error* err)
 {
   int rc = 0;
   if (check_open(m, name, err) || check_name(name, "element", err) || check_body(m, a, name, err) ||
@@ -191,7 +192,8 @@ int ns_model_add_element(ns_model* m, const ns_element_ops* ops, const char* nam
   else if (ns_model_find_element(m, name) >= 0)
     rc = ns_error_set(err, NS_EINVAL, name, NAN, "element '%s' is defined twice", name);
   else if (a == b)
-    rc = ns_error_set(err, NS_EINVAL, name, NAN, "element '%s' joins body '%s' to itself", name, ns_model_body_name(m, a));
+    rc = ns_error_set(err, NS_EINVAL, name, NAN, "element '%s' joins body '%s' to itself", name,
+                      ns_model_body_name(m, a));
   else if (!ops || !ops->force || ops->nroot < 0 || ops->nroot > NS_ELEMENT_ROOTS_MAX ||
            (ops->nroot && (!ops->roots || !ops->touchdown_guard)) || (ops->motor && !ops->motor_line))
     rc = ns_error_set(err, NS_EINVAL, name, NAN,
@@ -219,7 +221,8 @@ static int check_settings(const ns_settings* s, ns_error* err)
   if (!(s->rtol > 0) || !(s->atol_pos_m > 0) || !(s->atol_ang_rad > 0) || !(s->atol_vel_mps > 0) ||
       !(s->atol_omega_radps > 0) || !(s->sample_rate_hz > 0) || s->max_steps <= 0 || !(s->eq_ftol_N > 0) ||
       !(s->max_step_s >= 0))
-    return ns_error_set(err, NS_EINVAL, "settings", NAN, "solver tolerances, sample rate and step limits must be positive");
+    return ns_error_set(err, NS_EINVAL, "settings", NAN,
+                        "solver tolerances, sample rate and step limits must be positive");
   if ((unsigned)s->integrator >= NS_INTEGRATOR_COUNT)
     return ns_error_set(err, NS_EINVAL, "settings", NAN, "unknown integrator %d", (int)s->integrator);
   return NS_OK;
@@ -254,7 +257,8 @@ int ns_model_set_vibration(ns_model* m, ns_vibration* v, ns_error* err)
     if (!ok)
       rc = ns_error_set(err, NS_EINVAL, "ground", NAN,
                         "ground vibration: direction %d needs 0 to %d components with finite frequencies >= 0, "
-                        "amplitudes and phases", j + 1, NS_VIB_MAX);
+                        "amplitudes and phases",
+                        j + 1, NS_VIB_MAX);
   }
   if (!rc && !v) rc = ns_error_set(err, NS_EINVAL, "ground", NAN, "ground vibration: no signal given");
   if (rc) {
@@ -270,7 +274,8 @@ int ns_model_set_operating_point(ns_model* m, int marker, ns_error* err)
 {
   int rc = check_open(m, "operating_point", err);
   if (!rc && (marker < -1 || marker >= m->nmarker))
-    rc = ns_error_set(err, NS_EINVAL, "operating_point", NAN, "operating point: marker index %d does not exist", marker);
+    rc =
+        ns_error_set(err, NS_EINVAL, "operating_point", NAN, "operating point: marker index %d does not exist", marker);
   if (!rc) m->op_marker = marker;
   return rc;
 }
@@ -307,8 +312,8 @@ static int check_trajectory(const ns_trajectory* tr, ns_error* err)
   int ok = tr->nseg >= 0 && tr->nseg <= NS_TRAJ_MAX_SEGMENTS && tr->npieces >= 0 && tr->npieces <= NS_TRAJ_MAX_PIECES &&
            tr->t_s[0] == 0 && isfinite(tr->t_pe_s) && tr->t_pe_s >= 0;
   for (int k = 0; ok && k < tr->npieces; k++) ok = tr->t_s[k + 1] > tr->t_s[k] && isfinite(tr->t_s[k + 1]);
-  if (ok && tr->npieces) ok = tr->piece[0].s0[0] == 0 && tr->piece[0].s0[1] == 0 && tr->piece[0].v0[0] == 0 &&
-                              tr->piece[0].v0[1] == 0;
+  if (ok && tr->npieces)
+    ok = tr->piece[0].s0[0] == 0 && tr->piece[0].s0[1] == 0 && tr->piece[0].v0[0] == 0 && tr->piece[0].v0[1] == 0;
   if (!ok)
     return ns_error_set(err, NS_EINVAL, "trajectory", NAN,
                         "trajectory: not a built trajectory (at most %d segments and %d pieces, starting at rest at "

@@ -49,7 +49,8 @@ double ns_load_eval(const ns_load_model* L, double h, double* k)
     int lo = 0, hi = n - 1;
     while (hi - lo > 1) {
       int mid = (lo + hi) / 2;
-      if (L->h_m[mid] <= h) lo = mid; else hi = mid;
+      if (L->h_m[mid] <= h) lo = mid;
+      else hi = mid;
     }
     /* cubic Hermite on [h_lo, h_hi] */
     double dh = L->h_m[hi] - L->h_m[lo], s = (h - L->h_m[lo]) / dh;
@@ -57,8 +58,7 @@ double ns_load_eval(const ns_load_model* L, double h, double* k)
     double h01 = s * s * (3 - 2 * s), h11 = s * s * (s - 1);
     double d00 = 6 * s * s - 6 * s, d10 = 3 * s * s - 4 * s + 1, d01 = -d00, d11 = 3 * s * s - 2 * s;
     double f = h00 * L->F_N[lo] + h10 * dh * L->dF[lo] + h01 * L->F_N[hi] + h11 * dh * L->dF[hi];
-    if (k)
-      *k = -((d00 * L->F_N[lo] + d01 * L->F_N[hi]) / dh + d10 * L->dF[lo] + d11 * L->dF[hi]);
+    if (k) *k = -((d00 * L->F_N[lo] + d01 * L->F_N[hi]) / dh + d10 * L->dF[lo] + d11 * L->dF[hi]);
     return f;
   }
   }
@@ -144,13 +144,13 @@ double ns_preload_eval(const ns_pad_params* p, double h, double* dfdh)
 #define PATH_MAX_NODES 300000
 
 typedef struct pad_path {
-  int n;          /* nodes at t_i = i/PATH_RATE_HZ; 0: evaluate the map directly */
-  double K0[3];   /* F relative to the surface origin at the nominal pose, in B */
-  double* E;      /* n: e(p(t_i)) */
-  double* Et;     /* n: dE/dt */
-  double* G;      /* 2n: ∇e(p(t_i)) */
-  double* Gt;     /* 2n: dG/dt = H ṗ */
-  double* H;      /* 3n: (e_uu, e_uv, e_vv) at p(t_i) */
+  int n;               /* nodes at t_i = i/PATH_RATE_HZ; 0: evaluate the map directly */
+  double K0[3];        /* F relative to the surface origin at the nominal pose, in B */
+  double* E;           /* n: e(p(t_i)) */
+  double* Et;          /* n: dE/dt */
+  double* G;           /* 2n: ∇e(p(t_i)) */
+  double* Gt;          /* 2n: dG/dt = H ṗ */
+  double* H;           /* 3n: (e_uu, e_uv, e_vv) at p(t_i) */
   unsigned char* kink; /* n: a breakpoint lies inside (t_i, t_i+1): evaluate directly */
 } pad_path;
 
@@ -282,10 +282,8 @@ static void pad_kinematics(const ns_model* m, const ns_element* e, const ns_data
   double e_s = pad_map(m, e, s, d->t, d->s, u, v, grad);
   k->h = ns_v3_dot(s->n, pB) - e_s;
   k->hdot = ns_v3_dot(s->n, vB) - grad[0] * ns_v3_dot(s->u, vB) - grad[1] * ns_v3_dot(s->v, vB);
-  if (p->direction == NS_DIR_SURFACE)
-    ns_m3_mul_v(k->nW, B->T.R, s->n);
-  else
-    ns_v3_copy(k->nW, s->n);
+  if (p->direction == NS_DIR_SURFACE) ns_m3_mul_v(k->nW, B->T.R, s->n);
+  else ns_v3_copy(k->nW, s->n);
 }
 
 static double pad_scalar_force(const ns_pad_params* p, double h, double hdot, double* k)
@@ -401,28 +399,33 @@ static void pad_guard(const ns_model* m, const ns_data* d, const ns_element* e, 
   (void)j;
   pad_kin k;
   pad_kinematics(m, e, d, &k);
-  *gd = (ns_guard){.event = "bearing touch-down", .quantity = "gap", .limit_name = "h_min", .value = k.h,
-                   .limit = ((const ns_pad_params*)e->p)->hmin_m, .scale = 1e6, .unit = "µm"};
+  *gd = (ns_guard){.event = "bearing touch-down",
+                   .quantity = "gap",
+                   .limit_name = "h_min",
+                   .value = k.h,
+                   .limit = ((const ns_pad_params*)e->p)->hmin_m,
+                   .scale = 1e6,
+                   .unit = "µm"};
 }
 
 const ns_element_ops ns_pad_ops = {
-  .kind = "pad",
-  .force = pad_force,
-  .nroot = 1,
-  .roots = pad_roots,
-  .touchdown_guard = pad_guard,
-  .report = pad_report,
-  .jacobian = pad_jacobian,
-  .free = pad_free,
-  .trajectory = pad_tabulate,
+    .kind = "pad",
+    .force = pad_force,
+    .nroot = 1,
+    .roots = pad_roots,
+    .touchdown_guard = pad_guard,
+    .report = pad_report,
+    .jacobian = pad_jacobian,
+    .free = pad_free,
+    .trajectory = pad_tabulate,
 };
 
 static int check_load(const ns_load_model* L, const char* name, ns_error* err)
 {
   switch (L->kind) {
   case NS_LOAD_RICHARDS:
-    if (!(L->a_N > 0) || !isfinite(L->a_N) || !isfinite(L->b) || !isfinite(L->c) || L->c == 0 ||
-        !(L->d > 0) || !isfinite(L->d) || !(L->h_unit_m > 0))
+    if (!(L->a_N > 0) || !isfinite(L->a_N) || !isfinite(L->b) || !isfinite(L->c) || L->c == 0 || !(L->d > 0) ||
+        !isfinite(L->d) || !(L->h_unit_m > 0))
       return ns_error_set(err, NS_EINVAL, name, NAN,
                           "pad '%s': Richards model needs a > 0, finite b, c ≠ 0, d > 0 and a positive gap unit", name);
     return 0;
@@ -431,7 +434,8 @@ static int check_load(const ns_load_model* L, const char* name, ns_error* err)
       return ns_error_set(err, NS_EINVAL, name, NAN,
                           "pad '%s': constant-stiffness model needs finite f0, k0 > 0 and a positive rated gap", name);
     return 0;
-  case NS_LOAD_TABLE: return 0;
+  case NS_LOAD_TABLE:
+    return 0;
   }
   return ns_error_set(err, NS_EINVAL, name, NAN, "pad '%s': unknown load model %d", name, (int)L->kind);
 }
@@ -441,10 +445,11 @@ int ns_add_pad(ns_model* m, const char* name, const ns_pad_params* in, ns_error*
   if (in->marker < 0 || in->marker >= m->nmarker || in->surface < 0 || in->surface >= m->nsurface)
     return ns_error_set(err, NS_EINVAL, name, NAN, "pad '%s': marker or surface does not exist", name);
   if (check_load(&in->load, name, err)) return err ? err->code : NS_EINVAL;
-  if (!(in->h0_m > 0) || !(in->hmin_m >= 0) || !(in->c_Nspm >= 0) || !(in->P0_N >= 0) ||
-      !isfinite(in->h0_m) || !isfinite(in->c_Nspm) || !isfinite(in->P0_N))
+  if (!(in->h0_m > 0) || !(in->hmin_m >= 0) || !(in->c_Nspm >= 0) || !(in->P0_N >= 0) || !isfinite(in->h0_m) ||
+      !isfinite(in->c_Nspm) || !isfinite(in->P0_N))
     return ns_error_set(err, NS_EINVAL, name, NAN,
-                        "pad '%s': design gap must be positive; h_min, damping and preload non-negative and finite", name);
+                        "pad '%s': design gap must be positive; h_min, damping and preload non-negative and finite",
+                        name);
   if (in->preload == NS_PRELOAD_MAGNET && !(in->gm_m > 0))
     return ns_error_set(err, NS_EINVAL, name, NAN, "pad '%s': magnet preload needs a positive magnetic gap", name);
   pad_data* pd = calloc(1, sizeof *pd);

@@ -27,9 +27,12 @@ typedef struct layout {
 
 static layout layout_of(const ns_model* m, long n)
 {
-  layout L = {(size_t)n, (size_t)count_actuators(m), (size_t)m->nchannel,
+  layout L = {(size_t)n,
+              (size_t)count_actuators(m),
+              (size_t)m->nchannel,
               (size_t)(m->solver.n ? m->solver.disp.n_dof : 0),
-              (size_t)(m->servo.mode != NS_SERVO_NONE ? NS_SERVO_AXES : 0), (size_t)m->nstate};
+              (size_t)(m->servo.mode != NS_SERVO_NONE ? NS_SERVO_AXES : 0),
+              (size_t)m->nstate};
   return L;
 }
 
@@ -46,8 +49,8 @@ size_t ns_recording_bytes(const ns_model* m)
   if (n > NS_REC_MAX_SAMPLES) return 0;
   layout L = layout_of(m, n);
   /* ≤ 5e7 samples × a few hundred doubles: far from SIZE_MAX on 64 bits */
-  return round8(sizeof(ns_recording)) + L.n * doubles_per_sample(&L) * sizeof(double) +
-         round8(L.nact * sizeof(int)) + round8(L.n);
+  return round8(sizeof(ns_recording)) + L.n * doubles_per_sample(&L) * sizeof(double) + round8(L.nact * sizeof(int)) +
+         round8(L.n);
 }
 
 ns_recording* ns_recording_place(const ns_model* m, void* mem)

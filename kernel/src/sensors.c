@@ -41,9 +41,9 @@ int ns_model_add_interferometer(ns_model* m, const ns_ifm* ifm, ns_error* err)
   const char* nm = ifm->name;
   char chans[NS_IFM_MAX_CHANNELS * (NS_IFM_NAME_MAX + 4)];
   channel_list(ifm, chans, sizeof chans);
-  if (m->compiled) return ns_error_set(err, NS_ESTATE, nm, NAN, "interferometer '%s': the model is already compiled", nm);
-  if (ifm->n_channel < 1)
-    return ns_error_set(err, NS_EINVAL, nm, NAN, "interferometer '%s' has no channels", nm);
+  if (m->compiled)
+    return ns_error_set(err, NS_ESTATE, nm, NAN, "interferometer '%s': the model is already compiled", nm);
+  if (ifm->n_channel < 1) return ns_error_set(err, NS_EINVAL, nm, NAN, "interferometer '%s' has no channels", nm);
   int bad = ifm->body != NS_GROUND && (ifm->body < 0 || ifm->body >= m->nbody);
   int badm = ifm->mirror.body != NS_GROUND && (ifm->mirror.body < 0 || ifm->mirror.body >= m->nbody);
   if (bad || badm)
@@ -140,8 +140,7 @@ static int compile_sensors(ns_model* m, ns_error* err)
     double d[NS_IFM_MAX_CHANNELS][3], p[NS_IFM_MAX_CHANNELS][3];
     double o_G[3] = {0, 0, 0};
     if (have_op) ns_v3_copy(o_G, m->op_nominal_G.p);
-    if (ns_disp_layout(ifm, &W_I, &W_M, &G0, o_G, d, p, &e))
-      return ns_error_set(err, e.code, e.what, NAN, "%s", e.msg);
+    if (ns_disp_layout(ifm, &W_I, &W_M, &G0, o_G, d, p, &e)) return ns_error_set(err, e.code, e.what, NAN, "%s", e.msg);
     for (int k = 0; k < ifm->n_channel; k++, g++) {
       ns_channel_ref* c = &m->channel[g];
       c->ifm = i;

@@ -115,8 +115,7 @@ int ns_servo_check_spec(const ns_servo* sv, ns_error* err)
     non++;
     const char* an = ns_servo_axis_name(a);
     if (x->nnotch < 0 || x->nnotch > NS_SERVO_NOTCH_MAX)
-      return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo on axis %s: at most %d notches", an,
-                          NS_SERVO_NOTCH_MAX);
+      return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo on axis %s: at most %d notches", an, NS_SERVO_NOTCH_MAX);
     for (int i = 0; i < x->nnotch; i++) {
       const ns_notch* n = &x->notch[i];
       if (!(n->f_hz > 0) || !(n->zeta_z >= 0) || !(n->zeta_p > 0) || !isfinite(n->f_hz) || !isfinite(n->zeta_z) ||
@@ -124,9 +123,10 @@ int ns_servo_check_spec(const ns_servo* sv, ns_error* err)
         return ns_error_set(err, NS_EINVAL, "servo", NAN,
                             "servo on axis %s: notch %d needs a frequency > 0, ζ_z ≥ 0 and ζ_p > 0", an, i + 1);
       if (sv->mode == NS_SERVO_SAMPLED && !(n->f_hz < 0.5 * sv->rate_hz))
-        return ns_error_set(err, NS_EINVAL, "servo", NAN,
-                            "servo on axis %s: notch at %g Hz is not below the Nyquist frequency %g Hz of the servo rate",
-                            an, n->f_hz, 0.5 * sv->rate_hz);
+        return ns_error_set(
+            err, NS_EINVAL, "servo", NAN,
+            "servo on axis %s: notch at %g Hz is not below the Nyquist frequency %g Hz of the servo rate", an, n->f_hz,
+            0.5 * sv->rate_hz);
     }
   }
   if (non == 0) return ns_error_set(err, NS_EINVAL, "servo", NAN, "servo: no axis is controlled");

@@ -8,13 +8,20 @@
 const char* ns_phase_name(ns_phase p)
 {
   switch (p) {
-  case NS_PHASE_REST: return "rest";
-  case NS_PHASE_SCAN_ACCEL: return "scan_accel";
-  case NS_PHASE_SCAN_WORK: return "scan_work";
-  case NS_PHASE_SCAN_DECEL: return "scan_decel";
-  case NS_PHASE_STEP: return "step";
-  case NS_PHASE_SETTLE: return "settle";
-  default: return "?";
+  case NS_PHASE_REST:
+    return "rest";
+  case NS_PHASE_SCAN_ACCEL:
+    return "scan_accel";
+  case NS_PHASE_SCAN_WORK:
+    return "scan_work";
+  case NS_PHASE_SCAN_DECEL:
+    return "scan_decel";
+  case NS_PHASE_STEP:
+    return "step";
+  case NS_PHASE_SETTLE:
+    return "settle";
+  default:
+    return "?";
   }
 }
 
@@ -43,22 +50,28 @@ static int bad(ns_trajectory* tr, ns_error* err, const char* fmt, int i, const c
 static int check_segment(ns_trajectory* tr, const ns_segment* g, int i, ns_error* err)
 {
   if (g->kind == NS_SEG_DWELL) {
-    if (!isfinite(g->duration_s)) return bad(tr, err, "segment %d (dwell): %s must be finite (got %g)", i, "duration_s", g->duration_s);
-    if (g->duration_s < 0) return bad(tr, err, "segment %d (dwell): %s must be >= 0 s (got %g)", i, "duration_s", g->duration_s);
+    if (!isfinite(g->duration_s))
+      return bad(tr, err, "segment %d (dwell): %s must be finite (got %g)", i, "duration_s", g->duration_s);
+    if (g->duration_s < 0)
+      return bad(tr, err, "segment %d (dwell): %s must be >= 0 s (got %g)", i, "duration_s", g->duration_s);
     return NS_OK;
   }
-  if (g->kind != NS_SEG_MOVE) return bad(tr, err, "segment %d: %s must be move or dwell (got %g)", i, "kind", (double)g->kind);
-  if (g->axis != 0 && g->axis != 1) return bad(tr, err, "segment %d (move): %s must be 0 (x) or 1 (y) (got %g)", i, "axis", (double)g->axis);
+  if (g->kind != NS_SEG_MOVE)
+    return bad(tr, err, "segment %d: %s must be move or dwell (got %g)", i, "kind", (double)g->kind);
+  if (g->axis != 0 && g->axis != 1)
+    return bad(tr, err, "segment %d (move): %s must be 0 (x) or 1 (y) (got %g)", i, "axis", (double)g->axis);
   if (g->role != NS_ROLE_SCAN && g->role != NS_ROLE_STEP)
     return bad(tr, err, "segment %d (move): %s must be scan or step (got %g)", i, "role", (double)g->role);
-  const char* names[4] = { "distance_m", "vmax", "amax", "jmax" };
-  const double vals[4] = { g->distance_m, g->vmax, g->amax, g->jmax };
+  const char* names[4] = {"distance_m", "vmax", "amax", "jmax"};
+  const double vals[4] = {g->distance_m, g->vmax, g->amax, g->jmax};
   for (int k = 0; k < 4; k++)
     if (!isfinite(vals[k])) return bad(tr, err, "segment %d (move): %s must be finite (got %g)", i, names[k], vals[k]);
-  if (g->distance_m == 0) return bad(tr, err, "segment %d (move): %s must be non-zero (got %g)", i, "distance_m", g->distance_m);
+  if (g->distance_m == 0)
+    return bad(tr, err, "segment %d (move): %s must be non-zero (got %g)", i, "distance_m", g->distance_m);
   if (g->vmax <= 0) return bad(tr, err, "segment %d (move): %s must be > 0 m/s (got %g)", i, "vmax", g->vmax);
   if (g->amax <= 0) return bad(tr, err, "segment %d (move): %s must be > 0 m/s^2 (got %g)", i, "amax", g->amax);
-  if (g->jmax < 0) return bad(tr, err, "segment %d (move): %s must be >= 0 m/s^3 (0 = trapezoidal) (got %g)", i, "jmax", g->jmax);
+  if (g->jmax < 0)
+    return bad(tr, err, "segment %d (move): %s must be >= 0 m/s^3 (0 = trapezoidal) (got %g)", i, "jmax", g->jmax);
   return NS_OK;
 }
 
@@ -82,9 +95,9 @@ static int plan_move(double d, double V, double A, double J, ns_move_role role, 
       ta = vp / A;
       tc = 0.0;
     }
-    p[0] = (local_piece){ ta, 0.0, A, 0.0, acc };
-    p[1] = (local_piece){ tc, vp, 0.0, 0.0, work };
-    p[2] = (local_piece){ ta, vp, -A, 0.0, dec };
+    p[0] = (local_piece){ta, 0.0, A, 0.0, acc};
+    p[1] = (local_piece){tc, vp, 0.0, 0.0, work};
+    p[2] = (local_piece){ta, vp, -A, 0.0, dec};
     return 3;
   }
 
@@ -98,8 +111,7 @@ static int plan_move(double d, double V, double A, double J, ns_move_role role, 
   } else {
     /* vmax not reached: solve D(vp) = d for the peak velocity in closed form */
     tc = 0.0;
-    if (d <= 2.0 * A * A * A / (J * J))
-      vp = cbrt(d * d * J / 4.0); /* A not reached: 2 vp^{3/2}/√J = d */
+    if (d <= 2.0 * A * A * A / (J * J)) vp = cbrt(d * d * J / 4.0); /* A not reached: 2 vp^{3/2}/√J = d */
     else {
       double b = A / J; /* A reached: vp²/A + vp A/J = d, stable root */
       vp = 2.0 * d / (b + sqrt(b * b + 4.0 * d / A));
@@ -109,13 +121,13 @@ static int plan_move(double d, double V, double A, double J, ns_move_role role, 
   double tj = ap / J;
   double ta = vp >= vA ? fmax(vp / A - A / J, 0.0) : 0.0;
   double vj = 0.5 * ap * ap / J; /* velocity gained in one jerk piece */
-  p[0] = (local_piece){ tj, 0.0, 0.0, J, acc };
-  p[1] = (local_piece){ ta, vj, ap, 0.0, acc };
-  p[2] = (local_piece){ tj, vp - vj, ap, -J, acc };
-  p[3] = (local_piece){ tc, vp, 0.0, 0.0, work };
-  p[4] = (local_piece){ tj, vp, 0.0, -J, dec };
-  p[5] = (local_piece){ ta, vp - vj, -ap, 0.0, dec };
-  p[6] = (local_piece){ tj, vj, -ap, J, dec };
+  p[0] = (local_piece){tj, 0.0, 0.0, J, acc};
+  p[1] = (local_piece){ta, vj, ap, 0.0, acc};
+  p[2] = (local_piece){tj, vp - vj, ap, -J, acc};
+  p[3] = (local_piece){tc, vp, 0.0, 0.0, work};
+  p[4] = (local_piece){tj, vp, 0.0, -J, dec};
+  p[5] = (local_piece){ta, vp - vj, -ap, 0.0, dec};
+  p[6] = (local_piece){tj, vj, -ap, J, dec};
   return 7;
 }
 
@@ -162,7 +174,7 @@ int ns_trajectory_build(ns_trajectory* tr, const ns_segment* seg, int n, double 
   tr->nseg = n;
   tr->t_pe_s = t_pe_s;
 
-  double pos[2] = { 0.0, 0.0 }; /* commanded cumulative position */
+  double pos[2] = {0.0, 0.0}; /* commanded cumulative position */
   int after_step = 0;
   for (int i = 0; i < n; i++) {
     const ns_segment* g = &seg[i];
@@ -174,8 +186,7 @@ int ns_trajectory_build(ns_trajectory* tr, const ns_segment* seg, int n, double 
         double ts = fmin(g->duration_s, t_pe_s);
         add_piece(tr, ts, tiny, NS_PHASE_SETTLE, -1, i, pos, 0, 0, 0);
         if (g->duration_s > t_pe_s) add_piece(tr, g->duration_s - t_pe_s, tiny, NS_PHASE_REST, -1, i, pos, 0, 0, 0);
-      } else
-        add_piece(tr, g->duration_s, tiny, NS_PHASE_REST, -1, i, pos, 0, 0, 0);
+      } else add_piece(tr, g->duration_s, tiny, NS_PHASE_REST, -1, i, pos, 0, 0, 0);
       after_step = 0;
       continue;
     }
@@ -189,7 +200,7 @@ int ns_trajectory_build(ns_trajectory* tr, const ns_segment* seg, int n, double 
     double tiny = 4.0 * DBL_EPSILON * total;
     double sl = 0.0; /* local position at the start of piece k */
     for (int k = 0; k < np; k++) {
-      double s0[2] = { pos[0], pos[1] };
+      double s0[2] = {pos[0], pos[1]};
       s0[g->axis] = pos[g->axis] + sg * sl;
       add_piece(tr, lp[k].dur, tiny, lp[k].phase, g->axis, i, s0, sg * lp[k].v0, sg * lp[k].a0, sg * lp[k].j);
       double tau = lp[k].dur;
@@ -210,10 +221,8 @@ static int find_piece(const ns_trajectory* tr, double t)
   int lo = 0, hi = tr->npieces - 1;
   while (lo < hi) {
     int mid = lo + (hi - lo + 1) / 2;
-    if (tr->t_s[mid] <= t)
-      lo = mid;
-    else
-      hi = mid - 1;
+    if (tr->t_s[mid] <= t) lo = mid;
+    else hi = mid - 1;
   }
   return lo;
 }
@@ -242,7 +251,7 @@ static void put(const double so[2], const double vo[2], const double ao[2], doub
 
 void ns_trajectory_eval(const ns_trajectory* tr, double t, double s[2], double v[2], double a[2])
 {
-  double so[2] = { 0, 0 }, vo[2] = { 0, 0 }, ao[2] = { 0, 0 };
+  double so[2] = {0, 0}, vo[2] = {0, 0}, ao[2] = {0, 0};
   double t_end = tr->t_s[tr->npieces];
   if (isnan(t)) {
     so[0] = so[1] = vo[0] = vo[1] = ao[0] = ao[1] = NAN;
@@ -322,14 +331,24 @@ int ns_trajectory_scan_step_scan(ns_trajectory* tr, const ns_scan_step_scan* p, 
   if (!p) return ns_error_set(err, NS_EINVAL, "trajectory", NAN, "scan_step_scan: parameters are NULL");
   ns_segment g[6];
   memset(g, 0, sizeof g);
-  g[0] = (ns_segment){ .kind = NS_SEG_DWELL, .duration_s = p->rest_before_s };
-  g[1] = (ns_segment){ .kind = NS_SEG_MOVE, .axis = 0, .distance_m = p->scan_m, .vmax = p->scan_vmax,
-                       .amax = p->scan_amax, .jmax = p->scan_jmax, .role = NS_ROLE_SCAN };
-  g[2] = (ns_segment){ .kind = NS_SEG_MOVE, .axis = 1, .distance_m = p->step_m, .vmax = p->step_vmax,
-                       .amax = p->step_amax, .jmax = p->step_jmax, .role = NS_ROLE_STEP };
-  g[3] = (ns_segment){ .kind = NS_SEG_DWELL, .duration_s = p->settle_s };
+  g[0] = (ns_segment){.kind = NS_SEG_DWELL, .duration_s = p->rest_before_s};
+  g[1] = (ns_segment){.kind = NS_SEG_MOVE,
+                      .axis = 0,
+                      .distance_m = p->scan_m,
+                      .vmax = p->scan_vmax,
+                      .amax = p->scan_amax,
+                      .jmax = p->scan_jmax,
+                      .role = NS_ROLE_SCAN};
+  g[2] = (ns_segment){.kind = NS_SEG_MOVE,
+                      .axis = 1,
+                      .distance_m = p->step_m,
+                      .vmax = p->step_vmax,
+                      .amax = p->step_amax,
+                      .jmax = p->step_jmax,
+                      .role = NS_ROLE_STEP};
+  g[3] = (ns_segment){.kind = NS_SEG_DWELL, .duration_s = p->settle_s};
   g[4] = g[1];
   g[4].distance_m = -p->scan_m;
-  g[5] = (ns_segment){ .kind = NS_SEG_DWELL, .duration_s = p->rest_after_s };
+  g[5] = (ns_segment){.kind = NS_SEG_DWELL, .duration_s = p->rest_after_s};
   return ns_trajectory_build(tr, g, 6, p->t_pe_s, err);
 }

@@ -45,9 +45,8 @@ double ns_rng_uniform(ns_rng* r) { return (double)(ns_rng_next(r) >> 11) * 0x1.0
 static const struct {
   const char* name;
   double v_mps;
-} criteria[] = {{"workshop", 800e-6}, {"office", 400e-6}, {"residential", 200e-6},
-                {"theatre", 100e-6},  {"VC-A", 50e-6},    {"VC-B", 25e-6},
-                {"VC-C", 12.5e-6},    {"VC-D", 6.25e-6},  {"VC-E", 3.12e-6}};
+} criteria[] = {{"workshop", 800e-6}, {"office", 400e-6}, {"residential", 200e-6}, {"theatre", 100e-6}, {"VC-A", 50e-6},
+                {"VC-B", 25e-6},      {"VC-C", 12.5e-6},  {"VC-D", 6.25e-6},       {"VC-E", 3.12e-6}};
 
 double ns_vibration_criterion(const char* name)
 {
@@ -94,15 +93,14 @@ int ns_vibration_init(ns_vibration* v, const ns_vibration_spec* s, ns_error* err
     return ns_error_set(err, NS_EINVAL, w, NAN, "f_min: must be > 0 (got %g Hz)", s->f_min_hz);
   if (!(isfinite(s->f_max_hz) && s->f_max_hz > s->f_min_hz))
     return ns_error_set(err, NS_EINVAL, w, NAN,
-                        "f_max: the band needs f_min < f_max (got f_min = %g Hz, f_max = %g Hz)",
-                        s->f_min_hz, s->f_max_hz);
+                        "f_max: the band needs f_min < f_max (got f_min = %g Hz, f_max = %g Hz)", s->f_min_hz,
+                        s->f_max_hz);
   if (s->n_freq < 1 || s->n_freq > NS_VIB_MAX)
-    return ns_error_set(err, NS_EINVAL, w, NAN, "n_freq: must be in 1..%d (got %d)", NS_VIB_MAX,
-                        s->n_freq);
+    return ns_error_set(err, NS_EINVAL, w, NAN, "n_freq: must be in 1..%d (got %d)", NS_VIB_MAX, s->n_freq);
   if (!(s->jitter >= 0 && s->jitter < 1))
     return ns_error_set(err, NS_EINVAL, w, NAN, "jitter: must be in [0, 1) (got %g)", s->jitter);
-  if (s->quantity < NS_VIB_DISPLACEMENT || s->quantity > NS_VIB_ACCELERATION ||
-      s->shape < NS_VIB_WHITE || s->shape > NS_VIB_PROPORTIONAL)
+  if (s->quantity < NS_VIB_DISPLACEMENT || s->quantity > NS_VIB_ACCELERATION || s->shape < NS_VIB_WHITE ||
+      s->shape > NS_VIB_PROPORTIONAL)
     return ns_error_set(err, NS_EINVAL, w, NAN, "quantity/shape: unknown value");
   static const char* dir[NS_VIB_DIRS] = {"x", "y", "z", "rx", "ry", "rz"};
   for (int j = 0; j < NS_VIB_DIRS; j++)

@@ -23,8 +23,7 @@ typedef struct dpath {
 
 static int fail(lua_State* L, const dpath* p, const char* key, const char* what)
 {
-  if (p->name)
-    return luaL_error(L, "model description: %s '%s': %s: %s", p->section, p->name, key, what);
+  if (p->name) return luaL_error(L, "model description: %s '%s': %s: %s", p->section, p->name, key, what);
   return luaL_error(L, "model description: %s[%d]: %s: %s", p->section, p->index, key, what);
 }
 
@@ -74,8 +73,9 @@ static int getvec(lua_State* L, int t, const char* key, double* out, int n, int 
   if (!lua_istable(L, -1)) fail(L, p, key, lua_pushfstring(L, "expected a list of %d numbers", n));
   int len = (int)luaL_len(L, -1);
   if (len != n && !(n2 > 0 && len == n2))
-    fail(L, p, key, n2 > 0 ? lua_pushfstring(L, "expected %d or %d numbers, got %d", n, n2, len)
-                           : lua_pushfstring(L, "expected %d numbers, got %d", n, len));
+    fail(L, p, key,
+         n2 > 0 ? lua_pushfstring(L, "expected %d or %d numbers, got %d", n, n2, len)
+                : lua_pushfstring(L, "expected %d numbers, got %d", n, len));
   for (int i = 0; i < len; i++) {
     lua_rawgeti(L, -1, i + 1);
     if (!lua_isnumber(L, -1)) fail(L, p, key, lua_pushfstring(L, "item %d is not a number", i + 1));
@@ -174,7 +174,8 @@ static void add_body(lua_State* L, ns_model* m, int t, const dpath* p)
     else if (*c == 'y') mask |= NS_RIDES_Y;
     else fail(L, p, "rides", "expected a combination of 'x' and 'y'");
   }
-  check_rc(L, ns_model_add_body(m, getstr(L, t, "name", NULL, p), getnum(L, t, "mass", NAN, p), J, r0, mask, &err), &err);
+  check_rc(L, ns_model_add_body(m, getstr(L, t, "name", NULL, p), getnum(L, t, "mass", NAN, p), J, r0, mask, &err),
+           &err);
 }
 
 static void add_marker(lua_State* L, ns_model* m, int t, const dpath* p)
@@ -330,10 +331,10 @@ static const struct {
   const char* kind;
   element_reader read;
 } element_kinds[] = {
-  {"gravity", read_gravity},
-  {"pad", read_pad},
-  {"bushing", read_bushing},
-  {"actuator", read_actuator},
+    {"gravity", read_gravity},
+    {"pad", read_pad},
+    {"bushing", read_bushing},
+    {"actuator", read_actuator},
 };
 #define NKINDS (sizeof element_kinds / sizeof element_kinds[0])
 
@@ -368,7 +369,8 @@ static void read_trajectory(lua_State* L, ns_model* m)
   lua_getfield(L, tt, "segments");
   if (!lua_istable(L, -1)) luaL_error(L, "model description: trajectory.segments: expected a list");
   int n = (int)luaL_len(L, -1);
-  if (n > NS_TRAJ_MAX_SEGMENTS) luaL_error(L, "model description: trajectory: more than %d segments", NS_TRAJ_MAX_SEGMENTS);
+  if (n > NS_TRAJ_MAX_SEGMENTS)
+    luaL_error(L, "model description: trajectory: more than %d segments", NS_TRAJ_MAX_SEGMENTS);
   for (int i = 0; i < n; i++) {
     lua_rawgeti(L, -1, i + 1);
     int st = lua_gettop(L);
@@ -390,8 +392,7 @@ static void read_trajectory(lua_State* L, ns_model* m)
   }
   lua_pop(L, 2);
   ns_trajectory* tr = lua_newuserdatauv(L, sizeof *tr, 0); /* scratch, collected */
-  if (ns_trajectory_build(tr, seg, n, t_pe, &err))
-    luaL_error(L, "model description: trajectory: %s", err.msg);
+  if (ns_trajectory_build(tr, seg, n, t_pe, &err)) luaL_error(L, "model description: trajectory: %s", err.msg);
   check_rc(L, ns_model_set_trajectory(m, tr, &err), &err);
   lua_pop(L, 1);
 }
@@ -405,8 +406,8 @@ static void read_settings(lua_State* L, ns_model* m)
     int t = lua_gettop(L);
     dpath p = {"settings", 0, "solver"};
     ns_settings set = m->settings, *s = &set;
-    s->integrator = (ns_integrator)option(L, getstr(L, t, "integrator", nslua_integrators[s->integrator], &p), nslua_integrators,
-                                          "integrator", &p);
+    s->integrator = (ns_integrator)option(L, getstr(L, t, "integrator", nslua_integrators[s->integrator], &p),
+                                          nslua_integrators, "integrator", &p);
     s->rtol = getnum(L, t, "rtol", s->rtol, &p);
     s->atol_pos_m = getnum(L, t, "atol_pos", s->atol_pos_m, &p);
     s->atol_ang_rad = getnum(L, t, "atol_ang", s->atol_ang_rad, &p);
@@ -467,7 +468,8 @@ static void read_servo(lua_State* L, ns_model* m)
         lua_getfield(L, xt, "notches");
         if (lua_istable(L, -1)) {
           int nt = lua_gettop(L), nn = (int)luaL_len(L, nt);
-          if (nn > NS_SERVO_NOTCH_MAX) fail(L, &ap, "notches", lua_pushfstring(L, "at most %d notches", NS_SERVO_NOTCH_MAX));
+          if (nn > NS_SERVO_NOTCH_MAX)
+            fail(L, &ap, "notches", lua_pushfstring(L, "at most %d notches", NS_SERVO_NOTCH_MAX));
           for (int i = 0; i < nn; i++) {
             lua_rawgeti(L, nt, i + 1);
             if (!lua_istable(L, -1)) fail(L, &ap, "notches", "expected a list of {frequency, zeta_z, zeta_p}");
@@ -526,8 +528,7 @@ static void read_subpose(lua_State* L, int t, const char* key, ns_pose* T, const
 static int reserved_column(const char* s)
 {
   return !strcmp(s, "t") || !strcmp(s, "phase") || !strcmp(s, "x") || !strcmp(s, "y") || !strncmp(s, "e_", 2) ||
-         !strncmp(s, "m_", 2) || !strncmp(s, "F_", 2) || !strncmp(s, "u_", 2) ||
-         !strncmp(s, "te_", 3);
+         !strncmp(s, "m_", 2) || !strncmp(s, "F_", 2) || !strncmp(s, "u_", 2) || !strncmp(s, "te_", 3);
 }
 
 /* one channel of the table at index t into ch (optics, sub-frames, mirror extent) */
@@ -537,7 +538,8 @@ static void read_channel(lua_State* L, int t, ns_ifm_channel* ch, double half_x,
   ns_error err;
   memset(ch, 0, sizeof *ch);
   const char* name = getstr(L, t, "name", def_name, p);
-  if (strlen(name) >= NS_IFM_NAME_MAX) fail(L, p, "name", lua_pushfstring(L, "at most %d characters", NS_IFM_NAME_MAX - 1));
+  if (strlen(name) >= NS_IFM_NAME_MAX)
+    fail(L, p, "name", lua_pushfstring(L, "at most %d characters", NS_IFM_NAME_MAX - 1));
   if (reserved_column(name))
     fail(L, p, "name", "a channel may not be named t, phase, x, y or start with e_, m_ or F_ (run columns)");
   if (ns_fm_init(&ch->fm, name, getnum(L, t, "L_n", NAN, p), getnum(L, t, "x_A", 0.0, p), getnum(L, t, "y_A", 0.0, p),
@@ -557,7 +559,8 @@ static void add_interferometer(lua_State* L, ns_model* m, int t, const dpath* p)
   ns_error err;
   ns_ifm ifm;
   const char* name = getstr(L, t, "name", NULL, p);
-  if (strlen(name) >= NS_IFM_NAME_MAX) fail(L, p, "name", lua_pushfstring(L, "at most %d characters", NS_IFM_NAME_MAX - 1));
+  if (strlen(name) >= NS_IFM_NAME_MAX)
+    fail(L, p, "name", lua_pushfstring(L, "at most %d characters", NS_IFM_NAME_MAX - 1));
   /* the channel names first, so that every later message can name them */
   lua_getfield(L, t, "channels");
   if (!lua_istable(L, -1) || luaL_len(L, -1) < 1) fail(L, p, "channels", "expected a list of one or more channels");
@@ -579,8 +582,8 @@ static void add_interferometer(lua_State* L, ns_model* m, int t, const dpath* p)
   const char* bn = getstr(L, t, "body", NULL, &pi);
   int body = ns_model_find_body(m, bn);
   if (body < NS_GROUND)
-    luaL_error(L, "model description: sensors.interferometers '%s' (channels %s): body: no body named '%s'", name, chans,
-               bn);
+    luaL_error(L, "model description: sensors.interferometers '%s' (channels %s): body: no body named '%s'", name,
+               chans, bn);
   ns_pose body_I;
   read_subpose(L, t, "pose", &body_I, &pi);
   lua_getfield(L, t, "mirror");
@@ -590,8 +593,8 @@ static void add_interferometer(lua_State* L, ns_model* m, int t, const dpath* p)
   const char* mbn = getstr(L, mt, "body", NULL, &pi);
   mir.body = ns_model_find_body(m, mbn);
   if (mir.body < NS_GROUND)
-    luaL_error(L, "model description: sensors.interferometers '%s' (channels %s): mirror.body: no body named '%s'", name,
-               chans, mbn);
+    luaL_error(L, "model description: sensors.interferometers '%s' (channels %s): mirror.body: no body named '%s'",
+               name, chans, mbn);
   read_subpose(L, mt, "pose", &mir.body_M, &pi);
   double hx = getnum(L, mt, "half_x", 0.0, &pi), hy = getnum(L, mt, "half_y", 0.0, &pi);
   lua_pop(L, 1);
@@ -653,7 +656,9 @@ static void read_sensors(lua_State* L, ns_model* m)
       const char* cn = lua_tostring(L, -1);
       if (!cn) luaL_error(L, "model description: sensors.solver.channels[%d]: expected a channel name", j + 1);
       ch[j] = ns_model_find_channel(m, cn);
-      if (ch[j] < 0) luaL_error(L, "model description: sensors.solver.channels[%d]: no channel named '%s'", j + 1, NSLUA_EXCERPT_OF(cn));
+      if (ch[j] < 0)
+        luaL_error(L, "model description: sensors.solver.channels[%d]: no channel named '%s'", j + 1,
+                   NSLUA_EXCERPT_OF(cn));
       lua_pop(L, 1);
     }
     lua_pop(L, 1);
@@ -703,10 +708,11 @@ static int l_model(lua_State* L)
   const char* op = getstr(L, 1, "operating_point", "", &p);
   ns_error err;
   if (*op) check_rc(L, ns_model_set_operating_point(m, marker_ref(L, m, op, "operating_point", &p), &err), &err);
-  check_rc(L, ns_model_set_metrology_body(m, body_ref(L, m, getstr(L, 1, "metrology_body", "ground", &p), "metrology_body", &p), &err),
+  check_rc(L,
+           ns_model_set_metrology_body(
+               m, body_ref(L, m, getstr(L, 1, "metrology_body", "ground", &p), "metrology_body", &p), &err),
            &err);
-  if (ns_model_compile(m, &err))
-    return luaL_error(L, "model description: %s", err.msg);
+  if (ns_model_compile(m, &err)) return luaL_error(L, "model description: %s", err.msg);
   lua_pushvalue(L, 1);
   lua_setiuservalue(L, -2, 1); /* keep the description with the model */
   return 1;
@@ -759,7 +765,8 @@ static int l_interferometer_eval(lua_State* L)
   }
   ns_fm_path path, path0;
   ns_error err;
-  if (ns_fm_trace(&ch.fm, &N, NULL, &path0, &err)) return luaL_error(L, "interferometer_eval: nominal pose: %s", err.msg);
+  if (ns_fm_trace(&ch.fm, &N, NULL, &path0, &err))
+    return luaL_error(L, "interferometer_eval: nominal pose: %s", err.msg);
   if (ns_fm_trace(&ch.fm, &P, NULL, &path, &err)) return luaL_error(L, "interferometer_eval: %s", err.msg);
   lua_createtable(L, 0, 16);
   lua_pushnumber(L, 0.25 * (path.L - path0.L)), lua_setfield(L, -2, "reading");
@@ -776,11 +783,7 @@ static int l_interferometer_eval(lua_State* L)
   return 1;
 }
 
-
-void nslua_register_description(lua_State* L)
-{
-  lua_pushcfunction(L, l_model), lua_setfield(L, -2, "model");
-}
+void nslua_register_description(lua_State* L) { lua_pushcfunction(L, l_model), lua_setfield(L, -2, "model"); }
 
 void nslua_register_laws(lua_State* L)
 {

@@ -32,8 +32,8 @@ int nslua_get_num(lua_State* L, int t, const char* ctx, const char* key, double 
 
 /* like get_num, for a whole number in [lo, hi] (a count or a seed: a
  * value outside its C type is refused, not wrapped) */
-int nslua_get_whole(lua_State* L, int t, const char* ctx, const char* key, double def, lua_Integer lo,
-                    lua_Integer hi, double* out)
+int nslua_get_whole(lua_State* L, int t, const char* ctx, const char* key, double def, lua_Integer lo, lua_Integer hi,
+                    double* out)
 {
   if (nslua_get_num(L, t, ctx, key, def, out)) return -1;
   if (*out != floor(*out) || *out < (double)lo || *out > (double)hi) {

@@ -183,10 +183,8 @@ static int l_modes(lua_State* L)
     if (o->axis >= 0) lua_pushstring(L, o->axis ? "y" : "x"), lua_setfield(L, -2, "axis");
     lua_pushstring(L, m->body[o->body].name), lua_setfield(L, -2, "body");
     lua_pushstring(L, ns_linear_dof_name(o->dof)), lua_setfield(L, -2, "dof");
-    if (o->axis >= 0)
-      lua_pushfstring(L, "%s axis (open loop: held only in the equilibrium)", o->axis ? "y" : "x");
-    else
-      lua_pushfstring(L, "%s %s", m->body[o->body].name, ns_linear_dof_name(o->dof));
+    if (o->axis >= 0) lua_pushfstring(L, "%s axis (open loop: held only in the equilibrium)", o->axis ? "y" : "x");
+    else lua_pushfstring(L, "%s %s", m->body[o->body].name, ns_linear_dof_name(o->dof));
     lua_setfield(L, -2, "label");
     push_by_body(L, m, md->shape + (size_t)k * nq, 0), lua_setfield(L, -2, "shape");
     push_by_body(L, m, md->energy + (size_t)k * nq, 1), lua_setfield(L, -2, "participation");
@@ -238,7 +236,9 @@ static int l_frf(lua_State* L)
         luaL_addstring(&b, m->element[e].name);
       }
     luaL_pushresult(&b);
-    return luaL_argerror(L, 2, lua_pushfstring(L, "no actuator named '%s' (actuators: %s)", NSLUA_EXCERPT_OF(name), lua_tostring(L, -1)));
+    return luaL_argerror(
+        L, 2,
+        lua_pushfstring(L, "no actuator named '%s' (actuators: %s)", NSLUA_EXCERPT_OF(name), lua_tostring(L, -1)));
   }
   if (m->op_marker < 0) return luaL_error(L, "frf: the model has no operating point");
   lua_Integer len = luaL_len(L, 3);
@@ -263,8 +263,7 @@ static int l_frf(lua_State* L)
   if (!rc) rc = ns_frf(&j->lin, b, j->lin.Y, 6, f, nf, re, im, &err);
   free(b);
   release(j);
-  if (rc)
-    return luaL_error(L, "frf: %s", rc == NS_ENOMEM ? "out of memory" : err.msg);
+  if (rc) return luaL_error(L, "frf: %s", rc == NS_ENOMEM ? "out of memory" : err.msg);
   lua_createtable(L, 0, 10);
   lua_pushstring(L, name), lua_setfield(L, -2, "actuator");
   lua_createtable(L, nf, 0);
@@ -330,8 +329,7 @@ void nslua_register_linear(lua_State* L)
 {
   if (luaL_newmetatable(L, JOB_MT)) lua_pushcfunction(L, job_gc), lua_setfield(L, -2, "__gc");
   lua_pop(L, 1);
-  static const luaL_Reg methods[] = {
-      {"linearize", l_linearize}, {"modes", l_modes}, {"frf", l_frf}, {NULL, NULL}};
+  static const luaL_Reg methods[] = {{"linearize", l_linearize}, {"modes", l_modes}, {"frf", l_frf}, {NULL, NULL}};
   luaL_getmetatable(L, MODEL_MT);
   if (lua_istable(L, -1)) {
     lua_getfield(L, -1, "__index");

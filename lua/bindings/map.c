@@ -228,8 +228,7 @@ static int l_map_pv(lua_State* L)
   double r[4], lo, hi;
   for (int i = 0; i < 4; i++) r[i] = luaL_checknumber(L, i + 2);
   ns_error err;
-  if (ns_map_extrema(m, r[0], r[1], r[2], r[3], 201, &lo, NULL, &hi, NULL, &err))
-    return luaL_error(L, "%s", err.msg);
+  if (ns_map_extrema(m, r[0], r[1], r[2], r[3], 201, &lo, NULL, &hi, NULL, &err)) return luaL_error(L, "%s", err.msg);
   lua_pushnumber(L, hi - lo), lua_pushnumber(L, lo), lua_pushnumber(L, hi);
   return 3;
 }

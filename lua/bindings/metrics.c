@@ -40,8 +40,11 @@ static int phase_code(const char* s)
 
 static int bad_phase(lua_State* L, int arg, const char* s)
 {
-  return luaL_argerror(L, arg, lua_pushfstring(L, "unknown phase '%s' (rest, scan_accel, scan_work, "
-                                                  "scan_decel, step, settle)", NSLUA_EXCERPT_OF(s)));
+  return luaL_argerror(L, arg,
+                       lua_pushfstring(L,
+                                       "unknown phase '%s' (rest, scan_accel, scan_work, "
+                                       "scan_decel, step, settle)",
+                                       NSLUA_EXCERPT_OF(s)));
 }
 
 /* the array of phase names at arg (n entries expected) into a scratch buffer */
@@ -49,8 +52,8 @@ static unsigned char* check_phases(lua_State* L, int arg, int n)
 {
   luaL_checktype(L, arg, LUA_TTABLE);
   if (luaL_len(L, arg) != n)
-    luaL_argerror(L, arg, lua_pushfstring(L, "expected %d phase names (one per sample), got %d", n,
-                                          (int)luaL_len(L, arg)));
+    luaL_argerror(L, arg,
+                  lua_pushfstring(L, "expected %d phase names (one per sample), got %d", n, (int)luaL_len(L, arg)));
   unsigned char* ph = scratch(L, (size_t)n);
   for (int i = 1; i <= n; i++) {
     lua_rawgeti(L, arg, i);
@@ -129,8 +132,7 @@ static int l_metrics_moving(lua_State* L)
   double* ma = scratch(L, (size_t)n * sizeof(double));
   double* msd = scratch(L, (size_t)n * sizeof(double));
   ns_error err;
-  if (ns_moving_stats(x, ph, n, fs, w, ma, msd, &err) != NS_OK)
-    return luaL_error(L, "metrics_moving: %s", err.msg);
+  if (ns_moving_stats(x, ph, n, fs, w, ma, msd, &err) != NS_OK) return luaL_error(L, "metrics_moving: %s", err.msg);
   push_array_nan_false(L, ma, n);
   push_array_nan_false(L, msd, n);
   return 2;
@@ -185,11 +187,8 @@ static int l_metrics_runs(lua_State* L)
 /* sets the metrics_* functions in the table on top of the stack */
 void nslua_register_metrics(lua_State* L)
 {
-  static const luaL_Reg fns[] = {{"metrics_table", l_metrics_table},
-                                 {"metrics_stats", l_metrics_stats},
-                                 {"metrics_moving", l_metrics_moving},
-                                 {"metrics_settling", l_metrics_settling},
-                                 {"metrics_runs", l_metrics_runs},
-                                 {NULL, NULL}};
+  static const luaL_Reg fns[] = {{"metrics_table", l_metrics_table},   {"metrics_stats", l_metrics_stats},
+                                 {"metrics_moving", l_metrics_moving}, {"metrics_settling", l_metrics_settling},
+                                 {"metrics_runs", l_metrics_runs},     {NULL, NULL}};
   luaL_setfuncs(L, fns, 0);
 }

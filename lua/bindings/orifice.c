@@ -23,9 +23,8 @@ static int orifice_from_table(lua_State* L, int t, ns_orifice_pad* p)
       nslua_get_num(L, t, c, "supply", d.p_supply_Pa, &p->p_supply_Pa) ||
       nslua_get_num(L, t, c, "ambient", d.p_ambient_Pa, &p->p_ambient_Pa) ||
       nslua_get_num(L, t, c, "viscosity", d.mu_Pas, &p->mu_Pas) ||
-      nslua_get_num(L, t, c, "temperature", d.T_K, &p->T_K) ||
-      nslua_get_num(L, t, c, "Cd", d.Cd, &p->Cd) || nslua_get_num(L, t, c, "kappa", d.kappa, &p->kappa) ||
-      nslua_get_num(L, t, c, "R_gas", d.R_gas, &p->R_gas))
+      nslua_get_num(L, t, c, "temperature", d.T_K, &p->T_K) || nslua_get_num(L, t, c, "Cd", d.Cd, &p->Cd) ||
+      nslua_get_num(L, t, c, "kappa", d.kappa, &p->kappa) || nslua_get_num(L, t, c, "R_gas", d.R_gas, &p->R_gas))
     return -1;
   p->n_orifice = (int)n;
   ns_error err;

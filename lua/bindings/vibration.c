@@ -31,7 +31,8 @@ int nslua_vibration_from_table(lua_State* L, int t, ns_vibration* v)
   const char* preset = lua_tostring(L, -1);
   lua_pop(L, 1);
   if (preset && ns_vibration_preset(&s, preset, &err)) return lua_pushstring(L, err.msg), -1;
-  if (nslua_get_whole(L, t, c, "n", s.n_freq, 0, INT_MAX, &n) || nslua_get_num(L, t, c, "jitter", s.jitter, &s.jitter) ||
+  if (nslua_get_whole(L, t, c, "n", s.n_freq, 0, INT_MAX, &n) ||
+      nslua_get_num(L, t, c, "jitter", s.jitter, &s.jitter) ||
       nslua_get_whole(L, t, c, "seed", 1, 0, NSLUA_MAX_SEED, &seed) ||
       nslua_get_num(L, t, c, "f_min", s.f_min_hz, &s.f_min_hz) ||
       nslua_get_num(L, t, c, "f_max", s.f_max_hz, &s.f_max_hz) || nslua_get_num(L, t, c, "ramp", s.ramp_s, &s.ramp_s))
@@ -47,7 +48,9 @@ int nslua_vibration_from_table(lua_State* L, int t, ns_vibration* v)
     if (strcmp(q, "displacement") == 0) s.quantity = NS_VIB_DISPLACEMENT;
     else if (strcmp(q, "velocity") == 0) s.quantity = NS_VIB_VELOCITY;
     else if (strcmp(q, "acceleration") == 0) s.quantity = NS_VIB_ACCELERATION;
-    else return lua_pushfstring(L, "vibration: quantity '%s' (displacement, velocity, acceleration)", NSLUA_EXCERPT_OF(q)), -1;
+    else
+      return lua_pushfstring(L, "vibration: quantity '%s' (displacement, velocity, acceleration)", NSLUA_EXCERPT_OF(q)),
+             -1;
   }
   if (sh) {
     if (strcmp(sh, "white") == 0) s.shape = NS_VIB_WHITE;
@@ -131,7 +134,8 @@ static int l_vib_rms(lua_State* L)
 
 void nslua_register_vibration(lua_State* L)
 {
-  static const luaL_Reg vib_methods[] = {{"eval", l_vib_eval}, {"components", l_vib_components}, {"rms", l_vib_rms}, {NULL, NULL}};
+  static const luaL_Reg vib_methods[] = {
+      {"eval", l_vib_eval}, {"components", l_vib_components}, {"rms", l_vib_rms}, {NULL, NULL}};
   luaL_newmetatable(L, VIB_MT);
   luaL_newlib(L, vib_methods);
   lua_setfield(L, -2, "__index");

@@ -39,10 +39,7 @@ static int dir_box_gc(lua_State* L)
   return 0;
 }
 
-static int cmp_names(const void* a, const void* b)
-{
-  return strcmp(*(const char* const*)a, *(const char* const*)b);
-}
+static int cmp_names(const void* a, const void* b) { return strcmp(*(const char* const*)a, *(const char* const*)b); }
 
 /* core.fs_list(dir) -> array of entry names (sorted bytewise, without . and ..)
  * | nil, message. */
@@ -142,8 +139,7 @@ static int l_fs_mkdir_p(lua_State* L)
     if (mkdir(p, 0777) != 0) {
       int err = errno;
       if (err != EEXIST) return fail_errno(L, "cannot create directory", p, err);
-      if (stat(p, &st) != 0 || !S_ISDIR(st.st_mode))
-        return fail_errno(L, "cannot create directory", p, ENOTDIR);
+      if (stat(p, &st) != 0 || !S_ISDIR(st.st_mode)) return fail_errno(L, "cannot create directory", p, ENOTDIR);
     }
     p[i] = saved;
   }
@@ -210,11 +206,11 @@ static int l_fs_sync_dir(lua_State* L)
 enum { TEMP_OPEN, TEMP_CLOSED, TEMP_DONE };
 
 typedef struct ltemp {
-  int fd;       /* the open file while TEMP_OPEN */
+  int fd; /* the open file while TEMP_OPEN */
   int state;
-  size_t size;  /* once closed: the size and SHA-256 of the content */
+  size_t size; /* once closed: the size and SHA-256 of the content */
   char sha[65];
-  char* tmp;    /* the temporary's name, then the target's (inline, below) */
+  char* tmp; /* the temporary's name, then the target's (inline, below) */
   char* path;
 } ltemp;
 
@@ -233,10 +229,16 @@ static int digest_fd(int fd, size_t* size, char hex[65])
   int err = 0;
   off_t off = 0;
   for (;;) {
-    if (nslua_cancelled()) { err = EINTR; break; }
+    if (nslua_cancelled()) {
+      err = EINTR;
+      break;
+    }
     ssize_t r = pread(fd, buf, sizeof buf, off);
     if (r < 0 && errno == EINTR) continue;
-    if (r < 0) { err = errno; break; }
+    if (r < 0) {
+      err = errno;
+      break;
+    }
     if (r == 0) break;
     EVP_DigestUpdate(ctx, buf, (size_t)r);
     off += r;
@@ -535,9 +537,12 @@ void nslua_register_fs(lua_State* L)
                                  {"fs_remove", l_fs_remove},
                                  {"fs_rename", l_fs_rename},
                                  {NULL, NULL}};
-  static const luaL_Reg temp_methods[] = {{"write", l_temp_write},     {"close", l_temp_close},
-                                          {"commit", l_temp_commit},   {"discard", l_temp_discard},
-                                          {"name", l_temp_name},       {"target", l_temp_target},
+  static const luaL_Reg temp_methods[] = {{"write", l_temp_write},
+                                          {"close", l_temp_close},
+                                          {"commit", l_temp_commit},
+                                          {"discard", l_temp_discard},
+                                          {"name", l_temp_name},
+                                          {"target", l_temp_target},
                                           {NULL, NULL}};
   if (luaL_newmetatable(L, TEMP_MT)) {
     luaL_newlib(L, temp_methods);

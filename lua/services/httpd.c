@@ -118,8 +118,7 @@ static void stream_free(void* cls)
 }
 
 /* calls the handler with the request table; queues its answer */
-static enum MHD_Result answer(server* s, struct MHD_Connection* c, const char* url, const char* method,
-                              request* rq)
+static enum MHD_Result answer(server* s, struct MHD_Connection* c, const char* url, const char* method, request* rq)
 {
   lua_State* L = s->L;
   int top = lua_gettop(L);
@@ -261,11 +260,9 @@ static int l_httpd(lua_State* L)
   addr.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
   s->L = L;
   s->owner = g_owner = getpid();
-  s->d = MHD_start_daemon(MHD_USE_ERROR_LOG, (uint16_t)port, NULL, NULL, on_request, s,
-                          MHD_OPTION_SOCK_ADDR, (struct sockaddr*)&addr,
-                          MHD_OPTION_NOTIFY_COMPLETED, on_completed, s,
-                          MHD_OPTION_CONNECTION_LIMIT, (unsigned)max_conn,
-                          MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)120,
+  s->d = MHD_start_daemon(MHD_USE_ERROR_LOG, (uint16_t)port, NULL, NULL, on_request, s, MHD_OPTION_SOCK_ADDR,
+                          (struct sockaddr*)&addr, MHD_OPTION_NOTIFY_COMPLETED, on_completed, s,
+                          MHD_OPTION_CONNECTION_LIMIT, (unsigned)max_conn, MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)120,
                           MHD_OPTION_CONNECTION_MEMORY_LIMIT, (size_t)256 * 1024, MHD_OPTION_END);
   if (!s->d) {
     luaL_pushfail(L);
@@ -369,10 +366,8 @@ static int l_token(lua_State* L)
 void nslua_register_httpd(lua_State* L)
 {
   static const luaL_Reg methods[] = {{"port", l_port}, {"step", l_step}, {"close", l_close}, {NULL, NULL}};
-  static const luaL_Reg fns[] = {{"httpd", l_httpd},
-                                 {"httpd_token", l_token},
-                                 {"httpd_after_fork", l_after_fork},
-                                 {NULL, NULL}};
+  static const luaL_Reg fns[] = {
+      {"httpd", l_httpd}, {"httpd_token", l_token}, {"httpd_after_fork", l_after_fork}, {NULL, NULL}};
   if (luaL_newmetatable(L, HTTPD_MT)) {
     luaL_newlib(L, methods);
     lua_setfield(L, -2, "__index");

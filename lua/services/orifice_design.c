@@ -31,33 +31,25 @@ int ns_orifice_check(const ns_orifice_pad* p, ns_error* err)
   if (!positive(p->R_o_m))
     return ns_error_set(err, NS_EINVAL, w, NAN, "radius: pad radius must be > 0 (got %g m)", p->R_o_m);
   if (!positive(p->r0_m) || p->r0_m >= p->R_o_m)
-    return ns_error_set(err, NS_EINVAL, w, NAN,
-                        "feed_radius: must be > 0 and below the pad radius %g m (got %g m)",
+    return ns_error_set(err, NS_EINVAL, w, NAN, "feed_radius: must be > 0 and below the pad radius %g m (got %g m)",
                         p->R_o_m, p->r0_m);
   if (!positive(p->d_orifice_m))
-    return ns_error_set(err, NS_EINVAL, w, NAN, "orifice_diameter: must be > 0 (got %g m)",
-                        p->d_orifice_m);
+    return ns_error_set(err, NS_EINVAL, w, NAN, "orifice_diameter: must be > 0 (got %g m)", p->d_orifice_m);
   if (p->n_orifice < 1)
-    return ns_error_set(err, NS_EINVAL, w, NAN, "n_orifice: at least one orifice (got %d)",
-                        p->n_orifice);
+    return ns_error_set(err, NS_EINVAL, w, NAN, "n_orifice: at least one orifice (got %d)", p->n_orifice);
   if (!positive(p->p_ambient_Pa))
-    return ns_error_set(err, NS_EINVAL, w, NAN, "ambient: pressure must be > 0 absolute (got %g Pa)",
-                        p->p_ambient_Pa);
+    return ns_error_set(err, NS_EINVAL, w, NAN, "ambient: pressure must be > 0 absolute (got %g Pa)", p->p_ambient_Pa);
   if (!positive(p->p_supply_Pa))
     return ns_error_set(err, NS_EINVAL, w, NAN,
-                        "supply: gauge supply pressure must be > 0, i.e. above ambient (got %g Pa)",
-                        p->p_supply_Pa);
+                        "supply: gauge supply pressure must be > 0, i.e. above ambient (got %g Pa)", p->p_supply_Pa);
   if (!positive(p->mu_Pas))
     return ns_error_set(err, NS_EINVAL, w, NAN, "viscosity: must be > 0 (got %g Pa.s)", p->mu_Pas);
-  if (!positive(p->T_K))
-    return ns_error_set(err, NS_EINVAL, w, NAN, "temperature: must be > 0 K (got %g K)", p->T_K);
+  if (!positive(p->T_K)) return ns_error_set(err, NS_EINVAL, w, NAN, "temperature: must be > 0 K (got %g K)", p->T_K);
   if (!positive(p->Cd) || p->Cd > 1.0)
-    return ns_error_set(err, NS_EINVAL, w, NAN, "Cd: discharge coefficient must be in (0, 1] (got %g)",
-                        p->Cd);
+    return ns_error_set(err, NS_EINVAL, w, NAN, "Cd: discharge coefficient must be in (0, 1] (got %g)", p->Cd);
   if (!isfinite(p->kappa) || p->kappa <= 1.0)
     return ns_error_set(err, NS_EINVAL, w, NAN, "kappa: must be > 1 (got %g)", p->kappa);
-  if (!positive(p->R_gas))
-    return ns_error_set(err, NS_EINVAL, w, NAN, "R_gas: must be > 0 (got %g)", p->R_gas);
+  if (!positive(p->R_gas)) return ns_error_set(err, NS_EINVAL, w, NAN, "R_gas: must be > 0 (got %g)", p->R_gas);
   return NS_OK;
 }
 
@@ -88,8 +80,7 @@ double ns_orifice_flow(const ns_orifice_pad* p, double p_d_Pa, double* dm_dpd)
 static double film_flow(const ns_orifice_pad* p, double h, double pd)
 {
   double pa = p->p_ambient_Pa;
-  return PI * h * h * h * (pd * pd - pa * pa) /
-         (12.0 * p->mu_Pas * p->R_gas * p->T_K * log(p->R_o_m / p->r0_m));
+  return PI * h * h * h * (pd * pd - pa * pa) / (12.0 * p->mu_Pas * p->R_gas * p->T_K * log(p->R_o_m / p->r0_m));
 }
 
 double ns_orifice_pressure(const ns_orifice_pad* p, double p_d_Pa, double r_m)
@@ -105,18 +96,15 @@ int ns_orifice_eval(const ns_orifice_pad* p, double h_m, ns_orifice_point* out, 
 {
   int rc = ns_orifice_check(p, err);
   if (rc) return rc;
-  if (!positive(h_m))
-    return ns_error_set(err, NS_EINVAL, "orifice pad", NAN, "gap: must be > 0 (got %g m)", h_m);
+  if (!positive(h_m)) return ns_error_set(err, NS_EINVAL, "orifice pad", NAN, "gap: must be > 0 (got %g m)", h_m);
   double pa = p->p_ambient_Pa, ps = pa + p->p_supply_Pa;
 
   /* flow balance g(p_d) = orifice − film: g(p_a) > 0, g(p_s) < 0, decreasing */
   double lo = pa, hi = ps;
   for (int it = 0; it < 200 && hi - lo > 1e-13 * ps; it++) {
     double mid = 0.5 * (lo + hi);
-    if (ns_orifice_flow(p, mid, NULL) - film_flow(p, h_m, mid) > 0.0)
-      lo = mid;
-    else
-      hi = mid;
+    if (ns_orifice_flow(p, mid, NULL) - film_flow(p, h_m, mid) > 0.0) lo = mid;
+    else hi = mid;
   }
   double pd = 0.5 * (lo + hi);
 

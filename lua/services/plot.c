@@ -52,7 +52,7 @@ typedef struct panel {
   const char* note; /* a line of text in the middle of the panel (e.g. why it has no curve) */
   double xlim[2], ylim[2];
   int has_xlim, has_ylim, legend;
-  int xlog, ylog; /* logarithmic axes: data, limits, shades and marks are taken as log10 */
+  int xlog, ylog;     /* logarithmic axes: data, limits, shades and marks are taken as log10 */
   int xticks, yticks; /* 0: the axis has no ticks and no numbers (a panel without data) */
   int ns, nb, nm;
   series* s;
@@ -277,7 +277,8 @@ static int legend_code(lua_State* L, int t, const char* where)
     code = -1;
     for (int i = 0; s && names[i]; i++)
       if (strcmp(s, names[i]) == 0) code = i;
-    if (code < 0) perr(L, where, "'legend' must be \"top right\", \"top left\", \"bottom right\", \"bottom left\" or \"none\"");
+    if (code < 0)
+      perr(L, where, "'legend' must be \"top right\", \"top left\", \"bottom right\", \"bottom left\" or \"none\"");
   }
   lua_pop(L, 1);
   return code;
@@ -396,10 +397,7 @@ static int on_plexit(const char* msg)
   longjmp(plot_jmp, 1);
 }
 
-static void on_plabort(const char* msg)
-{
-  snprintf(plot_msg, sizeof plot_msg, "%s", msg ? msg : "PLplot error");
-}
+static void on_plabort(const char* msg) { snprintf(plot_msg, sizeof plot_msg, "%s", msg ? msg : "PLplot error"); }
 
 static int next_slot;
 static double font_scale = 1.0;
@@ -537,7 +535,8 @@ static void draw_legend(const panel* p, int in_band)
     }
   for (int k = 0; k < p->nm; k++)
     if (p->m[k].label) {
-      opt[i] = PL_LEGEND_SYMBOL, scol[i] = lcol[i] = slot(p->m[k].c), sym[i] = "\xe2\x97\x8f", ssc[i] = 0.7, snum[i] = 1;
+      opt[i] = PL_LEGEND_SYMBOL, scol[i] = lcol[i] = slot(p->m[k].c), sym[i] = "\xe2\x97\x8f", ssc[i] = 0.7,
+      snum[i] = 1;
       lsty[i] = 1, lw[i] = 1, bcol[i] = 0, bpat[i] = 0, bsc[i] = 0, blw[i] = 0;
       text[i++] = p->m[k].label;
     }
@@ -548,14 +547,13 @@ static void draw_legend(const panel* p, int in_band)
   PLFLT lw_out, lh_out;
   plschr(0, 1.0); /* pllegend measures its text at the unscaled height */
   if (in_band)
-    pllegend(&lw_out, &lh_out, PL_LEGEND_ROW_MAJOR, PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 0.0, 0.0, 0.03, 0, 1,
-             1, n > 3 ? 2 : 1, n > 3 ? (n + 1) / 2 : n, n,
-             opt, 0.6, 0.85 * font_scale, 1.3, 0.0, tcol, text, bcol, bpat, bsc, blw, lcol, lsty, lw, scol, ssc, snum,
-             sym);
+    pllegend(&lw_out, &lh_out, PL_LEGEND_ROW_MAJOR, PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 0.0, 0.0, 0.03, 0, 1, 1,
+             n > 3 ? 2 : 1, n > 3 ? (n + 1) / 2 : n, n, opt, 0.6, 0.85 * font_scale, 1.3, 0.0, tcol, text, bcol, bpat,
+             bsc, blw, lcol, lsty, lw, scol, ssc, snum, sym);
   else
-  pllegend(&lw_out, &lh_out, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-           pos[p->legend] | PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 0.01, 0.01, 0.06, slot(bg), 1, 1, 0, 0, n,
-           opt, 0.6, 0.85 * font_scale, 1.3, 0.0, tcol, text, bcol, bpat, bsc, blw, lcol, lsty, lw, scol, ssc, snum, sym);
+    pllegend(&lw_out, &lh_out, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
+             pos[p->legend] | PL_POSITION_INSIDE | PL_POSITION_VIEWPORT, 0.01, 0.01, 0.06, slot(bg), 1, 1, 0, 0, n, opt,
+             0.6, 0.85 * font_scale, 1.3, 0.0, tcol, text, bcol, bpat, bsc, blw, lcol, lsty, lw, scol, ssc, snum, sym);
   plschr(0, font_scale);
   free(ibuf), free(fbuf), free(sbuf);
 }
@@ -590,8 +588,7 @@ static void draw_panel(const panel* p, double vx0, double vx1, double vy0, doubl
   if (p->bar.ncat) {
     draw_bars(&p->bar, fmax(yl[0], fmin(0, yl[1])));
     plcol0(1);
-    for (int c = 0; c < p->bar.ncat; c++)
-      plmtex("b", 1.3, (c + 1 - xl[0]) / (xl[1] - xl[0]), 0.5, p->bar.cats[c]);
+    for (int c = 0; c < p->bar.ncat; c++) plmtex("b", 1.3, (c + 1 - xl[0]) / (xl[1] - xl[0]), 0.5, p->bar.cats[c]);
     double zx[2] = {xl[0], xl[1]}, zy[2] = {0, 0};
     if (yl[0] < 0 && yl[1] > 0) plline(2, zx, zy);
   }
@@ -661,8 +658,8 @@ static void render(const figure* f)
  * scale), rows = 1, cols = 1, legend = "bottom" (panel 1's legend in a row
  * below the grid), panels = {{title, xlabel, ylabel, note (a line of text in the
  * panel's middle), xlim = {lo,
- * hi}, ylim, xlog, ylog (logarithmic axes), xticks, yticks (false: no ticks, no numbers), legend = "top right" | ... | "none", lines = {{x, y, label,
- * color, width, style (1-8), symbol (plpoin code; 0 = line)}}, shade =
+ * hi}, ylim, xlog, ylog (logarithmic axes), xticks, yticks (false: no ticks, no numbers), legend = "top right" | ... |
+ * "none", lines = {{x, y, label, color, width, style (1-8), symbol (plpoin code; 0 = line)}}, shade =
  * {{x0, x1, color, label}}, marks = {{x, y, label, color}}, bars =
  * {categories = {...}, series = {{label, values, color}}}}}}. Colours are
  * "#rrggbb[aa]" or palette indices; nil/false samples break a line. The

@@ -334,10 +334,8 @@ static int l_proc_lock(lua_State* L)
     luaL_pushfail(L);
     if (err == EWOULDBLOCK && owner)
       lua_pushfstring(L, "'%s' is held by another process (pid %d)", NSLUA_EXCERPT_OF(path), (int)owner);
-    else if (err == EWOULDBLOCK)
-      lua_pushfstring(L, "'%s' is held by another process", NSLUA_EXCERPT_OF(path));
-    else
-      lua_pushfstring(L, "cannot lock '%s': %s", NSLUA_EXCERPT_OF(path), strerror(err));
+    else if (err == EWOULDBLOCK) lua_pushfstring(L, "'%s' is held by another process", NSLUA_EXCERPT_OF(path));
+    else lua_pushfstring(L, "cannot lock '%s': %s", NSLUA_EXCERPT_OF(path), strerror(err));
     return 2;
   }
   long before = lock_owner(fd);
@@ -357,11 +355,16 @@ static int l_proc_lock(lua_State* L)
 /* sets the proc_* functions in the table on top of the stack */
 void nslua_register_proc(lua_State* L)
 {
-  static const luaL_Reg fns[] = {{"proc_fork", l_proc_fork},     {"proc_wait", l_proc_wait},
-                                 {"proc_exit", l_proc_exit},     {"proc_kill", l_proc_kill},
-                                 {"proc_nproc", l_proc_nproc},   {"proc_isatty", l_proc_isatty},
-                                 {"proc_clock", l_proc_clock},   {"proc_getpid", l_proc_getpid},
-                                 {"proc_lock", l_proc_lock},     {"proc_stop_workers", l_proc_stop_workers},
+  static const luaL_Reg fns[] = {{"proc_fork", l_proc_fork},
+                                 {"proc_wait", l_proc_wait},
+                                 {"proc_exit", l_proc_exit},
+                                 {"proc_kill", l_proc_kill},
+                                 {"proc_nproc", l_proc_nproc},
+                                 {"proc_isatty", l_proc_isatty},
+                                 {"proc_clock", l_proc_clock},
+                                 {"proc_getpid", l_proc_getpid},
+                                 {"proc_lock", l_proc_lock},
+                                 {"proc_stop_workers", l_proc_stop_workers},
                                  {NULL, NULL}};
   static const luaL_Reg lock_methods[] = {{"release", l_lock_release}, {NULL, NULL}};
   if (luaL_newmetatable(L, LOCK_MT)) {

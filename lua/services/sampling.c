@@ -148,8 +148,8 @@ static int l_cholesky(lua_State* L)
     for (lua_Integer j = 0; j < i; j++)
       if (fabs(a[i * n + j] - a[j * n + i]) > 1e-12 * (fabs(a[i * n + j]) + fabs(a[j * n + i]) + 1e-300)) {
         lua_pushnil(L);
-        lua_pushfstring(L, "the matrix is not symmetric: entry (%d, %d) differs from (%d, %d)", (int)i + 1,
-                        (int)j + 1, (int)j + 1, (int)i + 1);
+        lua_pushfstring(L, "the matrix is not symmetric: entry (%d, %d) differs from (%d, %d)", (int)i + 1, (int)j + 1,
+                        (int)j + 1, (int)i + 1);
         return 2;
       }
   gsl_matrix_view m = gsl_matrix_view_array(a, (size_t)n, (size_t)n);
@@ -176,12 +176,9 @@ static int l_cholesky(lua_State* L)
 /* sets rng, sobol, gauss_quantile, gauss_cdf, cholesky in the table on top of the stack */
 void nslua_register_sampling(lua_State* L)
 {
-  static const luaL_Reg fns[] = {{"rng", l_rng},
-                                 {"sobol", l_sobol},
-                                 {"gauss_quantile", l_gauss_quantile},
-                                 {"gauss_cdf", l_gauss_cdf},
-                                 {"cholesky", l_cholesky},
-                                 {NULL, NULL}};
+  static const luaL_Reg fns[] = {
+      {"rng", l_rng},           {"sobol", l_sobol}, {"gauss_quantile", l_gauss_quantile}, {"gauss_cdf", l_gauss_cdf},
+      {"cholesky", l_cholesky}, {NULL, NULL}};
   static const luaL_Reg methods[] = {{"uniform", l_rng_uniform}, {"integer", l_rng_integer}, {NULL, NULL}};
   if (luaL_newmetatable(L, RNG_MT)) {
     luaL_newlib(L, methods);

@@ -52,7 +52,4 @@ static int l_sandbox_call(lua_State* L)
   return lua_gettop(L) - 2;
 }
 
-void nslua_register_sandbox(lua_State* L)
-{
-  lua_pushcfunction(L, l_sandbox_call), lua_setfield(L, -2, "sandbox_call");
-}
+void nslua_register_sandbox(lua_State* L) { lua_pushcfunction(L, l_sandbox_call), lua_setfield(L, -2, "sandbox_call"); }

@@ -12,8 +12,8 @@ using double_conversion::StringBuilder;
 
 /* %g's layout: plain decimals for exponents −4 … 16, else d.ddde±x; "-0"
  * keeps its sign; inf, -inf and nan as printf writes them */
-static const DoubleToStringConverter converter(DoubleToStringConverter::EMIT_POSITIVE_EXPONENT_SIGN, "inf", "nan",
-                                               'e', -4, 17, 0, 0);
+static const DoubleToStringConverter converter(DoubleToStringConverter::EMIT_POSITIVE_EXPONENT_SIGN, "inf", "nan", 'e',
+                                               -4, 17, 0, 0);
 
 extern "C" int ns_shortest(double v, char buf[NS_SHORTEST_MAX])
 {

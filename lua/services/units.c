@@ -100,17 +100,34 @@ static void unit_definition(const ut_unit* u, char* buf, size_t size)
 }
 
 /* names of the usual dimensions, by their base-unit definition */
-static const char* const dimension_names[][2] = {
-  {"m", "length"}, {"kg", "mass"}, {"s", "time"}, {"K", "temperature"},
-  {"A", "electric current"}, {"rad", "angle"}, {"1", "dimensionless number"},
-  {"s-1", "frequency"}, {"m.s-1", "velocity"}, {"m.s-2", "acceleration"},
-  {"m.s-3", "jerk"}, {"m.kg.s-2", "force"}, {"m2.kg.s-2", "moment (or energy)"},
-  {"kg.s-2", "stiffness"}, {"kg.s-1", "damping"}, {"m-1.kg.s-2", "pressure"},
-  {"m2.kg", "moment of inertia"}, {"m2", "area"}, {"m3", "volume"},
-  {"m-1.kg.s-1", "viscosity"}, {"m2.kg.s-2.rad-1", "rotational stiffness"},
-  {"m2.kg.s-1.rad-1", "rotational damping"}, {"m-3.kg", "density"},
-  {"m2.kg.s-3", "power"}, {"m3.s-1", "volume flow"}, {"s-1.rad", "angular velocity"},
-  {"kg.s-1.rad-1", "rotational damping"}, {"m.kg.s-1", "momentum"}};
+static const char* const dimension_names[][2] = {{"m", "length"},
+                                                 {"kg", "mass"},
+                                                 {"s", "time"},
+                                                 {"K", "temperature"},
+                                                 {"A", "electric current"},
+                                                 {"rad", "angle"},
+                                                 {"1", "dimensionless number"},
+                                                 {"s-1", "frequency"},
+                                                 {"m.s-1", "velocity"},
+                                                 {"m.s-2", "acceleration"},
+                                                 {"m.s-3", "jerk"},
+                                                 {"m.kg.s-2", "force"},
+                                                 {"m2.kg.s-2", "moment (or energy)"},
+                                                 {"kg.s-2", "stiffness"},
+                                                 {"kg.s-1", "damping"},
+                                                 {"m-1.kg.s-2", "pressure"},
+                                                 {"m2.kg", "moment of inertia"},
+                                                 {"m2", "area"},
+                                                 {"m3", "volume"},
+                                                 {"m-1.kg.s-1", "viscosity"},
+                                                 {"m2.kg.s-2.rad-1", "rotational stiffness"},
+                                                 {"m2.kg.s-1.rad-1", "rotational damping"},
+                                                 {"m-3.kg", "density"},
+                                                 {"m2.kg.s-3", "power"},
+                                                 {"m3.s-1", "volume flow"},
+                                                 {"s-1.rad", "angular velocity"},
+                                                 {"kg.s-1.rad-1", "rotational damping"},
+                                                 {"m.kg.s-1", "momentum"}};
 
 /* writes "a mass" or "of dimension m2.kg.s-3" for a unit into buf */
 static void describe_dimension(const ut_unit* u, char* buf, size_t size)
@@ -133,10 +150,7 @@ static void describe_dimension(const ut_unit* u, char* buf, size_t size)
   snprintf(buf, size, "of dimension %s", d);
 }
 
-static const char* status_word(ut_status s)
-{
-  return s == UT_SYNTAX ? "invalid unit" : "unknown unit";
-}
+static const char* status_word(ut_status s) { return s == UT_SYNTAX ? "invalid unit" : "unknown unit"; }
 
 /* core.units_to_si(text, target) -> number | nil, message.
  * text: a decimal number followed by a UDUNITS-2 unit ("5 mm", "120 N/um",
@@ -172,11 +186,8 @@ static int l_units_to_si(lua_State* L)
   size_t nlen = scan_number(text);
   if (nlen == 0) {
     luaL_pushfail(L);
-    if (starts_nonfinite(text))
-      lua_pushfstring(L, "'%s' is not a finite number", text);
-    else
-      lua_pushfstring(L, "'%s' is not a quantity (expected a number with a unit, e.g. '5 mm')",
-                      text);
+    if (starts_nonfinite(text)) lua_pushfstring(L, "'%s' is not a finite number", text);
+    else lua_pushfstring(L, "'%s' is not a quantity (expected a number with a unit, e.g. '5 mm')", text);
     return 2;
   }
   char num[UNIT_TEXT_MAX];
@@ -235,8 +246,8 @@ static int l_units_to_si(lua_State* L)
     ut_free(from);
     ut_free(to);
     luaL_pushfail(L);
-    lua_pushfstring(L, "cannot convert '%s' to %s (incompatible dimensions: '%s' is %s, '%s' is %s)",
-                    text, target, rest, defs[0], target, defs[1]);
+    lua_pushfstring(L, "cannot convert '%s' to %s (incompatible dimensions: '%s' is %s, '%s' is %s)", text, target,
+                    rest, defs[0], target, defs[1]);
     return 2;
   }
   ut_free(from);

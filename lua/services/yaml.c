@@ -30,10 +30,10 @@ typedef struct {
   const char* file;
   const unsigned char* buf;
   size_t len;
-  int marks;     /* stack index of the marks table */
-  int anchors;   /* stack index of anchor name -> value */
-  int counts;    /* stack index of anchor name -> node count (or false while open) */
-  size_t nodes;  /* nodes built so far, alias expansions included */
+  int marks;    /* stack index of the marks table */
+  int anchors;  /* stack index of anchor name -> value */
+  int counts;   /* stack index of anchor name -> node count (or false while open) */
+  size_t nodes; /* nodes built so far, alias expansions included */
   size_t expanded;
   int depth;
 } ycx;
@@ -82,20 +82,17 @@ static int raise_parser_error(lua_State* L, ycx* cx)
     if (p->problem_value >= 0)
       snprintf(what, sizeof what, "byte 0x%02X at offset %lu", (unsigned)p->problem_value,
                (unsigned long)p->problem_offset);
-    else
-      snprintf(what, sizeof what, "at offset %lu", (unsigned long)p->problem_offset);
-    lua_pushfstring(L, "%s:%d:%d: %s (%s; the file must be UTF-8 text without NUL)", cx->file,
-                    line, col, problem, what);
+    else snprintf(what, sizeof what, "at offset %lu", (unsigned long)p->problem_offset);
+    lua_pushfstring(L, "%s:%d:%d: %s (%s; the file must be UTF-8 text without NUL)", cx->file, line, col, problem,
+                    what);
     return lua_error(L);
   }
   default:
     if (p->context)
-      lua_pushfstring(L, "%s:%d:%d: %s (%s started at %d:%d)", cx->file,
-                      line_of(&p->problem_mark), col_of(&p->problem_mark), problem, p->context,
-                      line_of(&p->context_mark), col_of(&p->context_mark));
-    else
-      lua_pushfstring(L, "%s:%d:%d: %s", cx->file, line_of(&p->problem_mark),
-                      col_of(&p->problem_mark), problem);
+      lua_pushfstring(L, "%s:%d:%d: %s (%s started at %d:%d)", cx->file, line_of(&p->problem_mark),
+                      col_of(&p->problem_mark), problem, p->context, line_of(&p->context_mark),
+                      col_of(&p->context_mark));
+    else lua_pushfstring(L, "%s:%d:%d: %s", cx->file, line_of(&p->problem_mark), col_of(&p->problem_mark), problem);
     return lua_error(L);
   }
 }
@@ -244,12 +241,10 @@ static void push_collection(lua_State* L, ycx* cx, int is_map)
 {
   yaml_mark_t start = cx->event.start_mark;
   size_t nodes0 = cx->nodes;
-  int anchored = open_anchor(L, cx,
-                             is_map ? cx->event.data.mapping_start.anchor
-                                    : cx->event.data.sequence_start.anchor);
+  int anchored =
+      open_anchor(L, cx, is_map ? cx->event.data.mapping_start.anchor : cx->event.data.sequence_start.anchor);
   if (++cx->depth > YAML_MAX_DEPTH) {
-    lua_pushfstring(L, "nesting deeper than %d levels (limit %d)", YAML_MAX_DEPTH,
-                    YAML_MAX_DEPTH);
+    lua_pushfstring(L, "nesting deeper than %d levels (limit %d)", YAML_MAX_DEPTH, YAML_MAX_DEPTH);
     raise_at(L, cx, &start, lua_tostring(L, -1));
   }
   cx->nodes++;
@@ -291,8 +286,8 @@ static void push_collection(lua_State* L, ycx* cx, int is_map)
     if (lua_rawget(L, m) == LUA_TTABLE) {
       lua_getfield(L, -1, "line");
       lua_getfield(L, -2, "col");
-      lua_pushfstring(L, "duplicate key '%s' (first defined at %d:%d)", lua_tostring(L, key),
-                      (int)lua_tointeger(L, -2), (int)lua_tointeger(L, -1));
+      lua_pushfstring(L, "duplicate key '%s' (first defined at %d:%d)", lua_tostring(L, key), (int)lua_tointeger(L, -2),
+                      (int)lua_tointeger(L, -1));
       raise_at(L, cx, &km, lua_tostring(L, -1));
     }
     lua_pop(L, 1);
@@ -323,8 +318,8 @@ static void push_node(lua_State* L, ycx* cx)
     int anchored = open_anchor(L, cx, ev->data.scalar.anchor);
     const char* s = (const char*)ev->data.scalar.value;
     size_t n = ev->data.scalar.length;
-    int plain = ev->data.scalar.style == YAML_PLAIN_SCALAR_STYLE &&
-                ev->data.scalar.plain_implicit && ev->data.scalar.tag == NULL;
+    int plain = ev->data.scalar.style == YAML_PLAIN_SCALAR_STYLE && ev->data.scalar.plain_implicit &&
+                ev->data.scalar.tag == NULL;
     if (plain) push_plain(L, s, n);
     else lua_pushlstring(L, s, n);
     cx->nodes++;
@@ -340,7 +335,8 @@ static void push_node(lua_State* L, ycx* cx)
       raise_at(L, cx, &ev->start_mark, lua_tostring(L, -1));
     }
     if (t == LUA_TBOOLEAN) {
-      lua_pushfstring(L, "alias '*%s' refers to a node that contains it (recursive aliases are "
+      lua_pushfstring(L,
+                      "alias '*%s' refers to a node that contains it (recursive aliases are "
                       "not allowed)",
                       name);
       raise_at(L, cx, &ev->start_mark, lua_tostring(L, -1));
@@ -348,7 +344,8 @@ static void push_node(lua_State* L, ycx* cx)
     size_t count = (size_t)lua_tointeger(L, -1);
     lua_pop(L, 1);
     if (count > YAML_MAX_ALIAS_NODES - cx->expanded) {
-      lua_pushfstring(L, "alias '*%s' expands beyond the budget of %d nodes (limit on alias "
+      lua_pushfstring(L,
+                      "alias '*%s' expands beyond the budget of %d nodes (limit on alias "
                       "expansion; an alias bomb?)",
                       name, YAML_MAX_ALIAS_NODES);
       raise_at(L, cx, &ev->start_mark, lua_tostring(L, -1));
@@ -407,8 +404,7 @@ static int build(lua_State* L)
   next_event(L, cx); /* document end */
   next_event(L, cx);
   if (cx->event.type == YAML_DOCUMENT_START_EVENT)
-    raise_at(L, cx, &cx->event.start_mark,
-             "a second document in the file (only one document per file is allowed)");
+    raise_at(L, cx, &cx->event.start_mark, "a second document in the file (only one document per file is allowed)");
   lua_pushvalue(L, 4);
   lua_pushvalue(L, 1);
   return 2;
@@ -442,8 +438,8 @@ static int l_load_yaml(lua_State* L)
   }
   if (st.st_size > YAML_MAX_BYTES) {
     luaL_pushfail(L);
-    lua_pushfstring(L, "%s: file too large (%I bytes; the limit is %d bytes = 16 MiB)", path,
-                    (lua_Integer)st.st_size, YAML_MAX_BYTES);
+    lua_pushfstring(L, "%s: file too large (%I bytes; the limit is %d bytes = 16 MiB)", path, (lua_Integer)st.st_size,
+                    YAML_MAX_BYTES);
     return 2;
   }
 

@@ -23,8 +23,10 @@ int main(void)
    * central difference over +-1 um (the model's analytic k agrees with it
    * within 5 % except at 4 um, where k changes fastest) */
   static const double gaps[6] = {4, 6, 8, 10, 12, 15};
-  static const double W[3][6] = {{163, 151, 120, 84, 56, 32}, {209, 190, 145, 98, 65, 38}, {257, 228, 167, 111, 74, 43}};
-  static const double K[3][6] = {{2.3, 10.7, 18.1, 16.3, 11.3, 5.6}, {4.0, 16.9, 24.6, 20.3, 13.0, 6.4}, {6.3, 24.1, 31.0, 23.6, 14.5, 7.2}};
+  static const double W[3][6] = {
+      {163, 151, 120, 84, 56, 32}, {209, 190, 145, 98, 65, 38}, {257, 228, 167, 111, 74, 43}};
+  static const double K[3][6] = {
+      {2.3, 10.7, 18.1, 16.3, 11.3, 5.6}, {4.0, 16.9, 24.6, 20.3, 13.0, 6.4}, {6.3, 24.1, 31.0, 23.6, 14.5, 7.2}};
   ns_orifice_pad p;
   ns_orifice_defaults(&p);
   double worst_W = 0, worst_K = 0, worst_Ka = 0;

@@ -26,7 +26,12 @@ static double run(ns_integrator integ, double* worst_t)
    * 0.1, 0.1, 0.05 s intervals, none on the 1 kHz sample grid but the first), rest */
   ns_segment seg[3] = {
       {.kind = NS_SEG_DWELL, .duration_s = 0.05},
-      {.kind = NS_SEG_MOVE, .axis = 0, .distance_m = 0.005, .vmax = 0.1, .amax = 2.0, .jmax = 0.0,
+      {.kind = NS_SEG_MOVE,
+       .axis = 0,
+       .distance_m = 0.005,
+       .vmax = 0.1,
+       .amax = 2.0,
+       .jmax = 0.0,
        .role = NS_ROLE_SCAN},
       {.kind = NS_SEG_DWELL, .duration_s = 0.0123},
   };

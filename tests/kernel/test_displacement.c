@@ -44,9 +44,15 @@ static void rotvec_R(double* R, const double* phi)
   double a[3] = {1, 0, 0};
   if (t > 0) ns_v3_scale(a, phi, 1.0 / t);
   double c = cos(t), s = sin(t), v = 1 - c;
-  R[0] = c + a[0] * a[0] * v;        R[1] = a[0] * a[1] * v - a[2] * s; R[2] = a[0] * a[2] * v + a[1] * s;
-  R[3] = a[1] * a[0] * v + a[2] * s; R[4] = c + a[1] * a[1] * v;        R[5] = a[1] * a[2] * v - a[0] * s;
-  R[6] = a[2] * a[0] * v - a[1] * s; R[7] = a[2] * a[1] * v + a[0] * s; R[8] = c + a[2] * a[2] * v;
+  R[0] = c + a[0] * a[0] * v;
+  R[1] = a[0] * a[1] * v - a[2] * s;
+  R[2] = a[0] * a[2] * v + a[1] * s;
+  R[3] = a[1] * a[0] * v + a[2] * s;
+  R[4] = c + a[1] * a[1] * v;
+  R[5] = a[1] * a[2] * v - a[0] * s;
+  R[6] = a[2] * a[0] * v - a[1] * s;
+  R[7] = a[2] * a[1] * v + a[0] * s;
+  R[8] = c + a[2] * a[2] * v;
 }
 
 /* the rigid motion that rotates by φ about point c and then translates by δ:
@@ -87,7 +93,7 @@ typedef struct stage {
   int n_ifm;
   ns_ifm ifm[3];
   ns_pose W_I[3], W_M0[3];
-  int n;                       /* channels in all */
+  int n; /* channels in all */
   double d[NS_DISP_MAX_CHANNELS][3], p[NS_DISP_MAX_CHANNELS][3];
   const char* names[NS_DISP_MAX_CHANNELS];
 } stage;
@@ -100,18 +106,17 @@ static void stage_finish(stage* st)
   ns_error err;
   st->n = 0;
   for (int i = 0; i < st->n_ifm; i++) {
-    CHECK_MSG(ns_ifm_set_nominal(&st->ifm[i], &st->W_I[i], &st->W_M0[i], &err) == NS_OK, "nominal: %s",
-          err.msg);
-    CHECK_MSG(ns_disp_layout(&st->ifm[i], &st->W_I[i], &st->W_M0[i], &G, o, st->d + st->n,
-                         st->p + st->n, &err) == NS_OK, "layout: %s", err.msg);
+    CHECK_MSG(ns_ifm_set_nominal(&st->ifm[i], &st->W_I[i], &st->W_M0[i], &err) == NS_OK, "nominal: %s", err.msg);
+    CHECK_MSG(ns_disp_layout(&st->ifm[i], &st->W_I[i], &st->W_M0[i], &G, o, st->d + st->n, st->p + st->n, &err) ==
+                  NS_OK,
+              "layout: %s", err.msg);
     for (int k = 0; k < st->ifm[i].n_channel; k++) st->names[st->n + k] = st->ifm[i].ch[k].fm.name;
     st->n += st->ifm[i].n_channel;
   }
 }
 
 /* readings of every channel after moving the slider (all mirrors) by (φ about c, δ) */
-static void stage_read(const stage* st, const double* phi, const double* c, const double* del,
-                       double* ML)
+static void stage_read(const stage* st, const double* phi, const double* c, const double* del, double* ML)
 {
   int n = 0;
   for (int i = 0; i < st->n_ifm; i++) {
@@ -171,8 +176,9 @@ static void test_general_equals_2p1(void)
   stage_2p1(&st, Db, 0.0, 0.02);
   ns_disp s;
   ns_error err;
-  CHECK_MSG(ns_disp_build(&s, st.n, (const double(*)[3])st.d, (const double(*)[3])st.p,
-                      NS_DOF_X | NS_DOF_Y | NS_DOF_RZ, st.names, &err) == NS_OK, "build: %s", err.msg);
+  CHECK_MSG(ns_disp_build(&s, st.n, (const double(*)[3])st.d, (const double(*)[3])st.p, NS_DOF_X | NS_DOF_Y | NS_DOF_RZ,
+                          st.names, &err) == NS_OK,
+            "build: %s", err.msg);
   const double S17[3][3] = {{1, 0, 0}, {0, 0.5, 0.5}, {0, 1 / Db, -1 / Db}};
   double worstS = 0, worstA = 0;
   for (int i = 0; i < 3; i++)
@@ -189,8 +195,7 @@ static void test_general_equals_2p1(void)
       if (fabs(a[i] - b[i]) > worstA) worstA = fabs(a[i] - b[i]);
   }
   CHECK_MSG(worstA < 1e-12, "general vs 2+1 on readings: %.3g", worstA);
-  printf("general = 2+1: max |S - S17| %.3g, max |apply - eq.17| %.3g (cond %.3g)\n", worstS,
-         worstA, s.cond);
+  printf("general = 2+1: max |S - S17| %.3g, max |apply - eq.17| %.3g (cond %.3g)\n", worstS, worstA, s.cond);
 }
 
 /* Reference: a 3 + 3 layout (X1..X3 along +x at (y, z) = (0, 0), (0.08, 0), (0, 0.05);
@@ -222,8 +227,9 @@ static void test_six_dof(void)
 
   ns_disp s;
   ns_error err;
-  CHECK_MSG(ns_disp_build(&s, st.n, (const double(*)[3])st.d, (const double(*)[3])st.p, NS_DOF_ALL,
-                      st.names, &err) == NS_OK, "build 3+3: %s", err.msg);
+  CHECK_MSG(ns_disp_build(&s, st.n, (const double(*)[3])st.d, (const double(*)[3])st.p, NS_DOF_ALL, st.names, &err) ==
+                NS_OK,
+            "build 3+3: %s", err.msg);
   /* S · A = I on the six columns */
   double worstI = 0;
   for (int i = 0; i < 6; i++)
@@ -262,8 +268,8 @@ static void test_six_dof(void)
       if (i < 3 && e > worstT) worstT = e;
       if (i >= 3 && e > worstR) worstR = e;
       if (e / bound > worstBound) worstBound = e / bound;
-      CHECK_MSG(e < (i < 3 ? 1.0 : 20.0) * bound, "3+3 f_m recovery of %s: %.3g vs bound %.3g",
-            ns_dof_name(i), e, bound);
+      CHECK_MSG(e < (i < 3 ? 1.0 : 20.0) * bound, "3+3 f_m recovery of %s: %.3g vs bound %.3g", ns_dof_name(i), e,
+                bound);
     }
   }
   CHECK_MSG(worstLin < 1e-12, "linear recovery %.3g", worstLin);
@@ -284,8 +290,9 @@ static void test_abbe(void)
   stage_2p1(&st, Db, b, 0.02);
   ns_disp s;
   ns_error err;
-  CHECK_MSG(ns_disp_build(&s, st.n, (const double(*)[3])st.d, (const double(*)[3])st.p,
-                      NS_DOF_X | NS_DOF_Y | NS_DOF_RZ, st.names, &err) == NS_OK, "build: %s", err.msg);
+  CHECK_MSG(ns_disp_build(&s, st.n, (const double(*)[3])st.d, (const double(*)[3])st.p, NS_DOF_X | NS_DOF_Y | NS_DOF_RZ,
+                          st.names, &err) == NS_OK,
+            "build: %s", err.msg);
   CHECK_MSG(fabs(st.p[0][1] - b) < 1e-15, "X hit point y = %g, want %g", st.p[0][1], b);
   /* pure translation */
   const double zero[3] = {0, 0, 0};
@@ -313,17 +320,15 @@ static void test_abbe(void)
     double abbe = a[0] - tru[0], tol = 10 * 1.0 * th * th;
     CHECK_MSG(fabs(abbe - (-b * th)) < tol, "eq. 17 Abbe term %.6g, want -b θ = %.6g", abbe, -b * th);
     CHECK_MSG(fabs(g[0] - tru[0]) < tol && fabs(g[1] - tru[1]) < tol && fabs(g[2] - tru[2]) < 20 * tol,
-          "general solver with Abbe arm: errors %.3g %.3g %.3g", g[0] - tru[0], g[1] - tru[1],
-          g[2] - tru[2]);
+              "general solver with Abbe arm: errors %.3g %.3g %.3g", g[0] - tru[0], g[1] - tru[1], g[2] - tru[2]);
     worst17 = fmax(worst17, fabs(abbe - (-b * th)));
     for (int i = 0; i < 3; i++) worstG = fmax(worstG, fabs(g[i] - tru[i]) / (i == 2 ? 20 : 1));
     if (t == 0)
       printf("abbe: θz = 1 urad about Q: eq. 17 x error %.6g m (−b θ = %.6g m); general solver "
-             "errors (%.3g m, %.3g m, %.3g rad)\n", abbe, -b * th, g[0] - tru[0], g[1] - tru[1],
-             g[2] - tru[2]);
+             "errors (%.3g m, %.3g m, %.3g rad)\n",
+             abbe, -b * th, g[0] - tru[0], g[1] - tru[1], g[2] - tru[2]);
   }
-  printf("abbe: translation error %.3g m; |Abbe - (-b θ)| worst %.3g m; general worst %.3g\n",
-         worstT, worst17, worstG);
+  printf("abbe: translation error %.3g m; |Abbe - (-b θ)| worst %.3g m; general worst %.3g\n", worstT, worst17, worstG);
 }
 
 /* Reference: two parallel x beams at the same height span only x and θz; asking
@@ -336,23 +341,21 @@ static void test_rank_deficient(void)
   ns_disp s;
   ns_error err;
   ns_error_clear(&err);
-  int rc = ns_disp_build(&s, 2, (const double(*)[3])d, (const double(*)[3])p,
-                         NS_DOF_X | NS_DOF_RZ | NS_DOF_Z, names, &err);
+  int rc =
+      ns_disp_build(&s, 2, (const double(*)[3])d, (const double(*)[3])p, NS_DOF_X | NS_DOF_RZ | NS_DOF_Z, names, &err);
   CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "cannot resolve: z") && strstr(err.msg, "rank 2") &&
-          strstr(err.msg, "X1, X2"), "x, θz, z: rc %d '%s'", rc, err.msg);
+                strstr(err.msg, "X1, X2"),
+            "x, θz, z: rc %d '%s'", rc, err.msg);
   printf("rank: %s\n", err.msg);
-  rc = ns_disp_build(&s, 2, (const double(*)[3])d, (const double(*)[3])p, NS_DOF_X | NS_DOF_RY,
-                     names, &err);
+  rc = ns_disp_build(&s, 2, (const double(*)[3])d, (const double(*)[3])p, NS_DOF_X | NS_DOF_RY, names, &err);
   CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "cannot resolve: θy"), "x, θy: rc %d '%s'", rc, err.msg);
   /* a single beam cannot separate x from θz: both named */
-  rc = ns_disp_build(&s, 1, (const double(*)[3])d + 1, (const double(*)[3])p + 1,
-                     NS_DOF_X | NS_DOF_RZ, names + 1, &err);
-  CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "cannot resolve: x, θz"), "one beam: rc %d '%s'", rc,
-        err.msg);
+  rc =
+      ns_disp_build(&s, 1, (const double(*)[3])d + 1, (const double(*)[3])p + 1, NS_DOF_X | NS_DOF_RZ, names + 1, &err);
+  CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "cannot resolve: x, θz"), "one beam: rc %d '%s'", rc, err.msg);
   printf("rank: %s\n", err.msg);
   /* and the same two beams do resolve x and θz */
-  rc = ns_disp_build(&s, 2, (const double(*)[3])d, (const double(*)[3])p, NS_DOF_X | NS_DOF_RZ,
-                     names, &err);
+  rc = ns_disp_build(&s, 2, (const double(*)[3])d, (const double(*)[3])p, NS_DOF_X | NS_DOF_RZ, names, &err);
   CHECK_MSG(rc == NS_OK, "x, θz: %s", err.msg);
 }
 

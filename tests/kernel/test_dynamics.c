@@ -30,8 +30,7 @@ static void test_pad_oscillator(ns_integrator integ)
   ns_error err;
   ns_model* m = ns_model_create();
   const double mass = 10.0, k = 1e7, h0 = 10e-6, z0 = 0.2e-6;
-  double J[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, r0[3] = {0, 0, h0}, o[3] = {0, 0, 0}, u[3] = {1, 0, 0},
-         n[3] = {0, 0, 1};
+  double J[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, r0[3] = {0, 0, h0}, o[3] = {0, 0, 0}, u[3] = {1, 0, 0}, n[3] = {0, 0, 1};
   int b = ns_model_add_body(m, "mass", mass, J, r0, 0, &err);
   ns_pose T;
   ns_pose_identity(&T);
@@ -193,8 +192,7 @@ static void test_cardan(void)
 {
   for (int trial = 0; trial < 20; trial++) {
     double th[3] = {0.7 * urand(), 0.7 * urand(), 2.0 * urand()}, w[3] = {urand(), urand(), urand()};
-    double thd[3], tp[3], tm[3], Rp[9], Rm[9], R[9], W[9] = {0, -w[2], w[1], w[2], 0, -w[0], -w[1], w[0], 0},
-                                                     RW[9];
+    double thd[3], tp[3], tm[3], Rp[9], Rm[9], R[9], W[9] = {0, -w[2], w[1], w[2], 0, -w[0], -w[1], w[0], 0}, RW[9];
     ns_cardan_rates(thd, th, w);
     const double h = 1e-6;
     for (int i = 0; i < 3; i++) tp[i] = th[i] + h * thd[i], tm[i] = th[i] - h * thd[i];

@@ -67,8 +67,8 @@ int main(void)
   int rc = ns_simulate(m, d, x, rec, &st);
   CHECK_MSG(rc == NS_OK, "%s", d->err.msg);
   long bound = st.steps + st.err_test_fails + st.conv_fails + rec->n + 10;
-  printf("adams: %ld steps, %ld RHS, %ld guard evaluations, %d samples: %ld ground evaluations (bound %ld)\n",
-         st.steps, st.rhs_evals, st.root_evals, rec->n, calls, bound);
+  printf("adams: %ld steps, %ld RHS, %ld guard evaluations, %d samples: %ld ground evaluations (bound %ld)\n", st.steps,
+         st.rhs_evals, st.root_evals, rec->n, calls, bound);
   CHECK_MSG(calls <= bound, "%ld ground evaluations for %ld steps and %d samples", calls, st.steps, rec->n);
   free(x);
   ns_recording_free(rec);

@@ -11,9 +11,15 @@ static const double PI = 3.14159265358979323846;
 static void rot(double* R, const double* a, double t)
 {
   double c = cos(t), s = sin(t), v = 1 - c;
-  R[0] = c + a[0] * a[0] * v;        R[1] = a[0] * a[1] * v - a[2] * s; R[2] = a[0] * a[2] * v + a[1] * s;
-  R[3] = a[1] * a[0] * v + a[2] * s; R[4] = c + a[1] * a[1] * v;        R[5] = a[1] * a[2] * v - a[0] * s;
-  R[6] = a[2] * a[0] * v - a[1] * s; R[7] = a[2] * a[1] * v + a[0] * s; R[8] = c + a[2] * a[2] * v;
+  R[0] = c + a[0] * a[0] * v;
+  R[1] = a[0] * a[1] * v - a[2] * s;
+  R[2] = a[0] * a[2] * v + a[1] * s;
+  R[3] = a[1] * a[0] * v + a[2] * s;
+  R[4] = c + a[1] * a[1] * v;
+  R[5] = a[1] * a[2] * v - a[0] * s;
+  R[6] = a[2] * a[0] * v - a[1] * s;
+  R[7] = a[2] * a[1] * v + a[0] * s;
+  R[8] = c + a[2] * a[2] * v;
 }
 
 static ns_pose trans(double x, double y, double z)
@@ -72,8 +78,8 @@ static void test_aligned(void)
       CHECK_MSG(e <= 1e-15, "translation %g m reads with error %.3g m", sg * d, e);
     }
   }
-  printf("aligned: |L - 4(D0+Ln)| = %.3g m; translation 1 nm..1 mm worst |ML - Δ| = %.3g m\n",
-         fabs(L0 - 4 * (D0 + LN)), worst);
+  printf("aligned: |L - 4(D0+Ln)| = %.3g m; translation 1 nm..1 mm worst |ML - Δ| = %.3g m\n", fabs(L0 - 4 * (D0 + LN)),
+         worst);
 }
 
 /* Reference: tilt θ about an axis ⊥ beam through a point y_c from R's axis along the
@@ -107,13 +113,13 @@ static void test_tilt(void)
         double r2 = fabs(c2 + (D0 + LN)) / (D0 + LN), e1 = fabs(c1 + yc);
         if (r2 > worst2) worst2 = r2;
         if (e1 > worst1) worst1 = e1;
-        CHECK_MSG(r2 < 1e-3, "axis %d y_c %g θ %g: θ² coefficient %.9g, want %.9g", a, yc, th, c2,
-              -(D0 + LN));
-        CHECK_MSG(e1 < 1e-3 * fabs(yc) + 1e-10, "axis %d y_c %g θ %g: θ coefficient %.12g, want %g", a,
-              yc, th, c1, -yc);
+        CHECK_MSG(r2 < 1e-3, "axis %d y_c %g θ %g: θ² coefficient %.9g, want %.9g", a, yc, th, c2, -(D0 + LN));
+        CHECK_MSG(e1 < 1e-3 * fabs(yc) + 1e-10, "axis %d y_c %g θ %g: θ coefficient %.12g, want %g", a, yc, th, c1,
+                  -yc);
       }
   printf("tilt: worst relative error of the θ² coefficient %.3g, worst |c1 + y_c| %.3g m/rad "
-         "(θ = 1e-6..1e-3 rad)\n", worst2, worst1);
+         "(θ = 1e-6..1e-3 rad)\n",
+         worst2, worst1);
 }
 
 /* Reference: geometry only: a hit point outside the mirror or an unusable mirror
@@ -134,20 +140,20 @@ static void test_errors(void)
   ns_error_clear(&err);
   int rc = ns_fm_length(&fm, &P, &L, &err);
   CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "beam misses mirror") && strstr(err.msg, "'Xa'") &&
-          strstr(err.msg, " E ") && strcmp(err.what, "Xa") == 0,
-        "E miss: rc %d msg '%s'", rc, err.msg);
+                strstr(err.msg, " E ") && strcmp(err.what, "Xa") == 0,
+            "E miss: rc %d msg '%s'", rc, err.msg);
   printf("error (E misses): %s\n", err.msg);
   P = trans(0, 0.02, D0);
   rc = ns_fm_length(&fm, &P, &L, &err);
   CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "beam misses mirror") && strstr(err.msg, " B "),
-        "B miss: rc %d msg '%s'", rc, err.msg);
+            "B miss: rc %d msg '%s'", rc, err.msg);
   /* normal perpendicular to the beam */
   const double ax[3] = {1, 0, 0};
   P = trans(0, 0, D0);
   rot(P.R, ax, 0.5 * PI);
   rc = ns_fm_length(&fm, &P, &L, &err);
   CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "perpendicular") && strstr(err.msg, "'Xa'"),
-        "perpendicular: rc %d msg '%s'", rc, err.msg);
+            "perpendicular: rc %d msg '%s'", rc, err.msg);
   printf("error (perpendicular): %s\n", err.msg);
   /* incidence above 45°: the beam does not come back */
   rot(P.R, ax, 1.0);
@@ -198,7 +204,8 @@ static void test_unflatness(void)
   ns_fm_length(&fm, &Pt, &Le, NULL);
   CHECK_MSG(fabs(Le - Lt) / 4 < 1e-14, "tilted: map %.17g vs moved plane %.17g", Le, Lt);
   printf("unflatness: constant e reads +e to %.3g m; tilted 1 mrad, e = 100 nm: "
-         "|map - moved plane| = %.3g m in ML\n", worst, fabs(Le - Lt) / 4);
+         "|map - moved plane| = %.3g m in ML\n",
+         worst, fabs(Le - Lt) / 4);
 }
 
 /* Reference: eq. 16 with sub-frames ±D_b/2: L0 from the nominal pose makes the
@@ -235,23 +242,22 @@ static void test_multi_axis(void)
   CHECK_MSG(ns_ifm_add_channel(&ifm, &ch, NULL, &err) == NS_EINVAL, "duplicate name accepted");
   CHECK_MSG(ns_ifm_set_nominal(&ifm, &W_I, &W_M, &err) == NS_OK, "nominal: %s", err.msg);
   double ML[2];
-  CHECK_MSG(ns_ifm_read(&ifm, &W_I, &W_M, ML, &err) == NS_OK && ML[0] == 0 && ML[1] == 0,
-        "nominal reading %g %g", ML[0], ML[1]);
+  CHECK_MSG(ns_ifm_read(&ifm, &W_I, &W_M, ML, &err) == NS_OK && ML[0] == 0 && ML[1] == 0, "nominal reading %g %g",
+            ML[0], ML[1]);
   ns_pose Wd = W_M;
   Wd.p[1] += 1e-6;
   ns_ifm_read(&ifm, &W_I, &Wd, ML, &err);
-  CHECK_MSG(fabs(ML[0] - 1e-6) < 1e-15 && fabs(ML[1] - 1e-6) < 1e-15, "translation %g %g", ML[0],
-        ML[1]);
+  CHECK_MSG(fabs(ML[0] - 1e-6) < 1e-15 && fabs(ML[1] - 1e-6) < 1e-15, "translation %g %g", ML[0], ML[1]);
   const double z[3] = {0, 0, 1};
   double th = 1e-6;
   ns_pose Wr = rotate_about(&W_M, z, th, W_M.p);
   ns_ifm_read(&ifm, &W_I, &Wr, ML, &err);
   double q = -(D0 + LN) * th * th; /* the cosine term of the tilt check */
   CHECK_MSG(fabs(ML[0] - (Db / 2 * th + q)) < 1e-15 && fabs(ML[1] - (-Db / 2 * th + q)) < 1e-15,
-        "yaw: Y1 %.9g, Y2 %.9g, want ±%.9g %+.3g", ML[0], ML[1], Db / 2 * th, q);
+            "yaw: Y1 %.9g, Y2 %.9g, want ±%.9g %+.3g", ML[0], ML[1], Db / 2 * th, q);
   printf("multi-axis: yaw 1 urad reads Y1 %.9g m, Y2 %.9g m (want ±D_b/2 θ − (D0+Ln) θ² = "
-         "±%.9g %+.3g); errors %.2g, %.2g m\n", ML[0], ML[1], Db / 2 * th, q,
-         ML[0] - (Db / 2 * th + q), ML[1] - (-Db / 2 * th + q));
+         "±%.9g %+.3g); errors %.2g, %.2g m\n",
+         ML[0], ML[1], Db / 2 * th, q, ML[0] - (Db / 2 * th + q), ML[1] - (-Db / 2 * th + q));
   /* the mirror's extent is in M (x_M = −x_W): moving the mirror by +s along world x
    * moves the hit points by +s along M's x; Y1 hits near M's x = −D_b/2, Y2 near +D_b/2 */
   ns_pose Ws = W_M;
@@ -261,7 +267,7 @@ static void test_multi_axis(void)
   Ws.p[0] = 0.19;
   rc = ns_ifm_read(&ifm, &W_I, &Ws, ML, &err);
   CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "beam misses mirror") && strstr(err.msg, "'Y2'"),
-        "shift +0.19 m: rc %d '%s'", rc, err.msg);
+            "shift +0.19 m: rc %d '%s'", rc, err.msg);
   printf("multi-axis error: %s\n", err.msg);
   Ws.p[0] = -0.19;
   rc = ns_ifm_read(&ifm, &W_I, &Ws, ML, &err);

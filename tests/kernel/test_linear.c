@@ -230,7 +230,8 @@ static void test_richards(void)
   ns_model_free(m);
 }
 
-/* a body with an operating point, on a coupled 6×6 bushing to ground, with a constant-force actuator at an offset point */
+/* a body with an operating point, on a coupled 6×6 bushing to ground, with a constant-force actuator at an offset point
+ */
 static ns_model* bushing_model(double F)
 {
   ns_error err;
@@ -534,8 +535,8 @@ static void test_analytic_jacobians(void)
   restraint(m, "ground1", b1, NS_GROUND, kr);
   dwell(m, 0.1);
   CHECK(ns_model_compile(m, &err) == NS_OK);
-  const double x0[24] = {1e-6, -2e-6, 0.5e-6, 2e-4, -3e-4, 1e-4, 1e-3, -2e-3, 3e-4, 0.02, -0.01, 0.03,
-                         -1e-6, 3e-6, -0.3e-6, -1e-4, 2e-4, 3e-4, -2e-3, 1e-3, -1e-4, -0.03, 0.02, 0.01};
+  const double x0[24] = {1e-6,  -2e-6, 0.5e-6,  2e-4,  -3e-4, 1e-4, 1e-3,  -2e-3, 3e-4,  0.02,  -0.01, 0.03,
+                         -1e-6, 3e-6,  -0.3e-6, -1e-4, 2e-4,  3e-4, -2e-3, 1e-3,  -1e-4, -0.03, 0.02,  0.01};
   compare_jacobians(m, x0, 5, 1e-8, "3 pads, 2 bushings");
   ns_model_free(m);
 

@@ -41,7 +41,8 @@ int main(void)
   double A[2] = {0.2e-6, 0.1e-6}, L[2] = {40e-3, 25e-3}, th[2] = {0.0, 0.6}, ph[2] = {0.3, -1.0};
   CHECK(ns_map_waviness(&m, 2, A, L, th, ph, &err) == NS_OK);
   double u = 0.0371, v = -0.0123;
-  double want = A[0] * cos(2 * PI_ * u / L[0] + ph[0]) + A[1] * cos(2 * PI_ * (u * cos(0.6) + v * sin(0.6)) / L[1] + ph[1]);
+  double want =
+      A[0] * cos(2 * PI_ * u / L[0] + ph[0]) + A[1] * cos(2 * PI_ * (u * cos(0.6) + v * sin(0.6)) / L[1] + ph[1]);
   CHECK_REL(ns_map_eval(&m, u, v, NULL), want, 1e-12);
   double ge = grad_error(&m, -0.1, 0.1, -0.1, 0.1, 1e-6);
   printf("waviness gradient: relative error %.2g\n", ge);
@@ -84,7 +85,8 @@ int main(void)
   double coef[6] = {1e-7, 2e-7, -1e-7, 3e-6, -2e-6, 5e-6};
   CHECK(ns_map_polynomial(&m, coef, 0.01, -0.02, &err) == NS_OK);
   double du = 0.05 - 0.01, dv = 0.03 + 0.02;
-  CHECK_REL(ns_map_eval(&m, 0.05, 0.03, g), coef[0] + coef[1] * du + coef[2] * dv + coef[3] * du * du + coef[4] * dv * dv + coef[5] * du * dv, 1e-12);
+  CHECK_REL(ns_map_eval(&m, 0.05, 0.03, g),
+            coef[0] + coef[1] * du + coef[2] * dv + coef[3] * du * du + coef[4] * dv * dv + coef[5] * du * dv, 1e-12);
   ge = grad_error(&m, -0.2, 0.2, -0.2, 0.2, 1e-5);
   printf("polynomial gradient: relative error %.2g\n", ge);
   CHECK(ge < 1e-8);
@@ -118,7 +120,9 @@ int main(void)
       ns_map_eval(&m, uu, gv[j] + d, gb);
       jump = fmax(jump, fmax(fabs(ga[0] - gb[0]), fabs(ga[1] - gb[1])) / 1e-4);
     }
-  printf("grid: node error %.2g m, largest jump across a cell edge (2e-10 m apart): value %.2g m, gradient %.2g (relative to 1e-4)\n", node_err, vjump, jump);
+  printf("grid: node error %.2g m, largest jump across a cell edge (2e-10 m apart): value %.2g m, gradient %.2g "
+         "(relative to 1e-4)\n",
+         node_err, vjump, jump);
   CHECK(vjump < 2 * d * 2e-4); /* at most 2δ·|∇e|, |∇e| < 2e-4 here */
   CHECK(jump < 1e-4);
   ge = grad_error(&m, -0.01, 0.09, -0.03, 0.06, 1e-7);

@@ -1,4 +1,5 @@
-/* Tests of the phase metrics against hand-computed statistics, an analytic moving average of a sine and a decaying cosine's envelope. */
+/* Tests of the phase metrics against hand-computed statistics, an analytic moving average of a sine and a decaying
+ * cosine's envelope. */
 #include "check.h"
 #include "ns_metrics.h"
 
@@ -40,9 +41,9 @@ static int all_nan(const ns_stats* s)
  *  AL: Σx = 13.5, Σx² = 71.25 → mean 1.6875, var 71.25/8 − 1.6875² = 6.05859375 */
 static void test_groups(void)
 {
-  const double x[8] = { 0.5, 1, -2, 3, 4, -1, 2, 6 };
-  const unsigned char ph[8] = { NS_PHASE_REST,       NS_PHASE_SCAN_ACCEL, NS_PHASE_SCAN_WORK, NS_PHASE_SCAN_WORK,
-                                NS_PHASE_SCAN_DECEL, NS_PHASE_STEP,       NS_PHASE_SETTLE,    NS_PHASE_REST };
+  const double x[8] = {0.5, 1, -2, 3, 4, -1, 2, 6};
+  const unsigned char ph[8] = {NS_PHASE_REST,       NS_PHASE_SCAN_ACCEL, NS_PHASE_SCAN_WORK, NS_PHASE_SCAN_WORK,
+                               NS_PHASE_SCAN_DECEL, NS_PHASE_STEP,       NS_PHASE_SETTLE,    NS_PHASE_REST};
   ns_stats t[NS_GROUP_COUNT];
   ns_metrics_table(x, ph, 8, t);
   CHECK_STATS(&t[NS_GROUP_SCA], 2, 1, 4, 4, 3, 2.5, 1.5, sqrt(17.0 / 2));
@@ -57,14 +58,14 @@ static void test_groups(void)
   ns_stats s;
   ns_stats_group(x, ph, 8, NS_GROUP_SCW, &s);
   CHECK_STATS(&s, 2, -2, 3, 3, 5, 0.5, 2.5, sqrt(13.0 / 2));
-  const double y[2] = { -3, 7 };
+  const double y[2] = {-3, 7};
   ns_stats_group(y, NULL, 2, NS_GROUP_SB, &s);
   CHECK_STATS(&s, 1, -3, -3, 3, 0, -3, 0, 3);
   ns_stats_group(y, NULL, 2, NS_GROUP_AL, &s);
   CHECK_STATS(&s, 2, -3, 7, 7, 10, 2, 5, sqrt(29.0));
 
   /* an empty selection and n = 0 give NaNs */
-  const unsigned char rest[8] = { 0 };
+  const unsigned char rest[8] = {0};
   ns_stats_group(x, rest, 8, NS_GROUP_PE, &s);
   CHECK(s.n == 0 && all_nan(&s));
   ns_stats_group(x, ph, 0, NS_GROUP_SB, &s);
@@ -80,16 +81,16 @@ static void test_groups(void)
   CHECK(all_nan(&t[NS_GROUP_AL]) && all_nan(&t[NS_GROUP_SS]));
   CHECK_STATS(&t[NS_GROUP_SCA], 2, 1, 4, 4, 3, 2.5, 1.5, sqrt(17.0 / 2));
   /* ns_stats_finite leaves the NaN out: {1, 4, 3} → mean 8/3, var (25/9 + 16/9 + 1/9)/3 = 14/9, rms √(26/3) */
-  const double w[4] = { 1, NAN, 4, 3 };
+  const double w[4] = {1, NAN, 4, 3};
   ns_stats_finite(w, 4, &s);
   CHECK_STATS(&s, 3, 1, 4, 4, 3, 8.0 / 3, sqrt(14.0 / 9), sqrt(26.0 / 3));
   /* all zeros: rms 0, not NaN */
-  const double zero[3] = { 0, 0, 0 };
+  const double zero[3] = {0, 0, 0};
   ns_stats_compute(zero, 3, &s);
   CHECK_STATS(&s, 3, 0, 0, 0, 0, 0, 0, 0);
 
   /* names */
-  const char* names[NS_GROUP_COUNT] = { "Sca", "Scw", "St", "PE", "SB", "SS", "AL" };
+  const char* names[NS_GROUP_COUNT] = {"Sca", "Scw", "St", "PE", "SB", "SS", "AL"};
   for (int g = 0; g < NS_GROUP_COUNT; g++) CHECK(strcmp(ns_group_name((ns_group)g), names[g]) == 0);
 }
 
@@ -98,13 +99,13 @@ static void test_membership(void)
 {
   /* rows: groups; columns: rest, scan_accel, scan_work, scan_decel, step, settle */
   const int want[NS_GROUP_COUNT][NS_PHASE_COUNT] = {
-    { 0, 1, 0, 1, 0, 0 }, /* Sca */
-    { 0, 0, 1, 0, 0, 0 }, /* Scw */
-    { 0, 0, 0, 0, 1, 0 }, /* St */
-    { 0, 0, 0, 0, 0, 1 }, /* PE */
-    { 0, 0, 0, 0, 0, 0 }, /* SB: by sample index */
-    { 0, 1, 1, 1, 1, 0 }, /* SS */
-    { 1, 1, 1, 1, 1, 1 }, /* AL */
+      {0, 1, 0, 1, 0, 0}, /* Sca */
+      {0, 0, 1, 0, 0, 0}, /* Scw */
+      {0, 0, 0, 0, 1, 0}, /* St */
+      {0, 0, 0, 0, 0, 1}, /* PE */
+      {0, 0, 0, 0, 0, 0}, /* SB: by sample index */
+      {0, 1, 1, 1, 1, 0}, /* SS */
+      {1, 1, 1, 1, 1, 1}, /* AL */
   };
   for (int g = 0; g < NS_GROUP_COUNT; g++)
     for (int p = 0; p < NS_PHASE_COUNT; p++) CHECK(ns_group_contains((ns_group)g, (ns_phase)p) == want[g][p]);
@@ -114,14 +115,14 @@ static void test_membership(void)
  * which Σx² − n·mean² would lose entirely (x² ~ 1e18 > 2^53). */
 static void test_careful(void)
 {
-  const double x[4] = { 1e9, 1e9 + 1, 1e9 + 2, 1e9 + 3 };
+  const double x[4] = {1e9, 1e9 + 1, 1e9 + 2, 1e9 + 3};
   ns_stats s;
   ns_stats_compute(x, 4, &s);
   CHECK_NEAR(s.mean, 1e9 + 1.5, 0);
   CHECK_NEAR(s.std, sqrt(1.25), 1e-12);
   CHECK_NEAR(s.rms, sqrt((1e18 * 4 + 2e9 * 6 + 14) / 4), 1e-6);
   /* huge values: rms scaled by max|x| does not overflow */
-  const double big[2] = { 1e200, -1e200 };
+  const double big[2] = {1e200, -1e200};
   ns_stats_compute(big, 2, &s);
   CHECK(isfinite(s.rms) && fabs(s.rms / 1e200 - 1) < 1e-15);
 }
@@ -195,8 +196,8 @@ static void test_moving(void)
   /* tiny hand case: m = 1 (window 2 samples), x = 0 3 6 0 → MA[1] = (0/2 + 3 + 6/2)/2 = 3,
    * MSD[1]² = (9/2 + 0 + 9/2)/2 = 4.5; MA[2] = (3/2 + 6 + 0/2)/2 = 3.75,
    * MSD[2]² = ((3−3.75)²/2 + 2.25² + 3.75²/2)/2 = (0.28125 + 5.0625 + 7.03125)/2 = 6.1875 */
-  const double x4[4] = { 0, 3, 6, 0 };
-  const unsigned char p4[4] = { NS_PHASE_SCAN_WORK, NS_PHASE_SCAN_WORK, NS_PHASE_SCAN_WORK, NS_PHASE_SCAN_WORK };
+  const double x4[4] = {0, 3, 6, 0};
+  const unsigned char p4[4] = {NS_PHASE_SCAN_WORK, NS_PHASE_SCAN_WORK, NS_PHASE_SCAN_WORK, NS_PHASE_SCAN_WORK};
   double ma4[4], msd4[4];
   CHECK(ns_moving_stats(x4, p4, 4, 10.0, 0.2, ma4, msd4, &err) == NS_OK);
   CHECK(isnan(ma4[0]) && isnan(ma4[3]) && isnan(msd4[0]));
@@ -233,14 +234,14 @@ static void test_settling(void)
   CHECK(isnan(ns_settling_time(xs, n, fs, i0, 0.0)));
 
   /* hand case: window 1 at 10 Hz: last outside sample is index 4 → settled from 5 → 0.5 s */
-  const double x7[7] = { 5, 3, -2, 0.5, 1.5, 0.2, -0.1 };
+  const double x7[7] = {5, 3, -2, 0.5, 1.5, 0.2, -0.1};
   CHECK_NEAR(ns_settling_time(x7, 7, 10, 0, 1.0), 0.5, 1e-15);
   CHECK_NEAR(ns_settling_time(x7, 7, 10, 2, 1.0), 0.3, 1e-15);
   CHECK_NEAR(ns_settling_time(x7, 7, 10, 5, 1.0), 0.0, 0);
   CHECK_NEAR(ns_settling_time(x7, 4, 10, 0, 1.0), 0.3, 1e-15); /* range [0, 4): last outside is index 2 */
-  CHECK(isnan(ns_settling_time(x7, 5, 10, 0, 1.0)));            /* last sample of the range outside */
+  CHECK(isnan(ns_settling_time(x7, 5, 10, 0, 1.0)));           /* last sample of the range outside */
   CHECK_NEAR(ns_settling_time(x7, 7, 10, 0, 1.5), 0.3, 1e-15); /* |1.5| ≤ 1.5 is inside */
-  const double xn[3] = { 0, NAN, 0 };
+  const double xn[3] = {0, NAN, 0};
   CHECK_NEAR(ns_settling_time(xn, 3, 10, 0, 1.0), 0.2, 1e-15); /* NaN counts as outside */
   CHECK(isnan(ns_settling_time(x7, 7, 0, 0, 1.0)));
   CHECK(isnan(ns_settling_time(x7, 7, 10, 7, 1.0)));
@@ -248,9 +249,9 @@ static void test_settling(void)
   CHECK(isnan(ns_settling_time(x7, 7, 10, 0, -1.0)));
 
   /* phase runs: the end of each step is the first settle sample */
-  const unsigned char ph[12] = { NS_PHASE_REST, NS_PHASE_STEP,   NS_PHASE_STEP,   NS_PHASE_SETTLE,
-                                 NS_PHASE_SETTLE, NS_PHASE_SCAN_ACCEL, NS_PHASE_STEP, NS_PHASE_STEP,
-                                 NS_PHASE_STEP,   NS_PHASE_SETTLE, NS_PHASE_REST,   NS_PHASE_STEP };
+  const unsigned char ph[12] = {NS_PHASE_REST,   NS_PHASE_STEP,       NS_PHASE_STEP, NS_PHASE_SETTLE,
+                                NS_PHASE_SETTLE, NS_PHASE_SCAN_ACCEL, NS_PHASE_STEP, NS_PHASE_STEP,
+                                NS_PHASE_STEP,   NS_PHASE_SETTLE,     NS_PHASE_REST, NS_PHASE_STEP};
   int st[4], en[4];
   CHECK(ns_phase_runs(ph, 12, NS_PHASE_STEP, st, en, 4) == 3);
   CHECK(st[0] == 1 && en[0] == 3 && st[1] == 6 && en[1] == 9 && st[2] == 11 && en[2] == 12);

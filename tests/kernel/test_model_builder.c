@@ -24,8 +24,12 @@ static void trajectory(ns_trajectory* tr, int which)
 {
   ns_segment seg[3] = {
       {.kind = NS_SEG_DWELL, .duration_s = 0.01},
-      {.kind = NS_SEG_MOVE, .axis = 0, .distance_m = which ? -0.015 : 0.02, .vmax = which ? 0.1 : 0.25,
-       .amax = 5.0, .role = NS_ROLE_SCAN},
+      {.kind = NS_SEG_MOVE,
+       .axis = 0,
+       .distance_m = which ? -0.015 : 0.02,
+       .vmax = which ? 0.1 : 0.25,
+       .amax = 5.0,
+       .role = NS_ROLE_SCAN},
       {.kind = NS_SEG_DWELL, .duration_s = 0.01},
   };
   ns_error err;
@@ -47,8 +51,8 @@ static ns_model* build(void)
 {
   ns_error err;
   ns_model* m = ns_model_create();
-  double J[9] = {0.01, 0, 0, 0, 0.01, 0, 0, 0, 0.01}, r0[3] = {0, 0, H0 + 0.02}, o[3] = {0, 0, 0},
-         u[3] = {1, 0, 0}, n[3] = {0, 0, 1};
+  double J[9] = {0.01, 0, 0, 0, 0.01, 0, 0, 0, 0.01}, r0[3] = {0, 0, H0 + 0.02}, o[3] = {0, 0, 0}, u[3] = {1, 0, 0},
+         n[3] = {0, 0, 1};
   int b = ns_model_add_body(m, "carriage", 5.0, J, r0, NS_RIDES_X, &err);
   ns_pose T;
   ns_pose_identity(&T);

@@ -89,8 +89,8 @@ static void run_case(const pad_case* pc)
   CHECK(strcmp(gd.quantity, "gap") == 0 && strcmp(gd.limit_name, "h_min") == 0);
   CHECK_NEAR(gd.value, h, 2e-17);
   CHECK(gd.limit == 1e-6);
-  printf("pad (preload %d, z %+.1e m, α %+.1e, ż %+.1e m/s): h = %.6f µm, f = %.9g N, k = %.6g N/m\n",
-         (int)pc->preload, pc->z, pc->alpha, pc->zdot, h * 1e6, f, r.stiffness_Npm);
+  printf("pad (preload %d, z %+.1e m, α %+.1e, ż %+.1e m/s): h = %.6f µm, f = %.9g N, k = %.6g N/m\n", (int)pc->preload,
+         pc->z, pc->alpha, pc->zdot, h * 1e6, f, r.stiffness_Npm);
   ns_data_free(d);
   ns_model_free(m);
 }
@@ -137,10 +137,10 @@ static void test_equilibrium_guard(void)
 int main(void)
 {
   const pad_case cases[] = {
-    {NS_PRELOAD_NONE, 0.0, 0.0, 0.0},
-    {NS_PRELOAD_CONSTANT, -1.5e-6, 0.0, 0.0},
-    {NS_PRELOAD_MAGNET, 0.7e-6, 2e-5, 0.0},
-    {NS_PRELOAD_CONSTANT, 0.3e-6, -1e-5, 2e-4},
+      {NS_PRELOAD_NONE, 0.0, 0.0, 0.0},
+      {NS_PRELOAD_CONSTANT, -1.5e-6, 0.0, 0.0},
+      {NS_PRELOAD_MAGNET, 0.7e-6, 2e-5, 0.0},
+      {NS_PRELOAD_CONSTANT, 0.3e-6, -1e-5, 2e-4},
   };
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) run_case(&cases[i]);
   test_equilibrium_guard();

@@ -74,10 +74,10 @@ int main(void)
   for (int trial = 0; trial < 2000; trial++) {
     double t = T * (0.5 + 0.5 * urand());
     for (int k = 0; k < 3; k++) {
-      x[k] = 1e-6 * urand();       /* δr */
-      x[3 + k] = 5e-6 * urand();   /* θ */
-      x[6 + k] = 1e-3 * urand();   /* δv */
-      x[9 + k] = 1e-3 * urand();   /* ω */
+      x[k] = 1e-6 * urand();     /* δr */
+      x[3 + k] = 5e-6 * urand(); /* θ */
+      x[6 + k] = 1e-3 * urand(); /* δv */
+      x[9 + k] = 1e-3 * urand(); /* ω */
     }
     double h1, r1, h2, r2;
     gap(mt, dt, t, x, &h1, &r1);

@@ -38,11 +38,11 @@ static void add_ch(ns_ifm* ifm, const char* name, double a, double half_x, doubl
 
 /* options of the small test stage */
 typedef struct opts {
-  double bx, hx;    /* X beam's y and z offsets from O (Abbe arms) */
-  double hy;        /* Y beams' z offset from O */
-  unsigned mask;    /* solver DOFs */
-  double half;      /* X mirror's half length along y (0: unbounded) */
-  int mirror_body;  /* 0 = the slider; other values test the checks */
+  double bx, hx;   /* X beam's y and z offsets from O (Abbe arms) */
+  double hy;       /* Y beams' z offset from O */
+  unsigned mask;   /* solver DOFs */
+  double half;     /* X mirror's half length along y (0: unbounded) */
+  int mirror_body; /* 0 = the slider; other values test the checks */
 } opts;
 
 /* one slider riding x and y, O on it, an X interferometer and a two-axis Y

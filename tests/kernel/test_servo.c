@@ -159,7 +159,7 @@ static void rule_gains(double* kp, double* ki, double* kd, double* tau)
  * ż = e, ẇ = (e − w)/τ with e = −x */
 static void exact_pid(double kp, double ki, double kd, double tau, double t, double out[4])
 {
-  double A[16] = {0, 1, 0, 0, (-kp - kd / tau) / MASS, 0, ki / MASS, -kd / (tau * MASS), -1, 0, 0, 0,
+  double A[16] = {0,        1, 0, 0,       (-kp - kd / tau) / MASS, 0, ki / MASS, -kd / (tau * MASS), -1, 0, 0, 0,
                   -1 / tau, 0, 0, -1 / tau};
   for (int i = 0; i < 16; i++) A[i] *= t;
   double E[16], x0[4] = {-A0, 0, 0, A0};
@@ -255,8 +255,7 @@ static void test_rule(void)
     if (with) N = (s * s + 2 * nt.zeta_z * wn * s + wn * wn) / (s * s + 2 * nt.zeta_p * wn * s + wn * wn);
     double complex L = C * N * P;
     double pm = carg(L) * 180 / NS_PI + 180;
-    printf("rule (30 Hz, 40°%s): |L(jω_c)| = %.12f, phase margin %.9f°\n", with ? ", notch at 90 Hz" : "", cabs(L),
-           pm);
+    printf("rule (30 Hz, 40°%s): |L(jω_c)| = %.12f, phase margin %.9f°\n", with ? ", notch at 90 Hz" : "", cabs(L), pm);
     CHECK_NEAR(cabs(L), 1.0, 1e-12);
     CHECK_NEAR(pm, 40.0, 1e-9);
     CHECK(kp > 0 && ki > 0 && kd > 0 && tau > 0);
@@ -286,7 +285,8 @@ static void test_bad_input(void)
   m = mass_model(0.1, 1e4, NS_SERVO_CONTINUOUS, 0, 1, 0, 0, 0, 0);
   m->servo.axis[NS_SERVO_THZ].on = 1, m->servo.axis[NS_SERVO_THZ].kp = 1;
   CHECK(ns_model_compile(m, &err) == NS_EINVAL);
-  CHECK(strstr(err.msg, "servo on axis θz: the yaw moment is steered by two x motors or more, the model has 1") != NULL);
+  CHECK(strstr(err.msg, "servo on axis θz: the yaw moment is steered by two x motors or more, the model has 1") !=
+        NULL);
   printf("bad input: %s\n", err.msg);
   ns_model_free(m);
   /* interferometer feedback without a solver */

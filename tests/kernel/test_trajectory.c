@@ -199,7 +199,7 @@ static void scurve_case(double d, double V, double A, double J, int npieces, dou
     ns_piece_info pi;
     CHECK(ns_trajectory_piece_info(&tr, k, &pi) == NS_OK);
     double tm = 0.5 * (pi.t0 + pi.t1);
-    ns_phase want = pi.t1 <= T / 2 * (1 + 1e-12) ? NS_PHASE_SCAN_ACCEL
+    ns_phase want = pi.t1 <= T / 2 * (1 + 1e-12)   ? NS_PHASE_SCAN_ACCEL
                     : pi.t0 >= T / 2 * (1 - 1e-12) ? NS_PHASE_SCAN_DECEL
                                                    : NS_PHASE_SCAN_WORK;
     CHECK(pi.phase == want);
@@ -267,10 +267,10 @@ static void test_preset(void)
   for (int k = 0; k + 1 < 13; k++) CHECK(bp[k + 1] > bp[k]);
   CHECK_NEAR(ns_trajectory_duration(&tr), 0.1 + 2 * (0.4 + ta) + 0.1 + tb + 0.5 + 0.1, 1e-14);
 
-  const ns_phase want[12] = { NS_PHASE_REST,       NS_PHASE_SCAN_ACCEL, NS_PHASE_SCAN_WORK, NS_PHASE_SCAN_DECEL,
-                              NS_PHASE_STEP,       NS_PHASE_STEP,       NS_PHASE_STEP,      NS_PHASE_SETTLE,
-                              NS_PHASE_SCAN_ACCEL, NS_PHASE_SCAN_WORK,  NS_PHASE_SCAN_DECEL, NS_PHASE_REST };
-  const int axis[12] = { -1, 0, 0, 0, 1, 1, 1, -1, 0, 0, 0, -1 };
+  const ns_phase want[12] = {NS_PHASE_REST,       NS_PHASE_SCAN_ACCEL, NS_PHASE_SCAN_WORK,  NS_PHASE_SCAN_DECEL,
+                             NS_PHASE_STEP,       NS_PHASE_STEP,       NS_PHASE_STEP,       NS_PHASE_SETTLE,
+                             NS_PHASE_SCAN_ACCEL, NS_PHASE_SCAN_WORK,  NS_PHASE_SCAN_DECEL, NS_PHASE_REST};
+  const int axis[12] = {-1, 0, 0, 0, 1, 1, 1, -1, 0, 0, 0, -1};
   for (int k = 0; k < 12; k++) {
     ns_piece_info pi;
     CHECK(ns_trajectory_piece_info(&tr, k, &pi) == NS_OK);
@@ -342,7 +342,7 @@ static void test_preset(void)
 static void test_dwells(void)
 {
   ns_error err;
-  ns_segment g[4] = { dwell(0.2), move(1, 0.02, 0.1, 1, 0, NS_ROLE_STEP), dwell(0.0), dwell(0.7) };
+  ns_segment g[4] = {dwell(0.2), move(1, 0.02, 0.1, 1, 0, NS_ROLE_STEP), dwell(0.0), dwell(0.7)};
   CHECK(ns_trajectory_build(&tr, g, 4, 0.5, &err) == NS_OK);
   /* rest, step ×3, settle, rest (the zero dwell is transparent) */
   CHECK(ns_trajectory_piece_count(&tr) == 6);
@@ -358,7 +358,7 @@ static void test_dwells(void)
   CHECK(ns_trajectory_breakpoints(&tr, &bp) == 1 && bp[0] == 0);
   CHECK(ns_trajectory_duration(&tr) == 0);
   CHECK(ns_trajectory_phase(&tr, 0) == NS_PHASE_REST);
-  double s[2] = { 1, 1 };
+  double s[2] = {1, 1};
   ns_trajectory_eval(&tr, 0.3, s, NULL, NULL);
   CHECK(s[0] == 0 && s[1] == 0);
   CHECK(strcmp(ns_phase_name(NS_PHASE_SCAN_WORK), "scan_work") == 0);
@@ -385,7 +385,7 @@ static void expect_bad(const ns_segment* g, int n, double tpe, const char* what1
 
 static void test_bad(void)
 {
-  ns_segment g[3] = { dwell(0.1), move(0, 0.1, 0.25, 9.81, 0, NS_ROLE_SCAN), dwell(0.1) };
+  ns_segment g[3] = {dwell(0.1), move(0, 0.1, 0.25, 9.81, 0, NS_ROLE_SCAN), dwell(0.1)};
   ns_segment b[3];
   memcpy(b, g, sizeof g);
   b[1].vmax = 0;

@@ -67,7 +67,10 @@ int main(void)
       ss += val * val;
     }
     double rms = sqrt(ss / NS);
-    printf("white %s: rms %.5g (target %.5g, %+.3f %%)\n", q == 0 ? "displacement" : q == 1 ? "velocity" : "acceleration",
+    printf("white %s: rms %.5g (target %.5g, %+.3f %%)\n",
+           q == 0   ? "displacement"
+           : q == 1 ? "velocity"
+                    : "acceleration",
            rms, target[q], 100 * (rms / target[q] - 1));
     CHECK_REL(rms, target[q], 0.01);
     double worst = 0;
