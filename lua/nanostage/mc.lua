@@ -213,6 +213,10 @@ function M.run(what, opts)
   if not ok then fail(err) end
 
   local factors, d = sampling.factors(spec)
+  if method == "sobol" and (indices and 2 * d or d) > 40 then
+    fail(("mc: GSL's Sobol' sequence has at most 40 dimensions; %d parameters need %d%s (use --method lhs or random)")
+      :format(d, indices and 2 * d or d, indices and " with the Saltelli design (A and B)" or ""))
+  end
   local A, B = sampling.unit(method, n, d, seed, indices)
   local AB = indices and sampling.saltelli(A, B, factors) or {}
   local libdir = dir .. "/library"
