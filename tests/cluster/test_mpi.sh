@@ -45,6 +45,8 @@ same_files() {
   return $bad
 }
 
+scratch_count() { ls "${TMPDIR:-/tmp}" | grep -c '^nanostage-rank[0-9]*\.[0-9]*$'; }
+scratch_before=$(scratch_count)
 "$exe" run "$here/sweep_job.lua" -o forked > forked.out 2> forked.err
 check $? "the forked run"
 mpirun --oversubscribe -n 3 "$exe" run "$here/sweep_job.lua" -o ranks > ranks.out 2> ranks.err
@@ -54,7 +56,7 @@ grep -q "cases=5 computed=4 reused=0 failed=1 planted failure of case drive.y.dx
 check $? "four distinct cases computed, the failing one reported"
 same_files forked/sw ranks/sw; check $? "every file of the sweep equal to the forked run's"
 [ "$(ls ranks/sw/cases | wc -l)" = 8 ]; check $? "4 successful distinct cases: JSON + series each"
-ls "${TMPDIR:-/tmp}" | grep -q "^nanostage-rank[0-9]*\.$$" && check 1 "the workers' scratch removed"
+[ "$(scratch_count)" = "$scratch_before" ]; check $? "the worker ranks' scratch directories removed"
 
 # a worker rank killed mid-sweep: the job aborts; the same command resumes
 NS_TEST_WORKERS=2 mpirun --oversubscribe -n 3 "$exe" run "$here/sweep_job.lua" -o killed > killed.out 2> killed.err &
