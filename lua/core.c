@@ -11,15 +11,19 @@
 typedef void (*nslua_register_fn)(lua_State* L);
 static const struct part {
   const char* name;
-  nslua_register_fn reg[4];
+  nslua_register_fn reg[5];
 } parts[] = {
-    {"units", {nslua_register_units}},     /* pure */
-    {"laws", {nslua_register_laws}},       /* pure */
-    {"metrics", {nslua_register_metrics}}, /* pure */
+    {"units", {nslua_register_units}},       /* pure */
+    {"laws", {nslua_register_laws}},         /* pure */
+    {"metrics", {nslua_register_metrics}},   /* pure */
     {"sampling", {nslua_register_sampling}}, /* pure: GSL generators and distributions */
-    {"yaml", {nslua_register_yaml}},       /* reads files */
-    {"model", {nslua_register_description, nslua_register_kernel, nslua_register_linear, nslua_register_identity}}, /* run:write_csv */
-    {"fit", {nslua_register_fit, nslua_register_orifice, nslua_register_map, nslua_register_vibration}}, /* a grid map reads its file */
+    {"yaml", {nslua_register_yaml}},         /* reads files */
+    {"model",
+     {nslua_register_description, nslua_register_model, nslua_register_run, nslua_register_linear,
+      nslua_register_identity}}, /* run:write_csv */
+    {"fit",
+     {nslua_register_fit, nslua_register_orifice, nslua_register_map,
+      nslua_register_vibration}}, /* a grid map reads its file */
     {"fs", {nslua_register_fs}},
     {"hdf5", {nslua_register_hdf5}},
     {"proc", {nslua_register_proc}},
@@ -77,15 +81,14 @@ int nslua_checkoption(lua_State* L, int arg, const char* def, const char* const 
 
 /* drops the relative entries (./?.lua, ./?.so, ...) of package.path and
  * package.cpath, then puts the package directory first */
-static const char SET_PATHS[] =
-  "local dir = ...\n"
-  "local function absolute(p)\n"
-  "  local t = {}\n"
-  "  for e in p:gmatch '[^;]+' do if e:sub(1, 1) == '/' then t[#t + 1] = e end end\n"
-  "  return table.concat(t, ';')\n"
-  "end\n"
-  "package.path = dir .. '/?.lua;' .. dir .. '/?/init.lua;' .. absolute(package.path)\n"
-  "package.cpath = absolute(package.cpath)\n";
+static const char SET_PATHS[] = "local dir = ...\n"
+                                "local function absolute(p)\n"
+                                "  local t = {}\n"
+                                "  for e in p:gmatch '[^;]+' do if e:sub(1, 1) == '/' then t[#t + 1] = e end end\n"
+                                "  return table.concat(t, ';')\n"
+                                "end\n"
+                                "package.path = dir .. '/?.lua;' .. dir .. '/?/init.lua;' .. absolute(package.path)\n"
+                                "package.cpath = absolute(package.cpath)\n";
 
 void nslua_open_package(lua_State* L, const char* prefix)
 {

@@ -8,24 +8,25 @@
 
 #include "ns_transient.h" /* ns_run_stats, ns_error: the run object */
 
-void nslua_register_yaml(lua_State* L);   /* yaml.c: load_yaml */
-void nslua_register_units(lua_State* L);  /* units.c: units_* */
-void nslua_register_kernel(lua_State* L); /* kernel.c: the model and run objects, phase_names */
-void nslua_register_linear(lua_State* L); /* linear.c: model:linearize, model:modes, model:frf, solve */
-void nslua_register_identity(lua_State* L); /* identity.c: hash, versions */
-void nslua_register_fs(lua_State* L);     /* fs.c: fs_* (directories, atomic writes) */
+void nslua_register_yaml(lua_State* L);      /* yaml.c: load_yaml */
+void nslua_register_units(lua_State* L);     /* units.c: units_* */
+void nslua_register_model(lua_State* L);     /* model.c: the model object */
+void nslua_register_run(lua_State* L);       /* run.c: model:simulate, the run object, phase_names */
+void nslua_register_linear(lua_State* L);    /* linear.c: model:linearize, model:modes, model:frf, solve */
+void nslua_register_identity(lua_State* L);  /* identity.c: hash, versions */
+void nslua_register_fs(lua_State* L);        /* fs.c: fs_* (directories, atomic writes) */
 void nslua_register_fit(lua_State* L);       /* fit.c: fit_richards */
 void nslua_register_orifice(lua_State* L);   /* orifice.c: orifice_curve */
 void nslua_register_map(lua_State* L);       /* map.c: map */
 void nslua_register_vibration(lua_State* L); /* vibration.c: vibration */
-void nslua_register_bench(lua_State* L);  /* bench.c: bench_rhs */
-void nslua_register_metrics(lua_State* L); /* metrics.c: metrics_* (phase metrics on Lua arrays) */
-void nslua_register_hdf5(lua_State* L);    /* hdf5.c: h5_write, h5_read (sweep results) */
-void nslua_register_proc(lua_State* L);    /* proc.c: proc_* (worker processes, lock files) */
-void nslua_register_plot(lua_State* L);    /* plot.c: plot (PLplot figures) */
-void nslua_register_sandbox(lua_State* L); /* sandbox.c: sandbox_call (a memory-capped call) */
-void nslua_register_httpd(lua_State* L);   /* httpd.c: httpd (the GUI's loopback server) */
-void nslua_register_sampling(lua_State* L); /* sampling.c: rng, sobol, gauss_*, cholesky (GSL) */
+void nslua_register_bench(lua_State* L);     /* bench.c: bench_rhs */
+void nslua_register_metrics(lua_State* L);   /* metrics.c: metrics_* (phase metrics on Lua arrays) */
+void nslua_register_hdf5(lua_State* L);      /* hdf5.c: h5_write, h5_read (sweep results) */
+void nslua_register_proc(lua_State* L);      /* proc.c: proc_* (worker processes, lock files) */
+void nslua_register_plot(lua_State* L);      /* plot.c: plot (PLplot figures) */
+void nslua_register_sandbox(lua_State* L);   /* sandbox.c: sandbox_call (a memory-capped call) */
+void nslua_register_httpd(lua_State* L);     /* httpd.c: httpd (the GUI's loopback server) */
+void nslua_register_sampling(lua_State* L);  /* sampling.c: rng, sobol, gauss_*, cholesky (GSL) */
 
 /* Description readers of the generators (map.c, vibration.c): fill a map or a
  * vibration from the table at index idx (SI); 0, or −1 with a message pushed. */
@@ -47,16 +48,23 @@ double* nslua_get_array(lua_State* L, int t, const char* ctx, int* n);
 #define NSLUA_MAX_SEED ((lua_Integer)1 << 53)
 
 /* The model userdata (metatable MODEL_MT): closed (m == NULL) until built,
- * so __gc is always safe. description.c builds it, kernel.c gives it methods. */
+ * so __gc is always safe. description.c builds it, model.c gives it methods
+ * (run.c adds simulate, linear.c the linear analysis). */
 #define MODEL_MT "nanostage.model"
 struct ns_model;
 typedef struct lmodel {
   struct ns_model* m;
 } lmodel;
+/* The model at index i (raises when it is not one, or closed) (model.c). */
+lmodel* nslua_checkmodel(lua_State* L, int i);
+/* Pushes a kernel failure's message, kind, code, what and time (nil when it
+ * does not apply), the fields of the glue's error object (nanostage.errors),
+ * after a nil / false; returns how many values it pushed (model.c). */
+int nslua_push_error(lua_State* L, int code, const ns_error* e);
 
 void nslua_register_description(lua_State* L); /* description.c: model */
 
-/* A run (kernel.c, metatable "nanostage.run") keeps its model alive through a
+/* A run (run.c, metatable "nanostage.run") keeps its model alive through a
  * registry reference; a run with sensitivities also holds np parameters and
  * de[(i·np + k)·nsig + j] = ∂(signal j)/∂p_k at sample i (ns_sens_simulate). */
 struct ns_recording;
@@ -67,13 +75,13 @@ typedef struct lrun {
   int model_ref;
   const struct ns_model* m;
   int status;
-  ns_error err; /* the failure when status != 0 */
+  ns_error err;            /* the failure when status != 0 */
   struct ns_sens_param* P; /* the run's third user value's block; NULL without sensitivities */
   int np, nsig;
   double* de; /* the run's second user value's block */
 } lrun;
 /* The run at index i (raises when closed or its model is); the samples of
- * its column name into buf (rec->n values), 0 when there is none (kernel.c). */
+ * its column name into buf (rec->n values), 0 when there is none (run.c). */
 lrun* nslua_checkrun(lua_State* L, int i);
 int nslua_run_column(const lrun* r, const char* name, double* buf);
 /* sensitivity.c: the parameters at index idx ({{name, pbar, targets =
@@ -83,13 +91,13 @@ int nslua_run_column(const lrun* r, const char* name, double* buf);
  * sensitivity methods to the table on top of the stack. */
 int nslua_sens_params(lua_State* L, int idx, const struct ns_model* m, struct ns_sens_param** P);
 void nslua_sens_methods(lua_State* L);
-void nslua_register_laws(lua_State* L);        /* description.c: load_eval, interferometer_eval */
+void nslua_register_laws(lua_State* L); /* description.c: load_eval, interferometer_eval */
 
 /* Names shared by the description reader and the run objects (description.c). */
-extern const char* const nslua_integrators[];     /* settings.integrator, NULL-terminated */
-extern const char* const nslua_error_names[6];    /* e_x … e_thz */
-extern const char* const nslua_dof_names[6];      /* x … thz */
-extern const char* const nslua_servo_axes[3];     /* x, y, thz */
+extern const char* const nslua_integrators[];  /* settings.integrator, NULL-terminated */
+extern const char* const nslua_error_names[6]; /* e_x … e_thz */
+extern const char* const nslua_dof_names[6];   /* x … thz */
+extern const char* const nslua_servo_axes[3];  /* x, y, thz */
 
 /* An input a message quotes: s itself, or its first NSLUA_EXCERPT bytes and
  * "..." copied into buf (core.c). */
@@ -101,12 +109,16 @@ const char* nslua_excerpt(const char* s, nslua_excerpt_buf buf);
 /* luaL_checkoption whose message quotes an excerpt of a wrong name (core.c) */
 int nslua_checkoption(lua_State* L, int arg, const char* def, const char* const lst[]);
 
-/* Pushes an array of n numbers (kernel.c). */
+/* Pushes the statistics s as {n, min, max, maxabs, p2p, mean, std, rms},
+ * leaving out those that are NaN (no samples) (metrics.c). */
+struct ns_stats;
+void nslua_push_stats(lua_State* L, const struct ns_stats* s);
+/* Pushes an array of n numbers (model.c). */
 void nslua_push_array(lua_State* L, const double* x, int n);
 
 /* The host's cancel flag (set by SIGINT); runs check it between steps. */
 void nslua_set_cancel(volatile int* flag);
-/* Whether the host's cancel flag is set (kernel.c); long C loops check it. */
+/* Whether the host's cancel flag is set (run.c); long C loops check it. */
 int nslua_cancelled(void);
 /* The host's pending interrupt: take(L) pushes its message ("interrupted",
  * "time limit ... exceeded") and clears it, so the host's count hook does not

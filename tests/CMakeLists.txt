@@ -52,6 +52,15 @@ add_test(NAME cluster/hdf5 COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cluster/test_h
 set_tests_properties(cluster/mpi cluster/hdf5 PROPERTIES SKIP_RETURN_CODE 77
   ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/lsan.supp")
 
+# The C style (.clang-format, docs/DESIGN_NOTES.md "Habits"): every C and
+# C++ file of the repository as clang-format 14 formats it; reformat with
+# `clang-format -i FILE`. Skipped (77) where clang-format-14 is not installed.
+find_program(CLANG_FORMAT NAMES clang-format-14 clang-format)
+add_test(NAME format/check COMMAND sh -c
+  "command -v \"$0\" >/dev/null || exit 77; cd \"$1\" && find kernel lua tests -name node_modules -prune -o \\( -name '*.c' -o -name '*.h' -o -name '*.cc' \\) -print0 | xargs -0 \"$0\" --dry-run --Werror"
+  ${CLANG_FORMAT} ${CMAKE_SOURCE_DIR})
+set_tests_properties(format/check PROPERTIES SKIP_RETURN_CODE 77)
+
 # The package from a stock lua5.4: `require "nanostage"` with the module built here.
 find_program(LUA54 lua5.4)
 if(LUA54)

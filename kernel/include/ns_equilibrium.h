@@ -6,8 +6,8 @@
 #include "ns_model.h"
 
 typedef struct ns_eq_report {
-  double residual_N;  /* max |ΣF| (N) and |ΣM| (N·m) over the solved equations */
-  double hold_N[2];   /* motor holding force along x and y (summed over movers) */
+  double residual_N; /* max |ΣF| (N) and |ΣM| (N·m) over the solved equations */
+  double hold_N[2];  /* motor holding force along x and y (summed over movers) */
   long iterations, fevals;
 } ns_eq_report;
 

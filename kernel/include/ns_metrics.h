@@ -1,4 +1,5 @@
-/* Phase metrics of sampled error signals (docs/MODEL.md §6): group statistics, moving average and std, settling time. */
+/* Phase metrics of sampled error signals (docs/MODEL.md §6): group statistics, moving average and std, settling time.
+ */
 #ifndef NS_METRICS_H
 #define NS_METRICS_H
 

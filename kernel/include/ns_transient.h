@@ -9,7 +9,8 @@
 
 /* Solver statistics of one transient run. */
 typedef struct ns_run_stats {
-  long steps, rhs_evals, jac_evals, jac_rhs_evals /* RHS evaluations inside FD Jacobians */, lin_setups, nonlin_iters, err_test_fails, conv_fails, root_evals;
+  long steps, rhs_evals, jac_evals, jac_rhs_evals /* RHS evaluations inside FD Jacobians */, lin_setups, nonlin_iters,
+      err_test_fails, conv_fails, root_evals;
   long sens_rhs_evals; /* RHS evaluations in the sensitivities' right-hand sides and signals (ns_sens_simulate) */
   double last_step_s, wall_s;
 } ns_run_stats;

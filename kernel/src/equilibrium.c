@@ -90,14 +90,13 @@ static void eq_diagnose(eq_ctx* c, N_Vector z, N_Vector fz, char* buf, size_t n)
       zv[j] = keep + 1.0;
       if (eq_residual(z, fz, c) == 0)
         for (int i = 0; i < c->n; i++) change = fmax(change, fabs(fv[i] - f0[i]));
-      else
-        change = INFINITY;
+      else change = INFINITY;
       zv[j] = keep;
       if (change > 1e-9) continue;
       int st = c->map[j], i = st / NS_BODY_STATES, k = st % NS_BODY_STATES;
       if (i != last)
-        len += (size_t)snprintf(buf + len, n - len, "%s body '%s'", nfree ? ";" : " Not restrained by any element:",
-                                m->body[i].name);
+        len += (size_t)snprintf(buf + len, n - len, "%s body '%s'",
+                                nfree ? ";" : " Not restrained by any element:", m->body[i].name);
       len += (size_t)snprintf(buf + len, n - len, " %s %c", k < 3 ? "along" : "about", axis[k % 3]);
       last = i, nfree++;
     }
@@ -105,8 +104,7 @@ static void eq_diagnose(eq_ctx* c, N_Vector z, N_Vector fz, char* buf, size_t n)
     free(f0);
   }
   if (nfree) {
-    if (len < n)
-      snprintf(buf + len, n - len, ". Add a bearing, a flexure or a motor for each of these directions.");
+    if (len < n) snprintf(buf + len, n - len, ". Add a bearing, a flexure or a motor for each of these directions.");
     return;
   }
   int wb = -1, wf = 0, wm = 0;
@@ -124,7 +122,8 @@ static void eq_diagnose(eq_ctx* c, N_Vector z, N_Vector fz, char* buf, size_t n)
     if (f + mo > worst) worst = f + mo, wb = i, wf = kf, wm = km, bf[0] = f, bf[1] = mo;
   }
   if (wb >= 0)
-    len += (size_t)snprintf(buf + len, n - len, " At the last iterate body '%s' is unbalanced by %.3g N along %c and %.3g N·m about %c",
+    len += (size_t)snprintf(buf + len, n - len,
+                            " At the last iterate body '%s' is unbalanced by %.3g N along %c and %.3g N·m about %c",
                             m->body[wb].name, bf[0], axis[wf], bf[1], axis[wm]);
   double hlo = INFINITY, hhi = -INFINITY;
   int nlow = 0;
@@ -161,10 +160,11 @@ static void eq_diagnose(eq_ctx* c, N_Vector z, N_Vector fz, char* buf, size_t n)
     len += (size_t)snprintf(buf + len, n - len, "; %s (%s ≤ %s %.3g %s): %s", gfirst.event, gfirst.quantity,
                             gfirst.limit_name, gfirst.limit * gfirst.scale, gfirst.unit, low);
   if (len < n)
-    snprintf(buf + len, n - len, ". %s", nlow ? "The bearings cannot carry the load where they are: check the pad "
-                                                 "groups' positions against the bodies' centres of mass, the loads and "
-                                                 "the preloads."
-                                               : "Check the loads, the preloads and the pad groups' positions.");
+    snprintf(buf + len, n - len, ". %s",
+             nlow ? "The bearings cannot carry the load where they are: check the pad "
+                    "groups' positions against the bodies' centres of mass, the loads and "
+                    "the preloads."
+                  : "Check the loads, the preloads and the pad groups' positions.");
 }
 
 int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep)
@@ -199,10 +199,17 @@ int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep)
   call = "N_VNew_Serial";
   z = N_VNew_Serial(n, ctx), us = N_VNew_Serial(n, ctx), fs = N_VNew_Serial(n, ctx);
   J = SUNDenseMatrix(n, n, ctx);
-  if (!z || !us || !fs || !J) { flag = -1; goto fail; }
+  if (!z || !us || !fs || !J) {
+    flag = -1;
+    goto fail;
+  }
   LS = SUNLinSol_Dense(z, J, ctx);
   kin = KINCreate(ctx);
-  if (!LS || !kin) { flag = -1; call = "KINCreate"; goto fail; }
+  if (!LS || !kin) {
+    flag = -1;
+    call = "KINCreate";
+    goto fail;
+  }
   N_VConst(0.0, z);
   N_VConst(1.0, us); /* unknowns are in µm (and µrad) */
   N_VConst(1.0, fs);
@@ -247,10 +254,10 @@ int ns_equilibrium(const ns_model* m, ns_data* d, double* x, ns_eq_report* rep)
       if (g[j] > 0) continue;
       ns_guard gd;
       e->ops->touchdown_guard(m, d, e, j, &gd);
-      rc = ns_error_set(&d->err, NS_ETOUCHDOWN, e->name, 0.0,
-                        "%s in the static equilibrium: %s '%s' %s %.4g %s ≤ %s %.4g %s", gd.event, e->ops->kind,
-                        e->name, gd.quantity, gd.value * gd.scale, gd.unit, gd.limit_name, gd.limit * gd.scale,
-                        gd.unit);
+      rc =
+          ns_error_set(&d->err, NS_ETOUCHDOWN, e->name, 0.0,
+                       "%s in the static equilibrium: %s '%s' %s %.4g %s ≤ %s %.4g %s", gd.event, e->ops->kind, e->name,
+                       gd.quantity, gd.value * gd.scale, gd.unit, gd.limit_name, gd.limit * gd.scale, gd.unit);
       break;
     }
   }

@@ -7,14 +7,22 @@
 const char* ns_group_name(ns_group g)
 {
   switch (g) {
-  case NS_GROUP_SCA: return "Sca";
-  case NS_GROUP_SCW: return "Scw";
-  case NS_GROUP_ST: return "St";
-  case NS_GROUP_PE: return "PE";
-  case NS_GROUP_SB: return "SB";
-  case NS_GROUP_SS: return "SS";
-  case NS_GROUP_AL: return "AL";
-  default: return "?";
+  case NS_GROUP_SCA:
+    return "Sca";
+  case NS_GROUP_SCW:
+    return "Scw";
+  case NS_GROUP_ST:
+    return "St";
+  case NS_GROUP_PE:
+    return "PE";
+  case NS_GROUP_SB:
+    return "SB";
+  case NS_GROUP_SS:
+    return "SS";
+  case NS_GROUP_AL:
+    return "AL";
+  default:
+    return "?";
   }
 }
 
@@ -22,15 +30,21 @@ int ns_group_contains(ns_group g, ns_phase p)
 {
   if ((int)p < 0 || p >= NS_PHASE_COUNT) return 0;
   switch (g) {
-  case NS_GROUP_SCA: return p == NS_PHASE_SCAN_ACCEL || p == NS_PHASE_SCAN_DECEL;
-  case NS_GROUP_SCW: return p == NS_PHASE_SCAN_WORK;
-  case NS_GROUP_ST: return p == NS_PHASE_STEP;
-  case NS_GROUP_PE: return p == NS_PHASE_SETTLE;
+  case NS_GROUP_SCA:
+    return p == NS_PHASE_SCAN_ACCEL || p == NS_PHASE_SCAN_DECEL;
+  case NS_GROUP_SCW:
+    return p == NS_PHASE_SCAN_WORK;
+  case NS_GROUP_ST:
+    return p == NS_PHASE_STEP;
+  case NS_GROUP_PE:
+    return p == NS_PHASE_SETTLE;
   case NS_GROUP_SS:
     return p == NS_PHASE_SCAN_ACCEL || p == NS_PHASE_SCAN_WORK || p == NS_PHASE_SCAN_DECEL || p == NS_PHASE_STEP;
-  case NS_GROUP_AL: return 1;
+  case NS_GROUP_AL:
+    return 1;
   case NS_GROUP_SB:
-  default: return 0;
+  default:
+    return 0;
   }
 }
 
@@ -146,8 +160,8 @@ int ns_moving_stats(const double* x, const unsigned char* phase, int n, double f
     return ns_error_set(err, NS_EINVAL, "moving_stats", NAN, "moving_stats: fs_hz must be finite and > 0 (got %g)",
                         fs_hz);
   if (!isfinite(window_s) || window_s <= 0)
-    return ns_error_set(err, NS_EINVAL, "moving_stats", NAN,
-                        "moving_stats: window_s must be finite and > 0 s (got %g)", window_s);
+    return ns_error_set(err, NS_EINVAL, "moving_stats", NAN, "moving_stats: window_s must be finite and > 0 s (got %g)",
+                        window_s);
   double half = round(0.5 * window_s * fs_hz);
   if (half < 1 || half > 1e9)
     return ns_error_set(err, NS_EINVAL, "moving_stats", NAN,

@@ -23,9 +23,9 @@ enum { OBJ_MARKER, OBJ_BODY, OBJ_ELEMENT };
 
 typedef struct sens_kind {
   const char* name;
-  int object;                  /* OBJ_* */
-  const ns_element_ops* ops;   /* OBJ_ELEMENT: the element kind */
-  int ncomp;                   /* components 0 .. ncomp − 1 */
+  int object;                /* OBJ_* */
+  const ns_element_ops* ops; /* OBJ_ELEMENT: the element kind */
+  int ncomp;                 /* components 0 .. ncomp − 1 */
   /* the field of object index, component comp */
   double* (*field)(ns_model* m, int index, int comp);
   /* NULL, or why this object's field cannot move during a run */
@@ -76,8 +76,9 @@ static const char* mass_fixed(const ns_model* m, int i, int c)
 static const char* load_richards(const ns_model* m, int i, int c)
 {
   (void)c;
-  return ((const ns_pad_params*)m->element[i].p)->load.kind == NS_LOAD_RICHARDS ? NULL
-                                                                                : "the pad's load model is not Richards";
+  return ((const ns_pad_params*)m->element[i].p)->load.kind == NS_LOAD_RICHARDS
+             ? NULL
+             : "the pad's load model is not Richards";
 }
 
 static const char* load_linear(const ns_model* m, int i, int c)
@@ -88,15 +89,15 @@ static const char* load_linear(const ns_model* m, int i, int c)
 }
 
 static const sens_kind KINDS[] = {
-  {"marker.p", OBJ_MARKER, NULL, 3, marker_p, marker_fixed},
-  {"body.mass", OBJ_BODY, NULL, 1, body_mass, mass_fixed},
-  {"pad.load.a", OBJ_ELEMENT, &ns_pad_ops, 1, pad_a, load_richards},
-  {"pad.load.k0", OBJ_ELEMENT, &ns_pad_ops, 1, pad_k0, load_linear},
-  {"pad.c", OBJ_ELEMENT, &ns_pad_ops, 1, pad_c, NULL},
-  {"pad.P0", OBJ_ELEMENT, &ns_pad_ops, 1, pad_P0, NULL},
-  {"pad.h0", OBJ_ELEMENT, &ns_pad_ops, 1, pad_h0, NULL},
-  {"bushing.K", OBJ_ELEMENT, &ns_bushing_ops, 36, bushing_K, NULL},
-  {"bushing.C", OBJ_ELEMENT, &ns_bushing_ops, 36, bushing_C, NULL},
+    {"marker.p", OBJ_MARKER, NULL, 3, marker_p, marker_fixed},
+    {"body.mass", OBJ_BODY, NULL, 1, body_mass, mass_fixed},
+    {"pad.load.a", OBJ_ELEMENT, &ns_pad_ops, 1, pad_a, load_richards},
+    {"pad.load.k0", OBJ_ELEMENT, &ns_pad_ops, 1, pad_k0, load_linear},
+    {"pad.c", OBJ_ELEMENT, &ns_pad_ops, 1, pad_c, NULL},
+    {"pad.P0", OBJ_ELEMENT, &ns_pad_ops, 1, pad_P0, NULL},
+    {"pad.h0", OBJ_ELEMENT, &ns_pad_ops, 1, pad_h0, NULL},
+    {"bushing.K", OBJ_ELEMENT, &ns_bushing_ops, 36, bushing_K, NULL},
+    {"bushing.C", OBJ_ELEMENT, &ns_bushing_ops, 36, bushing_C, NULL},
 };
 #define NKIND ((int)(sizeof KINDS / sizeof KINDS[0]))
 
@@ -119,13 +120,17 @@ int ns_sens_target_resolve(const ns_model* m, const char* kind, const char* obje
   const sens_kind* K = &KINDS[k];
   int i = -1;
   if (K->object == OBJ_MARKER) i = ns_model_find_marker(m, object);
-  else if (K->object == OBJ_BODY) i = ns_model_find_body(m, object) >= 0 ? ns_model_find_body(m, object) : -1; /* not the ground */
+  else if (K->object == OBJ_BODY)
+    i = ns_model_find_body(m, object) >= 0 ? ns_model_find_body(m, object) : -1; /* not the ground */
   else if ((i = ns_model_find_element(m, object)) >= 0 && m->element[i].ops != K->ops)
     return ns_error_set(err, NS_EINVAL, object, NAN, "sensitivity: element '%s' is a %s, %s needs a %s", object,
                         m->element[i].ops->kind, K->name, K->ops->kind);
   if (i < 0)
     return ns_error_set(err, NS_EINVAL, object, NAN, "sensitivity: %s: the model has no %s '%s'", K->name,
-                        K->object == OBJ_MARKER ? "marker" : K->object == OBJ_BODY ? "body" : K->ops->kind, object);
+                        K->object == OBJ_MARKER ? "marker"
+                        : K->object == OBJ_BODY ? "body"
+                                                : K->ops->kind,
+                        object);
   if (comp < 0 || comp >= K->ncomp)
     return ns_error_set(err, NS_EINVAL, object, NAN, "sensitivity: %s of '%s': component %d, expected 0 to %d", K->name,
                         object, comp, K->ncomp - 1);
@@ -282,12 +287,12 @@ typedef struct sens_ctx {
   int np, nsig, n;
   const ns_sens_param* P;
   const double* s0;
-  double* de;     /* the output */
-  N_Vector* yS;   /* np sensitivities */
-  double t_held;  /* yS holds s(t_held) (the start, a restart): samples there read it */
+  double* de;                                 /* the output */
+  N_Vector* yS;                               /* np sensitivities */
+  double t_held;                              /* yS holds s(t_held) (the start, a restart): samples there read it */
   double *xp, *fp, *fm, *ML, *meas, *em, *sp; /* scratch */
-  SUNNonlinearSolver nls; /* Adams: the sensitivities' fixed-point solver */
-  long nrhs;              /* right-hand sides evaluated here */
+  SUNNonlinearSolver nls;                     /* Adams: the sensitivities' fixed-point solver */
+  long nrhs;                                  /* right-hand sides evaluated here */
 } sens_ctx;
 
 /* an evaluation at (t, x) with the parameters as perturbed: the right-hand
@@ -332,8 +337,8 @@ static int eval_at(sens_ctx* c, eval_fn g, int k, double t, const double* x, con
  * evaluations along (σ s, σ) when they are close (σ the smaller), else a
  * pair for each part (the noise of one increment for both would reach the
  * tolerances of a parameter whose sensitivities are small) */
-static int directional(sens_ctx* c, eval_fn g, int nout, int k, double t, const double* x, const double* s,
-                       double eps, double* out)
+static int directional(sens_ctx* c, eval_fn g, int nout, int k, double t, const double* x, const double* s, double eps,
+                       double* out)
 {
   double mx = 0.0;
   for (int j = 0; j < c->n; j++) mx = fmax(mx, fabs(s[j]) / fmax(fabs(x[j]), ns_state_scale(c->m, j)));
@@ -383,7 +388,8 @@ static int hook_init(void* user, void* mem, void* y, int newton)
   sens_ctx* c = user;
   if (!(c->yS = N_VCloneVectorArray(c->np, y)))
     return ns_error_set(&c->d->err, NS_ENOMEM, "sensitivity", 0.0, "out of memory for the sensitivities");
-  for (int k = 0; k < c->np; k++) memcpy(N_VGetArrayPointer(c->yS[k]), c->s0 + (size_t)k * c->n, (size_t)c->n * sizeof(double));
+  for (int k = 0; k < c->np; k++)
+    memcpy(N_VGetArrayPointer(c->yS[k]), c->s0 + (size_t)k * c->n, (size_t)c->n * sizeof(double));
   c->t_held = 0.0;
   int flag = CVodeSensInit(mem, c->np, CV_STAGGERED, sens_rhs, c->yS);
   if (flag) return sens_fail(c, "CVodeSensInit", flag, 0.0);

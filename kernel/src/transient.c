@@ -228,7 +228,8 @@ static int check_bounds(const ns_model* m, ns_data* d, double t, const double* x
     if (!(dr < DIVERGED_M) || !(th < DIVERGED_RAD))
       return ns_error_set(&d->err, NS_ESOLVER, m->body[i].name, t,
                           "divergence: body '%s' is %.3g m and %.3g rad from its reference at t = %.6f s "
-                          "(bounds %g m, %g rad)", m->body[i].name, dr, th, t, DIVERGED_M, DIVERGED_RAD);
+                          "(bounds %g m, %g rad)",
+                          m->body[i].name, dr, th, t, DIVERGED_M, DIVERGED_RAD);
   }
   return NS_OK;
 }
@@ -558,7 +559,8 @@ int ns_simulate_hooked(const ns_model* m, ns_data* d, const double* x0, ns_recor
   c.colour = malloc((size_t)(nb > 0 ? nb : 1) * sizeof(int));
   c.dx = malloc((size_t)n * sizeof(double));
   c.gv = malloc((size_t)(c.nroot ? c.nroot : 1) * sizeof(double));
-  if (m->settings.analytic_jacobian && (m->settings.integrator == NS_BDF_DENSE || m->settings.integrator == NS_BDF_KLU)) {
+  if (m->settings.analytic_jacobian &&
+      (m->settings.integrator == NS_BDF_DENSE || m->settings.integrator == NS_BDF_KLU)) {
     int any = 0;
     c.skip = calloc((size_t)(m->nelement > 0 ? m->nelement : 1), 1);
     for (int k = 0; c.skip && k < m->nelement; k++) any |= c.skip[k] = m->element[k].ops->jacobian != NULL;
@@ -569,8 +571,8 @@ int ns_simulate_hooked(const ns_model* m, ns_data* d, const double* x0, ns_recor
       c.Cu = malloc(nq * nq * sizeof(double));
     }
     if (!c.skip || (any && (!c.A || !c.Kq || !c.Cu))) {
-      free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(c.colour), free(c.dx), free(c.gv), free(c.skip),
-        free(c.A), free(c.Kq), free(c.Cu);
+      free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(c.colour), free(c.dx), free(c.gv), free(c.skip), free(c.A),
+          free(c.Kq), free(c.Cu);
       return ns_error_set(&d->err, NS_ENOMEM, "transient", 0.0, "out of memory setting up the analytic Jacobian");
     }
   }
@@ -598,7 +600,10 @@ int ns_simulate_hooked(const ns_model* m, ns_data* d, const double* x0, ns_recor
   call = "N_VNew_Serial";
   y = N_VNew_Serial(n, ctx);
   atol = N_VNew_Serial(n, ctx);
-  if (!y || !atol) { flag = -1; goto sunfail; }
+  if (!y || !atol) {
+    flag = -1;
+    goto sunfail;
+  }
   /* the fused vector operations (one pass over the states for a linear
    * combination of the history arrays instead of one call per term); the
    * integrator's vectors are clones of y and inherit them */
@@ -646,7 +651,10 @@ int ns_simulate_hooked(const ns_model* m, ns_data* d, const double* x0, ns_recor
   }
   if ((rc = record(m, d, rec, 0.0, x0))) goto done;
   if (hook && hook->sample && (rc = hook->sample(hook->user, g.mem, 0, 0.0, x0))) goto done;
-  if (NEXT_EVENT() < INFINITY && (flag = integ_stop(&g, NEXT_EVENT()))) { call = "SetStopTime"; goto sunfail; }
+  if (NEXT_EVENT() < INFINITY && (flag = integ_stop(&g, NEXT_EVENT()))) {
+    call = "SetStopTime";
+    goto sunfail;
+  }
   for (int k = 1; k < ncap; k++) {
     double tk = k / fs;
     if (d->cancel && *d->cancel) {
@@ -672,14 +680,23 @@ int ns_simulate_hooked(const ns_model* m, ns_data* d, const double* x0, ns_recor
         js++;
         restart = 1;
       }
-      if (restart && (flag = integ_reinit(&g, &c, t, y, &base))) { call = "ReInit"; goto sunfail; }
-      if (NEXT_EVENT() < INFINITY && (flag = integ_stop(&g, NEXT_EVENT()))) { call = "SetStopTime"; goto sunfail; }
+      if (restart && (flag = integ_reinit(&g, &c, t, y, &base))) {
+        call = "ReInit";
+        goto sunfail;
+      }
+      if (NEXT_EVENT() < INFINITY && (flag = integ_stop(&g, NEXT_EVENT()))) {
+        call = "SetStopTime";
+        goto sunfail;
+      }
     }
     if (tk > t + 1e-12 * fmax(1.0, fabs(t))) { /* a sample on a breakpoint takes the state there */
       call = "advance";
       /* ARKODE's Hermite interpolant is of lower order than its steps: land on
        * every sample instead */
-      if (g.kind == NS_ERK && (flag = integ_stop(&g, tk))) { call = "SetStopTime"; goto sunfail; }
+      if (g.kind == NS_ERK && (flag = integ_stop(&g, tk))) {
+        call = "SetStopTime";
+        goto sunfail;
+      }
       flag = integ_advance(&g, &c, tk, y, &t);
       if (g.kind == NS_ERK && NEXT_EVENT() < INFINITY && flag >= 0 && flag != CV_ROOT_RETURN &&
           integ_stop(&g, NEXT_EVENT())) {
@@ -726,6 +743,6 @@ done:
   N_VDestroy(y), N_VDestroy(atol);
   SUNContext_Free(&ctx);
   free(c.f0), free(c.f1), free(c.xp), free(c.conn), free(c.colour), free(c.dx), free(c.gv), free(c.skip), free(c.A),
-    free(c.Kq), free(c.Cu);
+      free(c.Kq), free(c.Cu);
   return rc;
 }

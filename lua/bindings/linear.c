@@ -14,13 +14,6 @@
 static const char* const output_names[6] = {"e_x", "e_y", "e_z", "e_thx", "e_thy", "e_thz"};
 static const char* const output_units[6] = {"m/N", "m/N", "m/N", "rad/N", "rad/N", "rad/N"};
 
-static const ns_model* checkmodel(lua_State* L, int i)
-{
-  lmodel* lm = luaL_checkudata(L, i, MODEL_MT);
-  if (!lm->m) luaL_argerror(L, i, "model is closed");
-  return lm->m;
-}
-
 /* one linearization job: its data, state and linear model, freed by release;
  * a userdata (JOB_MT), so an error raised anywhere also frees it */
 #define JOB_MT "nanostage.linear_job"
@@ -103,7 +96,7 @@ static void push_dofs(lua_State* L, const ns_model* m)
  * body; raises when the equilibrium fails */
 static int l_linearize(lua_State* L)
 {
-  const ns_model* m = checkmodel(L, 1);
+  const ns_model* m = nslua_checkmodel(L, 1)->m;
   job* j = prepare(L, m, 2, "linearize");
   const ns_linear* lin = &j->lin;
   lua_createtable(L, 0, 12);
@@ -152,7 +145,7 @@ static void push_by_body(lua_State* L, const ns_model* m, const double* v, int w
  * eigenvalues = {{re, im}, ...}, x0}. Raises when the equilibrium fails. */
 static int l_modes(lua_State* L)
 {
-  const ns_model* m = checkmodel(L, 1);
+  const ns_model* m = nslua_checkmodel(L, 1)->m;
   double tol = 0.0;
   if (lua_istable(L, 2)) {
     lua_getfield(L, 2, "rigid_tol");
@@ -222,7 +215,7 @@ static int l_modes(lua_State* L)
  * fails, the actuator is unknown or the model has no operating point. */
 static int l_frf(lua_State* L)
 {
-  const ns_model* m = checkmodel(L, 1);
+  const ns_model* m = nslua_checkmodel(L, 1)->m;
   const char* name = luaL_checkstring(L, 2);
   luaL_checktype(L, 3, LUA_TTABLE);
   int k = ns_model_find_element(m, name);

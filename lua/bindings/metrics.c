@@ -67,7 +67,7 @@ static unsigned char* check_phases(lua_State* L, int arg, int n)
   return ph;
 }
 
-static void push_stats(lua_State* L, const ns_stats* s)
+void nslua_push_stats(lua_State* L, const ns_stats* s)
 {
   lua_createtable(L, 0, 8);
   lua_pushinteger(L, s->n), lua_setfield(L, -2, "n");
@@ -100,7 +100,7 @@ static int l_metrics_table(lua_State* L)
   ns_metrics_table(x, ph, n, tab);
   lua_createtable(L, 0, NS_GROUP_COUNT);
   for (int g = 0; g < NS_GROUP_COUNT; g++) {
-    push_stats(L, &tab[g]);
+    nslua_push_stats(L, &tab[g]);
     lua_setfield(L, -2, ns_group_name((ns_group)g));
   }
   return 1;
@@ -115,7 +115,7 @@ static int l_metrics_stats(lua_State* L)
   const double* x = check_samples(L, 1, &n);
   ns_stats s;
   ns_stats_finite(x, n, &s);
-  push_stats(L, &s);
+  nslua_push_stats(L, &s);
   return 1;
 }
 

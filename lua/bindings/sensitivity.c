@@ -36,11 +36,13 @@ int nslua_sens_params(lua_State* L, int idx, const ns_model* m, ns_sens_param** 
     lua_getfield(L, -1, "pbar");
     P[k].pbar = lua_tonumber(L, -1);
     lua_pop(L, 1);
-    if (!(P[k].pbar > 0) || !isfinite(P[k].pbar)) return sens_error(L, P, P[k].name, "pbar must be a finite number > 0");
+    if (!(P[k].pbar > 0) || !isfinite(P[k].pbar))
+      return sens_error(L, P, P[k].name, "pbar must be a finite number > 0");
     lua_getfield(L, -1, "targets");
     int nt = lua_istable(L, -1) ? (int)luaL_len(L, -1) : 0;
     if (nt < 1 || nt > NS_SENS_TARGETS_MAX)
-      return sens_error(L, P, P[k].name, lua_pushfstring(L, "expected 1 to %d targets, got %d", NS_SENS_TARGETS_MAX, nt));
+      return sens_error(L, P, P[k].name,
+                        lua_pushfstring(L, "expected 1 to %d targets, got %d", NS_SENS_TARGETS_MAX, nt));
     for (int j = 0; j < nt; j++) {
       lua_rawgeti(L, -1, j + 1);
       lua_getfield(L, -1, "kind");
@@ -108,7 +110,8 @@ static int l_sensitivity(lua_State* L)
   int k = param_index(L, r, 2);
   const char* name = luaL_checkstring(L, 3);
   int j = signal_index(r, name);
-  if (j < 0) return luaL_argerror(L, 3, lua_pushfstring(L, "no error signal '%s' with sensitivities", NSLUA_EXCERPT_OF(name)));
+  if (j < 0)
+    return luaL_argerror(L, 3, lua_pushfstring(L, "no error signal '%s' with sensitivities", NSLUA_EXCERPT_OF(name)));
   const int n = r->rec->n;
   lua_createtable(L, n, 0);
   for (int i = 0; i < n; i++) {

@@ -108,7 +108,8 @@ static void write_dataset(lua_State* L, hid_t g, const char* name, const char* c
     const char** v = lua_newuserdatauv(L, (size_t)n * sizeof *v, 0);
     for (lua_Integer i = 0; i < n; i++) {
       lua_rawgeti(L, data, i + 1);
-      if (lua_type(L, -1) != LUA_TSTRING) luaL_error(L, "h5_write: %s/%s: element %d is not a string", ctx, name, (int)(i + 1));
+      if (lua_type(L, -1) != LUA_TSTRING)
+        luaL_error(L, "h5_write: %s/%s: element %d is not a string", ctx, name, (int)(i + 1));
       v[i] = lua_tostring(L, -1);
       lua_pop(L, 1); /* still referenced by the data table */
     }
@@ -293,7 +294,8 @@ static void read_attrs(lua_State* L, hid_t obj)
 {
   lua_newtable(L);
   hsize_t idx = 0;
-  if (H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &idx, read_attr, L) < 0) luaL_error(L, "h5_read: cannot read attributes");
+  if (H5Aiterate2(obj, H5_INDEX_NAME, H5_ITER_INC, &idx, read_attr, L) < 0)
+    luaL_error(L, "h5_read: cannot read attributes");
 }
 
 /* pushes the data of a 1-D dataset as a Lua array (numbers, NaN for nil, or strings) */
@@ -378,7 +380,8 @@ static void read_node(lua_State* L, hid_t g)
   lua_newtable(L);
   lua_setfield(L, -2, "datasets");
   hsize_t idx = 0;
-  if (H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, &idx, read_member, L) < 0) luaL_error(L, "h5_read: cannot list a group");
+  if (H5Literate(g, H5_INDEX_NAME, H5_ITER_INC, &idx, read_member, L) < 0)
+    luaL_error(L, "h5_read: cannot list a group");
 }
 
 /* core.h5_read(path[, group]) -> node | nil, message: the tree (see above) of
@@ -415,6 +418,6 @@ static int l_h5_read(lua_State* L)
 
 void nslua_register_hdf5(lua_State* L)
 {
-  static const luaL_Reg fns[] = { { "h5_write", l_h5_write }, { "h5_read", l_h5_read }, { NULL, NULL } };
+  static const luaL_Reg fns[] = {{"h5_write", l_h5_write}, {"h5_read", l_h5_read}, {NULL, NULL}};
   luaL_setfuncs(L, fns, 0);
 }

@@ -99,7 +99,7 @@ static int l_recv(lua_State* L)
         return 1;
       }
     }
-    struct timespec ts = { 0, nap };
+    struct timespec ts = {0, nap};
     nanosleep(&ts, NULL);
     if (nap < 2000000) nap *= 2;
   }
@@ -155,9 +155,8 @@ int luaopen_nanostage_mpi(lua_State* L)
   Dl_info self;
   if (dladdr((void*)luaopen_nanostage_mpi, &self) && self.dli_fname)
     dlopen(self.dli_fname, RTLD_NOW | RTLD_GLOBAL | RTLD_NODELETE);
-  static const luaL_Reg fns[] = { { "init", l_init },         { "send", l_send },   { "recv", l_recv },
-                                  { "finalize", l_finalize }, { "abort", l_abort },
-                                  { "quiet", l_quiet },       { NULL, NULL } };
+  static const luaL_Reg fns[] = {{"init", l_init},   {"send", l_send},   {"recv", l_recv}, {"finalize", l_finalize},
+                                 {"abort", l_abort}, {"quiet", l_quiet}, {NULL, NULL}};
   luaL_newlib(L, fns);
   return 1;
 }
