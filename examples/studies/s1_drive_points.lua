@@ -62,7 +62,9 @@ for _, inst in ipairs(study.INSTANCES) do
       { "bs_h.dz = 20 mm, Δz_Fx = 0", { ["bs_h.dz"] = "20 mm" } },
       { "bs_h.dz = 20 mm, Δz_Fx = 20 mm", { ["bs_h.dz"] = "20 mm", ["drive.x.dz"] = "20 mm" } } }, csv = "diag_bs_h_dz.csv" }
   end
-  local all = study.batch(ctx, ns.stage(inst.stage), groups, { series = true, extract = extract })
+  -- each instance's combined table of its own (sweeps/all.csv, sweeps/paper_all.csv)
+  local all = study.batch(ctx, ns.stage(inst.stage), groups,
+    { series = true, extract = extract, csv = inst.csv and (inst.csv .. "all.csv") or nil })
   local run = { inst = inst, all = all }
   run.t, run.res = study.trend_of(all, "", rows)
   if inst.closed ~= false then run.tc, run.resc = study.trend_of(all, "closed ", rows) end

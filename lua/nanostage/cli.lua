@@ -621,6 +621,7 @@ command {
     { "--bootstrap", arg = "B", default = "the file's sampling.bootstrap", doc = "bootstrap resamples (0: no intervals)" },
     { "-o", "--output", arg = "DIR", default = "out/mc-NAME", doc = "the report directory" },
     { "--workers", arg = "W", default = "the number of processors", doc = "parallel run workers (0: none)" },
+    { "--hdf5", doc = "also write the runs' case table as one HDF5 file (DIR/runs/*.h5; docs/RESULTS.md)" },
   },
   example = "nanostage mc s5_packaging_tolerances -n 16 --method sobol -o out/mc_s5",
   run = function(pos, opt)
@@ -632,8 +633,8 @@ command {
     local mc = require "nanostage.mc"
     local name = pos[1]:match "([^/]-)%.ya?ml$" or pos[1]:match "[^/]+$"
     local r = mc.run(pos[1], { n = whole("-n", opt.n, 2), seed = whole("--seed", opt.seed, 1), method = opt.method,
-      indices = opt["no-indices"] and false or nil, bootstrap = whole("--bootstrap", opt.bootstrap, 0),
-      workers = whole("--workers", opt.workers, 0), dir = opt.output or ("out/mc-" .. name) })
+      indices = opt["no-indices"] and false, bootstrap = whole("--bootstrap", opt.bootstrap, 0),
+      workers = whole("--workers", opt.workers, 0), dir = opt.output or ("out/mc-" .. name), hdf5 = opt.hdf5 and true })
     for _, y in ipairs(r.yield) do
       say(("%s: yield %.1f %% (%d of %d), 95 %% Wilson interval [%.1f %%, %.1f %%]\n"):format(y.spec, 100 * y.yield,
         y.pass, y.total, 100 * y.lo, 100 * y.hi))

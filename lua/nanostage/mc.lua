@@ -183,12 +183,14 @@ end
 -- M.run(what, opts) -> result: the Monte Carlo of a tolerances file or
 -- library name. opts: n, seed, method, indices, bootstrap (defaults: the
 -- file's sampling), dir (the output directory; required), workers (sweep.run's),
--- progress. result = {dir, n, method, seed, runs, factors, yield = {{spec, pass,
+-- progress, hdf5 (true: the runs' case table also as HDF5, "series": with
+-- their time series; sweep.run's, in DIR/runs). result = {dir, n, method, seed, runs, factors, yield = {{spec, pass,
 -- total, yield, lo, hi}}, metrics = {name = {mean, std, ...}}, indices,
 -- src, failed, summary (what summary.json holds)}. Raises on a bad file, a
 -- missing signal, or a failure of the sweep itself (a failed run is data).
 function M.run(what, opts)
-  opts = api.options("mc.run", opts, { "n", "seed", "method", "indices", "bootstrap", "dir", "workers", "progress" })
+  opts = api.options("mc.run", opts, { "n", "seed", "method", "indices", "bootstrap", "dir", "workers", "progress",
+                                          "hdf5" })
   if opts.dir ~= nil and type(opts.dir) ~= "string" then fail "mc.run: opts.dir must be a directory name" end
   local t0 = core.proc_clock()
   local v, file = M.load(what)
@@ -237,7 +239,7 @@ function M.run(what, opts)
 
   local stage = ns.stage(spec.stage)
   local res = sweep.run(stage, cases, { dir = dir .. "/runs", workers = opts.workers, tolerate = true,
-    simulate = spec.simulate, name = "mc " .. (spec.name or ""), progress = opts.progress })
+    simulate = spec.simulate, name = "mc " .. (spec.name or ""), progress = opts.progress, hdf5 = opts.hdf5 })
   if res.interrupted then fail(("mc: interrupted; the finished runs are kept in %s/runs (run again to resume)"):format(dir)) end
   local by = {}
   local failed_at = {}

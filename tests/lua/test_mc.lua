@@ -120,10 +120,14 @@ check.eq(code, 0, "resumed run\n" .. out)
 check.ok(read(d1 .. "/summary.json") == read(d2 .. "/summary.json"), "a resumed run writes the same summary")
 check.contains(read(d1 .. "/report.md"), { "(0 computed here, " }, "the resumed run reused every run")
 -- another seed, another sample
-out, code = mc(tmp .. "/s4", "--seed 4 --no-indices --workers 2")
+out, code = mc(tmp .. "/s4", "--seed 4 --no-indices --workers 2 --hdf5")
 check.eq(code, 0, "--seed 4\n" .. out)
 check.ok(read(tmp .. "/s4/samples.csv") ~= read(d1 .. "/samples.csv"), "another seed gives other samples")
-check.contains(out, { "4 runs (0 failed)" }, "--no-indices: N runs")
+-- (a frontier: "24 runs", the Saltelli design's count, contains "4 runs")
+check.ok(out:find "%f[%d]4 runs %(0 failed%)", "--no-indices: N runs, not the Saltelli design's\n" .. out)
+local h5 = {}
+for _, f in ipairs(ns.core.fs_list(tmp .. "/s4/runs") or {}) do if f:match "%.h5$" then h5[#h5 + 1] = f end end
+check.eq(#h5, 1, "--hdf5: the runs' case table as one HDF5 file in DIR/runs")
 
 -- tolerance-file errors with file:line:col, through `nanostage mc` and `nanostage check`
 local bad = tmp .. "/bad"
