@@ -273,15 +273,12 @@ static int l_run_column(lua_State* L)
     for (int i = 0; i < n; i++) lua_pushstring(L, ns_phase_name((ns_phase)r->rec->phase[i])), lua_rawseti(L, -2, i + 1);
     return 1;
   }
-  double* buf = malloc(((size_t)n + 1) * sizeof(double));
-  if (!buf) return luaL_error(L, "out of memory");
-  if (!nslua_run_column(r, name, buf)) {
-    free(buf);
+  /* the buffer is a userdata: collected whatever raises below (out of memory) */
+  double* buf = lua_newuserdatauv(L, ((size_t)n + 1) * sizeof(double), 0);
+  if (!nslua_run_column(r, name, buf))
     return luaL_argerror(L, 2, lua_pushfstring(L, "no column named '%s'", NSLUA_EXCERPT_OF(name)));
-  }
   lua_createtable(L, n, 0);
   for (int i = 0; i < n; i++) lua_pushnumber(L, buf[i]), lua_rawseti(L, -2, i + 1);
-  free(buf);
   return 1;
 }
 
@@ -291,21 +288,22 @@ static int l_run_metrics(lua_State* L)
 {
   lrun* r = nslua_checkrun(L, 1);
   const int n = r->rec->n;
-  double* buf = malloc(((size_t)n + 1) * sizeof(double));
-  if (!buf) return luaL_error(L, "out of memory");
-  lua_newtable(L);
+  lua_settop(L, 2);
+  /* the buffer is a userdata: collected whatever raises below (a names table
+   * whose __len raises leaked a malloc'd one: the API fuzzer under ASan, seed 880560) */
+  double* buf = lua_newuserdatauv(L, ((size_t)n + 1) * sizeof(double), 0);
   int nn = lua_istable(L, 2) ? (int)luaL_len(L, 2) : 6;
+  lua_newtable(L);
   for (int j = 0; j < nn; j++) {
     const char* name = j < 6 ? nslua_error_names[j] : NULL;
-    if (lua_istable(L, 2)) {
+    int named = lua_istable(L, 2); /* the name stays on the stack while it is used (a number converted
+                                      by lua_tostring is no longer the table's string) */
+    if (named) {
       lua_rawgeti(L, 2, j + 1);
       name = lua_tostring(L, -1);
-      lua_pop(L, 1);
     }
-    if (!name || !nslua_run_column(r, name, buf)) {
-      free(buf);
+    if (!name || !nslua_run_column(r, name, buf))
       return luaL_argerror(L, 2, lua_pushfstring(L, "no column named '%s'", name ? NSLUA_EXCERPT_OF(name) : "?"));
-    }
     ns_stats tab[NS_GROUP_COUNT];
     ns_metrics_table(buf, r->rec->phase, n, tab);
     lua_createtable(L, 0, NS_GROUP_COUNT);
@@ -313,9 +311,9 @@ static int l_run_metrics(lua_State* L)
       nslua_push_stats(L, &tab[g]);
       lua_setfield(L, -2, ns_group_name((ns_group)g));
     }
-    lua_setfield(L, -2, name);
+    lua_setfield(L, named ? -3 : -2, name);
+    if (named) lua_pop(L, 1);
   }
-  free(buf);
   return 1;
 }
 

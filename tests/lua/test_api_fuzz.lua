@@ -147,6 +147,16 @@ end
 check.ok(#check.raises({ "no template declares the component kind 'AAAA" }, components.template, huge) < 4096,
   "components.template: a bounded excerpt of a huge kind")
 
+-- run:metrics with a names table whose length raises: the column buffer is
+-- collected, not leaked (LeakSanitizer found 124 kB a call: seed 880560)
+do
+  local m = ns.stage("single_axis_reference"):compile()
+  local r = m:simulate(m:equilibrium().x)
+  check.raises({ "fuzz: no length" }, r.metrics, r, setmetatable({}, { __len = function() error("fuzz: no length", 0) end }))
+  check.raises({ "no column named '5'" }, r.metrics, r, { "e_x", 5 })
+  check.ok(r:metrics({ "e_x", "e_z" }).e_z.PE ~= nil, "run:metrics by name")
+end
+
 -- 6. the randomized fuzzer (tests/fuzz/api.lua), in a scratch working
 -- directory with a time limit (300 s: slow sanitizer builds); NS_FUZZ_SEED / NS_FUZZ_CALLS pass through
 local exe = os.getenv "NANOSTAGE_EXE"
