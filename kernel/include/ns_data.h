@@ -84,9 +84,53 @@ int ns_data_forces(const ns_model* m, ns_data* d);
  * failure (non-finite value), < 0 for a fatal one; d->err says which. */
 int ns_rhs(const ns_model* m, ns_data* d, double t, const double* x, double* xdot);
 
+/* The body's (or ground's) state. */
+static inline const ns_body_state* ns_body_state_of(const ns_data* d, int body)
+{
+  return body == NS_GROUND ? &d->ground : &d->bs[body];
+}
+
+/* World position p and velocity v (may be NULL) of a point c fixed on the
+ * body of state s, given in the body frame. */
+static inline void ns_point_state_at(const ns_body_state* s, const double c[3], double p[3], double v[3])
+{
+  double rc[3];
+  ns_m3_mul_v(rc, s->T.R, c);
+  ns_v3_add(p, s->T.p, rc);
+  if (v) {
+    ns_v3_cross(v, s->w, rc);
+    ns_v3_add(v, v, s->v);
+  }
+}
+
 /* World position and velocity of a point fixed on a body, given in the
  * body frame (ground included). */
-void ns_point_state(const ns_data* d, int body, const double c[3], double p[3], double v[3]);
+static inline void ns_point_state(const ns_data* d, int body, const double c[3], double p[3], double v[3])
+{
+  ns_point_state_at(ns_body_state_of(d, body), c, p, v);
+}
+
+/* ns_relative_point's arithmetic on the states A, B of its two bodies, with
+ * its two constants given: full0 = (r0_a − r0_b) + c and K = (r0_a − r0_b) +
+ * (c − o) (an element that evaluates it in every right-hand side keeps them;
+ * the result is bit for bit ns_relative_point's). */
+static inline void ns_relative_point_at(const ns_body_state* A, const ns_body_state* B, const double c[3],
+                                        const double full0[3], const double K[3], double out[3])
+{
+  double dev[3], t[3], full[3];
+  /* the deviation: trajectory and state offsets, and A's rotation of c */
+  ns_m3_mul_v(t, A->dR, c);
+  for (int i = 0; i < 3; i++) dev[i] = (A->dp[i] - B->dp[i]) + t[i];
+  /* B's rotation of the whole relative vector */
+  for (int i = 0; i < 3; i++) full[i] = full0[i] + dev[i];
+  ns_m3_mul_tv(t, B->dR, full);
+  for (int i = 0; i < 3; i++) out[i] = (K[i] + dev[i]) + t[i];
+}
+
+/* The constants of ns_relative_point_at for point c on body a and origin o
+ * on body b (NS_GROUND: at the world origin). */
+void ns_relative_point_constants(const ns_model* m, int a, const double c[3], int b, const double o[3], double full0[3],
+                                 double K[3]);
 
 /* Position of point c (body a's frame) relative to point o (body b's frame),
  * in b's frame: R_bᵀ(p_a(c) − p_b) − o. Computed in deviation form, so that
@@ -94,11 +138,5 @@ void ns_point_state(const ns_data* d, int body, const double c[3], double p[3], 
  * (1e-22 m for µm motions) rather than of the positions (1e-17 m). */
 void ns_relative_point(const ns_model* m, const ns_data* d, int a, const double c[3], int b, const double o[3],
                        double out[3]);
-
-/* The body's (or ground's) state. */
-static inline const ns_body_state* ns_body_state_of(const ns_data* d, int body)
-{
-  return body == NS_GROUND ? &d->ground : &d->bs[body];
-}
 
 #endif

@@ -130,10 +130,24 @@ static inline int ns_element_motor(const ns_element* e, ns_motor* mo)
 
 /* Applies force f (W) at world point x to body `body` (ground: ignored) and
  * adds |f|₁ to the current element's contribution magnitude. */
-void ns_apply_force(const ns_model* m, ns_data* d, int body, const double f[3], const double x[3]);
+static inline void ns_apply_force(const ns_model* m, ns_data* d, int body, const double f[3], const double x[3])
+{
+  (void)m;
+  d->magnitude[d->current] += fabs(f[0]) + fabs(f[1]) + fabs(f[2]);
+  if (body == NS_GROUND) return;
+  double r[3], mo[3];
+  ns_v3_sub(r, x, d->bs[body].T.p);
+  ns_v3_cross(mo, r, f);
+  ns_v3_add(d->force + 3 * body, d->force + 3 * body, f);
+  ns_v3_add(d->moment + 3 * body, d->moment + 3 * body, mo);
+}
 
 /* Applies a pure moment mo (W) to body `body`. */
-void ns_apply_moment(ns_data* d, int body, const double mo[3]);
+static inline void ns_apply_moment(ns_data* d, int body, const double mo[3])
+{
+  if (body == NS_GROUND) return;
+  ns_v3_add(d->moment + 3 * body, d->moment + 3 * body, mo);
+}
 
 /* Evaluates element k's report at the state in d (after ns_data_set_state). */
 void ns_element_report_at(const ns_model* m, ns_data* d, int k, ns_element_report* r);

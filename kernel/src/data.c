@@ -110,52 +110,24 @@ void ns_data_set_state(const ns_model* m, ns_data* d, double t, const double* x)
   }
 }
 
-void ns_point_state(const ns_data* d, int body, const double c[3], double p[3], double v[3])
+void ns_relative_point_constants(const ns_model* m, int a, const double c[3], int b, const double o[3], double full0[3],
+                                 double K[3])
 {
-  const ns_body_state* s = ns_body_state_of(d, body);
-  double rc[3];
-  ns_m3_mul_v(rc, s->T.R, c);
-  ns_v3_add(p, s->T.p, rc);
-  if (v) {
-    ns_v3_cross(v, s->w, rc);
-    ns_v3_add(v, v, s->v);
+  static const double zero[3] = {0, 0, 0};
+  const double* ra = a == NS_GROUND ? zero : m->body[a].r0;
+  const double* rb = b == NS_GROUND ? zero : m->body[b].r0;
+  for (int i = 0; i < 3; i++) {
+    full0[i] = (ra[i] - rb[i]) + c[i];
+    K[i] = (ra[i] - rb[i]) + (c[i] - o[i]);
   }
 }
 
 void ns_relative_point(const ns_model* m, const ns_data* d, int a, const double c[3], int b, const double o[3],
                        double out[3])
 {
-  static const double zero[3] = {0, 0, 0};
-  const double* ra = a == NS_GROUND ? zero : m->body[a].r0;
-  const double* rb = b == NS_GROUND ? zero : m->body[b].r0;
-  const ns_body_state* A = ns_body_state_of(d, a);
-  const ns_body_state* B = ns_body_state_of(d, b);
-  double dev[3], t[3], full[3];
-  /* the deviation: trajectory and state offsets, and A's rotation of c */
-  ns_m3_mul_v(t, A->dR, c);
-  for (int i = 0; i < 3; i++) dev[i] = (A->dp[i] - B->dp[i]) + t[i];
-  /* B's rotation of the whole relative vector */
-  for (int i = 0; i < 3; i++) full[i] = (ra[i] - rb[i]) + c[i] + dev[i];
-  ns_m3_mul_tv(t, B->dR, full);
-  for (int i = 0; i < 3; i++) out[i] = (((ra[i] - rb[i]) + (c[i] - o[i])) + dev[i]) + t[i];
-}
-
-void ns_apply_force(const ns_model* m, ns_data* d, int body, const double f[3], const double x[3])
-{
-  (void)m;
-  d->magnitude[d->current] += fabs(f[0]) + fabs(f[1]) + fabs(f[2]);
-  if (body == NS_GROUND) return;
-  double r[3], mo[3];
-  ns_v3_sub(r, x, d->bs[body].T.p);
-  ns_v3_cross(mo, r, f);
-  ns_v3_add(d->force + 3 * body, d->force + 3 * body, f);
-  ns_v3_add(d->moment + 3 * body, d->moment + 3 * body, mo);
-}
-
-void ns_apply_moment(ns_data* d, int body, const double mo[3])
-{
-  if (body == NS_GROUND) return;
-  ns_v3_add(d->moment + 3 * body, d->moment + 3 * body, mo);
+  double full0[3], K[3];
+  ns_relative_point_constants(m, a, c, b, o, full0, K);
+  ns_relative_point_at(ns_body_state_of(d, a), ns_body_state_of(d, b), c, full0, K, out);
 }
 
 int ns_data_steps(const ns_model* m, ns_data* d, const double* x, double* xdot)

@@ -145,7 +145,6 @@ double ns_preload_eval(const ns_pad_params* p, double h, double* dfdh)
 
 typedef struct pad_path {
   int n;               /* nodes at t_i = i/PATH_RATE_HZ; 0: evaluate the map directly */
-  double K0[3];        /* F relative to the surface origin at the nominal pose, in B */
   double* E;           /* n: e(p(t_i)) */
   double* Et;          /* n: dE/dt */
   double* G;           /* 2n: ∇e(p(t_i)) */
@@ -154,10 +153,17 @@ typedef struct pad_path {
   unsigned char* kink; /* n: a breakpoint lies inside (t_i, t_i+1): evaluate directly */
 } pad_path;
 
-/* a pad's parameters (first, so e->p is an ns_pad_params*) and its path table */
+/* a pad's parameters (first, so e->p is an ns_pad_params*), its path table
+ * and what its right-hand side reads that the model fixes at compile time
+ * (pad_prepare; none of it is a field ns_sens_perturb moves: the pad's
+ * marker is fixed during a run, the load's c and unit are not parameters) */
 typedef struct pad_data {
   ns_pad_params p;
   pad_path path;
+  double c_pm;     /* Richards: c / h_unit (1/m) */
+  double full0[3]; /* ns_relative_point_at's constants of F over the surface origin; */
+  double K[3];     /* K: F relative to the surface origin at the nominal pose, in B */
+  int flat;        /* the surface has no flatness map: e ≡ 0 */
 } pad_data;
 
 /* the trajectory's offset of F relative to B (W = B's nominal axes) at d's s */
@@ -181,11 +187,12 @@ static double hermite(double tau, double h, double f0, double r0, double f1, dou
 static double pad_map(const ns_model* m, const ns_element* e, const ns_surface* sf, double t, const double s[2],
                       double u, double v, double grad[2])
 {
-  const pad_path* P = &((const pad_data*)e->p)->path;
+  const pad_data* pd = e->p;
+  const pad_path* P = &pd->path;
   if (P->n == 0) return ns_map_eval(&sf->map, u, v, grad);
   double off[3], q[3];
   path_offset(m, e, s, off);
-  ns_v3_add(q, P->K0, off);
+  ns_v3_add(q, pd->K, off);
   double du = u - ns_v3_dot(sf->u, q), dv = v - ns_v3_dot(sf->v, q);
   double x = t * PATH_RATE_HZ;
   int i = x <= 0 ? 0 : (int)x;
@@ -215,12 +222,7 @@ static int pad_tabulate(const ns_model* m, ns_element* e, ns_error* err)
   free(pd->path.E);
   pd->path = (pad_path){0};
   if (m->settings.direct_maps || (sf->map.kind != NS_MAP_WAVINESS && sf->map.kind != NS_MAP_RANDOM)) return NS_OK;
-  static const double zero[3] = {0, 0, 0};
-  const double* ra = e->a == NS_GROUND ? zero : m->body[e->a].r0;
-  const double* rb = e->b == NS_GROUND ? zero : m->body[e->b].r0;
-  const double* c = m->marker[pd->p.marker].T.p;
   pad_path* P = &pd->path;
-  for (int i = 0; i < 3; i++) P->K0[i] = (ra[i] - rb[i]) + (c[i] - sf->o[i]);
   double nd = ceil(ns_trajectory_duration(&m->traj) * PATH_RATE_HZ) + 2;
   if (nd > PATH_MAX_NODES) return NS_OK;
   int n = (int)nd;
@@ -244,7 +246,7 @@ static int pad_tabulate(const ns_model* m, ns_element* e, ns_error* err)
     ns_trajectory_eval(&m->traj, t, s, sd, a);
     path_offset(m, e, s, off);
     path_offset(m, e, sd, offd);
-    ns_v3_add(q, P->K0, off);
+    ns_v3_add(q, pd->K, off);
     double qu = ns_v3_dot(sf->u, q), qv = ns_v3_dot(sf->v, q), pu = ns_v3_dot(sf->u, offd), pv = ns_v3_dot(sf->v, offd);
     P->E[i] = ns_map_eval(&sf->map, qu, qv, g);
     ns_map_hessian(&sf->map, qu, qv, H);
@@ -264,32 +266,52 @@ typedef struct pad_kin {
 
 static void pad_kinematics(const ns_model* m, const ns_element* e, const ns_data* d, pad_kin* k)
 {
-  const ns_pad_params* p = e->p;
-  const ns_marker* mk = &m->marker[p->marker];
+  const pad_data* pd = e->p;
+  const ns_pad_params* p = &pd->p;
+  const double* c = m->marker[p->marker].T.p;
   const ns_surface* s = &m->surface[p->surface];
+  const ns_body_state* A = ns_body_state_of(d, e->a);
   const ns_body_state* B = ns_body_state_of(d, e->b);
   double vF[3], rel[3], pB[3], vrel[3], vB[3], t3[3];
-  ns_point_state(d, e->a, mk->T.p, k->pF, vF);
+  ns_point_state_at(A, c, k->pF, vF);
   /* F's position (from the surface origin) and velocity relative to B, in B's frame */
-  ns_relative_point(m, d, e->a, mk->T.p, e->b, s->o, pB);
+  ns_relative_point_at(A, B, c, pd->full0, pd->K, pB);
   ns_v3_sub(rel, k->pF, B->T.p);
   ns_v3_cross(t3, B->w, rel);
   ns_v3_sub(vrel, vF, B->v);
   ns_v3_sub(vrel, vrel, t3);
   ns_m3_mul_tv(vB, B->T.R, vrel);
-  double u = ns_v3_dot(s->u, pB), v = ns_v3_dot(s->v, pB);
   double* grad = k->grad;
-  double e_s = pad_map(m, e, s, d->t, d->s, u, v, grad);
-  k->h = ns_v3_dot(s->n, pB) - e_s;
-  k->hdot = ns_v3_dot(s->n, vB) - grad[0] * ns_v3_dot(s->u, vB) - grad[1] * ns_v3_dot(s->v, vB);
+  if (pd->flat) {
+    /* e ≡ 0: what the map's terms would add is zero */
+    grad[0] = grad[1] = 0.0;
+    k->h = ns_v3_dot(s->n, pB);
+    k->hdot = ns_v3_dot(s->n, vB);
+  } else {
+    double u = ns_v3_dot(s->u, pB), v = ns_v3_dot(s->v, pB);
+    double e_s = pad_map(m, e, s, d->t, d->s, u, v, grad);
+    k->h = ns_v3_dot(s->n, pB) - e_s;
+    k->hdot = ns_v3_dot(s->n, vB) - grad[0] * ns_v3_dot(s->u, vB) - grad[1] * ns_v3_dot(s->v, vB);
+  }
   if (p->direction == NS_DIR_SURFACE) ns_m3_mul_v(k->nW, B->T.R, s->n);
   else ns_v3_copy(k->nW, s->n);
 }
 
-static double pad_scalar_force(const ns_pad_params* p, double h, double hdot, double* k)
+/* the film's, the preload's and the damping's force along the direction at
+ * gap h and rate hdot; k (may be NULL) gets the stiffness −d(f_air − f_pre)/dh */
+static double pad_scalar_force(const pad_data* pd, double h, double hdot, double* k)
 {
-  double ka, dpre;
-  double f = ns_load_eval(&p->load, h, &ka) - ns_preload_eval(p, h, &dpre) - p->c_Nspm * hdot;
+  const ns_pad_params* p = &pd->p;
+  double ka = 0.0, dpre = 0.0, fa;
+  if (p->load.kind == NS_LOAD_RICHARDS) {
+    /* ns_load_eval's Richards case with c / h_unit kept */
+    double slope;
+    fa = ns_richards(p->load.a_N, p->load.b, pd->c_pm, p->load.d, h, k ? &slope : NULL, NULL);
+    if (k) ka = -slope;
+  } else {
+    fa = ns_load_eval(&p->load, h, k ? &ka : NULL);
+  }
+  double f = fa - ns_preload_eval(p, h, k ? &dpre : NULL) - p->c_Nspm * hdot;
   if (k) *k = ka + dpre;
   return f;
 }
@@ -309,11 +331,14 @@ static int pad_force(const ns_model* m, ns_data* d, const ns_element* e)
 /* the gap alone, for the touch-down guard */
 static void pad_roots(const ns_model* m, const ns_data* d, const ns_element* e, double* g)
 {
-  const ns_pad_params* p = e->p;
+  const pad_data* pd = e->p;
+  const ns_pad_params* p = &pd->p;
   const ns_surface* s = &m->surface[p->surface];
   double pB[3];
-  ns_relative_point(m, d, e->a, m->marker[p->marker].T.p, e->b, s->o, pB);
-  double h = ns_v3_dot(s->n, pB) - pad_map(m, e, s, d->t, d->s, ns_v3_dot(s->u, pB), ns_v3_dot(s->v, pB), NULL);
+  ns_relative_point_at(ns_body_state_of(d, e->a), ns_body_state_of(d, e->b), m->marker[p->marker].T.p, pd->full0, pd->K,
+                       pB);
+  double h = ns_v3_dot(s->n, pB);
+  if (!pd->flat) h -= pad_map(m, e, s, d->t, d->s, ns_v3_dot(s->u, pB), ns_v3_dot(s->v, pB), NULL);
   g[0] = h - p->hmin_m;
 }
 
@@ -356,7 +381,7 @@ static void pad_tangent(const ns_model* m, const ns_data* d, const ns_element* e
   double rho[3], vr[3], drho[3], dvr[3], a[3], kk;
   ns_relative_kinematics(m, d, e->a, c, e->b, t, rho, vr, drho, dvr);
   for (int i = 0; i < 3; i++) a[i] = s->n[i] - k.grad[0] * s->u[i] - k.grad[1] * s->v[i];
-  double f = pad_scalar_force(p, k.h, k.hdot, &kk);
+  double f = pad_scalar_force(e->p, k.h, k.hdot, &kk);
   double df = -kk * ns_v3_dot(a, drho) - p->c_Nspm * ns_v3_dot(a, dvr);
   /* F_a = f n_W (n_W = R_b n turns with B for the surface direction) */
   double dnW[3] = {0, 0, 0}, FA[3], dFA[3], q[3], u3[3];
@@ -408,6 +433,18 @@ static void pad_guard(const ns_model* m, const ns_data* d, const ns_element* e, 
                    .unit = "µm"};
 }
 
+/* the constants of pad_data (ns_element_ops.prepare, at compile time) */
+static int pad_prepare(const ns_model* m, ns_element* e, ns_error* err)
+{
+  (void)err;
+  pad_data* pd = e->p;
+  const ns_surface* sf = &m->surface[pd->p.surface];
+  pd->c_pm = pd->p.load.kind == NS_LOAD_RICHARDS ? pd->p.load.c / pd->p.load.h_unit_m : 0.0;
+  ns_relative_point_constants(m, e->a, m->marker[pd->p.marker].T.p, e->b, sf->o, pd->full0, pd->K);
+  pd->flat = sf->map.kind == NS_MAP_NONE;
+  return NS_OK;
+}
+
 const ns_element_ops ns_pad_ops = {
     .kind = "pad",
     .force = pad_force,
@@ -417,6 +454,7 @@ const ns_element_ops ns_pad_ops = {
     .report = pad_report,
     .jacobian = pad_jacobian,
     .free = pad_free,
+    .prepare = pad_prepare,
     .trajectory = pad_tabulate,
 };
 
