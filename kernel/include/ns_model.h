@@ -90,6 +90,8 @@ typedef enum ns_integrator {
                        else Adams */
   NS_BDF,           /* chosen by ns_model_compile by the state count: NS_BDF_DENSE
                        up to NS_BDF_DENSE_MAX_STATES states, else NS_BDF_KLU */
+  NS_ERK8,          /* ARKODE explicit Runge–Kutta, Dormand–Prince 8 with its
+                       order-5 embedding (erk8.c): for tight tolerances */
   NS_INTEGRATOR_COUNT
 } ns_integrator;
 

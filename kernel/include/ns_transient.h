@@ -47,6 +47,19 @@ int ns_simulate_hooked(const ns_model* m, ns_data* d, const double* x0, ns_recor
  * right-hand side). */
 void* ns_transient_hook_user(void* cvode_user_data);
 
+/* An explicit Runge–Kutta pair: stages s, order q of the solution b, order p
+ * of the embedded solution d = b − e (e: the error weights), abscissae c,
+ * strictly lower triangular A row-major (A[s·i + j]). */
+#define NS_RK_STAGES_MAX 16
+typedef struct ns_rk_table {
+  int stages, q, p;
+  const double *c, *A, *b, *e;
+} ns_rk_table;
+
+/* The pair of the NS_ERK8 integrator (erk8.c): Dormand–Prince 8 with its
+ * order-5 embedding, 12 stages. Static, never NULL. */
+const ns_rk_table* ns_erk8_table(void);
+
 /* The typical magnitude of state j (m, rad, m/s, rad/s; the servo's
  * controller states nm-scale), the floor of difference increments. */
 double ns_state_scale(const ns_model* m, int j);

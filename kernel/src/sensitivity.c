@@ -156,10 +156,11 @@ void ns_sens_perturb(ns_model* m, const ns_sens_param* p, double delta)
 
 int ns_sens_check(const ns_model* m, ns_error* err)
 {
-  if (m->settings.integrator == NS_ERK)
+  if (m->settings.integrator == NS_ERK || m->settings.integrator == NS_ERK8)
     return ns_error_set(err, NS_EINVAL, "solver.integrator", NAN,
                         "sensitivities need a CVODES integrator (solver.integrator bdf_dense, bdf_klu or adams); "
-                        "this model runs erk%s, and ARKODE's explicit Runge-Kutta has no forward sensitivity analysis",
+                        "this model runs %s%s, and ARKODE's explicit Runge-Kutta has no forward sensitivity analysis",
+                        m->settings.integrator == NS_ERK8 ? "erk8" : "erk",
                         m->asked_integrator == NS_AUTO ? " (auto chose it for the sampled servo)" : "");
   if (m->servo.mode == NS_SERVO_SAMPLED)
     return ns_error_set(err, NS_EINVAL, "servo", NAN,

@@ -299,17 +299,36 @@ static const char* flag_name(const integ* g, int flag, char* buf, size_t len)
   return buf;
 }
 
+/* gives ERKStep the pair t (ARKODE copies the table) */
+static int set_table(void* mem, const ns_rk_table* t)
+{
+  double d[NS_RK_STAGES_MAX];
+  if (t->stages > NS_RK_STAGES_MAX) return -1;
+  for (int i = 0; i < t->stages; i++) d[i] = t->b[i] - t->e[i];
+  ARKodeButcherTable B =
+      ARKodeButcherTable_Create(t->stages, t->q, t->p, (double*)t->c, (double*)t->A, (double*)t->b, d);
+  if (!B) return -1;
+  int flag = ERKStepSetTable(mem, B);
+  ARKodeButcherTable_Free(B);
+  return flag;
+}
+
 static int integ_init(integ* g, run_ctx* c, SUNContext ctx, N_Vector y, N_Vector atol, const char** call)
 {
   const ns_model* m = c->m;
   const ns_settings* s = &m->settings;
   int flag = 0;
-  g->kind = s->integrator;
+  g->kind = s->integrator == NS_ERK8 ? NS_ERK : s->integrator; /* one ERKStep, two tables */
   if (g->kind == NS_ERK) {
     *call = "ERKStepCreate";
     if (!(g->mem = ERKStepCreate(rhs_cb, 0.0, y, ctx))) return -1;
-    *call = "ERKStepSetTableNum";
-    if ((flag = ERKStepSetTableNum(g->mem, ARKODE_DORMAND_PRINCE_7_4_5))) return flag;
+    if (s->integrator == NS_ERK8) {
+      *call = "ERKStepSetTable";
+      if ((flag = set_table(g->mem, ns_erk8_table()))) return flag;
+    } else {
+      *call = "ERKStepSetTableNum";
+      if ((flag = ERKStepSetTableNum(g->mem, ARKODE_DORMAND_PRINCE_7_4_5))) return flag;
+    }
     *call = "ERKStepSVtolerances";
     if ((flag = ERKStepSVtolerances(g->mem, s->rtol, atol))) return flag;
     if ((flag = ERKStepSetUserData(g->mem, c))) return flag;
@@ -549,7 +568,7 @@ int ns_simulate_hooked(const ns_model* m, ns_data* d, const double* x0, ns_recor
   const int n = m->nstate, nb = m->nbody, ncap = rec->cap;
   const double fs = m->settings.sample_rate_hz;
   run_ctx c = {.m = m, .d = d, .n = n, .hook = hook};
-  if (hook && m->settings.integrator == NS_ERK)
+  if (hook && (m->settings.integrator == NS_ERK || m->settings.integrator == NS_ERK8))
     return ns_error_set(&d->err, NS_EINVAL, "transient", 0.0, "a hooked run needs a CVODES integrator, not ERK");
   for (int k = 0; k < m->nelement; k++) c.nroot += m->element[k].ops->nroot;
   c.f0 = malloc((size_t)n * sizeof(double));

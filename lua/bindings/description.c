@@ -397,7 +397,7 @@ static void read_trajectory(lua_State* L, ns_model* m)
   lua_pop(L, 1);
 }
 
-const char* const nslua_integrators[] = {"bdf_dense", "bdf_klu", "adams", "erk", "auto", "bdf", NULL};
+const char* const nslua_integrators[] = {"bdf_dense", "bdf_klu", "adams", "erk", "auto", "bdf", "erk8", NULL};
 
 static void read_settings(lua_State* L, ns_model* m)
 {

@@ -107,7 +107,7 @@ end
 -- integration settings (the description's `settings`)
 function B.solver()
   return { "table", default = {}, doc = "integration settings", fields = {
-    integrator = { "enum", values = { "auto", "bdf", "bdf_dense", "bdf_klu", "adams", "erk" }, default = "auto",
+    integrator = { "enum", values = { "auto", "bdf", "bdf_dense", "bdf_klu", "adams", "erk", "erk8" }, default = "auto",
                    doc = "SUNDIALS integrator; auto: erk under a sampled servo, else adams; bdf: bdf_dense up to 12 states, "
                          .. "else bdf_klu (docs/TRAJECTORY_AND_METRICS.md)" },
     rtol = { "dimensionless", default = 1e-8, range = { 0, 1e-3 }, open = "lo",

@@ -267,7 +267,7 @@ command {
   options = {
     { "-o", "--output", arg = "DIR", default = "out/STAGE", doc = "the result directory" },
     { "--integrator", arg = "NAME", default = "the stage's solver.integrator",
-      doc = "auto, adams, bdf, bdf_dense, bdf_klu or erk" },
+      doc = "auto, adams, bdf, bdf_dense, bdf_klu, erk or erk8" },
   },
   example = "nanostage simulate htype_reference -o out/htype_reference",
   run = function(pos, opt)
@@ -495,7 +495,7 @@ command {
     .. "takes it (drive.x.dz), or a model field KIND:OBJECT[COMP] (body.mass:slider, pad.c:AB_bs_h_*). Prints "
     .. "the table (PE mean, PE std and the rms per phase, in nm or nrad per mm of an offset) and writes "
     .. "DIR/sensitivity.json and DIR/sensitivity.csv (SI per SI). Needs a CVODES integrator: auto runs "
-    .. "bdf_dense; erk and a sampled servo are refused.",
+    .. "bdf_dense; erk, erk8 and a sampled servo are refused.",
   args = { { "STAGE", "a stage of the library (nanostage list stage)" } },
   options = {
     { "--params", arg = "P1,P2,...", default = "required", doc = "the parameters, comma-separated" },

@@ -46,7 +46,7 @@ M.schema = {
                      doc = "name → list of rules {metric, op, limit}: a run meets it when every rule holds" },
   simulate = { "table", default = {}, doc = "options of stage:simulate", fields = {
     trajectory = { "ref:trajectory", optional = true, doc = "a library trajectory (default: the stage's)" },
-    integrator = { "enum", values = { "adams", "bdf_dense", "bdf_klu", "erk" }, optional = true, doc = "integrator" },
+    integrator = { "enum", values = { "adams", "bdf_dense", "bdf_klu", "erk", "erk8" }, optional = true, doc = "integrator" },
     tol_scale = { "number", optional = true, range = { 0 }, open = true, doc = "multiplies every tolerance" },
   } },
   sampling = { "table", default = {}, doc = "defaults of nanostage mc's -n, --seed, --method", fields = {
