@@ -5,6 +5,21 @@
 #include "check.h"
 #include "ns_model.h"
 
+/* R = rotation by t about the unit axis a (Rodrigues), row-major */
+static inline void kit_rot(double* R, const double* a, double t)
+{
+  double c = cos(t), s = sin(t), v = 1 - c;
+  R[0] = c + a[0] * a[0] * v;
+  R[1] = a[0] * a[1] * v - a[2] * s;
+  R[2] = a[0] * a[2] * v + a[1] * s;
+  R[3] = a[1] * a[0] * v + a[2] * s;
+  R[4] = c + a[1] * a[1] * v;
+  R[5] = a[1] * a[2] * v - a[0] * s;
+  R[6] = a[2] * a[0] * v - a[1] * s;
+  R[7] = a[2] * a[1] * v + a[0] * s;
+  R[8] = c + a[2] * a[2] * v;
+}
+
 /* a trajectory of one dwell of T seconds */
 static inline void dwell(ns_model* m, double T)
 {

@@ -1,5 +1,6 @@
 /* Validation of the displacement solvers: eq. 17, the general layout solver, Abbe arms, rank checks. */
 #include "check.h"
+#include "kit.h"
 #include "ns_displacement.h"
 
 #include <stdio.h>
@@ -43,16 +44,7 @@ static void rotvec_R(double* R, const double* phi)
   double t = ns_v3_norm(phi);
   double a[3] = {1, 0, 0};
   if (t > 0) ns_v3_scale(a, phi, 1.0 / t);
-  double c = cos(t), s = sin(t), v = 1 - c;
-  R[0] = c + a[0] * a[0] * v;
-  R[1] = a[0] * a[1] * v - a[2] * s;
-  R[2] = a[0] * a[2] * v + a[1] * s;
-  R[3] = a[1] * a[0] * v + a[2] * s;
-  R[4] = c + a[1] * a[1] * v;
-  R[5] = a[1] * a[2] * v - a[0] * s;
-  R[6] = a[2] * a[0] * v - a[1] * s;
-  R[7] = a[2] * a[1] * v + a[0] * s;
-  R[8] = c + a[2] * a[2] * v;
+  kit_rot(R, a, t);
 }
 
 /* the rigid motion that rotates by φ about point c and then translates by δ:

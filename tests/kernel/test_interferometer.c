@@ -1,26 +1,12 @@
 /* Validation of the plane-mirror interferometer model f_m and its multi-axis readings. */
 #include "check.h"
+#include "kit.h"
 #include "ns_interferometer.h"
 
 #include <stdio.h>
 #include <string.h>
 
 static const double PI = 3.14159265358979323846;
-
-/* R = rotation by t about the unit axis a (Rodrigues) */
-static void rot(double* R, const double* a, double t)
-{
-  double c = cos(t), s = sin(t), v = 1 - c;
-  R[0] = c + a[0] * a[0] * v;
-  R[1] = a[0] * a[1] * v - a[2] * s;
-  R[2] = a[0] * a[2] * v + a[1] * s;
-  R[3] = a[1] * a[0] * v + a[2] * s;
-  R[4] = c + a[1] * a[1] * v;
-  R[5] = a[1] * a[2] * v - a[0] * s;
-  R[6] = a[2] * a[0] * v - a[1] * s;
-  R[7] = a[2] * a[1] * v + a[0] * s;
-  R[8] = c + a[2] * a[2] * v;
-}
 
 static ns_pose trans(double x, double y, double z)
 {
@@ -35,7 +21,7 @@ static ns_pose rotate_about(const ns_pose* P, const double* axis, double t, cons
 {
   ns_pose Q, out;
   double q[3];
-  rot(Q.R, axis, t);
+  kit_rot(Q.R, axis, t);
   ns_m3_mul_v(q, Q.R, c);
   ns_v3_sub(Q.p, c, q);
   ns_pose_mul(&out, &Q, P);
@@ -150,17 +136,17 @@ static void test_errors(void)
   /* normal perpendicular to the beam */
   const double ax[3] = {1, 0, 0};
   P = trans(0, 0, D0);
-  rot(P.R, ax, 0.5 * PI);
+  kit_rot(P.R, ax, 0.5 * PI);
   rc = ns_fm_length(&fm, &P, &L, &err);
   CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "perpendicular") && strstr(err.msg, "'Xa'"),
             "perpendicular: rc %d msg '%s'", rc, err.msg);
   printf("error (perpendicular): %s\n", err.msg);
   /* incidence above 45°: the beam does not come back */
-  rot(P.R, ax, 1.0);
+  kit_rot(P.R, ax, 1.0);
   rc = ns_fm_length(&fm, &P, &L, &err);
   CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "does not return"), "60 deg: rc %d '%s'", rc, err.msg);
   /* mirror turned round */
-  rot(P.R, ax, PI);
+  kit_rot(P.R, ax, PI);
   rc = ns_fm_length(&fm, &P, &L, &err);
   CHECK_MSG(rc == NS_EINVAL && strstr(err.msg, "back of the mirror"), "back: rc %d '%s'", rc, err.msg);
   /* mirror behind the exit point */
