@@ -18,6 +18,7 @@
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 #include <time.h>
 
+#include "ns_nvector.h"
 #include "ns_sim.h"
 
 typedef struct run_ctx {
@@ -625,8 +626,11 @@ int ns_simulate_hooked(const ns_model* m, ns_data* d, const double* x0, ns_recor
   }
   /* the fused vector operations (one pass over the states for a linear
    * combination of the history arrays instead of one call per term); the
-   * integrator's vectors are clones of y and inherit them */
+   * integrator's vectors are clones of y and inherit them, and the
+   * kernel's own loops for the arithmetic (nvector.c: the library's are
+   * built without optimization) */
   N_VEnableFusedOps_Serial(y, SUNTRUE);
+  ns_nvector_fast_ops(y);
   memcpy(N_VGetArrayPointer(y), x0, (size_t)n * sizeof(double));
   {
     double* a = N_VGetArrayPointer(atol);
