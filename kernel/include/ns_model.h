@@ -46,6 +46,10 @@ typedef struct ns_surface {
   int body;
   double o[3], u[3], v[3], n[3];
   ns_map map;
+  /* the map's amplitude factor: the pads read amp · map (1 as built; a
+   * sensitivity target "surface.amp" moves it: every map kind is linear in
+   * its amplitudes, so d/d(amp) is the map itself) */
+  double amp;
 } ns_surface;
 
 struct ns_element_ops;
@@ -99,15 +103,17 @@ typedef struct ns_settings {
   ns_integrator integrator;
   double rtol;
   double atol_pos_m, atol_ang_rad, atol_vel_mps, atol_omega_radps;
-  double sample_rate_hz; /* output samples, default 10 kHz */
-  double max_step_s;     /* 0 = unlimited */
-  long max_steps;        /* per output interval */
-  double eq_ftol_N;      /* static-equilibrium residual tolerance */
-  int direct_maps;       /* 1: pads evaluate spectral flatness maps directly in
-                            every right-hand side instead of the path table
-                            (pad.c; exact, a few hundred cosines per call) */
-  int analytic_jacobian; /* BDF: 1 = an element whose kind has an analytic Jacobian (pads, bushings)
-                          * takes it, the rest by differences; 0 (default) = differences throughout */
+  double sample_rate_hz;  /* output samples, default 10 kHz */
+  double max_step_s;      /* 0 = unlimited */
+  long max_steps;         /* per output interval */
+  double eq_ftol_N;       /* static-equilibrium residual tolerance */
+  int direct_maps;        /* 1: pads evaluate spectral flatness maps directly in
+                             every right-hand side instead of the path table
+                             (pad.c; exact, a few hundred cosines per call) */
+  int analytic_jacobian;  /* BDF: 1 = an element whose kind has an analytic Jacobian (pads, bushings)
+                           * takes it, the rest by differences; 0 (default) = differences throughout */
+  int sens_error_control; /* 1: forward sensitivities in CVODES' error test (ns_sens_simulate); 0 (default): the
+                           * state's alone */
 } ns_settings;
 
 /* Where one interferometer channel sits in the model: channels are numbered
@@ -256,6 +262,8 @@ int ns_model_compile(ns_model* m, ns_error* err);
 int ns_model_find_body(const ns_model* m, const char* name);
 /* Index of the named marker or element, or -1. */
 int ns_model_find_marker(const ns_model* m, const char* name);
+/* the index of the surface named name, or -1 */
+int ns_model_find_surface(const ns_model* m, const char* name);
 int ns_model_find_element(const ns_model* m, const char* name);
 /* Global index of the named interferometer channel, or -1. */
 int ns_model_find_channel(const ns_model* m, const char* name);

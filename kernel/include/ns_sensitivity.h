@@ -33,13 +33,13 @@ typedef struct ns_sens_param {
 } ns_sens_param;
 
 /* The field kinds a target can address, by name: "marker.p" (a marker's
- * offset on its body, comp 0..2, m; markers of actuators and bushings only),
- * "body.mass" (kg), "body.inertia" (diagonal J, comp 0..2, kg·m²; refreshes
- * J⁻¹), "pad.load.a" (Richards scale, N), "pad.load.k0" (linear stiffness,
- * N/m), "pad.c" (squeeze-film damping, N·s/m), "pad.P0" (preload, N),
- * "pad.h0" (design gap, m), "bushing.K" and "bushing.C" (comp 0..35,
- * row-major). Returns the number of kinds; ns_sens_kind_name(i) names kind i
- * (NULL out of range). */
+ * offset on its body, comp 0..2, m; markers of actuators, bushings and
+ * pads), "body.mass" (kg), "pad.load.a" (Richards scale, N), "pad.load.k0"
+ * (linear stiffness, N/m), "pad.c" (squeeze-film damping, N·s/m), "pad.P0"
+ * (preload, N), "pad.h0" (design gap, m), "bushing.K" and "bushing.C"
+ * (comp 0..35, row-major), "surface.amp" (the amplitude factor of a
+ * surface's flatness map, 1 as built; surfaces with pads only). Returns the
+ * number of kinds; ns_sens_kind_name(i) names kind i (NULL out of range). */
 int ns_sens_kind_count(void);
 const char* ns_sens_kind_name(int kind);
 
@@ -78,8 +78,9 @@ int ns_sens_nsignal(const ns_model* m);
  * then ns_simulate with CVODES forward sensitivities (CV_STAGGERED,
  * right-hand sides by central differences along (s_k, e_k) through
  * ns_sens_perturb; the steps are the state's: the sensitivities' local
- * errors are not in the error test, docs/SENSITIVITY.md says why; their
- * corrector's weights are the state's tolerances divided by pbar).
+ * errors are not in the error test unless m->settings.sens_error_control,
+ * docs/SENSITIVITY.md says when they must be; their corrector's and error
+ * test's weights are the state's tolerances divided by pbar).
  * Fills rec and st as ns_simulate does, and de[(i·np + k)·nsig + j] =
  * ∂(signal j)/∂p_k at sample i (de holds rec->cap · np · nsig values;
  * nsig = ns_sens_nsignal). The model's fields are at their nominal values

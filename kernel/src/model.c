@@ -180,6 +180,7 @@ int ns_model_add_surface(ns_model* m, const char* name, int body, const double o
   ns_v3_scale(s->n, n, 1.0 / nn);
   ns_v3_scale(s->u, u, 1.0 / nu);
   ns_v3_cross(s->v, s->n, s->u);
+  s->amp = 1.0;
   return m->nsurface++;
 }
 
@@ -421,6 +422,13 @@ int ns_model_find_marker(const ns_model* m, const char* name)
 {
   for (int i = 0; i < m->nmarker; i++)
     if (strcmp(m->marker[i].name, name) == 0) return i;
+  return -1;
+}
+
+int ns_model_find_surface(const ns_model* m, const char* name)
+{
+  for (int i = 0; i < m->nsurface; i++)
+    if (strcmp(m->surface[i].name, name) == 0) return i;
   return -1;
 }
 

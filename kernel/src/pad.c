@@ -183,9 +183,10 @@ static double hermite(double tau, double h, double f0, double r0, double f1, dou
   return h00 * f0 + h10 * h * r0 + h01 * f1 + h11 * h * r1;
 }
 
-/* e and ∇e at surface coordinates (u, v) of the pad at time t, trajectory s */
-static double pad_map(const ns_model* m, const ns_element* e, const ns_surface* sf, double t, const double s[2],
-                      double u, double v, double grad[2])
+/* e and ∇e at surface coordinates (u, v) of the pad at time t, trajectory s,
+ * the map as built (the table or a direct evaluation) */
+static double pad_map_built(const ns_model* m, const ns_element* e, const ns_surface* sf, double t, const double s[2],
+                            double u, double v, double grad[2])
 {
   const pad_data* pd = e->p;
   const pad_path* P = &pd->path;
@@ -210,6 +211,16 @@ static double pad_map(const ns_model* m, const ns_element* e, const ns_surface* 
   double su = huu * du + huv * dv, sv = huv * du + hvv * dv; /* Hδ */
   if (grad) grad[0] = gu + su, grad[1] = gv + sv;
   return E + gu * du + gv * dv + 0.5 * (du * su + dv * sv);
+}
+
+/* the map the pad reads: the surface's amplitude factor times the map as
+ * built (× 1 is exact: a run at amp = 1 is the run without the factor) */
+static double pad_map(const ns_model* m, const ns_element* e, const ns_surface* sf, double t, const double s[2],
+                      double u, double v, double grad[2])
+{
+  double z = pad_map_built(m, e, sf, t, s, u, v, grad);
+  if (grad) grad[0] *= sf->amp, grad[1] *= sf->amp;
+  return sf->amp * z;
 }
 
 /* the path table along the model's trajectory (ns_element_ops.trajectory):

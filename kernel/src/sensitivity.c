@@ -19,7 +19,7 @@
 
 /* ---- the descriptors -------------------------------------------------------- */
 
-enum { OBJ_MARKER, OBJ_BODY, OBJ_ELEMENT };
+enum { OBJ_MARKER, OBJ_BODY, OBJ_ELEMENT, OBJ_SURFACE };
 
 typedef struct sens_kind {
   const char* name;
@@ -34,6 +34,7 @@ typedef struct sens_kind {
 
 static double* marker_p(ns_model* m, int i, int c) { return &m->marker[i].T.p[c]; }
 static double* body_mass(ns_model* m, int i, int c) { return (void)c, &m->body[i].mass_kg; }
+static double* surface_amp(ns_model* m, int i, int c) { return (void)c, &m->surface[i].amp; }
 static ns_pad_params* pad(ns_model* m, int i) { return m->element[i].p; }
 static double* pad_a(ns_model* m, int i, int c) { return (void)c, &pad(m, i)->load.a_N; }
 static double* pad_k0(ns_model* m, int i, int c) { return (void)c, &pad(m, i)->load.k0_Npm; }
@@ -43,25 +44,37 @@ static double* pad_h0(ns_model* m, int i, int c) { return (void)c, &pad(m, i)->h
 static double* bushing_K(ns_model* m, int i, int c) { return &((ns_bushing_params*)m->element[i].p)->K[c]; }
 static double* bushing_C(ns_model* m, int i, int c) { return &((ns_bushing_params*)m->element[i].p)->C[c]; }
 
-/* a marker moves when only actuators and bushings read it, and they read it
- * in every evaluation; pads tabulate their path over the flatness map, the
- * operating point and the sensors' layout are built at compile time */
+/* a marker moves when the elements read it in every evaluation: actuators,
+ * bushings and pads. A pad's path over a spectral flatness map is tabulated
+ * at compile time along its nominal acting point, but as a second-order
+ * expansion in the deviation from it (pad.c, pad_map): a moved acting point
+ * is a deviation, so the map's height and slope there are exact to first
+ * order in the offset. The operating point and the sensors' layout are
+ * built at compile time. */
 static const char* marker_fixed(const ns_model* m, int i, int c)
 {
   (void)c;
   if (i == m->op_marker) return "it is the operating point (the sensors' layout is built from it at compile time)";
-  int used = 0;
   for (int k = 0; k < m->nelement; k++) {
     const ns_element* e = &m->element[k];
-    if (e->ops == &ns_pad_ops && ((const ns_pad_params*)e->p)->marker == i)
-      return "it is a pad's acting point (its path over the flatness map is tabulated at compile time)";
-    if (e->ops == &ns_actuator_ops && ((const ns_actuator_params*)e->p)->marker == i) used = 1;
+    if (e->ops == &ns_pad_ops && ((const ns_pad_params*)e->p)->marker == i) return NULL;
+    if (e->ops == &ns_actuator_ops && ((const ns_actuator_params*)e->p)->marker == i) return NULL;
     if (e->ops == &ns_bushing_ops) {
       const ns_bushing_params* b = e->p;
-      if (b->marker_a == i || b->marker_b == i) used = 1;
+      if (b->marker_a == i || b->marker_b == i) return NULL;
     }
   }
-  return used ? NULL : "no actuator or bushing acts there (nothing of a run reads it)";
+  return "no actuator, bushing or pad acts there (nothing of a run reads it)";
+}
+
+/* a surface's amplitude factor is read by its pads in every evaluation (the
+ * table holds the map at amplitude 1); a surface no pad rides reads nothing */
+static const char* surface_fixed(const ns_model* m, int i, int c)
+{
+  (void)c;
+  for (int k = 0; k < m->nelement; k++)
+    if (m->element[k].ops == &ns_pad_ops && ((const ns_pad_params*)m->element[k].p)->surface == i) return NULL;
+  return "no pad rides on it (nothing of a run reads its map)";
 }
 
 /* the servo's gains are designed from the masses at compile time: a
@@ -98,6 +111,7 @@ static const sens_kind KINDS[] = {
     {"pad.h0", OBJ_ELEMENT, &ns_pad_ops, 1, pad_h0, NULL},
     {"bushing.K", OBJ_ELEMENT, &ns_bushing_ops, 36, bushing_K, NULL},
     {"bushing.C", OBJ_ELEMENT, &ns_bushing_ops, 36, bushing_C, NULL},
+    {"surface.amp", OBJ_SURFACE, NULL, 1, surface_amp, surface_fixed},
 };
 #define NKIND ((int)(sizeof KINDS / sizeof KINDS[0]))
 
@@ -120,6 +134,7 @@ int ns_sens_target_resolve(const ns_model* m, const char* kind, const char* obje
   const sens_kind* K = &KINDS[k];
   int i = -1;
   if (K->object == OBJ_MARKER) i = ns_model_find_marker(m, object);
+  else if (K->object == OBJ_SURFACE) i = ns_model_find_surface(m, object);
   else if (K->object == OBJ_BODY)
     i = ns_model_find_body(m, object) >= 0 ? ns_model_find_body(m, object) : -1; /* not the ground */
   else if ((i = ns_model_find_element(m, object)) >= 0 && m->element[i].ops != K->ops)
@@ -127,9 +142,10 @@ int ns_sens_target_resolve(const ns_model* m, const char* kind, const char* obje
                         m->element[i].ops->kind, K->name, K->ops->kind);
   if (i < 0)
     return ns_error_set(err, NS_EINVAL, object, NAN, "sensitivity: %s: the model has no %s '%s'", K->name,
-                        K->object == OBJ_MARKER ? "marker"
-                        : K->object == OBJ_BODY ? "body"
-                                                : K->ops->kind,
+                        K->object == OBJ_MARKER    ? "marker"
+                        : K->object == OBJ_BODY    ? "body"
+                        : K->object == OBJ_SURFACE ? "surface"
+                                                   : K->ops->kind,
                         object);
   if (comp < 0 || comp >= K->ncomp)
     return ns_error_set(err, NS_EINVAL, object, NAN, "sensitivity: %s of '%s': component %d, expected 0 to %d", K->name,
@@ -398,10 +414,14 @@ static int hook_init(void* user, void* mem, void* y, int newton)
   for (int k = 0; k < c->np; k++) pbar[k] = c->P[k].pbar;
   if ((flag = CVodeSetSensParams(mem, NULL, pbar, NULL))) return sens_fail(c, "CVodeSetSensParams", flag, 0.0);
   if ((flag = CVodeSensEEtolerances(mem))) return sens_fail(c, "CVodeSensEEtolerances", flag, 0.0);
-  /* the state's error test sets the steps: with the sensitivities in it, the
-   * near-zero ones (a symmetric stage's) failed it on difference noise, 25×
-   * the steps on htype_reference (docs/SENSITIVITY.md) */
-  if ((flag = CVodeSetSensErrCon(mem, SUNFALSE))) return sens_fail(c, "CVodeSetSensErrCon", flag, 0.0);
+  /* by default the state's error test sets the steps: with the sensitivities
+   * in it, the near-zero ones (a symmetric stage's) failed it on difference
+   * noise, 25× the steps on htype_reference; but where the state rests in a
+   * mode the parameter excites (a symmetric nominal design) its steps do not
+   * resolve the sensitivities, which then need the error test
+   * (settings.sens_error_control; docs/SENSITIVITY.md) */
+  if ((flag = CVodeSetSensErrCon(mem, c->m->settings.sens_error_control ? SUNTRUE : SUNFALSE)))
+    return sens_fail(c, "CVodeSetSensErrCon", flag, 0.0);
   if (!newton) {
     /* Adams: fixed-point iteration for the sensitivities too (Newton's would need a linear solver) */
     if (!(c->nls = SUNNonlinSol_FixedPointSens(c->np, (N_Vector)y, 0, ((N_Vector)y)->sunctx)))

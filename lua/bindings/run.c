@@ -68,7 +68,8 @@ int nslua_raise_interrupt(lua_State* L)
 
 /* model:simulate(x0 [, params]) → run (its status tells success; run:ok() the
  * message); with params (sensitivity.c's nslua_sens_params) the run carries
- * the forward sensitivities of its error signals (run:sensitivity...) */
+ * the forward sensitivities of its error signals (run:sensitivity...);
+ * params.error_control = true puts them in the error test (ns_settings) */
 static int new_block(lua_State* L)
 {
   lua_newuserdatauv(L, (size_t)lua_tointeger(L, 1), 0);
@@ -144,8 +145,18 @@ static int l_simulate(lua_State* L)
   r->model_ref = luaL_ref(L, LUA_REGISTRYINDEX);
   r->m = m;
   d->cancel = g_cancel;
-  r->status = np ? ns_sens_simulate(nslua_checkmodel(L, 1)->m, d, x0, np, P, r->rec, &r->st, r->de)
-                 : ns_simulate(m, d, x0, r->rec, &r->st);
+  if (np) {
+    /* params.error_control: the sensitivities in the error test for this run */
+    ns_model* mm = nslua_checkmodel(L, 1)->m;
+    const int held = mm->settings.sens_error_control;
+    lua_getfield(L, 3, "error_control");
+    mm->settings.sens_error_control = lua_toboolean(L, -1);
+    lua_pop(L, 1);
+    r->status = ns_sens_simulate(mm, d, x0, np, P, r->rec, &r->st, r->de);
+    mm->settings.sens_error_control = held;
+  } else {
+    r->status = ns_simulate(m, d, x0, r->rec, &r->st);
+  }
   if (r->status) r->err = d->err;
   if (r->status == NS_ECANCEL) {
     nslua_take_interrupt(L); /* the run's message reports it: the count hook must not raise it again */

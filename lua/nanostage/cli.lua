@@ -610,7 +610,8 @@ command {
   doc = "Samples the tolerances of a `kind: tolerances` file (or library component) up front, runs every sample "
     .. "through the sweep workers (resumable), and writes DIR/report.md with the yield of each specification "
     .. "(Wilson 95 % interval), each metric's distribution (histograms), the contributors ranked by SRC and "
-    .. "first-order/total Sobol' indices with bootstrap intervals, samples.csv and summary.json "
+    .. "first-order/total Sobol' indices with bootstrap intervals, the linearized (first-order) yield from "
+    .. "the gradients at the nominal design beside the sampled one, samples.csv and summary.json "
     .. "(docs/MONTE_CARLO.md). The same seed and N give the same samples.csv and summary.json with any --workers.",
   args = { { "TOLERANCES", "a tolerances YAML file, or a library name (nanostage list tolerances)" } },
   options = {
@@ -622,6 +623,9 @@ command {
     { "-o", "--output", arg = "DIR", default = "out/mc-NAME", doc = "the report directory" },
     { "--workers", arg = "W", default = "the number of processors", doc = "parallel run workers (0: none)" },
     { "--hdf5", doc = "also write the runs' case table as one HDF5 file (DIR/runs/*.h5; docs/RESULTS.md)" },
+    { "--no-linearized", doc = "no linearized (first-order) yield: it costs one CVODES sensitivity run with every "
+      .. "parameter the kernel can move (about one plain run per parameter; docs/PERFORMANCE.md) and two runs per "
+      .. "other parameter" },
   },
   example = "nanostage mc s5_packaging_tolerances -n 16 --method sobol -o out/mc_s5",
   run = function(pos, opt)
@@ -634,11 +638,19 @@ command {
     local name = pos[1]:match "([^/]-)%.ya?ml$" or pos[1]:match "[^/]+$"
     local r = mc.run(pos[1], { n = whole("-n", opt.n, 2), seed = whole("--seed", opt.seed, 1), method = opt.method,
       indices = opt["no-indices"] and false, bootstrap = whole("--bootstrap", opt.bootstrap, 0),
-      workers = whole("--workers", opt.workers, 0), dir = opt.output or ("out/mc-" .. name), hdf5 = opt.hdf5 and true })
-    for _, y in ipairs(r.yield) do
+      workers = whole("--workers", opt.workers, 0), dir = opt.output or ("out/mc-" .. name), hdf5 = opt.hdf5 and true,
+      linearized = not opt["no-linearized"] })
+    local lin = r.linearized
+    for si, y in ipairs(r.yield) do
       say(("%s: yield %.1f %% (%d of %d), 95 %% Wilson interval [%.1f %%, %.1f %%]\n"):format(y.spec, 100 * y.yield,
         y.pass, y.total, 100 * y.lo, 100 * y.hi))
+      local ly = lin and lin.yield and lin.yield[si]
+      if ly and ly.large then
+        say(("%s: linearized yield %.1f %% on the same designs, %.1f %% of %d draws [%.1f %%, %.1f %%]\n"):format(
+          y.spec, 100 * ly.same, 100 * ly.large, ly.total, 100 * ly.lo, 100 * ly.hi))
+      end
     end
+    if lin and (lin.why or lin.error) then say(("linearized yield not computed: %s\n"):format(lin.why or lin.error)) end
     say(("%d runs (%d failed) in %.0f s; wrote %s/report.md\n"):format(r.runs, #r.failed, r.wall_s, r.dir))
     return 0
   end,

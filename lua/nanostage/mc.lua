@@ -16,9 +16,10 @@ local api = require "nanostage.api"
 local estimators = require "nanostage.estimators"
 local json = require "nanostage.json"
 local library = require "nanostage.library"
+local linearized = require "nanostage.linearized"
+local mc_cases = require "nanostage.mc_cases"
 local plot = require "nanostage.plot"
 local report = require "nanostage.report"
-local rule = require "nanostage.rule"
 local sampling = require "nanostage.sampling"
 local sweep = require "nanostage.sweep"
 local tolerances = require "nanostage.tolerances"
@@ -79,107 +80,6 @@ local function dist_text(p)
   return "choice of " .. table.concat(vs, ", ")
 end
 
--- a value as stage:set takes it: a quantity as "%.17g <SI unit>" (read back
--- bit for bit), a number as is, a choice as written
-local function set_value(p, v)
-  if p.dist == "choice" then return v end
-  if p.unit and p.unit ~= "1" then return ("%.17g %s"):format(v, p.unit) end
-  return v
-end
-
--- YAML text of a value for a derived component
-local function yaml_value(p, v)
-  if p.dist == "choice" then return type(v) == "string" and json.encode(v) or tostring(v) end
-  if p.unit and p.unit ~= "1" then return ("\"%.17g %s\""):format(v, p.unit) end
-  return ("%.17g"):format(v)
-end
-
--- the derived component of a reference (the parameters sampled inside it):
--- its name, and the file written to libdir/<kind>/<name>.yaml
-local function derived(libdir, ref, overrides, tolname)
-  local lines = {}
-  local function emit(node, indent)
-    local keys = {}
-    for k in pairs(node) do keys[#keys + 1] = k end
-    table.sort(keys)
-    for _, k in ipairs(keys) do
-      local x = node[k]
-      if type(x) == "table" then
-        lines[#lines + 1] = ("%s%s:"):format(indent, k)
-        emit(x, indent .. "  ")
-      else
-        lines[#lines + 1] = ("%s%s: %s"):format(indent, k, x)
-      end
-    end
-  end
-  local tree = {}
-  for _, o in ipairs(overrides) do
-    local node = tree
-    for i = 1, #o.sub - 1 do
-      node[o.sub[i]] = node[o.sub[i]] or {}
-      node = node[o.sub[i]]
-    end
-    node[o.sub[#o.sub]] = o.text
-  end
-  emit(tree, "")
-  local body = table.concat(lines, "\n")
-  local name = ("mc_%s_%s"):format(ref.component, core.hash(ref.kind .. "\0" .. ref.component .. "\0" .. body))
-  local dir = libdir .. "/" .. ref.kind
-  local ok, err = core.fs_mkdir_p(dir)
-  if not ok then fail(err) end
-  write(("%s/%s.yaml"):format(dir, name), ("# sampled by nanostage mc (%s)\nkind: %s\nname: %s\nbase: %s\n%s\n"):format(
-    tolname, ref.kind, name, ref.component, body))
-  return name
-end
-
--- the sweep case of one design point: {label, set, values}, and the numbers
-local function make_case(spec, factors, urow, label, libdir)
-  local values, numbers = sampling.point(factors, urow)
-  local set, refs, order = {}, {}, {}
-  for _, p in ipairs(spec.params) do
-    local v = values[p.path]
-    if p.ref then
-      local r = refs[p.stage_path]
-      if not r then
-        r = { ref = p.ref, overrides = {} }
-        refs[p.stage_path], order[#order + 1] = r, p.stage_path
-      end
-      r.overrides[#r.overrides + 1] = { sub = p.ref.sub, text = yaml_value(p, v) }
-    else
-      set[#set + 1] = { p.path, set_value(p, v) }
-    end
-  end
-  for _, sp in ipairs(order) do
-    set[#set + 1] = { sp, derived(libdir, refs[sp].ref, refs[sp].overrides, spec.name) }
-  end
-  return { label = label, set = set, values = values }, numbers
-end
-
--- the value of metric m in a case's metrics (nil when a run failed)
-local function metric_value(m, metrics)
-  local out
-  for _, s in ipairs(m.signals) do
-    local v = analysis.value(metrics, s, m.group, m.stat)
-    if v == nil then
-      fail(("mc: metric '%s': the runs have no %s %s of %s (signals: %s)"):format(m.name, m.group, m.stat, s,
-        table.concat(metrics._info and metrics._info.signals or {}, ", ")))
-    end
-    if m.reduce == "maxabs" then v = math.abs(v) end
-    if out == nil then out = v
-    elseif m.reduce == "min" then out = math.min(out, v)
-    else out = math.max(out, v) end
-  end
-  return out
-end
-
--- whether a run with metric values mv meets spec s (every rule holds, by nanostage.rule)
-local function meets(s, mv)
-  for _, r in ipairs(s.rules) do
-    if not rule.holds { r.metric, mv[r.metric], r.op, r.limit } then return false end
-  end
-  return true
-end
-
 -- M.run(what, opts) -> result: the Monte Carlo of a tolerances file or
 -- library name. opts: n, seed, method, indices, bootstrap (defaults: the
 -- file's sampling), dir (the output directory; required), workers (sweep.run's),
@@ -190,7 +90,10 @@ end
 -- missing signal, or a failure of the sweep itself (a failed run is data).
 function M.run(what, opts)
   opts = api.options("mc.run", opts, { "n", "seed", "method", "indices", "bootstrap", "dir", "workers", "progress",
-                                          "hdf5" })
+                                          "hdf5", "linearized" })
+  if opts.linearized ~= nil and type(opts.linearized) ~= "boolean" then
+    fail "mc.run: opts.linearized must be true or false"
+  end
   if opts.dir ~= nil and type(opts.dir) ~= "string" then fail "mc.run: opts.dir must be a directory name" end
   local t0 = core.proc_clock()
   local v, file = M.load(what)
@@ -224,7 +127,7 @@ function M.run(what, opts)
   local libdir = dir .. "/library"
   local cases, design = {}, {}
   local function add(tag, f, j, urow)
-    local c, numbers = make_case(spec, factors, urow, ("%s %d"):format(tag, j), libdir)
+    local c, numbers = mc_cases.point(spec, factors, urow, ("%s %d"):format(tag, j), libdir)
     cases[#cases + 1] = c
     design[#design + 1] = { matrix = tag, factor = f, row = j, numbers = numbers, values = c.values }
   end
@@ -235,6 +138,8 @@ function M.run(what, opts)
       for j = 1, n do add("AB:" .. f.name, fi, j, AB[fi][j]) end
     end
   end
+  -- the linearized estimate's nominal design and variants (their components before libdir is searched)
+  local plan = opts.linearized ~= false and linearized.prepare(spec, libdir) or nil
   if core.fs_isdir(libdir) then ns.add_path(libdir) end
 
   local stage = ns.stage(spec.stage)
@@ -251,13 +156,16 @@ function M.run(what, opts)
 
   -- every run's metrics and verdicts
   for i, dsg in ipairs(design) do
-    dsg.metrics, dsg.pass = {}, {}
+    dsg.metrics, dsg.parts, dsg.pass = {}, {}, {}
     if by[i] then
-      for _, name in ipairs(spec.metric_names) do dsg.metrics[name] = metric_value(spec.metrics[name], by[i].metrics) end
+      for _, name in ipairs(spec.metric_names) do
+        dsg.parts[name] = mc_cases.parts(by[i].metrics, spec.metrics[name])
+        dsg.metrics[name] = mc_cases.reduce(spec.metrics[name], dsg.parts[name])
+      end
     else
       dsg.error = failed_at[i].message:match "^[^\n]*"
     end
-    for si, s in ipairs(spec.specs) do dsg.pass[si] = by[i] ~= nil and meets(s, dsg.metrics) end
+    for si, s in ipairs(spec.specs) do dsg.pass[si] = by[i] ~= nil and mc_cases.meets(s, dsg.metrics) end
   end
 
   -- the sample: the rows of A (and B) — i.i.d. draws for random, a design for lhs, sobol
@@ -355,6 +263,20 @@ function M.run(what, opts)
       result.sobol[o.name] = { S = S, T = T, V = V, rows = #rows, S_lo = slo, S_hi = shi, T_lo = tlo, T_hi = thi }
     end
   end
+  -- the first-order estimate beside the sampled yield (a failure of it is reported, the sample stands)
+  if plan and plan.why then
+    result.linearized = { why = plan.why }
+  elseif plan then
+    local okl, lin = pcall(linearized.gradients, plan, { dir = dir, workers = opts.workers, progress = opts.progress })
+    if okl then
+      result.linearized = linearized.evaluate(lin, spec, factors, sample, { method = method, seed = seed })
+    else
+      if tostring(lin) == "interrupted" then
+        fail(("mc: interrupted; the finished runs are kept in %s (run again to resume)"):format(dir))
+      end
+      result.linearized = { error = tostring(lin):match "^[^\n]*" }
+    end
+  end
   result.wall_s = core.proc_clock() - t0
   M.write(result)
   return result
@@ -430,7 +352,7 @@ local function summary(r)
   return { format = M.FORMAT, tolerances = spec.name, stage = spec.stage, method = r.method, seed = r.seed, n = r.n,
            runs = r.runs, failed = #r.failed, indices = r.indices, factors = fac, parameters = params,
            yield = r.yield, interval = "Wilson score, 95 %", metrics = metrics, sensitivity = idx,
-           bootstrap = "percentile, 95 %" }
+           bootstrap = "percentile, 95 %", linearized = r.linearized and linearized.summary(r.linearized) or nil }
 end
 
 local function ci(lo, hi)
@@ -602,13 +524,17 @@ function M.write(r)
     end
   end
 
+  if r.linearized then linearized.report(rep, r.linearized, spec, dir, r.yield) end
+
   rep:section "Data"
   rep:para("- `samples.csv`: every run (matrix A, B or A_B^(factor), its row), the parameter values in SI, the "
     .. "metrics in SI, whether it meets each specification, the error of a failed run.\n"
     .. "- `summary.json`: the yields with their intervals, the metrics' statistics, SRC, the Sobol' indices with their "
     .. "intervals (the same for any number of workers).\n"
     .. "- `runs/`: the sweep of the runs (manifest, one file per run, `results.csv`; a second call resumes).\n"
-    .. "- `library/`: the derived components of parameters sampled inside a library reference.")
+    .. "- `library/`: the derived components of parameters sampled inside a library reference.\n"
+    .. "- `linearized/runs/`: the runs of the linearized estimate's central differences (and its nominal run "
+    .. "without CVODES); `linearized.png`: the linearized against the simulated metrics.")
   rep:write(dir)
   return dir .. "/report.md"
 end

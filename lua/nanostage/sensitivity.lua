@@ -27,6 +27,8 @@ local RESULT = api.is("a result of sensitivity.analyze", function(v)
     and type(v.gradients) == "table" and type(v.values) == "table"
 end)
 local PATHS = api.list_of("a list of parameter names (strings)", "string")
+local PARAMS = api.list_of("a list of resolved parameters (sensitivity.parameter)",
+  api.record("a parameter {name, pbar, targets}", { name = "string", pbar = "number", targets = "table" }))
 
 local function fail(msg, what) errors.raise { kind = "input", msg = msg, what = what or "" } end
 
@@ -70,6 +72,18 @@ local function target_of(desc, path)
   return nil
 end
 
+-- the numbers of a surface's map that the map is linear in (its amplitudes,
+-- lua/bindings/map.c's description): a change of them all by one ratio is a
+-- change of the surface's amplitude factor (the kernel's surface.amp)
+local AMPLITUDE = { "^pv$", "^components%[%d+%]%.amplitude$", "^a0$", "^a_u$", "^a_v$", "^a_uu$", "^a_vv$", "^a_uv$",
+                    "^z%[%d+%]%[%d+%]$", "^height_unit$" }
+local function map_amplitude(rest)
+  for _, pat in ipairs(AMPLITUDE) do
+    if rest:match(pat) then return true end
+  end
+  return false
+end
+
 -- a model field by its kernel kind: the description's value of it
 local FIELD = {
   ["marker.p"] = { "markers", function(o, c) return o.p[c + 1] end, 3 },
@@ -81,6 +95,7 @@ local FIELD = {
   ["pad.h0"] = { "elements", function(o) return o.h0 end, 1 },
   ["bushing.K"] = { "elements", function(o, c) return o.K and (#o.K == 6 and (c % 7 == 0 and o.K[c // 7 + 1] or 0) or o.K[c + 1]) end, 36 },
   ["bushing.C"] = { "elements", function(o, c) return o.C and (#o.C == 6 and (c % 7 == 0 and o.C[c // 7 + 1] or 0) or o.C[c + 1]) end, 36 },
+  ["surface.amp"] = { "surfaces", function() return 1 end, 1 },
 }
 M.kinds = {}
 for k in pairs(FIELD) do M.kinds[#M.kinds + 1] = k end
@@ -113,7 +128,8 @@ local function field_parameter(stage, name)
     for _, o in ipairs(desc[F[1]]) do if F[2](o, comp) then names[#names + 1] = o.name end end
     local s = require("nanostage.schema").suggest(object, names)
     fail(("stage '%s': sensitivity parameter '%s': no %s named '%s'%s"):format(stage.name, name,
-      F[1] == "markers" and "marker" or F[1] == "bodies" and "body" or "element with " .. kind, object,
+      F[1] == "markers" and "marker" or F[1] == "bodies" and "body" or F[1] == "surfaces" and "surface"
+        or "element with " .. kind, object,
       s and (" (did you mean '%s:%s'?)"):format(kind, s) or ""), name)
   end
   return { name = name, nominal = nominal, pbar = nominal ~= 0 and math.abs(nominal) or 1, targets = targets }
@@ -130,7 +146,7 @@ local function scale_of(v) return v ~= 0 and math.abs(v) or 0.01 end
 -- stage:set's "did you mean"), a parameter that is not a number, one that
 -- changes nothing, or one that changes a number no run can move (named).
 -- A path KIND:OBJECT[COMP] names model fields directly (body.mass:slider,
--- pad.c:AB_bs_h_*): weight 1, pbar the nominal value.
+-- pad.c:AB_bs_h_*, surface.amp:base_plane): weight 1, pbar the nominal value.
 function M.parameter(stage, path)
   api.arg("sensitivity.parameter", 1, "stage", stage, STAGE)
   api.arg("sensitivity.parameter", 2, "path", path, "string")
@@ -141,38 +157,83 @@ function M.parameter(stage, path)
     fail(("stage '%s': sensitivity parameter '%s' is %s, expected a number (a length, mass, stiffness, ...)")
       :format(stage.name, path, type(v) == "nil" and "not set" or "a " .. type(v)), path)
   end
+  return M.parameter_at(stage, path, v, function(s, x) s:set_si(path, x) end)
+end
+
+-- sensitivity.increment(v) -> h: the increment of the description's
+-- differences at value v, 1e-4 of the parameter's scale (|v|, 10 mm at zero);
+-- sensitivity.parameter_at sets v + h and v − h
+function M.increment(v)
+  api.arg("sensitivity.increment", 1, "v", v, "number")
+  return 1e-4 * scale_of(v)
+end
+
+-- sensitivity.parameter_at(stage, name, v, set) -> the parameter as
+-- sensitivity.parameter returns it, for a value v (SI) that set(copy, x)
+-- applies to a copy of stage (a parameter stage:set cannot reach: one
+-- inside a library component, nanostage.linearized). The model fields by
+-- central differences of the description over ±1e-4·pbar, pbar = |v| (10 mm
+-- at zero); the numbers a surface's flatness map is linear in (PV,
+-- amplitudes, coefficients), changed by one ratio, are its amplitude factor
+-- surface.amp. Raises an input error naming name as sensitivity.parameter.
+function M.parameter_at(stage, name, v, set)
+  api.arg("sensitivity.parameter_at", 1, "stage", stage, STAGE)
+  api.arg("sensitivity.parameter_at", 2, "name", name, "string")
+  api.arg("sensitivity.parameter_at", 3, "v", v, "number")
+  api.arg("sensitivity.parameter_at", 4, "set", set, "function")
   local pbar = scale_of(v)
-  local h = 1e-4 * pbar
+  local h = M.increment(v)
   local function desc_at(x)
     local s = stage:copy()
-    local okset, e = pcall(s.set_si, s, path, x)
-    if not okset then fail(("sensitivity parameter '%s' at %.17g: %s"):format(path, x, tostring(e)), path) end
+    local okset, e = pcall(set, s, x)
+    if not okset then fail(("sensitivity parameter '%s' at %.17g: %s"):format(name, x, tostring(e)), name) end
     return s:description()
   end
   local dp, dm = desc_at(v + h), desc_at(v - h)
   dp.rated_gaps, dm.rated_gaps = nil, nil -- the summary's record of the design gaps, not the model's
   local changes = diff(dm, dp, "", {})
   if #changes == 0 then
-    fail(("stage '%s': sensitivity parameter '%s' changes nothing in the model"):format(stage.name, path), path)
+    fail(("stage '%s': sensitivity parameter '%s' changes nothing in the model"):format(stage.name, name), name)
   end
   table.sort(changes, function(a, b) return a.path < b.path end)
-  local targets = {}
-  for _, c in ipairs(changes) do
-    local t = math.type(c.a) and math.type(c.b) and target_of(dp, c.path)
-    if not t then
-      fail(("stage '%s': sensitivity parameter '%s' changes the model's %s (%s to %s), which a run cannot move: "
-        .. "the supported fields are marker offsets, masses, pad loads, damping, preloads and gaps, bushing K and C "
-        .. "(docs/SENSITIVITY.md)"):format(stage.name, path, c.path:sub(2), tostring(c.a), tostring(c.b)), path)
-    end
-    t.weight = (c.b - c.a) / (2 * h)
-    targets[#targets + 1] = t
+  local targets, amp = {}, {}
+  local function refuse(c, why)
+    fail(("stage '%s': sensitivity parameter '%s' changes the model's %s (%s to %s), which a run cannot move%s: "
+      .. "the supported fields are marker offsets, masses, pad loads, damping, preloads and gaps, bushing K and C, "
+      .. "the amplitude of a flatness map (docs/SENSITIVITY.md)"):format(stage.name, name, c.path:sub(2),
+      tostring(c.a), tostring(c.b), why or ""), name)
   end
-  return { name = path, nominal = v, pbar = pbar, targets = targets }
+  for _, c in ipairs(changes) do
+    local numeric = math.type(c.a) and math.type(c.b)
+    local si, rest = c.path:match "^%.surfaces%[(%d+)%]%.map%.(.+)$"
+    if numeric and si and map_amplitude(rest) then
+      local mid = (c.a + c.b) / 2
+      if mid == 0 then refuse(c, " (a map number from zero is not a change of the map's amplitude)") end
+      local sf = dp.surfaces[tonumber(si)].name
+      local rate = (c.b - c.a) / (2 * h) / mid
+      if not amp[sf] then
+        amp[sf] = rate
+        targets[#targets + 1] = { kind = "surface.amp", object = sf, comp = 0, weight = rate }
+      elseif math.abs(rate - amp[sf]) > 1e-6 * math.abs(amp[sf]) then
+        refuse(c, (" (the map's numbers change by different ratios, %.6g and %.6g per unit: not a scaling)")
+          :format(amp[sf], rate))
+      end
+    else
+      local t = numeric and target_of(dp, c.path)
+      if not t then refuse(c) end
+      t.weight = (c.b - c.a) / (2 * h)
+      targets[#targets + 1] = t
+    end
+  end
+  return { name = name, nominal = v, pbar = pbar, targets = targets }
 end
 
 -- sensitivity.analyze(stage, paths[, opts]) -> result: one run with the
 -- sensitivities of every parameter of paths (schema paths); opts as
--- stage:simulate's (integrator, tol_scale, sample_rate, trajectory).
+-- stage:simulate's (integrator, tol_scale, sample_rate, trajectory), and
+-- error_control = true: the sensitivities in CVODES' error test (needed
+-- where the state rests in a mode the parameters excite: a symmetric nominal
+-- design; docs/SENSITIVITY.md).
 -- result = {stage, params = {parameter...}, run, signals = {names},
 -- gradients = {path = {signal = {group = {mean, std, rms}}}} (SI per SI)}.
 -- Raises an input error for a bad parameter, an ARKODE integrator or a
@@ -188,10 +249,25 @@ function M.analyze(stage, paths, opts)
     seen[p] = true
     params[#params + 1] = M.parameter(stage, p)
   end
+  return M.analyze_parameters(stage, params, opts)
+end
+
+-- sensitivity.analyze_parameters(stage, params[, opts]) -> result: as
+-- sensitivity.analyze, for parameters already resolved (sensitivity.parameter,
+-- sensitivity.parameter_at: {name, nominal, pbar, targets}). Raises as
+-- sensitivity.analyze; a target the kernel cannot move raises "sensitivity
+-- parameter 'NAME': ..." (the run's error object).
+function M.analyze_parameters(stage, params, opts)
+  api.arg("sensitivity.analyze_parameters", 1, "stage", stage, STAGE)
+  api.arg("sensitivity.analyze_parameters", 2, "params", params, PARAMS)
+  api.arg("sensitivity.analyze_parameters", 3, "opts", opts, "table", true)
+  if #params == 0 then fail "sensitivity: no parameters" end
   opts = opts or {}
   local o = {}
   for k, v in pairs(opts) do o[k] = v end
-  o.sensitivity = params
+  o.error_control = nil
+  o.sensitivity = { error_control = opts.error_control and true or nil }
+  for i, p in ipairs(params) do o.sensitivity[i] = p end
   local r = run.simulate(stage, o)
   local signals, values = r.core:sensitivity_signals(), {}
   local m = r.core:metrics(signals)

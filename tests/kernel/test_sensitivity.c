@@ -8,8 +8,14 @@
  * operating point in the floor's frame), whose k-derivative is ∂z/∂k.
  * Tolerance: |∂e_z/∂k − analytic| ≤ 1e-5 · max |analytic| at every sample
  * (rtol 1e-10, atol 1e-16 m), with BDF (Newton) and Adams (fixed point).
+ * The flatness map: over a floor waved as e = A cos(2π u/λ + φ) (tabulated
+ * along the pad's path), the gap is z − e at the pad's point, so for the
+ * linear pad ∂e_z/∂(amplitude factor) = e(0) and ∂e_z/∂(the pad marker's x)
+ * = ∂e/∂u(0) = −A (2π/λ) sin φ at every sample (the moment arm's effect on
+ * e_z is second order: the marker sits under the operating point); the
+ * same bound.
  * Also: the metric derivatives against differences of the metrics, and the
- * refusals (unknown kind, a pad's marker, ERK, a sampled servo). */
+ * refusals (unknown kind, the operating point, ERK, a sampled servo). */
 #include <stdlib.h>
 #include <string.h>
 
@@ -39,7 +45,10 @@ static double dz_dk(double t)
   return MASS * NS_G_STANDARD / (K * K) + U * (dA * shape + A * dshape) / (2 * MASS * wn);
 }
 
-static ns_model* oscillator(ns_integrator integ)
+static const double MAP_A = 0.2e-6, MAP_L = 2e-3, MAP_PHI = 1.0;
+
+/* the oscillator; waved: its floor waved by the map above */
+static ns_model* oscillator(ns_integrator integ, int waved)
 {
   ns_error err;
   ns_model* m = ns_model_create();
@@ -49,6 +58,12 @@ static ns_model* oscillator(ns_integrator integ)
   const double o[3] = {0, 0, 0}, u[3] = {1, 0, 0}, n[3] = {0, 0, 1};
   ns_pad_params p = {0};
   p.surface = ns_model_add_surface(m, "floor", NS_GROUND, o, u, n, &err);
+  if (waved) {
+    ns_map map = {0};
+    const double amp[1] = {MAP_A}, lam[1] = {MAP_L}, ang[1] = {0.0}, ph[1] = {MAP_PHI};
+    CHECK_MSG(ns_map_waviness(&map, 1, amp, lam, ang, ph, &err) == NS_OK, "%s", err.msg);
+    CHECK_MSG(ns_model_set_surface_map(m, p.surface, &map, &err) == NS_OK, "%s", err.msg);
+  }
   p.marker = marker_at(m, "F", b, 0, 0, 0);
   p.h0_m = 10e-6, p.hmin_m = 0.5e-6, p.c_Nspm = 0.0, p.preload = NS_PRELOAD_NONE;
   p.load.kind = NS_LOAD_LINEAR, p.load.f0_N = 0.0, p.load.k0_Npm = K, p.load.hr_m = 10e-6;
@@ -75,7 +90,7 @@ static ns_model* oscillator(ns_integrator integ)
 
 static void run(ns_integrator integ, const char* label)
 {
-  ns_model* m = oscillator(integ);
+  ns_model* m = oscillator(integ, 0);
   ns_error err;
   ns_sens_param P = {"k", K, 1, {{0}}};
   CHECK_MSG(ns_sens_target_resolve(m, "pad.load.k0", "pad", 0, 1.0, &P.target[0], &err) == NS_OK, "%s", err.msg);
@@ -140,13 +155,15 @@ static void metric_derivatives(void)
 
 static void refusals(void)
 {
-  ns_model* m = oscillator(NS_BDF_DENSE);
+  ns_model* m = oscillator(NS_BDF_DENSE, 0);
   ns_error err;
   ns_sens_target t;
   CHECK(ns_sens_target_resolve(m, "pad.stiffness", "pad", 0, 1.0, &t, &err) == NS_EINVAL);
   CHECK_MSG(strstr(err.msg, "unknown field kind 'pad.stiffness'") && strstr(err.msg, "pad.load.k0"), "%s", err.msg);
-  CHECK(ns_sens_target_resolve(m, "marker.p", "F", 2, 1.0, &t, &err) == NS_EINVAL);
-  CHECK_MSG(strstr(err.msg, "a pad's acting point"), "%s", err.msg);
+  CHECK(ns_sens_target_resolve(m, "marker.p", "O", 2, 1.0, &t, &err) == NS_EINVAL);
+  CHECK_MSG(strstr(err.msg, "the operating point"), "%s", err.msg);
+  CHECK(ns_sens_target_resolve(m, "surface.amp", "wall", 0, 1.0, &t, &err) == NS_EINVAL);
+  CHECK_MSG(strstr(err.msg, "no surface 'wall'"), "%s", err.msg);
   CHECK(ns_sens_target_resolve(m, "pad.load.a", "pad", 0, 1.0, &t, &err) == NS_EINVAL);
   CHECK_MSG(strstr(err.msg, "not Richards"), "%s", err.msg);
   CHECK(ns_sens_target_resolve(m, "pad.c", "gravity", 0, 1.0, &t, &err) == NS_EINVAL);
@@ -167,8 +184,43 @@ static void refusals(void)
   ns_model_free(m);
 }
 
+/* ∂e_z/∂(the floor's amplitude factor) and ∂e_z/∂(the pad marker's x) over the waved floor */
+static void map_targets(void)
+{
+  ns_model* m = oscillator(NS_BDF_DENSE, 1);
+  ns_error err;
+  ns_sens_param P[2] = {{"amp", 1.0, 1, {{0}}}, {"F.x", 0.01, 1, {{0}}}};
+  CHECK_MSG(ns_sens_target_resolve(m, "surface.amp", "floor", 0, 1.0, &P[0].target[0], &err) == NS_OK, "%s", err.msg);
+  CHECK_MSG(ns_sens_target_resolve(m, "marker.p", "F", 0, 1.0, &P[1].target[0], &err) == NS_OK, "%s", err.msg);
+  CHECK(P[0].target[0].nominal == 1.0);
+  ns_data* d = ns_data_create(m);
+  double* x0 = calloc((size_t)m->nstate, sizeof(double));
+  ns_eq_report rep;
+  CHECK_MSG(ns_equilibrium(m, d, x0, &rep) == NS_OK, "%s", d->err.msg);
+  ns_recording* rec = ns_recording_create(m);
+  const int nsig = ns_sens_nsignal(m);
+  double* de = malloc((size_t)rec->cap * 2 * (size_t)nsig * sizeof(double));
+  ns_run_stats st;
+  CHECK_MSG(ns_sens_simulate(m, d, x0, 2, P, rec, &st, de) == NS_OK, "%s", d->err.msg);
+  CHECK_MSG(m->surface[0].amp == 1.0 && m->marker[((ns_pad_params*)m->element[1].p)->marker].T.p[0] == 0.0,
+            "the fields restored after the run");
+  const double k = 2 * PI / MAP_L, want[2] = {MAP_A * cos(MAP_PHI), -MAP_A * k * sin(MAP_PHI)};
+  for (int q = 0; q < 2; q++) {
+    double worst = 0.0;
+    for (int i = 0; i < rec->n; i++) worst = fmax(worst, fabs(de[((size_t)i * 2 + q) * nsig + 2] - want[q]));
+    printf("waved floor: max |∂e_z/∂%s − analytic %.6g| = %.3g (relative %.2g) over %d samples\n", P[q].name, want[q],
+           worst, worst / fabs(want[q]), rec->n);
+    CHECK_MSG(worst <= 1e-5 * fabs(want[q]), "%s: relative error %.3g > 1e-5", P[q].name, worst / fabs(want[q]));
+  }
+  free(de), free(x0);
+  ns_recording_free(rec);
+  ns_data_free(d);
+  ns_model_free(m);
+}
+
 int main(void)
 {
+  map_targets();
   run(NS_BDF_DENSE, "bdf_dense");
   run(NS_ADAMS, "adams");
   metric_derivatives();

@@ -77,7 +77,7 @@ for _, f in ipairs { "report.md", "hist_pitch.png", "hist_settle_std.png", "indi
 end
 local rep = read(d1 .. "/report.md")
 check.contains(rep, { "## Yield", "Wilson", "## Contributors", "first order S", "total T", "`abbe`", "`drive.dz`",
-  "hist_pitch.png" }, "report.md")
+  "hist_pitch.png", "## Linearized yield", "Not computed: `side.bearing` is a discrete choice" }, "report.md")
 
 -- the yield recomputed from samples.csv: the sample runs (matrices A and B) that meet each specification
 local summary = json.decode(read(d1 .. "/summary.json"))

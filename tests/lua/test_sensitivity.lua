@@ -93,7 +93,8 @@ refuses({ "no parameter 'drive.x.dzz'", "did you mean 'drive.x.dz'" }, { "drive.
 refuses({ "no body named 'slidr'", "did you mean 'body.mass:slider'" }, { "body.mass:slidr" })
 refuses({ "KIND:OBJECT[COMP] with KIND one of", "pad.c" }, { "pad.stiffness:AB_bs_h_1" })
 refuses({ "'drive.x.motor' is a string, expected a number" }, { "drive.x.motor" })
-refuses({ "slider.mass", "AB_bs_v_1", "a pad's acting point" }, { "slider.mass" })
+refuses({ "metrology.x.dz", "sensors.interferometers[1].mirror.pose.p[3]", "which a run cannot move" },
+  { "metrology.x.dz" })
 refuses({ "given twice" }, { "drive.x.dz", "drive.x.dz" })
 refuses({ "sensitivities need a CVODES integrator", "erk", "ARKODE" }, { "drive.x.dz" }, { integrator = "erk" })
 check.raises({ "no parameters" }, sens.analyze, base, {})
