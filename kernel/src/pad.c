@@ -145,6 +145,7 @@ double ns_preload_eval(const ns_pad_params* p, double h, double* dfdh)
 
 typedef struct pad_path {
   int n;               /* nodes at t_i = i/PATH_RATE_HZ; 0: evaluate the map directly */
+  double K0[3];        /* the expansion point: pad_data's K when tabulated (K follows a moved marker, K0 stays) */
   double* E;           /* n: e(p(t_i)) */
   double* Et;          /* n: dE/dt */
   double* G;           /* 2n: ∇e(p(t_i)) */
@@ -155,8 +156,9 @@ typedef struct pad_path {
 
 /* a pad's parameters (first, so e->p is an ns_pad_params*), its path table
  * and what its right-hand side reads that the model fixes at compile time
- * (pad_prepare; none of it is a field ns_sens_perturb moves: the pad's
- * marker is fixed during a run, the load's c and unit are not parameters) */
+ * (pad_prepare; ns_sens_perturb runs it again when it moves the pad's
+ * marker, so full0 and K follow the acting point while the table keeps its
+ * expansion point K0; the load's c and unit are not parameters) */
 typedef struct pad_data {
   ns_pad_params p;
   pad_path path;
@@ -193,7 +195,7 @@ static double pad_map_built(const ns_model* m, const ns_element* e, const ns_sur
   if (P->n == 0) return ns_map_eval(&sf->map, u, v, grad);
   double off[3], q[3];
   path_offset(m, e, s, off);
-  ns_v3_add(q, pd->K, off);
+  ns_v3_add(q, P->K0, off);
   double du = u - ns_v3_dot(sf->u, q), dv = v - ns_v3_dot(sf->v, q);
   double x = t * PATH_RATE_HZ;
   int i = x <= 0 ? 0 : (int)x;
@@ -234,6 +236,7 @@ static int pad_tabulate(const ns_model* m, ns_element* e, ns_error* err)
   pd->path = (pad_path){0};
   if (m->settings.direct_maps || (sf->map.kind != NS_MAP_WAVINESS && sf->map.kind != NS_MAP_RANDOM)) return NS_OK;
   pad_path* P = &pd->path;
+  ns_v3_copy(P->K0, pd->K); /* set by pad_prepare, which runs first */
   double nd = ceil(ns_trajectory_duration(&m->traj) * PATH_RATE_HZ) + 2;
   if (nd > PATH_MAX_NODES) return NS_OK;
   int n = (int)nd;
@@ -257,7 +260,7 @@ static int pad_tabulate(const ns_model* m, ns_element* e, ns_error* err)
     ns_trajectory_eval(&m->traj, t, s, sd, a);
     path_offset(m, e, s, off);
     path_offset(m, e, sd, offd);
-    ns_v3_add(q, pd->K, off);
+    ns_v3_add(q, P->K0, off);
     double qu = ns_v3_dot(sf->u, q), qv = ns_v3_dot(sf->v, q), pu = ns_v3_dot(sf->u, offd), pv = ns_v3_dot(sf->v, offd);
     P->E[i] = ns_map_eval(&sf->map, qu, qv, g);
     ns_map_hessian(&sf->map, qu, qv, H);

@@ -162,11 +162,22 @@ int ns_sens_target_resolve(const ns_model* m, const char* kind, const char* obje
   return NS_OK;
 }
 
+/* a pad keeps its acting point's constants (pad.c, pad_prepare): refreshed
+ * when its marker moves (the path table keeps its expansion point) */
+static void refresh_pads(ns_model* m, int marker)
+{
+  for (int k = 0; k < m->nelement; k++) {
+    ns_element* e = &m->element[k];
+    if (e->ops == &ns_pad_ops && ((const ns_pad_params*)e->p)->marker == marker) e->ops->prepare(m, e, NULL);
+  }
+}
+
 void ns_sens_perturb(ns_model* m, const ns_sens_param* p, double delta)
 {
   for (int j = 0; j < p->ntarget; j++) {
     const ns_sens_target* t = &p->target[j];
     *KINDS[t->kind].field(m, t->index, t->comp) = delta == 0.0 ? t->nominal : t->nominal + t->weight * delta;
+    if (KINDS[t->kind].object == OBJ_MARKER) refresh_pads(m, t->index);
   }
 }
 
