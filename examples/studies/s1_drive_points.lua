@@ -11,7 +11,7 @@ local rule = require "nanostage.rule"
 local ctx = study.context "S1"
 local ns = require "nanostage"
 local mm = function(v) return ("%g mm"):format(v) end
-local vals = ctx.quick and { 0, 10 } or { -20, -10, 0, 10, 20 }
+local vals = ctx.quick and { 0, 10 } or { -20, -10, -5, 0, 5, 10, 20 }
 local values = {}
 for i, v in ipairs(vals) do values[i] = mm(v) end
 
@@ -42,19 +42,16 @@ local function extract(run)
     my = study.explain(run, "e_my", { "e_thx", "e_thz" }),
   }
 end
--- the closed-loop variant: the same rows with the base on its isolators and the servo on; 0 and the extreme
--- (the magnitude rows average ±v, so +20 mm stands for both signs; the signed Δz_Fx row needs both: −20, 0, 20)
-local cvals = ctx.quick and { 0, 10 } or { 0, 20 }
-local cvalues = {}
-for i, v in ipairs(cvals) do cvalues[i] = mm(v) end
-rows[1].cvalues = ctx.quick and cvalues or { mm(-20), mm(0), mm(20) }
+-- the closed-loop variant: the same rows and values with the base on its isolators and the stage's servo on
+local cvals = vals
+local cvalues = values
 -- each instance's sweeps (open and closed loop), CSVs under its prefix; the reference also runs the diagnostic
 -- (the same offsets with AB_bs_h 20 mm above the beam's CoM height)
 local runs = {}
 for _, inst in ipairs(study.INSTANCES) do
   local groups = {}
   for _, row in ipairs(rows) do
-    study.add_loops(groups, row, row.cvalues or cvalues, { csv = inst.csv })
+    study.add_loops(groups, row, row.cvalues or cvalues, { csv = inst.csv, inst = inst })
     if inst.closed == false then groups[#groups] = nil end
   end
   if not inst.csv then
@@ -130,7 +127,7 @@ F[2] = function(tt, rr, closed)
       and ("Closed loop the step's errors no longer start from zero: the loop's tracking error of the step itself "
         .. "(the same in every case) is in every signal, so an offset's moment changes them by a smaller fraction; "
         .. "what stays large is the rotation each offset's moment drives directly: θz from Δx_Fy (the yaw loop has "
-        .. "only 50 Hz) and θx from Δz_Fy (not controlled).")
+        .. "only " .. study.servo_bw(CUR.inst, "thz") .. ") and θx from Δz_Fy (not controlled).")
       or ("Δx_Fy puts the y force off the slider's CoM in x, a yaw moment F_y·Δx_Fy during the step (θz, then x "
         .. "through the Abbe arm); Δz_Fy gives a pitch moment about x (θx, z). " .. (CUR.inst.csv
           and "In htype_paper the y forcer sits 20 mm above the slider's CoM (its nominal Δz_Fy, kept while Δx_Fy "
@@ -201,7 +198,8 @@ F[4] = function(tt, rr, closed)
         and ("Closed loop the feedback corrects the slow part of what the ideal-joint feed-forward gets wrong (the x "
           .. "integrator removes the static part), and the settle-window std no longer starts from a few nm: the loop "
           .. "and the isolated base add their own. The off-CoM y force's yaw moment rings the slider's yaw and the "
-          .. "beam's modes, which the 50 Hz yaw loop cannot follow, and the x loop then follows the yawed reading.")
+          .. "beam's modes, which the " .. study.servo_bw(CUR.inst, "thz") .. " yaw loop cannot follow, and the x loop "
+          .. "then follows the yawed reading.")
         or ("The feed-forward F = m·a pushes every body as if rigidly joined; an off-CoM acting point adds a moment "
           .. "that excites the slider's yaw and the beam's flexure-yaw mode, which ring on in the settle window (x). "
           .. (CUR.inst.csv and "" or ("In y only the y force's height Δz_Fy leaves an error after the step; Δx_Fy "
@@ -248,12 +246,10 @@ r:para("Two stages (docs/STUDIES.md, \"Two instances\"): %s, base clamped, open 
   table.concat(ref.res["Δz_Fx"].cases[1].metrics._info.signals, ", "),
   1e3 * ref.res["Δz_Fx"].cases[1].metrics._info.window_s)
 r:para("Closed-loop variant (docs/STUDIES.md: every study also runs closed loop, the base kept on its isolators): the same "
-  .. "stages and offsets with `base.mount = isolated` (1.5 Hz isolators) and `servo = servo_150hz` (docs/SERVO.md: PID "
-  .. "on the interferometer-measured x, y and θz, 150 Hz on x and y, 50 Hz on yaw, added to the ideal-joint "
-  .. "feed-forward), Δx_Fy and Δz_Fy over %s mm (0 and the extreme; their trend averages ±v anyway), the signed Δz_Fx "
-  .. "over %s mm; fewer values than open loop to keep `study all` within its time budget. The "
-  .. "errors are still the motion errors of the operating point in the metrology frame (on the base).",
-  table.concat(cvals, ", "), table.concat(ctx.quick and cvals or { -20, 0, 20 }, ", "))
+  .. "stages and offsets with `base.mount = isolated` (1.5 Hz isolators) and each stage's servo, " .. study.servos_text()
+  .. " (PID on the interferometer-measured x, y and θz, added to the ideal-joint feed-forward), every offset over "
+  .. "the same %s mm as open loop. The errors are still the motion errors of the operating point in the metrology "
+  .. "frame (on the base).", table.concat(cvals, ", "))
 
 r:section "Summary"
 study.summary(r, runs, "Table 1")
@@ -303,7 +299,7 @@ for _, run in ipairs(runs) do
     study.closed_not_run(r, run.inst)
     goto next
   end
-  r:para("Each of the paper's findings judged by the same rule on the closed-loop sweeps (base isolated, `servo_150hz`). "
+  r:para("Each of the paper's findings judged by the same rule on the closed-loop sweeps (base isolated, `" .. run.inst.servo .. "`). "
     .. "Table 1 closed loop: %d of the paper's %d arrows agree (open loop %d), %d opposite, %d without effect; %d of "
     .. "the cells with an arrow in either loop keep their symbol, %d change.", ctot.agree, ctot.paper, tot.agree,
     ctot.opposite, ctot.missed, run.cdiff.same, run.cdiff.changed)

@@ -7,6 +7,7 @@
 local study = require "nanostage.study"
 local report = require "nanostage.report"
 local plot = require "nanostage.plot"
+local rule = require "nanostage.rule"
 
 local ns = require "nanostage"
 local ctx = study.context "S2"
@@ -22,10 +23,7 @@ local A_ROWS = {}
 for _, p in ipairs { { "|Δx_bbv|", "bb_v.dx" }, { "|Δy_bbv|", "bb_v.dy" }, { "|Δx_bbh|", "bb_h.dx" },
                      { "|Δz_bbh|", "bb_h.dz" }, { "|Δx_bsv|", "bs_v.dx" }, { "|Δy_bsv|", "bs_v.dy" },
                      { "|Δx_bsh|", "bs_h.dx" }, { "|Δy_bsh|", "bs_h.dy" }, { "|Δz_bsh|", "bs_h.dz" } } do
-  -- the rows the paper's Table 2 has arrows for over five values; the ones it finds without effect over three
-  -- (time budget of `study all`)
-  local few = not p[2]:match "^bs_[vh]%.d[yz]$" and p[2] ~= "bs_v.dx"
-  A_ROWS[#A_ROWS + 1] = { name = p[1], path = p[2], values = mmv((few and not ctx.quick) and { -10, 0, 10 } or offs) }
+  A_ROWS[#A_ROWS + 1] = { name = p[1], path = p[2], values = mmv(offs) }
 end
 local PAPER2_MD = [[
 | offset ↓ | e_x | e_y | e_θz | e_z | e_θx | e_θy | e_mx | e_my | e_mθz |
@@ -95,22 +93,16 @@ for i, tr in ipairs(TRIO) do
   end
 end
 
--- the closed-loop variant (base on its isolators, servo_150hz): the same design factors over 0 and the
--- extreme offset, the reference and the stiffest bearing, and the model comparisons
--- (+10 mm of Δy_bsh makes the AB_bs_h pads touch down in closed loop at t ≈ 1.19 s; the closed-loop yaw
--- peak is steep on that side: 6.2 µrad at +5 mm, 14.7 µrad at +7 mm, 8.3 µrad at −10 mm)
-local coffs = { -10, 0 }
--- (the reference's 5 bar and the stiffest, 6 bar: with 4 bar pads on AB_bs_h the closed loop touches down at
--- t ≈ 0.12 s, pad AB_bs_h_2)
-local cbearings = { "orifice_40mm_5bar", "orifice_40mm_6bar" }
+-- the closed-loop variant (base on its isolators, each stage's servo): the full study runs the open loop's
+-- design factors and model comparisons; a case that touches down is a result, listed in the report
+-- (on htype_reference +10 mm of Δy_bsh makes the AB_bs_h pads touch down in closed loop at t ≈ 1.19 s, 4 bar pads
+-- on AB_bs_h at t ≈ 0.12 s, the trio's pad A at t ≈ 0.14 s). Quick mode: 0 and the −10 mm extreme, the
+-- reference and the stiffest bearing, the plain and the film-error model pairs.
+local coffs = ctx.quick and { -10, 0 } or offs
+local cbearings = ctx.quick and { "orifice_40mm_5bar", "orifice_40mm_6bar" } or bearings
 local cvariants = {}
 for _, v in ipairs(variants) do
-  -- (quick mode: only the plain and the film-error pairs)
-  -- (of the trio only A, rated at its stiffness peak: it touches down in closed loop at t ≈ 0.14 s, which decides
-  -- the trio's finding; B and C would cost time without changing it)
-  if not (v[1]:match "^[BC]:" or v[1]:match "^A:.*constant$") and not (ctx.quick and (v[1]:match ":" or v[1]:match "preload")) then
-    cvariants[#cvariants + 1] = v
-  end
+  if not (ctx.quick and (v[1]:match ":" or v[1]:match "preload")) then cvariants[#cvariants + 1] = v end
 end
 local g1 = {}
 for _, row in ipairs(A_ROWS) do study.add_loops(g1, row, mmv(coffs), { prefix = "A ", closed_prefix = "cA " }) end
@@ -119,9 +111,10 @@ local g2 = {
   { name = "C", variants = variants, csv = "models.csv" },
   { name = "cC", variants = cvariants, set = study.CLOSED, cost = 1.7, suffix = ", closed loop", csv = "closed_models.csv" },
 }
--- each instance (study.INSTANCES): the same sweeps, its CSVs under its prefix (htype_paper: open loop only)
+-- each instance (study.INSTANCES): the same sweeps, its CSVs under its prefix
 local runs = {}
-for _, inst in ipairs(study.INSTANCES) do
+for _, inst0 in ipairs(study.INSTANCES) do
+  local inst = study.quick_open(ctx, inst0) -- (quick mode: htype_paper's closed loop in the full study only)
   local stage = ns.stage(inst.stage)
   -- (a case that touches down is a result: it is left out of its trend and listed in the report)
   local b1 = study.batch(ctx, stage, study.instance_groups(inst, g1, { csv = "groups.csv", tolerate = true }))
@@ -185,15 +178,15 @@ r:para("On `%s` each swept value replaces the stage's own: its AB_bs_h pads sit 
   .. "the paper's sweep does on its stage; the stage's other offsets (Δz_Fx = %.1f mm, Δz_Fy = %.0f mm) stay "
   .. "as they are. The group names and products are the template's, the same on both stages.", runs[2].inst.stage,
   -1e3 * runs[2].bs_h_dz, 1e3 * runs[2].bs_h_dz, 1e3 * runs[2].dz_fx, 1e3 * runs[2].dz_fy)
-r:para("Closed-loop variant on `htype_reference` (docs/STUDIES.md: every study also runs closed loop, keeping the "
-  .. "isolators; `htype_paper`: see its closed-loop subsections): the same stage "
-  .. "and design factors with `base.mount = isolated` and `servo = servo_150hz` (PID on the interferometer-measured x, y "
-  .. "and θz, docs/SERVO.md), each group centre over %s mm (0 and one extreme; the trend averages ±v anyway; at +10 mm of Δy_bsh the "
-  .. "AB_bs_h pads touch down in closed loop, so the −10 mm side), the "
-  .. "bearings %s (the reference and the stiffest; 4 bar pads on AB_bs_h touch down in closed loop at t ≈ 0.12 s), "
-  .. "and the model comparisons of c) (of the trio only A, the pad rated at its stiffness peak: it touches down in "
-  .. "closed loop, which decides the trio's finding). Fewer values than open loop, to keep `study all` within its time budget.",
-  table.concat(coffs, ", "), table.concat(cbearings, ", "))
+r:para("Closed-loop variant on both stages (docs/STUDIES.md: every study also runs closed loop, keeping the "
+  .. "isolators): the same stages "
+  .. "and design factors with `base.mount = isolated` and each stage's servo, " .. study.servos_text() .. " (PID on the interferometer-measured x, y "
+  .. "and θz, docs/SERVO.md), each group centre over %s mm, the bearings %s, and %s. A case that does not finish "
+  .. "(a touch-down) is a result of the design, listed with its stage's trends and left out of them.%s",
+  table.concat(coffs, ", "), table.concat(cbearings, ", "),
+  ctx.quick and "the plain and the film-error model pairs of c)" or "every model comparison of c), the trio included",
+  ctx.quick and " Quick mode: 0 and the −10 mm extreme (the trend averages ±v; on `htype_reference` +10 mm of Δy_bsh "
+    .. "touches down closed loop), the reference and the stiffest bearing." or "")
 
 local sig = runs[1].tA.signals
 local function trend_sections(run)
@@ -240,6 +233,15 @@ end
 
 -- closed loop: what the servo and the isolated base change, finding by finding (the numbers come with the finding)
 local function same(f, o, yes, no) return f.result == o.result and yes or no end
+-- what changed between the loops, in the rule's own numbers: "Open loop (a) 6, (b) 2; closed loop (a) 6, (b) 0."
+local function moved(f, o)
+  local function nums(x)
+    local out = {}
+    for i, c in ipairs(x.checks or {}) do out[i] = ("(%s) %s"):format(string.char(96 + i), rule.show(c, c[2])) end
+    return table.concat(out, ", ")
+  end
+  return ("Open loop %s; closed loop %s."):format(nums(o), nums(f))
+end
 local CL_WHY = {
   function(f, o) return same(f, o, "The servo does not remove these paths: the x and y commands are still reacted on the "
     .. "beam and through the flexure's lever arm, and the isolated base adds its own rocking under the reactions, so "
@@ -255,16 +257,15 @@ local CL_WHY = {
     .. "it does not trend with |Δy_bsh|: the verdict " .. same(f, o, "stays.", "changes.") end,
   function(f, o) return same(f, o, "The beam's bearings still reach O_t only through AB_bs_h.",
     "The beam's bearings now matter through the loop.") end,
-  function(f, o) return same(f, o, "", "Closed loop the slider's guided directions are excited by the servo's "
-    .. "forces and by the isolated base's rocking, so the K_bsv row is no longer empty: a stiffer AB_bs_v lowers them; "
-    .. "open loop the symmetric clamped stage did not excite z, θx, θy.") end,
+  function(f, o) return same(f, o, "", moved(f, o)) end,
   function(f, o) return same(f, o, "The bearing model acts in the pads, below the loop; the servo changes the scale of "
     .. "the peaks, not which model gives the smaller one.", "The loop changes which model has the smaller peaks.") end,
   function(f, o) return same(f, o, "The working-phase vibrations are the pads' modes, which the servo does not damp "
-    .. "(it controls x, y, θz at 50–150 Hz, below the 240 Hz and higher pad modes).", "The loop damps the difference.") end,
+    .. "(it controls x, y, θz at 50–150 Hz, below the pad modes of 240 Hz and higher).", moved(f, o)) end,
   function(f, o) return f.result == "not available" and "" or same(f, o, "As open loop, one kind of error (the AB_bs_h clearance) widens the gap and the "
     .. "other (preloads of AB_bb_v, AB_bs_v) does not.", "The loop changes which error separates the models.") end,
-  function(f, o) return f.result == "not available" and "" or not f.reason:find("not isolated here", 1, true) and same(f, o, "", "The loop changes the ranking.")
+  function(f, o) return f.result == "not available" and ""
+    or not (f.checks and f.checks[1][1] == "pads of the trio whose run reaches the end") and same(f, o, "", "The loop changes the ranking.")
     or "Open loop the comparison ran; closed loop the pad rated at its stiffness peak does not survive "
     .. "the run, so the trio cannot be compared, which answers the design question: that pad is the worst choice here." end,
 }
@@ -551,7 +552,7 @@ for _, run in ipairs(runs) do
   r:subsection(("`%s`, closed loop"):format(run.inst.stage))
   if run.closed_f then
     local ctot = run.ctot
-    r:para("Each of the paper's findings judged by the same rule on the closed-loop runs (base isolated, `servo_150hz`). "
+    r:para("Each of the paper's findings judged by the same rule on the closed-loop runs (base isolated, `" .. run.inst.servo .. "`). "
       .. "Tables 2 and 3 closed loop: %d of the paper's %d arrows agree (open loop %d), %d opposite, %d without effect; of "
       .. "the cells with an arrow in either loop %d keep their symbol, %d change.", ctot.agree, ctot.paper, tot.agree,
       ctot.opposite, ctot.missed, run.cdiffA.same + run.cdiffB.same, run.cdiffA.changed + run.cdiffB.changed)

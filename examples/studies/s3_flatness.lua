@@ -28,7 +28,7 @@ if not have then
 end
 
 -- random maps of chosen peak-to-valley, generated into the study's library (same shape and seed for each size)
-local tols = ctx.quick and { 0, 1.0 } or { 0, 0.5, 1.0 }
+local tols = ctx.quick and { 0, 1.0 } or { 0, 0.25, 0.5, 1.0 }
 local files, names, tol_of = {}, {}, { flat = 0 }
 for _, t in ipairs(tols) do
   if t > 0 then
@@ -42,9 +42,9 @@ for _, t in ipairs(tols) do
 end
 study.library(ctx, files)
 local PLANES = { { "e_f_bs_xy", "flatness.bs_xy" }, { "e_f_bs_x", "flatness.bs_x" }, { "e_f_bm_y", "flatness.bm_y" } }
--- open loop, and the closed-loop variant (base on its isolators, servo_150hz) over flat and the largest map
+-- open loop, and the closed-loop variant (base on its isolators, the stage's servo) over the same maps
 local top = names[#names]
-local cnames = { names[1], top }
+local cnames = names
 local set = {}
 for _, p in ipairs(PLANES) do set[p[2]] = top end
 local cset = { ["pads.model"] = "constant" }
@@ -64,7 +64,8 @@ if not ctx.quick then -- (quick mode: the closed-loop model pair runs in the ful
 end
 -- each instance (study.INSTANCES): the same maps on its planes, its CSVs under its prefix
 local runs = {}
-for _, inst in ipairs(study.INSTANCES) do
+for _, inst0 in ipairs(study.INSTANCES) do
+  local inst = study.quick_open(ctx, inst0) -- (quick mode: htype_paper's closed loop in the full study only)
   local g, o = study.instance_groups(inst, groups, { series = true, tag = "samples",
     -- plain samples of the model pair, for the difference figure
     extract = function(run, _, case)
@@ -96,10 +97,9 @@ r:para("Two stages (docs/STUDIES.md, \"Two instances\"): %s, base clamped, open 
   .. "beam's y faces under AB_bs_h).%s",
   study.instances_text(), table.concat(tols, ", "), tol_of[top], ctx.quick and " Quick mode: flat and one amplitude." or "")
 r:para("Closed-loop variant (docs/STUDIES.md: every study also runs closed loop, keeping the isolators): the same maps "
-  .. "with `base.mount = isolated` and `servo = servo_150hz` (PID on the interferometer-measured x, y and θz, "
-  .. "docs/SERVO.md), each plane flat and at %g µm (0 and the extreme, to keep `study all` within its time budget), and "
-  .. "the nonlinear–constant pair with all three planes (`htype_reference`; `htype_paper` runs open loop only, see "
-  .. "its closed-loop subsections).", tol_of[top])
+  .. "with `base.mount = isolated` and each stage's servo, " .. study.servos_text() .. " (PID on the interferometer-measured x, y and θz, "
+  .. "docs/SERVO.md), each plane over the same maps as open loop, and the nonlinear–constant pair with all three "
+  .. "planes at %g µm%s.", tol_of[top], ctx.quick and " (quick mode: in the full study only)" or "")
 
 local CUR -- the run (instance) being judged
 local function findings(t, res, cmp, closed)
@@ -168,7 +168,7 @@ local CL_WHY = {
     return ("The x guide's change relative to the larger of the other two: %.2f open loop, %.2f closed loop. %s"):format(r0, r1,
       r1 < r0 and "The servo holds the beam's yaw (θz loop on the two x motors), which open loop nothing held: the "
         .. "x guide's waviness, which yawed the whole beam, is now corrected by the drive, and what reaches the slider "
-        .. "is what the 50 Hz yaw loop leaves." or "The yaw loop does not take out the x guide's path here.")
+        .. "is what the " .. study.servo_bw(CUR.inst, "thz") .. " yaw loop leaves." or "The yaw loop does not take out the x guide's path here.")
   end,
   function(f, o)
     if not cn.dmax then return "" end
@@ -194,7 +194,7 @@ for _, run in ipairs(runs) do
   r:subsection(("`%s`, closed loop"):format(run.inst.stage))
   if run.tc then
     local ctot, cdiff = run.ctot, run.cdiff
-    r:para("Each of the paper's findings judged by the same rule on the closed-loop runs (base isolated, `servo_150hz`). "
+    r:para("Each of the paper's findings judged by the same rule on the closed-loop runs (base isolated, `" .. run.inst.servo .. "`). "
       .. "Table 4 closed loop: %d of the paper's %d arrows agree (open loop %d), %d opposite, %d without effect; of the "
       .. "cells with an arrow in either loop %d keep their symbol, %d change.", ctot.agree, ctot.paper, tot.agree,
       ctot.opposite, ctot.missed, cdiff.same, cdiff.changed)

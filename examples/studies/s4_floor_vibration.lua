@@ -1,13 +1,13 @@
 -- S4 (docs/STUDIES.md; paper §3.4, Fig. 18): foundation vibration — white-noise
 -- floor excitation of several amplitudes, with flatness errors on all three
--- planes, nonlinear and constant bearings; the base clamped to the vibrating
--- floor (open loop on isolators the base's own drift swamps the errors; the
--- isolated base is run once for the record in the full mode).
+-- planes, nonlinear and constant bearings. The main variant is the paper's
+-- stage: the base on its isolators, closed loop (each stage's servo). The
+-- clamped base open loop stays as the record (open loop on isolators the
+-- base's own drift swamps the errors; that run is kept once, full mode).
 --   nanostage study S4 [--quick] [-o DIR]
 local study = require "nanostage.study"
 local report = require "nanostage.report"
 local plot = require "nanostage.plot"
-local rule = require "nanostage.rule"
 local trend = require "nanostage.trend"
 
 local ns = require "nanostage"
@@ -20,9 +20,11 @@ if not pcall(stage.get, stage, "environment") then
       reason = "This build cannot excite the ground (templates/topology/htype.lua has no `environment` parameter)." } })
 end
 
--- white displacement noise 1-80 Hz of chosen RMS in x, y, z (100 frequencies per direction, not the default
--- 400: GENERATORS.md, the sum is evaluated in every right-hand side), and 0.5 um random maps on every plane
+-- white displacement noise 1-80 Hz of chosen RMS in x, y, z (the full study: the generator's default 400
+-- frequencies per direction; quick mode 100, the sum is evaluated in every right-hand side), and 0.5 um random
+-- maps on every plane
 local amps = ctx.quick and { 0, 0.03 } or { 0, 0.03, 0.1 }
+local NFREQ = ctx.quick and 100 or 400
 local files, envs, amp_of = {
   s4_planes = "kind: flatness\nname: s4_planes\nsource: \"S4 study [E]\"\nmap: random\ntolerance: 0.5 um\n"
     .. "lambda_min: 10 mm\nexponent: 2\nseed: 1\n",
@@ -32,7 +34,7 @@ for _, a in ipairs(amps) do
     local n = ("s4_white_%gum"):format(a):gsub("%.", "p")
     files[n] = ("kind: environment\nname: %s\nsource: \"S4 study: white displacement noise [E]\"\nvibration:\n"
       .. "  preset: custom\n  quantity: displacement\n  shape: white\n  band: [1 Hz, 80 Hz]\n"
-      .. "  rms: {x: %g um, y: %g um, z: %g um}\n  n: 100\n  seed: 1\n"):format(n, a, a, a)
+      .. "  rms: {x: %g um, y: %g um, z: %g um}\n  n: %d\n  seed: 1\n"):format(n, a, a, a, NFREQ)
     envs[#envs + 1], amp_of[n] = n, a
   else
     envs[#envs + 1] = "quiet"
@@ -45,13 +47,16 @@ local iso_set = { { "base.mount", "isolated" } }
 local function VIB(v) return v == "quiet" and 2 or 5 end -- cost hints: the vibrating cases first
 local cst_set = { { "pads.model", "constant" } }
 local groups = {
-  { name = "nonlinear", path = "environment", values = envs, cost = VIB, csv = "nonlinear.csv" },
-  -- closed loop, base on its isolators: 0 and the largest amplitude, nonlinear and constant
-  { name = "closed", path = "environment", values = { "quiet", top }, set = study.CLOSED, cost = VIB,
+  -- the main variant: closed loop, base on its isolators (the stage's servo), every amplitude
+  { name = "closed", path = "environment", values = envs, set = study.CLOSED, cost = VIB,
     suffix = ", closed loop", csv = "closed_nonlinear.csv" },
+  -- the record: open loop, base clamped to the vibrating floor
+  { name = "nonlinear", path = "environment", values = envs, cost = VIB, csv = "nonlinear.csv" },
 }
 if not ctx.quick then
-  -- the finding compares the models without and with the largest amplitude: those two cases
+  -- the finding compares the models without and with the largest amplitude: those two cases, each loop
+  groups[#groups + 1] = { name = "closed constant", path = "environment", values = { "quiet", top }, set = cst_set,
+    closed = true, cost = VIB, suffix = ", constant, closed loop", csv = "closed_constant.csv" }
   groups[#groups + 1] = { name = "constant", path = "environment", values = { "quiet", top }, set = cst_set, cost = VIB,
     suffix = ", constant", csv = "constant.csv" }
   -- the isolated base open loop, for the record (its drift does not need the vibration to show)
@@ -75,7 +80,8 @@ for _, inst in ipairs(study.INSTANCES) do
   end
   g = study.instance_groups(inst, g)
   local all = study.batch(ctx, st, g, { series = true, csv = inst.csv and (inst.csv .. "all.csv") or nil })
-  local run = { inst = inst, nl = all.nonlinear, cl = all.constant, iso = all.isolated, nlc = all.closed }
+  local run = { inst = inst, nl = all.nonlinear, cl = all.constant, iso = all.isolated, nlc = all.closed,
+                clc = all["closed constant"] }
   run.t = trend_of(run.nl)
   run.tc = run.nlc and trend_of(run.nlc)
   study.write_trends(ctx, run.t, run.tc, inst.csv and ("_" .. inst.csv:gsub("_$", "")))
@@ -85,24 +91,26 @@ local ref = runs[1]
 local iso = ref.iso
 
 r:section "Setup"
-r:para("Two stages (docs/STUDIES.md, \"Two instances\"): %s, each with its base clamped to the vibrating floor, open loop, scan–step–scan, "
-  .. "0.5 µm PV random flatness maps on all three planes, white floor displacement noise 1–80 Hz of %s µm RMS in x, "
-  .. "y and z (environments generated into `library/`; 100 seeded spectral components per direction), nonlinear and "
-  .. "constant bearing models.%s docs/STUDIES.md puts S4 on the isolators; open loop, the isolated base rocks and drifts "
-  .. "under the scan's reactions by far more than any studied effect (%s), so the trend is computed on the clamped "
-  .. "base, where the floor moves the base and the interferometers with it; the isolated case is reported below "
-  .. "for the record (on `htype_reference`).", study.instances_text(), table.concat(amps, ", "), ctx.quick and " Quick mode: no vibration and one amplitude." or "",
+r:para("Two stages (docs/STUDIES.md, \"Two instances\"): %s, scan–step–scan, 0.5 µm PV random flatness maps on all "
+  .. "three planes, white floor displacement noise 1–80 Hz of %s µm RMS in x, y and z (environments generated into "
+  .. "`library/`; %d seeded spectral components per direction%s), nonlinear and constant bearing models.%s",
+  study.instances_text(), table.concat(amps, ", "), NFREQ,
+  ctx.quick and "; the full study has the generator's 400" or ", the generator's default",
+  ctx.quick and " Quick mode: no vibration and one amplitude; the nonlinear–constant pairs in the full study only." or "")
+r:para("**Main variant: the paper's stage, on its isolators, closed loop** (paper §3.4; docs/STUDIES.md: the "
+  .. "closed-loop variants keep the isolators): `base.mount = isolated` and each stage's servo, %s (PID on the "
+  .. "interferometer-measured x, y and θz), every amplitude, both bearing models. The floor no longer moves the "
+  .. "base rigidly. It acts through the 1.5 Hz isolators, which pass floor motion below about 1.5 Hz and "
+  .. "attenuate it above roughly as (1.5 Hz/f)² — over the 1–80 Hz white band almost all of it; the base then "
+  .. "moves under the floor's residual and, far more, under the stage's own reactions. The interferometers sit on "
+  .. "the base, so the servo holds the slider to the base; the errors, measured in the metrology frame on the base, "
+  .. "see the floor only through what the isolators pass and the loop does not reject.", study.servos_text())
+r:para("**The record: base clamped to the vibrating floor, open loop**, the same amplitudes and models. Open loop "
+  .. "the isolated base rocks and drifts under the scan's reactions by far more than any studied effect (%s), so "
+  .. "the open-loop runs clamp the base, where the floor moves the base and the interferometers with it; the "
+  .. "isolated open-loop case is reported for the record (on `htype_reference`).",
   iso and ("largest |e_x| " .. study.fmt(iso.cases[1].metrics.e_x.AL.maxabs, "e_x") .. " without vibration")
     or "about 0.8 mm of e_x, see the full mode")
-r:para("Closed-loop variant (docs/STUDIES.md: the closed-loop variants keep the isolators): the same stage and maps with "
-  .. "`base.mount = isolated` and `servo = servo_150hz` (PID on the interferometer-measured x, y and θz), without "
-  .. "vibration and at %g µm RMS, nonlinear bearings, with the same environments as open loop. What it "
-  .. "means: the floor no longer moves the base rigidly. It acts through the 1.5 Hz isolators, which pass floor "
-  .. "motion below about 1.5 Hz and attenuate it above roughly as (1.5 Hz/f)² — over the 1–80 Hz white band "
-  .. "almost all of it; the base then moves under the floor's residual and, far more, under the stage's own "
-  .. "reactions. The interferometers sit on the base, so the servo holds the slider to the base; the errors, "
-  .. "measured in the metrology frame on the base, see the floor only through what the isolators pass and the "
-  .. "loop does not reject. On `htype_reference` only (`htype_paper`: see its closed-loop subsections).", amps[#amps])
 local PEAKS = { "Sca", "Scw", "St", "PE" } -- the phases whose peaks the model comparisons read
 local Q3
 local CUR -- the run (instance) being judged
@@ -157,9 +165,13 @@ out[#out + 1] = { paper = "§3.4.2", quote = "The disturbances in x, y, and Rz d
       fmt = "ratio" },
   },
   reason = ("Rise of the SS std from no vibration to %g µm: e_x %s, e_y %s, e_θz %s against e_z %s, e_θx %s, e_θy %s. "
-    .. "The motion axes have no elastic restraint, so the floor's motion, which the clamped base follows, is not "
-    .. "followed by the slider, which only its feed-forward drives; in the guided directions the pads (tens of "
-    .. "N/µm) tie the slider to the base. The floor noise here is translational (no ground rotation), so θz sees it "
+    .. (closed and ("Closed loop the servo holds x, y and θz to the interferometers on the base and the isolators "
+      .. "filter the floor: what reaches the errors is what the isolators pass and the loop does not reject, in "
+      .. "the controlled directions, and in the guided ones what the pads pass from the rocking base. ")
+      or ("The motion axes have no elastic restraint, so the floor's motion, which the clamped base follows, is not "
+      .. "followed by the slider, which only its feed-forward drives; in the guided directions the pads (tens of "
+      .. "N/µm) tie the slider to the base. "))
+    .. "The floor noise here is translational (no ground rotation), so θz sees it "
     .. "only through a coupling of x and y into yaw" .. (CUR.inst.csv
       and (", weak in `" .. CUR.inst.stage .. "` too: its offsets from the symmetric layout are heights (the drive points, "
         .. "AB_bs_h below the CoMs), which turn x and y forces into pitch and roll; a yaw coupling needs an offset in the "
@@ -185,7 +197,7 @@ end
 for _, run in ipairs(runs) do
   CUR = run
   run.open_f, run.on = findings(run.nl, run.cl, run.t, false)
-  if run.nlc then run.closed_f, run.cn = findings(run.nlc, nil, run.tc, true) end
+  if run.nlc then run.closed_f, run.cn = findings(run.nlc, run.clc, run.tc, true) end
 end
 local function d(m0, m1, s) return study.fmt(m1[s].PE.std - m0[s].PE.std, s) end
 local on, cn -- the numbers of the run being printed
@@ -198,47 +210,23 @@ local CL_WHY = {
       :format(amps[#amps], d(on.first, on.last, "e_x"), d(cn.first, cn.last, "e_x"), d(on.first, on.last, "e_y"),
         d(cn.first, cn.last, "e_y"))
   end,
-  function(f, o)
-    return "Closed loop x, y and θz are held by the servo, so the motion axes lose the open-loop reason for being "
-      .. "disturbed most (no restraint but the feed-forward); with the floor filtered by the isolators no direction rises by "
-      .. "more than the 0.01 nm (nrad) convergence limit, so there is nothing left to rank."
-  end,
+  nil, -- (the second and third findings' reasons are their own)
 }
--- the nonlinear–constant difference closed loop, inferred from the nonlinear runs alone: if the floor changes no
--- phase peak of the nonlinear model by more than δ, and the constant model (the same filtered floor, the same
--- loop) responds by as little, their difference cannot grow by more than about 2δ
-for _, run in ipairs(runs) do
-  if run.closed_f and run.on.d0 then
-    local nlc, tc, o = run.nlc, run.tc, run.on
-    local dn = study.largest_difference(nlc.cases[1], nlc.cases[#nlc.cases], tc.signals, PEAKS)
-    local bound = {
-      "upper bound of the difference's growth closed loop: 2 × the largest change of a nonlinear phase peak",
-      2 * dn, ">=", 0.05e-6, fmt = "len" }
-    run.closed_f[#run.closed_f + 1] = { paper = "§3.4.2", quote = Q3, claim = run.open_f[3].claim,
-      checks = rule.holds(bound) and nil or { bound },
-      na = rule.holds(bound) and "the bound from the nonlinear runs does not decide (the constant model is not run closed loop)" or nil,
-      reason = ("Closed loop the floor at %g µm RMS changes no phase peak of the nonlinear model by more than %.3g nm/nrad "
-        .. "(open loop: the nonlinear–constant difference %.4g → %.4g nm/nrad). The constant-model pair is not run closed "
-        .. "loop (time budget of `study all`); the constant model sees the same filtered floor through the same loop, so "
-        .. "the difference can grow by about 2 × %.3g nm/nrad at most; the rule compares that bound with the lower end "
-        .. "of the paper's range, 0.05 µm.")
-        :format(amps[#amps], dn * 1e9, o.d0 * 1e9, o.d1 * 1e9, dn * 1e9) }
-  end
-end
-
 r:section "Summary"
+r:para "S4's main variant is the closed loop on the isolators (the stage the paper's §3.4 studies); the open loop on the clamped base is the record."
 study.summary(r, runs, nil)
 
 r:section "Trend table"
-r:para "The paper prints no table for S4; the computed trends as the amplitude increases, read from each phase's standard deviation (the vibration, not the scan's peaks):"
+r:para "The paper prints no table for S4; the computed trends as the amplitude increases, read from each phase's standard deviation (the vibration, not the scan's peaks); the main variant is each stage's closed-loop subsection:"
 study.instance_trends(r, runs, "floor vibration", nil, nil, {
   open = function(run) r:raw(trend.markdown(run.t, "floor vibration")) end,
-  note = "base on its isolators, `servo_150hz`; no vibration against the largest amplitude" })
+  note = function(run) return ("base on its isolators, `%s`; no vibration against the largest amplitude"):format(run.inst.servo) end })
 
 r:section "Findings"
 for _, run in ipairs(runs) do
   CUR, on, cn = run, run.on, run.cn
   r:subsection(("`%s`"):format(run.inst.stage))
+  r:para "The record: open loop, base clamped to the vibrating floor."
   for _, f in ipairs(run.open_f) do f.result = r:finding(f) end
   if not run.cl then r:para "Quick mode: the nonlinear–constant comparison runs in the full study only." end
   if run.iso then
@@ -253,37 +241,50 @@ for _, run in ipairs(runs) do
     study.closed_not_run(r, run.inst)
     goto next
   end
-  r:para("Each of the paper's findings judged by the same rule on the closed-loop runs (base on its isolators, "
-    .. "`servo_150hz`; the floor acts through the isolators). Of the trend cells with an arrow in either loop %d keep "
-    .. "their symbol, %d change.", run.cdiff.same, run.cdiff.changed)
-  study.closed_findings(r, run.open_f, run.closed_f, CL_WHY) -- (the third finding's reason is its own)
+  r:para("The main variant: each of the paper's findings judged by the same rule on the closed-loop runs (base on "
+    .. "its isolators, `%s`; the floor acts through the isolators). Of the trend cells with an arrow in either loop "
+    .. "%d keep their symbol, %d change.", run.inst.servo, run.cdiff.same, run.cdiff.changed)
+  study.closed_findings(r, run.open_f, run.closed_f, CL_WHY)
+  if not run.clc then r:para "Quick mode: the nonlinear–constant comparison runs in the full study only." end
   ::next::
 end
 
 r:section "Figures"
 local nl, nlc = ref.nl, ref.nlc
 local function rms(c) return ("%g µm RMS"):format(amp_of[c.values.environment]) end
-local items = study.pick(nl.cases, nil, rms)
-study.figure(ctx, r, plot.time_history, items, "fig18_vibration.png", { title = "S4: floor vibration amplitudes (Fig. 18)" },
-  "Error time histories for each floor-vibration amplitude (flatness errors on all planes).")
-study.figure(ctx, r, plot.time_history, items, "fig18_vibration_settle.png",
-  { title = "S4: the settle window after the step, floor vibration amplitudes", xlim = study.settle_xlim(items[1]) },
-  "Zoom on the 0.5 s settle window: the positioning errors at their own scale.")
-study.figure(ctx, r, plot.bars, nl.cases, "bars.png", { title = "S4: phase maxima by amplitude", groups = { "Sca", "Scw", "St", "PE", "SS" } },
-  "Largest |error| per phase by amplitude.")
-
+-- the main variant first: closed loop on the isolators
 local citems = study.pick(nlc.cases, nil, rms)
 study.figure(ctx, r, plot.time_history, citems, "fig18_vibration_closed.png",
-  { title = "S4 closed loop (isolated base, servo_150hz): floor vibration" },
-  "Closed loop on the isolators: error time histories without floor vibration and at the largest amplitude.")
+  { title = ("S4 closed loop (isolated base, %s): floor vibration (Fig. 18)"):format(ref.inst.servo) },
+  "The main variant, closed loop on the isolators: error time histories for each floor-vibration amplitude.")
+study.figure(ctx, r, plot.time_history, citems, "fig18_vibration_closed_settle.png",
+  { title = "S4 closed loop: the settle window after the step", xlim = study.settle_xlim(citems[1]) },
+  "Closed loop: zoom on the 0.5 s settle window, the positioning errors at their own scale.")
+study.figure(ctx, r, plot.time_history, study.pick(runs[2].nlc.cases, nil, rms), "paper_fig18_vibration_closed.png",
+  { title = ("S4 htype_paper closed loop (isolated base, %s): floor vibration"):format(runs[2].inst.servo) },
+  "`htype_paper`, closed loop on the isolators: the same floor and maps on the paper-faithful stage.")
+study.figure(ctx, r, plot.bars, nlc.cases, "bars_closed.png", { title = "S4 closed loop: phase maxima by amplitude",
+  groups = { "Sca", "Scw", "St", "PE", "SS" } }, "Closed loop: largest |error| per phase by amplitude.")
+-- the record: open loop, clamped base
+local items = study.pick(nl.cases, nil, rms)
+study.figure(ctx, r, plot.time_history, items, "fig18_vibration.png",
+  { title = "S4 open loop (clamped base): floor vibration amplitudes" },
+  "The record, open loop on the clamped base: error time histories for each amplitude (flatness errors on all planes).")
+study.figure(ctx, r, plot.time_history, items, "fig18_vibration_settle.png",
+  { title = "S4 open loop: the settle window after the step", xlim = study.settle_xlim(items[1]) },
+  "Open loop: zoom on the 0.5 s settle window.")
+study.figure(ctx, r, plot.bars, nl.cases, "bars.png", { title = "S4 open loop: phase maxima by amplitude",
+  groups = { "Sca", "Scw", "St", "PE", "SS" } }, "Open loop: largest |error| per phase by amplitude.")
 study.figure(ctx, r, plot.time_history, study.pick(runs[2].nl.cases, nil, rms), "paper_fig18_vibration.png",
-  { title = "S4 htype_paper: floor vibration amplitudes (Fig. 18)" },
-  "`htype_paper`: the same floor and maps on the paper-faithful stage.")
+  { title = "S4 htype_paper open loop (clamped base): floor vibration" },
+  "`htype_paper`, open loop on the clamped base.")
 
 r:section "Data"
-r:para("- `htype_reference`: `trend.csv`, `trend_closed.csv`; `sweeps/nonlinear.csv`, %s`sweeps/closed_nonlinear.csv`: "
-  .. "every metric of every case.", ctx.quick and "" or "`sweeps/constant.csv`, `sweeps/isolated.csv`, ")
-r:para("- `htype_paper`: `trend_paper.csv`; `sweeps/paper_nonlinear.csv`%s: every metric of every case (open loop; the "
-  .. "isolated open-loop record is the reference's only).", ctx.quick and "" or ", `sweeps/paper_constant.csv`")
+r:para("- `htype_reference`: `trend_closed.csv` (main), `trend.csv` (record); `sweeps/closed_nonlinear.csv`, %s"
+  .. "`sweeps/nonlinear.csv`: every metric of every case.",
+  ctx.quick and "" or "`sweeps/closed_constant.csv`, `sweeps/constant.csv`, `sweeps/isolated.csv`, ")
+r:para("- `htype_paper`: `trend_paper_closed.csv` (main), `trend_paper.csv` (record); `sweeps/paper_closed_nonlinear.csv`, "
+  .. "%s`sweeps/paper_nonlinear.csv`: every metric of every case (the isolated open-loop record is the reference's only).",
+  ctx.quick and "" or "`sweeps/paper_closed_constant.csv`, `sweeps/paper_constant.csv`, ")
 r:para "- `library/`: the environments and maps (the same on both stages)."
 study.finish(ctx, r)

@@ -22,7 +22,7 @@ local results, closed = {}, {}
 local has_servo = pcall(ns.stage("htype_reference").get, ns.stage "htype_reference", "servo")
 for _, name in ipairs(schemes) do
   local variants = { { name, {} } }
-  if has_servo then variants[2] = { name .. ", closed loop", { servo = "servo_150hz" } } end
+  if has_servo then variants[2] = { name .. ", closed loop", { servo = study.INSTANCES[1].servo } } end
   local res = sweep.compare(ns.stage(name), variants, study.sweep_opts(ctx, name, { series = true, tag = "samples",
     extract = function(run) return { samples = study.samples(run, study.signals(run), 4) } end }))
   results[name], closed[name] = res.cases[1], res.cases[2]
@@ -43,48 +43,79 @@ local function table5(name)
   return set
 end
 local PINST = study.INSTANCES[2]
-local pres = sweep.compare(ns.stage(PINST.stage), { { "original", table5(schemes[1]) }, { "optimized", table5(schemes[2]) } },
+local pvariants = { { "original", table5(schemes[1]) }, { "optimized", table5(schemes[2]) } }
+if has_servo then -- the closed-loop part: the same schemes with htype_paper's servo (docs/SERVO.md §4.1)
+  for i = 1, 2 do
+    local set = { servo = PINST.servo }
+    for k, v in pairs(pvariants[i][2]) do set[k] = v end
+    pvariants[#pvariants + 1] = { pvariants[i][1] .. ", closed loop", set }
+  end
+end
+local pres = sweep.compare(ns.stage(PINST.stage), pvariants,
   study.sweep_opts(ctx, PINST.csv .. "schemes", { series = true, tag = "samples",
     extract = function(run) return { samples = study.samples(run, study.signals(run), 4) } end }))
 local paper_results = { [schemes[1]] = pres.cases[1], [schemes[2]] = pres.cases[2] }
+local paper_closed = { [schemes[1]] = pres.cases[3], [schemes[2]] = pres.cases[4] }
 
 local r = report.new "S5 Design of a packaging-lithography stage (paper §4, Tables 5-6, Fig. 21)"
--- the closed-loop part on the reference's schemes (beyond the paper): Table 6 closed loop and its finding
-local function CLOSED_PART()
-  local crows = {}
+-- the closed-loop part of a run's schemes (beyond the paper): Table 6 closed loop and its finding; the SISO
+-- loop margins of the instance's servo on each scheme (docs/SERVO.md §4.1)
+local loop = require "nanostage.study_loop"
+local function CLOSED_PART(run)
+  local closed = run.closed
+  local crows, margins = {}, {}
   for _, name in ipairs(schemes) do
+    local st = run.stage_of(name)
+    local mg, worst = loop.margins(st, run.inst.servo), nil
+    for _, a in ipairs(loop.AXES) do
+      if mg[a] and (not worst or mg[a].gm_db < worst.gm_db) then worst = mg[a]; worst.axis = a end
+    end
+    margins[name] = worst
     local m = closed[name].metrics
     local mean = math.max(math.abs(m.e_x.PE.mean), math.abs(m.e_y.PE.mean))
     local std = math.max(m.e_x.PE.std, m.e_y.PE.std)
     crows[#crows + 1] = { (name:gsub("htype_packaging_", "")), ("%.1f"):format(m.e_x.PE.min * 1e9),
       ("%.1f"):format(m.e_x.PE.max * 1e9), ("%.1f"):format(m.e_x.PE.mean * 1e9), ("%.1f"):format(m.e_x.PE.std * 1e9),
-      ("%.1f"):format(m.e_y.PE.std * 1e9), (mean < SPEC_MEAN and std < SPEC_STD) and "meets" or "fails" }
-    print(("S5 %-10s closed loop: e_x PE mean %.2f nm, std %.2f nm, e_y std %.2f nm: %s the specification"):format(
-      crows[#crows][1], m.e_x.PE.mean * 1e9, m.e_x.PE.std * 1e9, m.e_y.PE.std * 1e9, crows[#crows][7]))
+      ("%.1f"):format(m.e_y.PE.std * 1e9), (mean < SPEC_MEAN and std < SPEC_STD) and "meets" or "fails",
+      ("%.1f dB (%s, %.0f Hz)"):format(worst.gm_db, study.label("e_" .. worst.axis), worst.gm_hz or 0) }
+    print(("S5 %s%-10s closed loop: e_x PE mean %.2f nm, std %.2f nm, e_y std %.2f nm: %s the specification"):format(
+      run.inst.csv and (run.inst.stage .. " ") or "", crows[#crows][1], m.e_x.PE.mean * 1e9, m.e_x.PE.std * 1e9,
+      m.e_y.PE.std * 1e9, crows[#crows][7]))
   end
-  r:para("The same schemes with the library's `servo_150hz` (docs/MODEL.md §4.5: PID on the interferometer-measured x, y, "
-    .. "θz; 150 Hz crossover on x and y, 50 Hz on yaw, notches at the non-collocated modes), base clamped. Table 6 "
-    .. "in closed loop, nm:")
-  r:table({ "scheme", "min", "max", "mean", "std", "e_y std", "specification" }, crows)
+  r:para("The same schemes with `%s`, the servo of `%s` (docs/SERVO.md: PID on the interferometer-measured x, y, "
+    .. "θz, crossovers %s on x, %s on y, %s on yaw, notches at the stage's non-collocated modes), base clamped. Table 6 "
+    .. "in closed loop, nm, and the smallest SISO gain margin of the servo's loops on the scheme (docs/SERVO.md §4.1):",
+    run.inst.servo, run.inst.stage, study.servo_bw(run.inst, "x"), study.servo_bw(run.inst, "y"), study.servo_bw(run.inst, "thz"))
+  r:table({ "scheme", "min", "max", "mean", "std", "e_y std", "specification", "gain margin" }, crows)
   local oc, zc = closed.htype_packaging_original.metrics.e_x.PE, closed.htype_packaging_optimized.metrics.e_x.PE
+  local mo, mz = margins.htype_packaging_original, margins.htype_packaging_optimized
   r:finding { claim = "In closed loop the optimized scheme is still the better one.",
     checks = { { "closed-loop e_x PE std, optimized / original", zc.std / oc.std, "<=", 0.9, fmt = "ratio",
       at = ("%.2f → %.2f nm"):format(oc.std * 1e9, zc.std * 1e9) } },
     reason = ("The servo removes the static tilt from the mean (%.2f, %.2f nm) because it holds the measured position. %s")
       :format(oc.mean * 1e9, zc.mean * 1e9, zc.std <= 0.9 * oc.std and ""
-        or "In closed loop the residual is no longer set by the offsets but by the loop against the structure; a likely "
-          .. "cause (not isolated here) is the stiffer AB_bs_h of the optimized scheme, which moves the slider-yaw mode "
-          .. "away from the 240 Hz the servo's yaw notch is tuned for on the reference stage. The same servo tuned for "
-          .. "each scheme would be the fair comparison.") }
+        or ("In closed loop the residual is no longer set by the offsets but by the loop against the structure: the "
+          .. "stiffer AB_bs_h of the optimized scheme moves the slider's modes away from the notches `%s` has for "
+          .. "`%s`, and the smallest gain margin of its loops falls from %.1f dB (original, %s at %.0f Hz) to %.1f dB "
+          .. "(optimized, %s at %.0f Hz). A servo tuned to each scheme by the same rule would be the fair comparison.")
+          :format(run.inst.servo, run.inst.stage, mo.gm_db, study.label("e_" .. mo.axis), mo.gm_hz or 0, mz.gm_db,
+            study.label("e_" .. mz.axis), mz.gm_hz or 0)) }
 end
 
 -- the two instances' runs: the library schemes on htype_reference, Table 5 on htype_paper
 local runs = {
-  { inst = study.INSTANCES[1], results = results, op_dz = ns.stage(schemes[1]):get "operating_point.dz",
+  { inst = study.INSTANCES[1], results = results, closed = closed, stage_of = function(name) return ns.stage(name) end,
+    op_dz = ns.stage(schemes[1]):get "operating_point.dz",
     -- how a test recomputes a number from the run's CSV (nanostage.rule, from = {"value", ...})
     from = function(scheme, ...) return { "value", "sweeps/" .. scheme .. ".csv", scheme, ... } end,
     no_closed = "—", what = "the library stages `htype_packaging_original` and `htype_packaging_optimized` (Table 5 on `htype_reference`)" },
-  { inst = PINST, results = paper_results, op_dz = ns.stage(PINST.stage):get "operating_point.dz",
+  { inst = PINST, results = paper_results, closed = paper_closed, no_closed = "—",
+    stage_of = function(name)
+      local st = ns.stage(PINST.stage)
+      for k, v in pairs(table5(name)) do st:set(k, v) end
+      return st
+    end,
+    op_dz = ns.stage(PINST.stage):get "operating_point.dz",
     from = function(scheme, ...)
       return { "value", "sweeps/" .. PINST.csv .. "schemes.csv", scheme:gsub("htype_packaging_", ""), ... }
     end,
@@ -210,7 +241,7 @@ for _, run in ipairs(runs) do
     study.closed_not_run(r, run.inst)
   elseif has_servo then
     r:subsection(("Closed loop, beyond the paper (`%s`)"):format(run.inst.stage))
-    CLOSED_PART()
+    CLOSED_PART(run)
   else
     r:para "Closed loop (docs/MODEL.md §4.5) needs the servo, which this build does not have: not available."
   end

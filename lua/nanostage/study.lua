@@ -250,16 +250,47 @@ end
 
 -- the stages the paper's studies run on (docs/STUDIES.md, "Two instances"):
 -- the symmetric reference and the paper-faithful stage; csv: the prefix of an
--- instance's CSVs and figures (nil: none, the reference); closed = false:
--- the closed-loop variants are not run on it, closed_why says why
+-- instance's CSVs and figures (nil: none, the reference); servo: the library
+-- servo of its closed-loop variants (each tuned to its own stage's modes,
+-- docs/SERVO.md §4); closed = false would leave its closed-loop variants out,
+-- closed_why saying why
 M.INSTANCES = {
-  { stage = "htype_reference", what = "the designer's symmetric reference" },
-  { stage = "htype_paper", csv = "paper_", what = "the paper-faithful stage", closed = false,
-    closed_why = "not run closed loop: the library servos are tuned to the reference's slider modes (servo_150hz "
-      .. "notches at 255 Hz and 600 Hz); on htype_paper, whose slider is heavier and higher, servo_150hz drives AB_bs_v "
-      .. "into a touch-down at t = 0.108 s and servo_50hz AB_bs_h at t = 0.50 s (measured with the S1 cases). A servo "
-      .. "tuned to this stage's modes is not in the library yet." },
+  { stage = "htype_reference", what = "the designer's symmetric reference", servo = "servo_150hz" },
+  { stage = "htype_paper", csv = "paper_", what = "the paper-faithful stage", servo = "servo_paper" },
 }
+
+-- the instance as a study's quick mode runs it where the study keeps the tests'
+-- time (S2, S3): the second stage's closed loop left out (closed = false, with
+-- why), in the full study the instance itself
+function M.quick_open(ctx, inst)
+  if not (ctx.quick and inst.csv) then return inst end
+  local c = {}
+  for k, v in pairs(inst) do c[k] = v end
+  c.closed, c.closed_why = false, "not run closed loop in quick mode (the full study runs it with `" .. inst.servo
+    .. "`): quick mode is what the tests run, and keeps their time."
+  return c
+end
+
+-- the settings that switch an instance's stage to its closed-loop variant:
+-- the base on its isolators and the instance's servo (docs/SERVO.md §10)
+function M.closed_set(inst)
+  return { { "base.mount", "isolated" }, { "servo", inst.servo } }
+end
+
+-- the crossover of an instance's servo on axis ("x", "y", "thz") as the library
+-- entry gives it ("50 Hz"): the axis's own bandwidth, else the servo's
+function M.servo_bw(inst, axis)
+  local sv = library.get("servo", inst.servo)
+  local ax = sv.axes and sv.axes[axis]
+  return (ax and ax.bandwidth) or sv.bandwidth
+end
+
+-- "`servo_150hz` on `htype_reference`, `servo_paper` on `htype_paper`" for a setup paragraph
+function M.servos_text()
+  local parts = {}
+  for _, inst in ipairs(M.INSTANCES) do parts[#parts + 1] = ("`%s` on `%s`"):format(inst.servo, inst.stage) end
+  return table.concat(parts, ", ") .. " (each tuned to its stage's modes, docs/SERVO.md §4)"
+end
 
 -- a tally line of a study's summary: counts of verdicts {reproduced = n, ...}
 -- of findings fs (each with .result or judged by nanostage.rule) as "R / P / N"
@@ -277,14 +308,22 @@ end
 -- study.instance_groups(inst, groups) -> the study.batch groups of one
 -- instance: copies of groups with each csv (and opts.csv, when given)
 -- under the instance's prefix inst.csv, the closed-loop groups (set =
--- M.CLOSED) left out where inst.closed == false; returns groups, opts
+-- M.CLOSED, or closed = true with settings of their own in set, applied after
+-- the closed loop's) set to the instance's closed loop (M.closed_set), or
+-- left out where inst.closed == false; returns groups, opts
 function M.instance_groups(inst, groups, opts)
   local out = {}
   for _, g in ipairs(groups) do
-    if not (inst.closed == false and g.set == M.CLOSED) then
+    if not (inst.closed == false and (g.set == M.CLOSED or g.closed)) then
       local c = {}
       for k, v in pairs(g) do c[k] = v end
       if c.csv and inst.csv then c.csv = inst.csv .. c.csv end
+      if c.set == M.CLOSED then c.set = M.closed_set(inst) end
+      if c.closed then -- (a closed-loop group with settings of its own: the instance's closed loop first)
+        local set = M.closed_set(inst)
+        for _, kv in ipairs(c.set or {}) do set[#set + 1] = kv end
+        c.set, c.closed = set, nil
+      end
       out[#out + 1] = c
     end
   end
@@ -310,7 +349,8 @@ end
 -- the trend section of a study on the instances: for each run = {inst, t,
 -- tc} a subsection "`stage`" with the open-loop table beside the paper's
 -- (M.trend_section; o.open(run) instead, where given) and one "`stage`, closed
--- loop" with the closed-loop table (M.closed_trend_section, o.note; sets
+-- loop" with the closed-loop table (M.closed_trend_section, o.note: its
+-- setup, a text or function(run) -> text, default the instance's servo; sets
 -- run.cdiff) or why it is not run (M.closed_not_run)
 function M.instance_trends(r, runs, title, paper_md, paper, o)
   o = o or {}
@@ -319,7 +359,9 @@ function M.instance_trends(r, runs, title, paper_md, paper, o)
     if o.open then o.open(run) else M.trend_section(r, run.t, title, paper_md, paper) end
     r:subsection(("`%s`, closed loop"):format(run.inst.stage))
     if run.tc then
-      run.cdiff = select(2, M.closed_trend_section(r, run.t, run.tc, title, paper, o.note))
+      local note = type(o.note) == "function" and o.note(run) or o.note
+        or ("base on its isolators, `%s` on the interferometer-measured x, y and θz"):format(run.inst.servo)
+      run.cdiff = select(2, M.closed_trend_section(r, run.t, run.tc, title, paper, note))
     else
       M.closed_not_run(r, run.inst)
     end
@@ -367,23 +409,25 @@ function M.add_totals(...)
   return out
 end
 
--- the settings that switch a study's stage to its closed-loop variant: the
--- base on its isolators and the library servo (docs/SERVO.md §10)
-M.CLOSED = { { "base.mount", "isolated" }, { "servo", "servo_150hz" } }
+-- the closed-loop marker of a study.batch group (set = M.CLOSED): the base on
+-- its isolators and the reference's servo; study.instance_groups (or
+-- add_loops' o.inst) replaces it by the instance's own closed loop (M.closed_set)
+M.CLOSED = M.closed_set(M.INSTANCES[1])
 
 -- appends to a study.batch group list the open-loop sweep of row = {name,
 -- path, values} and its closed-loop variant over cvalues (M.CLOSED), CSVs
 -- sweeps/<path>.csv and sweeps/closed_<path>.csv. o: prefix (of the open
 -- group's name, default ""), closed_prefix (default "closed "), cost (open),
 -- closed_cost (default 1.7: the servo and the isolators cost more), csv (a
--- prefix of both CSV names, e.g. an instance's "paper_")
+-- prefix of both CSV names, e.g. an instance's "paper_"), inst (the closed
+-- loop of that instance, M.closed_set; default the marker M.CLOSED)
 function M.add_loops(groups, row, cvalues, o)
   o = o or {}
   local pre = o.csv or ""
   groups[#groups + 1] = { name = (o.prefix or "") .. row.name, path = row.path, values = row.values, cost = o.cost,
     csv = pre .. row.path .. ".csv" }
   groups[#groups + 1] = { name = (o.closed_prefix or "closed ") .. row.name, path = row.path, values = cvalues,
-    set = M.CLOSED, cost = o.closed_cost or 1.7, suffix = ", closed loop", csv = pre .. "closed_" .. row.path .. ".csv" }
+    set = o.inst and M.closed_set(o.inst) or M.CLOSED, cost = o.closed_cost or 1.7, suffix = ", closed loop", csv = pre .. "closed_" .. row.path .. ".csv" }
   return groups
 end
 
@@ -510,7 +554,7 @@ end
 -- cells that change from open loop. Returns the totals against the paper and
 -- {same, changed, list} against open loop.
 function M.closed_trend_section(r, t_open, t_closed, title, paper, note)
-  r:para("Closed loop (%s), computed the same way:", note or "base on its isolators, `servo_150hz` on the "
+  r:para("Closed loop (%s), computed the same way:", note or "base on its isolators, the stage's servo on the "
     .. "interferometer-measured x, y and θz")
   r:raw(trend.markdown(t_closed, title))
   local tot

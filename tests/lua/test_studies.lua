@@ -40,6 +40,50 @@ do
   check.near(study.decay(run, { "e_x" }).e_x, 4, 0.2, "decay rate of e^(−4t) sin(2π·200 t)")
 end
 
+-- the servo of each instance (docs/SERVO.md §4.1): servo_paper is the crossover rule's output on htype_paper's
+-- isolated plants, and its SISO margins meet the acceptance; servo_150hz's do not there (it touches down)
+do
+  local loop = require "nanostage.study_loop"
+  local library = require "nanostage.library"
+  local ns = require "nanostage"
+  local core = require "nanostage.core"
+  local function hz(v) return type(v) == "number" and v or assert(core.units_to_si(v, "Hz")) end
+  check.eq(study.INSTANCES[2].servo, "servo_paper", "htype_paper's closed loop runs servo_paper")
+  local rule_out = loop.rule("htype_paper", { mount = "isolated" })
+  local yaml = library.get("servo", "servo_paper")
+  for _, a in ipairs(loop.AXES) do
+    local ax = yaml.axes[a]
+    check.near(hz(ax.bandwidth), rule_out[a].bandwidth, 1e-9, "servo_paper " .. a .. ": the rule's crossover")
+    check.near(hz(ax.notches[1].frequency), rule_out[a].notch.frequency, 1e-9, "servo_paper " .. a .. ": the rule's notch")
+  end
+  for _, mount in ipairs { "isolated", "clamped" } do
+    local m = loop.margins("htype_paper", "servo_paper", { mount = mount })
+    for _, a in ipairs(loop.AXES) do
+      check.ok(m[a].ok, ("servo_paper on htype_paper (%s), %s: PM %.1f deg >= 30, GM %.1f dB >= 6"):format(mount, a,
+        m[a].pm_deg, m[a].gm_db))
+    end
+  end
+  -- bad input: named, with what was expected
+  check.raises({ "study_loop.rule", "mount", "clamped" }, loop.rule, "htype_paper", { mount = "floating" })
+  check.raises({ "study_loop.controller", "'w'", "> 0" }, loop.controller, { kp = 1, ki = 1, kd = 1, tau = 1 }, 0)
+  check.raises({ "study_loop.resonances", "3 plant values for 2 frequencies" }, loop.resonances,
+    { { 1, 0 }, { 1, 0 }, { 1, 0 } }, { 10, 20 }, 1)
+  check.raises({ "study_loop.margins", "'servo'" }, loop.margins, "htype_paper", 42)
+  local bad = loop.margins("htype_paper", "servo_150hz", { mount = "isolated" })
+  check.ok(not bad.x.ok and bad.x.gm_db < 0, ("servo_150hz on htype_paper: x GM %.1f dB < 0"):format(bad.x.gm_db))
+  -- the loop of a rigid body: |C N P|(jω_c) = 1 and the phase margin is the design's (the gain rule, §3)
+  local s = ns.stage "htype_paper"
+  s:set("servo", "servo_paper")
+  for _, a in ipairs(loop.AXES) do
+    local ax = s:compile():servo().axes[a]
+    local w = 2 * math.pi * ax.bandwidth
+    local c = loop.controller(ax, w)
+    local l = { -c[1] / (ax.plant * w * w), -c[2] / (ax.plant * w * w) }
+    check.near(math.sqrt(l[1] ^ 2 + l[2] ^ 2), 1, 1e-9, a .. ": |L(jω_c)| of the rigid plant")
+    check.near(180 + math.deg(math.atan(l[2], l[1])), math.deg(ax.phase_margin), 1e-6, a .. ": phase margin of the rigid plant")
+  end
+end
+
 local exe = os.getenv "NANOSTAGE_EXE"
 if not exe then
   print "test_studies: NANOSTAGE_EXE not set; skipped"
@@ -282,6 +326,32 @@ for _, s in ipairs(all) do
     end
     check.ok(text:find("_closed.png", 1, true), s.id .. ": a closed-loop figure")
     check.ok(out:find("closed loop:", 1, true), s.id .. ": the closed-loop verdicts printed: " .. out)
+  end
+  -- S4: the main variant is closed loop on the isolators, on both stages, judged from its own CSVs
+  if s.id == "S4" then
+    check.ok(text:find("S4's main variant is the closed loop on the isolators", 1, true), "S4: the main variant named")
+    local f = io.open(dir .. "/findings.json")
+    local doc = json.decode(f:read "a")
+    f:close()
+    local from = {}
+    for _, fd in ipairs(doc.findings) do
+      for _, c in ipairs(fd.loop == "closed" and fd.checks ~= null and fd.checks or {}) do
+        if c.from and c.from ~= null then from[c.from[2]] = (from[c.from[2]] or 0) + 1 end
+      end
+    end
+    for _, inst in ipairs(study.INSTANCES) do
+      local csv = "sweeps/" .. (inst.csv or "") .. "closed_nonlinear.csv"
+      check.ok((from[csv] or 0) >= 2, ("S4 %s: closed-loop rises recomputed from %s (%d)"):format(inst.stage, csv, from[csv] or 0))
+      local n, cl = 0, 0
+      for label in pairs(csv_values(dir .. "/" .. csv)) do
+        n = n + 1
+        if label:find(", closed loop$") then cl = cl + 1 end
+      end
+      check.ok(n >= 2 and cl == n, ("S4 %s: every main-variant case is a closed-loop case (%d of %d)"):format(inst.stage, cl, n))
+      local set = study.closed_set(inst)
+      check.ok(set[1][1] == "base.mount" and set[1][2] == "isolated" and set[2][2] == inst.servo,
+        "S4 " .. inst.stage .. ": the main variant's base on its isolators")
+    end
   end
   for fig in text:gmatch "!%[.-%]%((.-)%)" do
     check.ok(core.fs_exists(dir .. "/" .. fig), s.id .. ": figure " .. fig .. " exists")
