@@ -113,6 +113,19 @@ int nslua_checkoption(lua_State* L, int arg, const char* def, const char* const 
  * leaving out those that are NaN (no samples) (metrics.c). */
 struct ns_stats;
 void nslua_push_stats(lua_State* L, const struct ns_stats* s);
+/* Pushes the metrics of one signal x[0..n-1] with phase codes ph (metrics.c):
+ * {Sca = stats, ..., AL (ns_metrics_table), MA, MSD (the statistics of the
+ * finite moving average and std over window_s inside scan_work at fs_hz;
+ * {n = 0} when that window is not defined), settle = {seconds | false, one a
+ * step: the settling time of |x| into settle_window over the settle run that
+ * follows the step, false without one or when it never settles}}. Raises
+ * only when out of memory (its buffers are Lua userdata). */
+void nslua_push_signal_metrics(lua_State* L, const double* x, const unsigned char* ph, int n, double fs_hz,
+                               double window_s, double settle_window);
+/* The scan speed of an ideal position x at times t: the median |Δx/Δt| over
+ * pairs of consecutive scan_work samples; NaN when there is none. tmp holds n
+ * doubles (metrics.c). */
+double nslua_scan_speed(const double* t, const double* x, const unsigned char* ph, int n, double* tmp);
 /* Pushes an array of n numbers (model.c). */
 void nslua_push_array(lua_State* L, const double* x, int n);
 

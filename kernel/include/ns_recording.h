@@ -15,7 +15,7 @@ typedef struct ns_recording {
   double* s;           /* 2 per sample: ideal x, y */
   double* e;           /* 6 per sample: e_x, e_y, e_z, e_θx, e_θy, e_θz */
   double* act;         /* nact per sample: actuator forces, N, in element order */
-  double* state;       /* nstate per sample */
+  double* state;       /* nstate per sample; NULL when the recording was laid out without it */
   int* act_element;    /* element index of each actuator column */
   int nchannel, nmeas; /* interferometer channels; measured DOFs of the solver */
   double* ML;          /* nchannel per sample: readings (m), channels in global order */
@@ -34,15 +34,29 @@ typedef struct ns_recording {
  * more than NS_REC_MAX_SAMPLES means the run cannot be recorded. */
 long ns_recording_samples(const ns_model* m);
 
+/* What a recording holds beyond the signals (t, phase, ideal position,
+ * motion errors, actuator forces, sensor readings, servo commands): the full
+ * state at every sample (nstate doubles a sample, 288 bytes for the H-type's
+ * 36 states, about half of a sample's 588) only on request. */
+enum { NS_REC_SIGNALS = 0, NS_REC_STATE = 1 };
+
 /* Bytes of a recording of m in one block (the struct and every buffer), or 0
- * when its sample count exceeds NS_REC_MAX_SAMPLES. */
+ * when its sample count exceeds NS_REC_MAX_SAMPLES. ns_recording_bytes is
+ * ns_recording_bytes_with(m, NS_REC_STATE). */
 size_t ns_recording_bytes(const ns_model* m);
+size_t ns_recording_bytes_with(const ns_model* m, int what);
+
+/* The bytes a sample takes in a recording of m holding what (NS_REC_*). */
+size_t ns_recording_sample_bytes(const ns_model* m, int what);
 
 /* Lays a recording of m out in mem: ns_recording_bytes(m) bytes, aligned for
  * double, owned by the caller (who may count it against a memory budget, as
  * the Lua glue does with a userdata); do not ns_recording_free it. NULL when
  * the sample count exceeds NS_REC_MAX_SAMPLES or mem is NULL. */
 ns_recording* ns_recording_place(const ns_model* m, void* mem);
+/* As ns_recording_place, holding what (NS_REC_*) in ns_recording_bytes_with(m,
+ * what) bytes: without NS_REC_STATE, state is NULL. */
+ns_recording* ns_recording_place_with(const ns_model* m, void* mem, int what);
 
 /* As ns_recording_place in a block of its own; NULL when out of memory or
  * too long. Free with ns_recording_free (NULL is fine). */

@@ -25,14 +25,14 @@ typedef struct layout {
   size_t n, nact, nchannel, nmeas, nservo, nstate;
 } layout;
 
-static layout layout_of(const ns_model* m, long n)
+static layout layout_of(const ns_model* m, long n, int what)
 {
   layout L = {(size_t)n,
               (size_t)count_actuators(m),
               (size_t)m->nchannel,
               (size_t)(m->solver.n ? m->solver.disp.n_dof : 0),
               (size_t)(m->servo.mode != NS_SERVO_NONE ? NS_SERVO_AXES : 0),
-              (size_t)m->nstate};
+              (what & NS_REC_STATE) ? (size_t)m->nstate : 0};
   return L;
 }
 
@@ -43,21 +43,31 @@ static size_t doubles_per_sample(const layout* L)
 
 static size_t round8(size_t x) { return (x + 7) & ~(size_t)7; }
 
-size_t ns_recording_bytes(const ns_model* m)
+size_t ns_recording_sample_bytes(const ns_model* m, int what)
+{
+  layout L = layout_of(m, 1, what);
+  return doubles_per_sample(&L) * sizeof(double) + 1;
+}
+
+size_t ns_recording_bytes(const ns_model* m) { return ns_recording_bytes_with(m, NS_REC_STATE); }
+
+size_t ns_recording_bytes_with(const ns_model* m, int what)
 {
   long n = ns_recording_samples(m);
   if (n > NS_REC_MAX_SAMPLES) return 0;
-  layout L = layout_of(m, n);
+  layout L = layout_of(m, n, what);
   /* ≤ 5e7 samples × a few hundred doubles: far from SIZE_MAX on 64 bits */
   return round8(sizeof(ns_recording)) + L.n * doubles_per_sample(&L) * sizeof(double) + round8(L.nact * sizeof(int)) +
          round8(L.n);
 }
 
-ns_recording* ns_recording_place(const ns_model* m, void* mem)
+ns_recording* ns_recording_place(const ns_model* m, void* mem) { return ns_recording_place_with(m, mem, NS_REC_STATE); }
+
+ns_recording* ns_recording_place_with(const ns_model* m, void* mem, int what)
 {
   long n = ns_recording_samples(m);
   if (!mem || n > NS_REC_MAX_SAMPLES) return NULL;
-  layout L = layout_of(m, n);
+  layout L = layout_of(m, n, what);
   ns_recording* r = mem;
   memset(r, 0, sizeof *r);
   double* p = (double*)((char*)mem + round8(sizeof *r));
@@ -65,7 +75,7 @@ ns_recording* ns_recording_place(const ns_model* m, void* mem)
   r->s = p, p += 2 * L.n;
   r->e = p, p += 6 * L.n;
   r->act = p, p += L.nact * L.n;
-  r->state = p, p += L.nstate * L.n;
+  r->state = L.nstate ? p : NULL, p += L.nstate * L.n;
   r->ML = p, p += L.nchannel * L.n;
   r->meas = p, p += L.nmeas * L.n;
   r->em = p, p += L.nmeas * L.n;

@@ -258,7 +258,7 @@ static int record_sample(const ns_model* m, ns_data* d, ns_recording* r, double 
   r->s[2 * i + 1] = d->s[1];
   ns_motion_errors(m, d, r->e + 6 * i);
   for (int j = 0; j < r->nact; j++) r->act[(size_t)r->nact * i + j] = d->act_force[r->act_element[j]];
-  memcpy(r->state + (size_t)m->nstate * i, x, (size_t)m->nstate * sizeof(double));
+  if (r->state) memcpy(r->state + (size_t)m->nstate * i, x, (size_t)m->nstate * sizeof(double));
   rc = ns_sensors_read(m, d, r->ML + (size_t)r->nchannel * i, r->meas + (size_t)r->nmeas * i,
                        r->em + (size_t)r->nmeas * i);
   if (rc) return rc;

@@ -1,5 +1,6 @@
 /* core.metrics_*: the kernel's phase metrics (ns_metrics.h) on plain Lua arrays of samples and phase names. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "ns_lua.h"
@@ -184,11 +185,114 @@ static int l_metrics_runs(lua_State* L)
   return 1;
 }
 
+void nslua_push_signal_metrics(lua_State* L, const double* x, const unsigned char* ph, int n, double fs_hz,
+                               double window_s, double settle_window)
+{
+  int top = lua_gettop(L);
+  double* ma = scratch(L, (size_t)n * sizeof(double));
+  double* msd = scratch(L, (size_t)n * sizeof(double));
+  int nst = ns_phase_runs(ph, n, NS_PHASE_STEP, NULL, NULL, 0);
+  int nse = ns_phase_runs(ph, n, NS_PHASE_SETTLE, NULL, NULL, 0);
+  int* runs = scratch(L, 2 * ((size_t)nst + (size_t)nse) * sizeof(int));
+  int *st_end = runs + nst, *se_start = runs + 2 * nst, *se_end = se_start + nse;
+  ns_phase_runs(ph, n, NS_PHASE_STEP, runs, st_end, nst);
+  ns_phase_runs(ph, n, NS_PHASE_SETTLE, se_start, se_end, nse);
+
+  ns_stats tab[NS_GROUP_COUNT];
+  ns_metrics_table(x, ph, n, tab);
+  lua_createtable(L, 0, NS_GROUP_COUNT + 3);
+  for (int g = 0; g < NS_GROUP_COUNT; g++) {
+    nslua_push_stats(L, &tab[g]);
+    lua_setfield(L, -2, ns_group_name((ns_group)g));
+  }
+  ns_error err;
+  if (ns_moving_stats(x, ph, n, fs_hz, window_s, ma, msd, &err) == NS_OK) {
+    ns_stats s;
+    ns_stats_finite(ma, n, &s);
+    nslua_push_stats(L, &s);
+    lua_setfield(L, -2, "MA");
+    ns_stats_finite(msd, n, &s);
+    nslua_push_stats(L, &s);
+    lua_setfield(L, -2, "MSD");
+  } else {
+    for (int k = 0; k < 2; k++) {
+      lua_createtable(L, 0, 1);
+      lua_pushinteger(L, 0), lua_setfield(L, -2, "n");
+      lua_setfield(L, -2, k ? "MSD" : "MA");
+    }
+  }
+  /* a step's settling: over the settle run that starts where the step ends */
+  lua_createtable(L, nst, 0);
+  for (int k = 0; k < nst; k++) {
+    double v = NAN;
+    for (int j = 0; j < nse; j++)
+      if (se_start[j] == st_end[k]) v = ns_settling_time(x, se_end[j], fs_hz, st_end[k], settle_window);
+    if (isnan(v)) lua_pushboolean(L, 0);
+    else lua_pushnumber(L, v);
+    lua_rawseti(L, -2, k + 1);
+  }
+  lua_setfield(L, -2, "settle");
+  lua_replace(L, top + 1);
+  lua_settop(L, top + 1);
+}
+
+static int cmp_double(const void* a, const void* b)
+{
+  double x = *(const double*)a, y = *(const double*)b;
+  return (x > y) - (x < y);
+}
+
+double nslua_scan_speed(const double* t, const double* x, const unsigned char* ph, int n, double* tmp)
+{
+  int m = 0;
+  for (int i = 1; i < n; i++)
+    if (ph[i] == NS_PHASE_SCAN_WORK && ph[i - 1] == NS_PHASE_SCAN_WORK)
+      tmp[m++] = fabs((x[i] - x[i - 1]) / (t[i] - t[i - 1]));
+  if (m == 0) return NAN;
+  qsort(tmp, (size_t)m, sizeof(double), cmp_double);
+  return tmp[(m + 1) / 2 - 1];
+}
+
+/* core.metrics_signal(x, phase, fs_hz, window_s, settle_window) -> the
+ * metrics of one signal (nslua_push_signal_metrics) of the samples x
+ * (numbers; nil or false a gap) by their phase names. */
+static int l_metrics_signal(lua_State* L)
+{
+  lua_settop(L, 5); /* scratch buffers go above the arguments */
+  int n;
+  const double* x = check_samples(L, 1, &n);
+  const unsigned char* ph = check_phases(L, 2, n);
+  double fs = luaL_checknumber(L, 3), w = luaL_checknumber(L, 4), sw = luaL_checknumber(L, 5);
+  nslua_push_signal_metrics(L, x, ph, n, fs, w, sw);
+  return 1;
+}
+
+/* core.metrics_scan_speed(t, x, phase) -> the median |Δx/Δt| (m/s) over
+ * consecutive scan_work samples, or nil when there are none */
+static int l_metrics_scan_speed(lua_State* L)
+{
+  lua_settop(L, 3); /* scratch buffers go above the arguments */
+  int n, nx;
+  const double* t = check_samples(L, 1, &n);
+  const double* x = check_samples(L, 2, &nx);
+  if (nx != n) luaL_argerror(L, 2, lua_pushfstring(L, "expected %d samples (one per time), got %d", n, nx));
+  const unsigned char* ph = check_phases(L, 3, n);
+  double v = nslua_scan_speed(t, x, ph, n, scratch(L, (size_t)n * sizeof(double)));
+  if (isnan(v)) lua_pushnil(L);
+  else lua_pushnumber(L, v);
+  return 1;
+}
+
 /* sets the metrics_* functions in the table on top of the stack */
 void nslua_register_metrics(lua_State* L)
 {
-  static const luaL_Reg fns[] = {{"metrics_table", l_metrics_table},   {"metrics_stats", l_metrics_stats},
-                                 {"metrics_moving", l_metrics_moving}, {"metrics_settling", l_metrics_settling},
-                                 {"metrics_runs", l_metrics_runs},     {NULL, NULL}};
+  static const luaL_Reg fns[] = {{"metrics_table", l_metrics_table},
+                                 {"metrics_stats", l_metrics_stats},
+                                 {"metrics_moving", l_metrics_moving},
+                                 {"metrics_settling", l_metrics_settling},
+                                 {"metrics_runs", l_metrics_runs},
+                                 {"metrics_signal", l_metrics_signal},
+                                 {"metrics_scan_speed", l_metrics_scan_speed},
+                                 {NULL, NULL}};
   luaL_setfuncs(L, fns, 0);
 }

@@ -66,10 +66,12 @@ int nslua_raise_interrupt(lua_State* L)
   return lua_error(L);
 }
 
-/* model:simulate(x0 [, params]) → run (its status tells success; run:ok() the
- * message); with params (sensitivity.c's nslua_sens_params) the run carries
- * the forward sensitivities of its error signals (run:sensitivity...);
- * params.error_control = true puts them in the error test (ns_settings) */
+/* model:simulate(x0 [, params [, options]]) → run (its status tells success;
+ * run:ok() the message); with params (sensitivity.c's nslua_sens_params) the
+ * run carries the forward sensitivities of its error signals
+ * (run:sensitivity...); params.error_control = true puts them in the error
+ * test (ns_settings); options.state = true records the full state at every
+ * sample (run:state), otherwise only the signals */
 static int new_block(lua_State* L)
 {
   lua_newuserdatauv(L, (size_t)lua_tointeger(L, 1), 0);
@@ -80,7 +82,15 @@ static int l_simulate(lua_State* L)
 {
   const ns_model* m = nslua_checkmodel(L, 1)->m;
   luaL_checktype(L, 2, LUA_TTABLE);
-  lua_settop(L, 3); /* the optional parameters at 3, the blocks above */
+  lua_settop(L, 4); /* the optional parameters at 3, the options at 4, the blocks above */
+  int what = NS_REC_SIGNALS;
+  if (!lua_isnil(L, 4)) {
+    luaL_checktype(L, 4, LUA_TTABLE);
+    lua_getfield(L, 4, "state");
+    if (!lua_isnil(L, -1) && !lua_isboolean(L, -1)) luaL_argerror(L, 4, "options.state must be a boolean");
+    if (lua_toboolean(L, -1)) what |= NS_REC_STATE;
+    lua_pop(L, 1);
+  }
   /* the recording is bounded before the run starts, and its block is a Lua
    * userdata, counted against the memory cap (--max-memory) like any Lua value */
   long ns = ns_recording_samples(m);
@@ -93,7 +103,7 @@ static int l_simulate(lua_State* L)
                     T, fs, (int)NS_REC_MAX_SAMPLES);
     return lua_error(L);
   }
-  size_t bytes = ns_recording_bytes(m);
+  size_t bytes = ns_recording_bytes_with(m, what);
   lua_pushcfunction(L, new_block);
   lua_pushinteger(L, (lua_Integer)bytes);
   if (lua_pcall(L, 1, 1, 0) != LUA_OK) {
@@ -127,7 +137,7 @@ static int l_simulate(lua_State* L)
   luaL_setmetatable(L, RUN_MT);
   lua_pushvalue(L, block);
   lua_setiuservalue(L, -2, 1); /* the run owns its recording's block */
-  r->rec = ns_recording_place(m, lua_touserdata(L, block));
+  r->rec = ns_recording_place_with(m, lua_touserdata(L, block), what);
   r->P = P, r->np = np, r->nsig = ns_sens_nsignal(m);
   if (sblock) {
     lua_pushvalue(L, sblock);
@@ -197,55 +207,49 @@ static int l_run_ok(lua_State* L)
   return 1 + nslua_push_error(L, r->status, &r->err);
 }
 
-int nslua_run_column(const lrun* r, const char* name, double* buf)
+/* a column of the recording in place: sample i is p[i * stride] */
+typedef struct colview {
+  const double* p;
+  size_t stride;
+} colview;
+
+/* the view of the column name (not "phase"); 0 when there is none */
+static int column_view(const lrun* r, const char* name, colview* v)
 {
   const ns_recording* rec = r->rec;
-  const int n = rec->n;
-  if (strcmp(name, "t") == 0) {
-    memcpy(buf, rec->t, (size_t)n * sizeof(double));
-    return 1;
-  }
-  if (strcmp(name, "x") == 0 || strcmp(name, "y") == 0) {
-    int a = name[0] == 'y';
-    for (int i = 0; i < n; i++) buf[i] = rec->s[2 * i + a];
-    return 1;
-  }
+  if (strcmp(name, "t") == 0) return *v = (colview){rec->t, 1}, 1;
+  if (strcmp(name, "x") == 0 || strcmp(name, "y") == 0) return *v = (colview){rec->s + (name[0] == 'y'), 2}, 1;
   for (int j = 0; j < 6; j++)
-    if (strcmp(name, nslua_error_names[j]) == 0) {
-      for (int i = 0; i < n; i++) buf[i] = rec->e[6 * i + j];
-      return 1;
-    }
+    if (strcmp(name, nslua_error_names[j]) == 0) return *v = (colview){rec->e + j, 6}, 1;
   for (int g = 0; g < rec->nchannel; g++)
-    if (strcmp(name, ns_model_channel(r->m, g)->fm.name) == 0) {
-      for (int i = 0; i < n; i++) buf[i] = rec->ML[(size_t)rec->nchannel * i + g];
-      return 1;
-    }
+    if (strcmp(name, ns_model_channel(r->m, g)->fm.name) == 0)
+      return *v = (colview){rec->ML + g, (size_t)rec->nchannel}, 1;
   for (int j = 0; j < rec->nmeas; j++) {
     const char* dn = nslua_dof_names[r->m->solver.disp.dof[j]];
-    const double* src = NULL;
-    if (strncmp(name, "m_", 2) == 0 && strcmp(name + 2, dn) == 0) src = rec->meas;
-    if (strncmp(name, "e_m", 3) == 0 && strcmp(name + 3, dn) == 0) src = rec->em;
-    if (src) {
-      for (int i = 0; i < n; i++) buf[i] = src[(size_t)rec->nmeas * i + j];
-      return 1;
-    }
+    if (strncmp(name, "m_", 2) == 0 && strcmp(name + 2, dn) == 0)
+      return *v = (colview){rec->meas + j, (size_t)rec->nmeas}, 1;
+    if (strncmp(name, "e_m", 3) == 0 && strcmp(name + 3, dn) == 0)
+      return *v = (colview){rec->em + j, (size_t)rec->nmeas}, 1;
   }
   for (int j = 0; j < rec->nact; j++)
-    if (strncmp(name, "F_", 2) == 0 && strcmp(name + 2, r->m->element[rec->act_element[j]].name) == 0) {
-      for (int i = 0; i < n; i++) buf[i] = rec->act[(size_t)rec->nact * i + j];
-      return 1;
-    }
+    if (strncmp(name, "F_", 2) == 0 && strcmp(name + 2, r->m->element[rec->act_element[j]].name) == 0)
+      return *v = (colview){rec->act + j, (size_t)rec->nact}, 1;
   for (int a = 0; rec->nservo && a < 3; a++) {
     if (!r->m->servo.axis[a].on) continue;
-    const double* src = NULL;
-    if (strncmp(name, "u_", 2) == 0 && strcmp(name + 2, nslua_servo_axes[a]) == 0) src = rec->u;
-    if (strncmp(name, "te_", 3) == 0 && strcmp(name + 3, nslua_servo_axes[a]) == 0) src = rec->te;
-    if (src) {
-      for (int i = 0; i < n; i++) buf[i] = src[(size_t)rec->nservo * i + (size_t)a];
-      return 1;
-    }
+    if (strncmp(name, "u_", 2) == 0 && strcmp(name + 2, nslua_servo_axes[a]) == 0)
+      return *v = (colview){rec->u + a, (size_t)rec->nservo}, 1;
+    if (strncmp(name, "te_", 3) == 0 && strcmp(name + 3, nslua_servo_axes[a]) == 0)
+      return *v = (colview){rec->te + a, (size_t)rec->nservo}, 1;
   }
   return 0;
+}
+
+int nslua_run_column(const lrun* r, const char* name, double* buf)
+{
+  colview v;
+  if (!column_view(r, name, &v)) return 0;
+  for (int i = 0; i < r->rec->n; i++) buf[i] = v.p[(size_t)i * v.stride];
+  return 1;
 }
 
 /* run:columns() → the names of every column, in CSV order */
@@ -355,6 +359,9 @@ static int l_run_state(lua_State* L)
 {
   lrun* r = nslua_checkrun(L, 1);
   lua_Integer i = luaL_checkinteger(L, 2);
+  if (!r->rec->state)
+    return luaL_error(L, "run:state: the run was simulated without its state (model:simulate(x0, params, "
+                         "{state = true}) records it)");
   luaL_argcheck(L, i >= 1 && i <= r->rec->n, 2, "sample index out of range");
   nslua_push_array(L, r->rec->state + (size_t)r->m->nstate * (size_t)(i - 1), r->m->nstate);
   return 1;
@@ -379,53 +386,60 @@ static int l_run_write_csv(lua_State* L)
   const char* path;
   int fd = nslua_temp_fd(L, 2, &path);
   luaL_checktype(L, 3, LUA_TTABLE);
+  lua_settop(L, 3);
   lua_pushcfunction(L, l_run_columns);
   lua_pushvalue(L, 1);
   lua_call(L, 1, 1);
   int ncol = (int)luaL_len(L, -1), cols = lua_gettop(L);
   const int n = r->rec->n;
-  double* data = malloc((size_t)ncol * ((size_t)n + 1) * sizeof(double));
-  char* is_phase = malloc((size_t)ncol + 1);
-  if (!data || !is_phase) {
-    free(data), free(is_phase);
-    return luaL_error(L, "out of memory");
-  }
+  /* the columns in place (a view each; NULL p: the phase) and the header
+   * line, all in Lua values (collected whatever raises); then the rows a
+   * row at a time: the time to the ns, every other number in its shortest
+   * round-trip form (ns_shortest: reads back as the same double) */
+  colview* view = lua_newuserdatauv(L, ((size_t)ncol + 1) * sizeof(colview), 0);
+  size_t cap = (size_t)ncol * (NS_SHORTEST_MAX + 1) + 64, len;
+  char* row = lua_newuserdatauv(L, cap, 0);
   for (int c = 0; c < ncol; c++) {
     lua_rawgeti(L, cols, c + 1);
     const char* name = lua_tostring(L, -1);
-    is_phase[c] = strcmp(name, "phase") == 0;
-    if (!is_phase[c]) nslua_run_column(r, name, data + (size_t)c * (size_t)n);
+    if (strcmp(name, "phase") == 0) view[c] = (colview){NULL, 0};
+    else column_view(r, name, &view[c]);
     lua_pop(L, 1);
   }
+  luaL_Buffer hb;
+  luaL_buffinit(L, &hb);
+  for (int c = 0; c < ncol; c++) {
+    if (c) luaL_addchar(&hb, ',');
+    lua_rawgeti(L, 3, c + 1);
+    luaL_addstring(&hb, lua_isstring(L, -1) ? lua_tostring(L, -1) : "?");
+    lua_pop(L, 1);
+  }
+  luaL_addchar(&hb, '\n');
+  luaL_pushresult(&hb);
+  size_t hlen;
+  const char* head = lua_tolstring(L, -1, &hlen);
+  /* from here to fclose nothing raises */
   int dfd = dup(fd);
   FILE* f = dfd >= 0 ? fdopen(dfd, "w") : NULL;
   if (!f && dfd >= 0) close(dfd);
   int ok = f != NULL, e = errno;
-  for (int c = 0; ok && c < ncol; c++) {
-    lua_rawgeti(L, 3, c + 1);
-    ok = fprintf(f, "%s%s", c ? "," : "", lua_isstring(L, -1) ? lua_tostring(L, -1) : "?") >= 0;
-    lua_pop(L, 1);
-  }
-  if (ok) ok = fputc('\n', f) != EOF;
+  if (ok) ok = fwrite(head, 1, hlen, f) == hlen;
   int cancelled = 0;
-  /* a row at a time: the time to the ns, every other number in its shortest
-   * round-trip form (ns_shortest: reads back as the same double) */
-  size_t cap = (size_t)ncol * (NS_SHORTEST_MAX + 1) + 64, len;
-  char* row = ok ? malloc(cap) : NULL;
-  if (ok && !row) ok = 0, e = ENOMEM;
   for (int i = 0; ok && i < n; i++) {
     if ((cancelled = nslua_cancelled())) break;
     len = 0;
     for (int c = 0; c < ncol; c++) {
-      double v = data[(size_t)c * (size_t)n + (size_t)i];
       if (c) row[len++] = ',';
-      if (is_phase[c]) {
+      if (!view[c].p) {
         const char* ph = ns_phase_name((ns_phase)r->rec->phase[i]);
         size_t pl = strlen(ph);
         if (pl > NS_SHORTEST_MAX) pl = NS_SHORTEST_MAX; /* phase names are short words */
         memcpy(row + len, ph, pl);
         len += pl;
-      } else if (c == 0) {
+        continue;
+      }
+      double v = view[c].p[(size_t)i * view[c].stride];
+      if (c == 0) {
         int w = snprintf(row + len, 64, "%.9f", v); /* the row's 64 spare bytes */
         len += w > 0 && w < 64 ? (size_t)w : 0;
       } else {
@@ -435,10 +449,8 @@ static int l_run_write_csv(lua_State* L)
     row[len++] = '\n';
     ok = fwrite(row, 1, len, f) == len;
   }
-  free(row);
   if (!ok) e = errno;
   if (f && fclose(f) != 0 && ok) ok = 0, e = errno;
-  free(data), free(is_phase);
   if (cancelled) {
     const char* why = nslua_take_interrupt(L);
     lua_pushnil(L);
@@ -454,6 +466,108 @@ static int l_run_write_csv(lua_State* L)
   return 1;
 }
 
+/* a column of the run copied into a userdata on the stack (NULL when there
+ * is no such column; nothing pushed then) */
+static double* column_copy(lua_State* L, const lrun* r, const char* name)
+{
+  colview v;
+  if (!column_view(r, name, &v)) return NULL;
+  double* buf = lua_newuserdatauv(L, ((size_t)r->rec->n + 1) * sizeof(double), 0);
+  for (int i = 0; i < r->rec->n; i++) buf[i] = v.p[(size_t)i * v.stride];
+  return buf;
+}
+
+/* run:scan_info() → n, t_first, t_last, speed | nil: the samples, the first
+ * and last sample time, and the scan speed of the ideal x (the median |Δx/Δt|
+ * over consecutive scan_work samples; nil without scan_work) */
+static int l_run_scan_info(lua_State* L)
+{
+  lrun* r = nslua_checkrun(L, 1);
+  lua_settop(L, 1);
+  const ns_recording* rec = r->rec;
+  const int n = rec->n;
+  double* x = column_copy(L, r, "x");
+  double v = nslua_scan_speed(rec->t, x, rec->phase, n, lua_newuserdatauv(L, ((size_t)n + 1) * sizeof(double), 0));
+  lua_pushinteger(L, n);
+  if (n > 0) lua_pushnumber(L, rec->t[0]), lua_pushnumber(L, rec->t[n - 1]);
+  else lua_pushnil(L), lua_pushnil(L);
+  if (isnan(v)) lua_pushnil(L);
+  else lua_pushnumber(L, v);
+  return 4;
+}
+
+/* run:signal_metrics(name, fs_hz, window_s, settle_window) → the metrics of
+ * one column (nslua_push_signal_metrics), or nil when the run has no such
+ * column */
+static int l_run_signal_metrics(lua_State* L)
+{
+  lrun* r = nslua_checkrun(L, 1);
+  const char* name = luaL_checkstring(L, 2);
+  double fs = luaL_checknumber(L, 3), w = luaL_checknumber(L, 4), sw = luaL_checknumber(L, 5);
+  lua_settop(L, 5);
+  double* x = column_copy(L, r, name);
+  if (!x) {
+    lua_pushnil(L);
+    return 1;
+  }
+  nslua_push_signal_metrics(L, x, r->rec->phase, r->rec->n, fs, w, sw);
+  return 1;
+}
+
+/* run:step_settling(names, windows, fs_hz) → {{t_end, t_window, name =
+ * seconds | false ...}...}: for each step run that something follows, from
+ * its end (the first sample after it) to the last sample before the next
+ * moving phase (scan_accel, scan_work, scan_decel, step) or the end, the
+ * settling time of each column of names into its window (windows[i], in the
+ * column's unit) over that interval; false when it never settles there */
+static int l_run_step_settling(lua_State* L)
+{
+  lrun* r = nslua_checkrun(L, 1);
+  luaL_checktype(L, 2, LUA_TTABLE);
+  luaL_checktype(L, 3, LUA_TTABLE);
+  double fs = luaL_checknumber(L, 4);
+  lua_settop(L, 4);
+  const ns_recording* rec = r->rec;
+  const int n = rec->n, nn = (int)luaL_len(L, 2);
+  const unsigned char* ph = rec->phase;
+  /* the columns, each a userdata at 4 + 2k (name) and 5 + 2k (samples) */
+  for (int k = 0; k < nn; k++) {
+    lua_rawgeti(L, 2, k + 1);
+    const char* name = lua_tostring(L, -1);
+    if (!name || !column_copy(L, r, name))
+      return luaL_argerror(L, 2, lua_pushfstring(L, "no column named '%s'", name ? NSLUA_EXCERPT_OF(name) : "?"));
+  }
+  lua_newtable(L);
+  int nsteps = 0;
+  for (int i = 0; i < n;) {
+    if (ph[i] != NS_PHASE_STEP) {
+      i++;
+      continue;
+    }
+    int j = i;
+    while (j < n && ph[j] == NS_PHASE_STEP) j++;
+    if (j >= n) break;
+    int k = j; /* the window: from the step's end to the next move */
+    while (k < n && (ph[k] == NS_PHASE_REST || ph[k] == NS_PHASE_SETTLE)) k++;
+    lua_createtable(L, 0, 2 + nn);
+    lua_pushnumber(L, rec->t[j]), lua_setfield(L, -2, "t_end");
+    lua_pushnumber(L, rec->t[k - 1] - rec->t[j]), lua_setfield(L, -2, "t_window");
+    for (int c = 0; c < nn; c++) {
+      const double* x = lua_touserdata(L, 6 + 2 * c);
+      lua_rawgeti(L, 3, c + 1);
+      double w = lua_tonumber(L, -1);
+      lua_pop(L, 1);
+      double v = k > j ? ns_settling_time(x, k, fs, j, w) : NAN;
+      if (isnan(v)) lua_pushboolean(L, 0);
+      else lua_pushnumber(L, v);
+      lua_setfield(L, -2, lua_tostring(L, 5 + 2 * c));
+    }
+    lua_rawseti(L, -2, ++nsteps);
+    i = k;
+  }
+  return 1;
+}
+
 /* core.phase_names() → the trajectory phase names */
 static int l_phase_names(lua_State* L)
 {
@@ -464,9 +578,17 @@ static int l_phase_names(lua_State* L)
 
 void nslua_register_run(lua_State* L)
 {
-  static const luaL_Reg run_methods[] = {
-      {"ok", l_run_ok},       {"columns", l_run_columns}, {"column", l_run_column},       {"metrics", l_run_metrics},
-      {"stats", l_run_stats}, {"state", l_run_state},     {"write_csv", l_run_write_csv}, {NULL, NULL}};
+  static const luaL_Reg run_methods[] = {{"ok", l_run_ok},
+                                         {"columns", l_run_columns},
+                                         {"column", l_run_column},
+                                         {"metrics", l_run_metrics},
+                                         {"stats", l_run_stats},
+                                         {"state", l_run_state},
+                                         {"write_csv", l_run_write_csv},
+                                         {"scan_info", l_run_scan_info},
+                                         {"signal_metrics", l_run_signal_metrics},
+                                         {"step_settling", l_run_step_settling},
+                                         {NULL, NULL}};
   luaL_newmetatable(L, RUN_MT);
   luaL_newlib(L, run_methods);
   nslua_sens_methods(L);

@@ -80,19 +80,6 @@ local function without_sb(pe, sb)
            maxabs = math.max(math.abs(lo), math.abs(hi)), rms = math.sqrt(pe.std ^ 2 + mean ^ 2) }
 end
 
--- the scan speed: the median |dx/dt| over the scan_work samples
-local function scan_speed(t, x, phase)
-  local v = {}
-  for i = 2, #t do
-    if phase[i] == "scan_work" and phase[i - 1] == "scan_work" then
-      v[#v + 1] = math.abs((x[i] - x[i - 1]) / (t[i] - t[i - 1]))
-    end
-  end
-  if #v == 0 then return nil end
-  table.sort(v)
-  return v[(#v + 1) // 2]
-end
-
 -- analysis.metrics(run | data, opts) -> {signal = {Sca = stats, ..., AL,
 -- PE0 = PE with the SB value removed, MA = stats of the moving average over
 -- scan_work, MSD = stats of the moving std, settle = {seconds | false per
@@ -108,9 +95,21 @@ function M.metrics(src, opts)
   if opts ~= nil and type(opts) ~= "table" then error(("analysis.metrics: expected a table of options, got %s"):format(type(opts)), 2) end
   opts = opts or {}
   local is_run = type(src.column) == "function"
-  local t = is_run and src:column "t" or src.t
-  local phase = is_run and src:column "phase" or src.phase
-  if type(t) ~= "table" or type(phase) ~= "table" or #t ~= #phase or #t < 2 then
+  -- a run of nanostage.run reads its recording in C (no Lua arrays of its samples)
+  local rc = is_run and type(src.core) == "userdata" and src.core or nil
+  local n, t1, tn, measured
+  local t, phase, x
+  if rc then
+    n, t1, tn, measured = rc:scan_info()
+  else
+    t = is_run and src:column "t" or src.t
+    phase = is_run and src:column "phase" or src.phase
+    if type(t) ~= "table" or type(phase) ~= "table" or #t ~= #phase then n = 0
+    else n, t1, tn = #t, t[1], t[#t] end
+    x = is_run and src:column "x" or src.x
+    if n >= 2 and x then measured = core.metrics_scan_speed(t, x, phase) end
+  end
+  if n < 2 then
     error("analysis.metrics: expected a run or {t = ..., phase = ..., signals = ...} of equal lengths", 2)
   end
   local names = opts.signals
@@ -122,42 +121,24 @@ function M.metrics(src, opts)
       table.sort(names)
     end
   end
-  local fs = (#t - 1) / (t[#t] - t[1])
-  local x = is_run and src:column "x" or src.x
-  local speed = opts.speed or (x and scan_speed(t, x, phase)) or 0.25
+  local fs = (n - 1) / (tn - t1)
+  local speed = opts.speed or measured or 0.25
   local window = opts.window or (opts.slit or 8e-3) / speed
   local sw = opts.settle_window or {}
   local wlen, wang = sw.length or 10e-9, sw.angle or 50e-9
 
-  -- the settle window of each step: from its first settle sample to the end of the settle
-  local steps = core.metrics_runs(phase, "step")
-  local settles = core.metrics_runs(phase, "settle")
-
-  local tables = is_run and src.core:metrics(names) or nil
   local out = { _info = { signals = names, fs = fs, window_s = window, speed = speed,
                           settle_window = { length = wlen, angle = wang } } }
   for _, name in ipairs(names) do
-    local xs = is_run and src:column(name) or src.signals[name]
-    if type(xs) ~= "table" then error(("analysis.metrics: no signal '%s'"):format(name), 2) end
-    local m = tables and tables[name] or core.metrics_table(xs, phase)
-    m.PE0 = without_sb(m.PE, m.SB and m.SB.mean)
-    local ok, ma, msd = pcall(core.metrics_moving, xs, phase, fs, window)
-    if ok then
-      m.MA, m.MSD = core.metrics_stats(ma), core.metrics_stats(msd)
-    else
-      m.MA, m.MSD = { n = 0 }, { n = 0 }
-    end
-    m.settle = {}
     local w = M.is_angle(name) and wang or wlen
-    for k, st in ipairs(steps) do
-      local s_end
-      for _, r in ipairs(settles) do
-        if r[1] == st[2] then s_end = r[2] - 1 end
-      end
-      local v = false
-      if s_end and st[2] <= s_end then v = core.metrics_settling(xs, fs, st[2], w, s_end) or false end
-      m.settle[k] = v
+    local m
+    if rc then m = rc:signal_metrics(name, fs, window, w)
+    else
+      local xs = is_run and src:column(name) or src.signals[name]
+      if type(xs) == "table" then m = core.metrics_signal(xs, phase, fs, window, w) end
     end
+    if not m then error(("analysis.metrics: no signal '%s'"):format(name), 2) end
+    m.PE0 = without_sb(m.PE, m.SB and m.SB.mean)
     out[name] = m
   end
   return out

@@ -137,37 +137,23 @@ end
 -- windows come from the servo (settle_window, settle_window_angle), default
 -- 10 nm and 10 nrad.
 function Run:settling(win)
+  api.arg("run:settling", 1, "windows", win, "table", true)
   if self._settling and not win then return self._settling end
   local sv = self.model:description().servo or {}
   win = win or { x = sv.settle_window or 1e-8, thz = sv.settle_window_angle or 1e-8 }
-  local t, ph = self:column "t", self:column "phase"
+  for _, k in ipairs { "x", "thz" } do
+    if not (type(win[k]) == "number" and win[k] >= 0 and win[k] < math.huge) then
+      error(("run:settling: windows.%s must be a finite number >= 0 (m or rad), got %s"):format(k, api.excerpt(win[k])), 2)
+    end
+  end
   local names = { "e_x", "e_y", "e_thz" }
   local have = {}
   for _, c in ipairs(self:columns()) do have[c] = true end
   for _, c in ipairs { "te_x", "te_y", "te_thz" } do if have[c] then names[#names + 1] = c end end
-  local cols = {}
-  for _, n in ipairs(names) do cols[n] = self:column(n) end
-  local moving = { step = true, scan_accel = true, scan_work = true, scan_decel = true }
-  local steps, i, n = {}, 1, #t
+  local windows = {}
+  for i, nm in ipairs(names) do windows[i] = nm:match "thz$" and win.thz or win.x end
   local fs = (self.model:description().settings or {}).sample_rate or 1e4
-  while i <= n do
-    if ph[i] == "step" then
-      local j = i
-      while j <= n and ph[j] == "step" do j = j + 1 end
-      if j > n then break end
-      local k = j -- the window: from the step's end to the next move
-      while k <= n and not moving[ph[k]] do k = k + 1 end
-      local st = { t_end = t[j], t_window = t[k - 1] - t[j] }
-      for _, nm in ipairs(names) do
-        local W = nm:match "thz$" and win.thz or win.x
-        st[nm] = core.metrics_settling(cols[nm], fs, j, W, k - 1) or false
-      end
-      steps[#steps + 1] = st
-      i = k
-    else
-      i = i + 1
-    end
-  end
+  local steps = self.core:step_settling(names, windows, fs)
   local out = { window = win, steps = steps }
   self._settling = out
   return out

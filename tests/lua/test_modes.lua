@@ -58,7 +58,7 @@ do
     local x0 = {}
     for k, v in ipairs(eq.x) do x0[k] = v end
     for j = 1, nq do x0[state_index(j)] = x0[state_index(j)] + 1e-9 * phi[j] end
-    local run = mdl:simulate(x0)
+    local run = mdl:simulate(x0, nil, { state = true })
     assert(run:ok())
     local Mphi = {}
     for i = 1, nq do
