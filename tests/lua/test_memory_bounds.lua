@@ -16,7 +16,7 @@ local function dwell_lib(name, seconds)
   ns.library.add_path(dir)
 end
 dwell_lib("dwell_10000s", 10000)
-dwell_lib("dwell_2000s", 2000)
+dwell_lib("dwell_4000s", 4000)
 dwell_lib("dwell_1s", 1)
 
 -- 10 000 s at 10 kHz: 1e8 samples, refused by count, at once
@@ -26,12 +26,13 @@ local msg = check.raises({ "10000.0 s at 10000.0 Hz", "more than 50000000 sample
   function() return s:simulate {} end)
 check.ok(not msg:find(".lua:", 1, true), "no position inside the package: " .. msg)
 
--- 2000 s: 2e7 samples, within the count but ~9 GB, beyond the 4 GiB default cap
-s:set("trajectory", "dwell_2000s")
-check.raises({ "the recording of 20000001 samples", "MiB", "--max-memory" }, function() return s:simulate {} end)
+-- 4000 s: 4e7 samples, within the count but ~6.8 GB (169 bytes a sample:
+-- the signals; the state only on request), beyond the 4 GiB default cap
+s:set("trajectory", "dwell_4000s")
+check.raises({ "the recording of 40000001 samples", "MiB", "--max-memory" }, function() return s:simulate {} end)
 
--- the Lua heap holds the recording: a 1 s run adds its block (~60 doubles a
--- sample for the H-type) to what collectgarbage counts, and gives it back
+-- the Lua heap holds the recording: a 1 s run adds its block (21 doubles and
+-- the phase a sample for the H-type) to what collectgarbage counts, and gives it back
 s:set("trajectory", "dwell_1s")
 s:set("solver.sample_rate", "1 kHz")
 collectgarbage "collect"
@@ -40,7 +41,7 @@ local run = s:simulate {}
 local during = collectgarbage "count" * 1024
 local bytes_per_sample = (during - before) / 1001
 print(("a 1001-sample run holds %.0f bytes a sample on the Lua heap"):format(bytes_per_sample))
-check.ok(bytes_per_sample > 8 * 40, "the recording is counted on the Lua heap")
+check.ok(bytes_per_sample > 8 * 21, "the recording is counted on the Lua heap")
 run = nil
 collectgarbage "collect"
 collectgarbage "collect"
