@@ -78,7 +78,8 @@ typedef struct lrun {
   ns_error err;            /* the failure when status != 0 */
   struct ns_sens_param* P; /* the run's third user value's block; NULL without sensitivities */
   int np, nsig;
-  double* de; /* the run's second user value's block */
+  double* de;             /* the run's second user value's block */
+  struct lstream* stream; /* a streamed run's CSV and accumulators (run.c; its second user value); else NULL */
 } lrun;
 /* The run at index i (raises when closed or its model is); the samples of
  * its column name into buf (rec->n values), 0 when there is none (run.c). */
@@ -126,6 +127,10 @@ void nslua_push_signal_metrics(lua_State* L, const double* x, const unsigned cha
  * pairs of consecutive scan_work samples; NaN when there is none. tmp holds n
  * doubles (metrics.c). */
 double nslua_scan_speed(const double* t, const double* x, const unsigned char* ph, int n, double* tmp);
+/* The upper median of v[0..n-1], and the value of rank r (0-based) among
+ * them (both sort v); NaN for n = 0 or r out of range (metrics.c). */
+double nslua_median(double* v, int n);
+double nslua_rank(double* v, int n, int r);
 /* Pushes an array of n numbers (model.c). */
 void nslua_push_array(lua_State* L, const double* x, int n);
 

@@ -4,12 +4,23 @@
 
 #include <stddef.h>
 
+#include "ns_error.h"
 #include "ns_model.h"
 
 /* Samples of one run, at the model's sample rate, from t = 0 to the
  * trajectory's end. Column arrays of length n (act: nact per sample). */
-typedef struct ns_recording {
-  int n, cap, nact; /* samples written; samples the trajectory needs; actuators */
+typedef struct ns_recording ns_recording;
+
+/* A streamed recording's sink: consumes the r->n samples held (sample
+ * r->first + i of the run at index i), then the recording is reused for the
+ * next ones. Returns 0, or an NS_* code with err filled, which ends the run. */
+typedef int (*ns_recording_sink)(void* user, const ns_recording* r, ns_error* err);
+
+struct ns_recording {
+  int n, cap, nact;       /* samples held; samples it can hold; actuators */
+  long first, total;      /* the run's index of sample 0 held; the samples the trajectory needs */
+  ns_recording_sink sink; /* NULL: the recording holds the whole run (cap = total) */
+  void* sink_user;
   double* t;
   unsigned char* phase;
   double* s;           /* 2 per sample: ideal x, y */
@@ -24,7 +35,7 @@ typedef struct ns_recording {
   int nservo;          /* 3 with a servo, else 0 */
   double* u;           /* nservo per sample: servo commands u_x (N), u_y (N), u_θz (N·m) */
   double* te;          /* nservo per sample: the servo's error e = reference − measured (m, m, rad) */
-} ns_recording;
+};
 
 /* The most samples a recording holds: 5e7 (5000 s at 10 kHz). A longer run
  * is refused before it starts (ns_recording_samples), never truncated. */
@@ -57,6 +68,19 @@ ns_recording* ns_recording_place(const ns_model* m, void* mem);
 /* As ns_recording_place, holding what (NS_REC_*) in ns_recording_bytes_with(m,
  * what) bytes: without NS_REC_STATE, state is NULL. */
 ns_recording* ns_recording_place_with(const ns_model* m, void* mem, int what);
+
+/* A streamed recording: a chunk of at most chunk samples (≥ 1) in
+ * ns_recording_chunk_bytes(m, what, chunk) bytes of mem, handed to sink(user,
+ * r, err) whenever it is full and at the run's end (also when the run fails:
+ * the samples up to the failure). NULL when mem is NULL, chunk < 1 or the run
+ * exceeds NS_REC_MAX_SAMPLES. */
+size_t ns_recording_chunk_bytes(const ns_model* m, int what, int chunk);
+ns_recording* ns_recording_place_chunk(const ns_model* m, void* mem, int what, int chunk, ns_recording_sink sink,
+                                       void* user);
+
+/* Hands the samples held to the sink, if any, and empties the chunk
+ * (ns_simulate's sample hook; 0 or the sink's code). */
+int ns_recording_flush(ns_recording* r, ns_error* err);
 
 /* As ns_recording_place in a block of its own; NULL when out of memory or
  * too long. Free with ns_recording_free (NULL is fine). */

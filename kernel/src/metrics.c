@@ -3,6 +3,7 @@
 
 #include <math.h>
 #include <stddef.h>
+#include <string.h>
 
 const char* ns_group_name(ns_group g)
 {
@@ -151,6 +152,30 @@ void ns_metrics_table(const double* x, const unsigned char* phase, int n, ns_sta
   for (int g = 0; g < NS_GROUP_COUNT; g++) ns_stats_group(x, phase, n, (ns_group)g, &out[g]);
 }
 
+/* the trapezoidal mean and std of the 2m + 1 samples w[0..2m] (ns_moving_stats) */
+static void window_moments(const double* w, int m, double* mean_out, double* sd_out)
+{
+  double s = 0.5 * (w[0] + w[2 * m]);
+  for (int k = 1; k < 2 * m; k++) s += w[k];
+  double mean = s / (2 * m);
+  *mean_out = mean;
+  if (!sd_out) return;
+  double d0 = w[0] - mean, d1 = w[2 * m] - mean;
+  double q = 0.5 * (d0 * d0 + d1 * d1);
+  for (int k = 1; k < 2 * m; k++) {
+    double d = w[k] - mean;
+    q += d * d;
+  }
+  *sd_out = sqrt(q / (2 * m));
+}
+
+int ns_moving_half(double fs_hz, double window_s)
+{
+  if (!isfinite(fs_hz) || fs_hz <= 0 || !isfinite(window_s) || window_s <= 0) return 0;
+  double half = round(0.5 * window_s * fs_hz);
+  return half < 1 || half > 1e9 ? 0 : (int)half;
+}
+
 int ns_moving_stats(const double* x, const unsigned char* phase, int n, double fs_hz, double window_s, double* ma,
                     double* msd, ns_error* err)
 {
@@ -185,20 +210,10 @@ int ns_moving_stats(const double* x, const unsigned char* phase, int n, double f
 
     /* centres whose window [c − m, c + m] lies inside [i, e) */
     for (int c = i + m; c + m < e; c++) {
-      const double* w = x + (c - m);
-      double s = 0.5 * (w[0] + w[2 * m]);
-      for (int k = 1; k < 2 * m; k++) s += w[k];
-      double mean = s / (2 * m);
+      double mean, sd;
+      window_moments(x + (c - m), m, &mean, msd ? &sd : NULL);
       if (ma) ma[c] = mean;
-      if (msd) {
-        double d0 = w[0] - mean, d1 = w[2 * m] - mean;
-        double q = 0.5 * (d0 * d0 + d1 * d1);
-        for (int k = 1; k < 2 * m; k++) {
-          double d = w[k] - mean;
-          q += d * d;
-        }
-        msd[c] = sqrt(q / (2 * m));
-      }
+      if (msd) msd[c] = sd;
     }
     i = e;
   }
@@ -240,4 +255,140 @@ int ns_phase_runs(const unsigned char* phase, int n, ns_phase p, int* start, int
     i = e;
   }
   return count;
+}
+
+/* ---- one streaming pass ---------------------------------------------------- */
+
+void ns_stats_acc_add(ns_stats_acc* a, double x)
+{
+  a->n++;
+  if (!isfinite(x)) {
+    a->nonfinite = 1;
+    return;
+  }
+  if (a->n == 1 || x < a->min) a->min = x;
+  if (a->n == 1 || x > a->max) a->max = x;
+  double d = x - a->mean;
+  a->mean += d / (double)a->n;
+  a->m2 += d * (x - a->mean);
+  double ax = fabs(x);
+  if (ax > a->scale) {
+    double r = a->scale / ax;
+    a->ssq = 1.0 + a->ssq * r * r;
+    a->scale = ax;
+  } else if (ax > 0) {
+    double r = ax / a->scale;
+    a->ssq += r * r;
+  }
+}
+
+void ns_stats_acc_result(const ns_stats_acc* a, ns_stats* out)
+{
+  out->n = (int)a->n;
+  if (a->n == 0 || a->nonfinite) {
+    out->min = out->max = out->maxabs = out->p2p = out->mean = out->std = out->rms = NAN;
+    return;
+  }
+  out->min = a->min;
+  out->max = a->max;
+  out->maxabs = fmax(fabs(a->min), fabs(a->max));
+  out->p2p = a->max - a->min;
+  out->mean = a->mean;
+  out->std = sqrt(fmax(a->m2 / (double)a->n, 0.0));
+  out->rms = a->scale > 0 ? a->scale * sqrt(a->ssq / (double)a->n) : 0.0;
+}
+
+size_t ns_signal_acc_ring(int m) { return m > 0 ? 2 * (2 * (size_t)m + 1) : 0; }
+
+void ns_signal_acc_init(ns_signal_acc* a, int m, double* ring, int max_steps, ns_settle_entry* settle,
+                        ns_settle_entry* step, double settle_w, double step_w)
+{
+  memset(a, 0, sizeof *a);
+  a->m = ring ? m : 0;
+  a->ring = ring;
+  a->prev = -1;
+  a->settle_w = settle_w;
+  a->step_w = step_w;
+  a->max_steps = max_steps;
+  a->settle = settle;
+  a->step = step;
+  a->a_start = a->b_start = -1;
+}
+
+/* the entry of an interval [start, end) whose last sample outside is last:
+ * ns_settling_time's count, -1 when the last sample is outside */
+static long settle_count(long start, long last, long end)
+{
+  if (last == end - 1) return -1;
+  return (last < 0 ? start : last + 1) - start;
+}
+
+/* closes the open intervals that sample i (phase p; -1: the end) does not continue */
+static void close_intervals(ns_signal_acc* a, int p)
+{
+  if (a->a_start >= 0 && p != NS_PHASE_SETTLE) {
+    a->settle[a->nsettle - 1].count = settle_count(a->a_start, a->a_last, a->i);
+    a->settle[a->nsettle - 1].t_window = a->t_prev - a->settle[a->nsettle - 1].t_end;
+    a->a_start = -1;
+  }
+  if (a->b_start >= 0 && p != NS_PHASE_SETTLE && p != NS_PHASE_REST) {
+    a->step[a->nstep - 1].count = settle_count(a->b_start, a->b_last, a->i);
+    a->step[a->nstep - 1].t_window = a->t_prev - a->step[a->nstep - 1].t_end;
+    a->b_start = -1;
+  }
+}
+
+void ns_signal_acc_add(ns_signal_acc* a, double t, int p, double x)
+{
+  close_intervals(a, p);
+  /* a step run ends here: its two measures start (a settle run must follow
+   * for the first; the second takes whatever rest and settle follow) */
+  if (a->prev == NS_PHASE_STEP && p != NS_PHASE_STEP) {
+    if (a->nsettle < a->max_steps) {
+      a->settle[a->nsettle++] = (ns_settle_entry){-1, t, 0.0};
+      if (p == NS_PHASE_SETTLE) a->a_start = a->i, a->a_last = -1;
+    }
+    if (a->nstep < a->max_steps) {
+      a->step[a->nstep++] = (ns_settle_entry){-1, t, 0.0};
+      a->b_start = a->i, a->b_last = -1;
+      if (p != NS_PHASE_SETTLE && p != NS_PHASE_REST) { /* an empty interval: never settles */
+        a->b_start = -1;
+        a->step[a->nstep - 1].t_window = a->t_prev - t;
+      }
+    }
+  }
+  if (a->a_start >= 0 && !(fabs(x) <= a->settle_w)) a->a_last = a->i;
+  if (a->b_start >= 0 && !(fabs(x) <= a->step_w)) a->b_last = a->i;
+
+  /* the groups */
+  for (int g = 0; g < NS_GROUP_COUNT; g++)
+    if (g == NS_GROUP_SB ? a->i == 0 : ns_group_contains((ns_group)g, (ns_phase)p)) ns_stats_acc_add(&a->group[g], x);
+
+  /* the moving window over the current scan_work run */
+  if (a->m > 0) {
+    if (p != NS_PHASE_SCAN_WORK) a->run_len = 0;
+    else {
+      const long W = 2 * (long)a->m + 1;
+      long pos = a->run_len % W;
+      a->ring[pos] = a->ring[pos + W] = x;
+      a->run_len++;
+      if (a->run_len >= W) {
+        double mean, sd;
+        window_moments(a->ring + (a->run_len - W) % W, a->m, &mean, &sd);
+        if (isfinite(mean)) ns_stats_acc_add(&a->ma, mean);
+        if (isfinite(sd)) ns_stats_acc_add(&a->msd, sd);
+      }
+    }
+  }
+  a->prev = p;
+  a->t_prev = t;
+  a->i++;
+}
+
+void ns_signal_acc_finish(ns_signal_acc* a)
+{
+  close_intervals(a, -1);
+  /* a step run at the very end: the settle measure lists it (no settle follows), the other does not */
+  if (a->prev == NS_PHASE_STEP && a->nsettle < a->max_steps)
+    a->settle[a->nsettle++] = (ns_settle_entry){-1, a->t_prev, 0.0};
 }

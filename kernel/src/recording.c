@@ -49,24 +49,64 @@ size_t ns_recording_sample_bytes(const ns_model* m, int what)
   return doubles_per_sample(&L) * sizeof(double) + 1;
 }
 
+static size_t bytes_of(const ns_model* m, long n, int what);
+
 size_t ns_recording_bytes(const ns_model* m) { return ns_recording_bytes_with(m, NS_REC_STATE); }
 
 size_t ns_recording_bytes_with(const ns_model* m, int what)
 {
   long n = ns_recording_samples(m);
-  if (n > NS_REC_MAX_SAMPLES) return 0;
+  return n > NS_REC_MAX_SAMPLES ? 0 : bytes_of(m, n, what);
+}
+
+size_t ns_recording_chunk_bytes(const ns_model* m, int what, int chunk)
+{
+  long n = ns_recording_samples(m);
+  return n > NS_REC_MAX_SAMPLES || chunk < 1 ? 0 : bytes_of(m, chunk < n ? chunk : n, what);
+}
+
+static size_t bytes_of(const ns_model* m, long n, int what)
+{
   layout L = layout_of(m, n, what);
   /* ≤ 5e7 samples × a few hundred doubles: far from SIZE_MAX on 64 bits */
   return round8(sizeof(ns_recording)) + L.n * doubles_per_sample(&L) * sizeof(double) + round8(L.nact * sizeof(int)) +
          round8(L.n);
 }
 
+static ns_recording* place(const ns_model* m, void* mem, int what, long cap, long total);
+
 ns_recording* ns_recording_place(const ns_model* m, void* mem) { return ns_recording_place_with(m, mem, NS_REC_STATE); }
 
 ns_recording* ns_recording_place_with(const ns_model* m, void* mem, int what)
 {
   long n = ns_recording_samples(m);
-  if (!mem || n > NS_REC_MAX_SAMPLES) return NULL;
+  return n > NS_REC_MAX_SAMPLES ? NULL : place(m, mem, what, n, n);
+}
+
+ns_recording* ns_recording_place_chunk(const ns_model* m, void* mem, int what, int chunk, ns_recording_sink sink,
+                                       void* user)
+{
+  long n = ns_recording_samples(m);
+  if (n > NS_REC_MAX_SAMPLES || chunk < 1) return NULL;
+  ns_recording* r = place(m, mem, what, chunk < n ? chunk : n, n);
+  if (r) r->sink = sink, r->sink_user = user;
+  return r;
+}
+
+int ns_recording_flush(ns_recording* r, ns_error* err)
+{
+  if (!r->sink || r->n == 0) return NS_OK;
+  int rc = r->sink(r->sink_user, r, err);
+  r->first += r->n;
+  r->n = 0;
+  return rc;
+}
+
+/* lays out a recording of cap samples for a run of total samples */
+static ns_recording* place(const ns_model* m, void* mem, int what, long cap, long total)
+{
+  if (!mem) return NULL;
+  long n = cap;
   layout L = layout_of(m, n, what);
   ns_recording* r = mem;
   memset(r, 0, sizeof *r);
@@ -84,6 +124,7 @@ ns_recording* ns_recording_place_with(const ns_model* m, void* mem, int what)
   r->act_element = (int*)p;
   r->phase = (unsigned char*)((char*)p + round8(L.nact * sizeof(int)));
   r->cap = (int)n;
+  r->total = total;
   r->nact = (int)L.nact;
   r->nchannel = (int)L.nchannel;
   r->nmeas = (int)L.nmeas;

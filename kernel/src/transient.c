@@ -271,6 +271,11 @@ static int record_sample(const ns_model* m, ns_data* d, ns_recording* r, double 
  * integration segment's piece */
 static int record(const ns_model* m, ns_data* d, ns_recording* r, double t, const double* x)
 {
+  if (r->n == r->cap) { /* a streamed recording hands its full chunk on */
+    int rc = r->sink ? ns_recording_flush(r, &d->err)
+                     : ns_error_set(&d->err, NS_EINVAL, "recording", t, "the recording is full at t = %.6f s", t);
+    if (rc) return rc;
+  }
   const int held = d->piece;
   d->piece = -1;
   int rc = record_sample(m, d, r, t, x);
@@ -566,7 +571,9 @@ int ns_simulate_hooked(const ns_model* m, ns_data* d, const double* x0, ns_recor
   ns_error_clear(&d->err);
   rec->n = 0;
   double wall0 = now_s();
-  const int n = m->nstate, nb = m->nbody, ncap = rec->cap;
+  const int n = m->nstate, nb = m->nbody;
+  const long ncap = rec->total;
+  rec->first = 0;
   const double fs = m->settings.sample_rate_hz;
   run_ctx c = {.m = m, .d = d, .n = n, .hook = hook};
   if (hook && (m->settings.integrator == NS_ERK || m->settings.integrator == NS_ERK8))
@@ -678,8 +685,8 @@ int ns_simulate_hooked(const ns_model* m, ns_data* d, const double* x0, ns_recor
     call = "SetStopTime";
     goto sunfail;
   }
-  for (int k = 1; k < ncap; k++) {
-    double tk = k / fs;
+  for (long k = 1; k < ncap; k++) {
+    double tk = (double)k / fs;
     if (d->cancel && *d->cancel) {
       rc = ns_error_set(&d->err, NS_ECANCEL, "transient", t, "run cancelled at t = %.6f s", t);
       goto done;
@@ -756,6 +763,11 @@ sunfail:
   }
 done:
   d->piece = -1;
+  { /* a streamed recording's last samples (also those before a failure) */
+    ns_error ferr;
+    int frc = ns_recording_flush(rec, rc ? &ferr : &d->err);
+    if (!rc) rc = frc;
+  }
   if (g.mem) integ_stats(&g, &base, st);
   /* our own counts: ERKStep's counter includes stages it never evaluates */
   st->rhs_evals = c.nrhs;

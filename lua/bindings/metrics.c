@@ -248,9 +248,16 @@ double nslua_scan_speed(const double* t, const double* x, const unsigned char* p
   for (int i = 1; i < n; i++)
     if (ph[i] == NS_PHASE_SCAN_WORK && ph[i - 1] == NS_PHASE_SCAN_WORK)
       tmp[m++] = fabs((x[i] - x[i - 1]) / (t[i] - t[i - 1]));
-  if (m == 0) return NAN;
-  qsort(tmp, (size_t)m, sizeof(double), cmp_double);
-  return tmp[(m + 1) / 2 - 1];
+  return nslua_median(tmp, m);
+}
+
+double nslua_median(double* v, int n) { return nslua_rank(v, n, (n + 1) / 2 - 1); }
+
+double nslua_rank(double* v, int n, int r)
+{
+  if (n <= 0 || r < 0 || r >= n) return NAN;
+  qsort(v, (size_t)n, sizeof(double), cmp_double);
+  return v[r];
 }
 
 /* core.metrics_signal(x, phase, fs_hz, window_s, settle_window) -> the

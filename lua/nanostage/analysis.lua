@@ -80,6 +80,19 @@ local function without_sb(pe, sb)
            maxabs = math.max(math.abs(lo), math.abs(hi)), rms = math.sqrt(pe.std ^ 2 + mean ^ 2) }
 end
 
+-- analysis.metric_windows(opts, measured_speed) -> window_s, speed, settle
+-- length window (m), settle angle window (rad): the windows of
+-- analysis.metrics' options (below), with the scan speed measured on the run
+-- (nil: none measured)
+function M.metric_windows(opts, measured)
+  api.arg("analysis.metric_windows", 1, "opts", opts, "table", true)
+  api.arg("analysis.metric_windows", 2, "measured", measured, "number", true)
+  opts = opts or {}
+  local speed = opts.speed or measured or 0.25
+  local sw = opts.settle_window or {}
+  return opts.window or (opts.slit or 8e-3) / speed, speed, sw.length or 10e-9, sw.angle or 50e-9
+end
+
 -- analysis.metrics(run | data, opts) -> {signal = {Sca = stats, ..., AL,
 -- PE0 = PE with the SB value removed, MA = stats of the moving average over
 -- scan_work, MSD = stats of the moving std, settle = {seconds | false per
@@ -122,10 +135,7 @@ function M.metrics(src, opts)
     end
   end
   local fs = (n - 1) / (tn - t1)
-  local speed = opts.speed or measured or 0.25
-  local window = opts.window or (opts.slit or 8e-3) / speed
-  local sw = opts.settle_window or {}
-  local wlen, wang = sw.length or 10e-9, sw.angle or 50e-9
+  local window, speed, wlen, wang = M.metric_windows(opts, measured)
 
   local out = { _info = { signals = names, fs = fs, window_s = window, speed = speed,
                           settle_window = { length = wlen, angle = wang } } }

@@ -242,8 +242,8 @@ command {
   end,
 }
 
--- loads a stage name or a dump into a run
-local function simulate_target(target, opt)
+-- loads a stage name or a dump into a run (stream: its result directory, a streamed run)
+local function simulate_target(target, opt, stream)
   local ns = require "nanostage"
   local run = require "nanostage.run"
   if target:match "%.json$" then
@@ -253,9 +253,9 @@ local function simulate_target(target, opt)
     f:close()
     if not desc then error(("%s: not a model dump: %s"):format(target, derr), 0) end
     if opt.integrator then desc.settings = desc.settings or {}; desc.settings.integrator = opt.integrator end
-    return run.from_model(ns.core.model(desc), desc.stage or target, desc.template)
+    return run.from_model(ns.core.model(desc), desc.stage or target, desc.template, nil, { stream = stream })
   end
-  return ns.stage(target):simulate { integrator = opt.integrator }
+  return ns.stage(target):simulate { integrator = opt.integrator, stream = stream }
 end
 
 command {
@@ -268,12 +268,15 @@ command {
     { "-o", "--output", arg = "DIR", default = "out/STAGE", doc = "the result directory" },
     { "--integrator", arg = "NAME", default = "the stage's solver.integrator",
       doc = "auto, adams, bdf, bdf_dense, bdf_klu, erk or erk8" },
+    { "--stream", doc = "write timeseries.csv as the samples are produced and accumulate the metrics on the fly: "
+      .. "memory stays bounded whatever the run's length (the same files; the metrics agree with the default's "
+      .. "to round-off, docs/PERFORMANCE.md)" },
   },
   example = "nanostage simulate htype_reference -o out/htype_reference",
   run = function(pos, opt)
-    local r = simulate_target(pos[1], opt)
     local dir = opt.output or ("out/" .. (pos[1]:match "([^/]-)%.json$" or pos[1]))
-    r:write(dir)
+    local r = simulate_target(pos[1], opt, opt.stream and dir or nil)
+    if not opt.stream then r:write(dir) end
     say(r:table(), "\n")
     say(r:stats_line(), "; wrote ", dir, "/\n")
     return 0

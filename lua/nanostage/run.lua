@@ -34,10 +34,14 @@ end
 -- simulate(stage, opts) -> run; opts: trajectory (library name), integrator,
 -- tol_scale (multiplies every tolerance), sample_rate (Hz), sensitivity (the
 -- parameters of nanostage.sensitivity: the run carries their forward
--- sensitivities, run.core:sensitivity...). Raises an error
+-- sensitivities, run.core:sensitivity...), state (true: record the full
+-- state, run.core:state), stream (a directory: the run writes its result set
+-- there as it runs, timeseries.csv sample by sample, and keeps no series:
+-- its metrics, settling times and summary are accumulated on the fly; for
+-- long runs, whose series would not fit in memory). Raises an error
 -- object (nanostage.errors: the kernel's kind, code, what, t; the message
 -- "stage 'NAME': ...") when the equilibrium or the run fails.
-local SIMULATE_OPTIONS = { "integrator", "sample_rate", "sensitivity", "tol_scale", "trajectory" }
+local SIMULATE_OPTIONS = { "integrator", "sample_rate", "sensitivity", "state", "stream", "tol_scale", "trajectory" }
 function M.simulate(stage, opts)
   -- a stage by what it does (run sits below nanostage.stage: no require of it here)
   if type(stage) ~= "table" or type(stage.compile) ~= "function" or type(stage.copy) ~= "function" then
@@ -59,24 +63,94 @@ function M.simulate(stage, opts)
       end
     end
   end
-  local run = M.from_model(s:compile(), s.name, s.template_name, opts.sensitivity)
+  api.arg("stage:simulate", 1, "opts.state", opts.state, "boolean", true)
+  api.arg("stage:simulate", 1, "opts.stream", opts.stream, "string", true)
+  local run = M.from_model(s:compile(), s.name, s.template_name, opts.sensitivity,
+                           { state = opts.state, stream = opts.stream })
   run.stage = s
   return run
 end
 
--- from_model(model, name, template[, sensitivity]) -> run of a compiled model
--- (e.g. loaded from a dump): equilibrium, then the transient (with the
--- sensitivities of the parameters given); raises the kernel's error object
--- (errors.kernel)
-function M.from_model(model, name, template_name, sensitivity)
+-- the hash of a model's description (summary.json's model_hash, the manifest's run)
+local function model_hash(desc) return core.hash(json.encode(desc)) end
+
+-- the default settling windows of run:settling (the servo's, else 10 nm and
+-- 10 nrad), and the window of a signal among them
+local function settle_windows(desc)
+  local sv = desc.servo or {}
+  return { x = sv.settle_window or 1e-8, thz = sv.settle_window_angle or 1e-8 }
+end
+local function step_window(name, win) return name:match "thz$" and win.thz or win.x end
+-- |F| at or above this counts as at a motor's force limit
+local function at_limit(limit) return limit * (1 - 1e-9) end
+
+-- the header of timeseries.csv: each column with its unit
+local function csv_header(cols)
+  local header = {}
+  for i, c in ipairs(cols) do
+    local u = file_unit(c)
+    header[i] = u and (c .. " [" .. u .. "]") or c
+  end
+  return header
+end
+
+-- runs the transient of model from eq with the kernel's options o, raising
+-- the kernel's error object
+local function transient(model, name, eq, sensitivity, o)
+  local okp, r = pcall(model.simulate, model, eq.x, sensitivity, o)
+  if not okp then errors.raise { kind = "input", msg = ("stage '%s': %s"):format(name, tostring(r)) } end
+  local ok, msg, kind, code, what, t = r:ok()
+  if not ok then error(errors.kernel(("stage '%s': "):format(name), msg, kind, code, what, t), 0) end
+  return r
+end
+
+-- a streamed run: its result set written to dir as it runs (results.write:
+-- the CSV's temporary filled sample by sample, then the summary), the
+-- windows of its metrics and settling times fixed before it starts
+local function stream_run(model, name, template_name, eq, dir)
+  local desc = model:description()
+  local window, _, wlen, wang = analysis.metric_windows(nil, model:scan_speed())
+  local win = settle_windows(desc)
+  local limit = {}
+  for _, e in ipairs(desc.elements) do
+    if e.kind == "actuator" and e.limit and e.limit > 0 then limit["F_" .. e.name] = at_limit(e.limit) end
+  end
+  local function setup(cols)
+    local settle, step, above = {}, {}, {}
+    for i, c in ipairs(cols) do
+      settle[i] = analysis.is_angle(c) and wang or wlen
+      step[i] = step_window(c, win)
+      above[i] = limit[c] or math.huge
+    end
+    return csv_header(cols), settle, step, above
+  end
+  local run
+  require("nanostage.results").write(dir, {
+    { "timeseries.csv", function(temp)
+      local r = transient(model, name, eq, nil, { stream = { temp = temp, setup = setup, window_s = window,
+        step_fs = (desc.settings or {}).sample_rate or 1e4 } })
+      run = setmetatable({ name = name, template_name = template_name, model = model, eq = eq, core = r,
+                           streamed = dir }, Run)
+      return true
+    end },
+    { "summary.json", function(temp) return temp:write(json.encode(run:summary(), true) .. "\n") end },
+  }, { run = model_hash(desc), stage = name })
+  return run
+end
+
+-- from_model(model, name, template[, sensitivity[, record]]) -> run of a
+-- compiled model (e.g. loaded from a dump): equilibrium, then the transient
+-- (with the sensitivities of the parameters given); record = {state = true:
+-- the full state too; stream = dir: a streamed run (simulate's opts.stream)};
+-- raises the kernel's error object (errors.kernel)
+function M.from_model(model, name, template_name, sensitivity, record)
   api.arg("run.from_model", 1, "model", model, MODEL)
+  api.arg("run.from_model", 5, "record", record, "table", true)
+  record = record or {}
   local eq, msg, kind, code, what, t = model:equilibrium()
   if not eq then error(errors.kernel(("stage '%s': "):format(name), msg, kind, code, what, t), 0) end
-  local okp, r = pcall(model.simulate, model, eq.x, sensitivity)
-  if not okp then errors.raise { kind = "input", msg = ("stage '%s': %s"):format(name, tostring(r)) } end
-  local ok
-  ok, msg, kind, code, what, t = r:ok()
-  if not ok then error(errors.kernel(("stage '%s': "):format(name), msg, kind, code, what, t), 0) end
+  if record.stream then return stream_run(model, name, template_name, eq, record.stream) end
+  local r = transient(model, name, eq, sensitivity, record.state and { state = true } or nil)
   return setmetatable({ name = name, template_name = template_name, model = model, eq = eq, core = r }, Run)
 end
 
@@ -139,8 +213,7 @@ end
 function Run:settling(win)
   api.arg("run:settling", 1, "windows", win, "table", true)
   if self._settling and not win then return self._settling end
-  local sv = self.model:description().servo or {}
-  win = win or { x = sv.settle_window or 1e-8, thz = sv.settle_window_angle or 1e-8 }
+  win = win or settle_windows(self.model:description())
   for _, k in ipairs { "x", "thz" } do
     if not (type(win[k]) == "number" and win[k] >= 0 and win[k] < math.huge) then
       error(("run:settling: windows.%s must be a finite number >= 0 (m or rad), got %s"):format(k, api.excerpt(win[k])), 2)
@@ -151,7 +224,7 @@ function Run:settling(win)
   for _, c in ipairs(self:columns()) do have[c] = true end
   for _, c in ipairs { "te_x", "te_y", "te_thz" } do if have[c] then names[#names + 1] = c end end
   local windows = {}
-  for i, nm in ipairs(names) do windows[i] = nm:match "thz$" and win.thz or win.x end
+  for i, nm in ipairs(names) do windows[i] = step_window(nm, win) end
   local fs = (self.model:description().settings or {}).sample_rate or 1e4
   local steps = self.core:step_settling(names, windows, fs)
   local out = { window = win, steps = steps }
@@ -166,15 +239,13 @@ function Run:servo_report()
   local sv = self.model:servo()
   if not sv then return nil end
   local sat = {}
+  local n = self:stats().samples
   for _, e in ipairs(self.model:description().elements) do
     if e.kind == "actuator" then
-      local F = self:column("F_" .. e.name)
-      local mx, at = 0, 0
-      for _, f in ipairs(F) do
-        mx = math.max(mx, math.abs(f))
-        if e.limit and e.limit > 0 and math.abs(f) >= e.limit * (1 - 1e-9) then at = at + 1 end
-      end
-      sat[e.name] = { limit = e.limit, max_abs = mx, saturated_fraction = at / #F }
+      local c = "F_" .. e.name
+      local at = e.limit and e.limit > 0 and self.core:count_above(c, at_limit(e.limit)) or 0
+      sat[e.name] = { limit = e.limit, max_abs = self.core:metrics({ c })[c].AL.maxabs or 0,
+                      saturated_fraction = at / n }
     end
   end
   sv.motors = sat
@@ -190,7 +261,7 @@ function Run:summary()
     stage = self.name,
     template = self.template_name,
     versions = core.versions(),
-    model_hash = core.hash(json.encode(desc)),
+    model_hash = model_hash(desc),
     units = "SI: m, rad, N, s; pad stiffness N/m",
     duration = info.duration,
     equilibrium = self:equilibrium_report(),
@@ -278,12 +349,11 @@ end
 -- (nanostage.results: both written to temporaries, then renamed in, then
 -- manifest.json naming the model hash); raises on I/O errors and Ctrl-C
 function Run:write(dir)
-  local cols = self.core:columns()
-  local header = {}
-  for i, c in ipairs(cols) do
-    local u = file_unit(c)
-    header[i] = u and (c .. " [" .. u .. "]") or c
+  api.arg("run:write", 1, "dir", dir, "string")
+  if self.streamed then
+    error(("run:write: a streamed run wrote its result set to '%s' as it ran"):format(api.excerpt(self.streamed)), 2)
   end
+  local header = csv_header(self.core:columns())
   local summary = self:summary()
   return require("nanostage.results").write(dir, {
     { "timeseries.csv", function(temp) return self.core:write_csv(temp, header) end },

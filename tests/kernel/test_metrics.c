@@ -259,8 +259,91 @@ static void test_settling(void)
   CHECK(ns_phase_runs(ph, 12, NS_PHASE_SCAN_WORK, st, en, 4) == 0);
 }
 
+/* the streaming pass against the batch functions on a synthetic run of every
+ * phase (two scan_work runs, two steps each followed by a settle, one by
+ * rest, a step at the very end): the group statistics to round-off (n, min,
+ * max, maxabs, p2p exactly), the moving statistics and settling times
+ * exactly */
+static void test_streaming(void)
+{
+  enum { N = 4000 };
+  static double x[N], mav[N], msdv[N], ring[2 * (2 * 25 + 1)];
+  static unsigned char ph[N];
+  const ns_phase seq[] = {NS_PHASE_REST,       NS_PHASE_SCAN_ACCEL, NS_PHASE_SCAN_WORK, NS_PHASE_SCAN_DECEL,
+                          NS_PHASE_STEP,       NS_PHASE_SETTLE,     NS_PHASE_REST,      NS_PHASE_SCAN_ACCEL,
+                          NS_PHASE_SCAN_WORK,  NS_PHASE_SCAN_DECEL, NS_PHASE_STEP,      NS_PHASE_SETTLE,
+                          NS_PHASE_SCAN_ACCEL, NS_PHASE_STEP};
+  const int len[] = {100, 200, 900, 200, 150, 400, 100, 200, 700, 200, 150, 580, 100, 20};
+  int i = 0;
+  for (int k = 0; k < 14; k++)
+    for (int j = 0; j < len[k]; j++, i++) ph[i] = (unsigned char)seq[k];
+  CHECK(i == N);
+  /* a decaying oscillation on an offset (the worst case for one-pass sums) */
+  for (i = 0; i < N; i++) x[i] = 0.1 + 2e-8 * exp(-i / 900.0) * sin(0.05 * i) + 1e-12 * cos(0.31 * i);
+  const double fs = 1e4, window = 5e-3, w = 3e-9;
+  const int m = ns_moving_half(fs, window);
+  CHECK(m == 25);
+  ns_settle_entry settle[8], step[8];
+  ns_signal_acc a;
+  ns_signal_acc_init(&a, m, ring, 8, settle, step, w, w);
+  CHECK(ns_signal_acc_ring(m) == sizeof ring / sizeof ring[0]);
+  for (i = 0; i < N; i++) ns_signal_acc_add(&a, i / fs, ph[i], x[i] - 0.1);
+  ns_signal_acc_finish(&a);
+  for (i = 0; i < N; i++) x[i] -= 0.1;
+
+  ns_stats t[NS_GROUP_COUNT], s;
+  ns_metrics_table(x, ph, N, t);
+  for (int g = 0; g < NS_GROUP_COUNT; g++) {
+    ns_stats_acc_result(&a.group[g], &s);
+    CHECK(s.n == t[g].n && s.min == t[g].min && s.max == t[g].max && s.maxabs == t[g].maxabs && s.p2p == t[g].p2p);
+    double tol = 1e-13 * t[g].maxabs;
+    CHECK_MSG(fabs(s.mean - t[g].mean) <= tol && fabs(s.std - t[g].std) <= tol && fabs(s.rms - t[g].rms) <= tol,
+              "group %s: mean %.17g/%.17g std %.17g/%.17g rms %.17g/%.17g", ns_group_name((ns_group)g), s.mean,
+              t[g].mean, s.std, t[g].std, s.rms, t[g].rms);
+  }
+  ns_error err;
+  CHECK(ns_moving_stats(x, ph, N, fs, window, mav, msdv, &err) == NS_OK);
+  ns_stats bm, bs, am, as;
+  ns_stats_finite(mav, N, &bm);
+  ns_stats_finite(msdv, N, &bs);
+  ns_stats_acc_result(&a.ma, &am);
+  ns_stats_acc_result(&a.msd, &as);
+  CHECK(am.n == bm.n && am.n == (900 - 50) + (700 - 50) && as.n == bs.n);
+  CHECK(am.min == bm.min && am.max == bm.max && as.min == bs.min && as.max == bs.max); /* the same window values */
+  CHECK(fabs(am.mean - bm.mean) <= 1e-13 * bm.maxabs && fabs(as.std - bs.std) <= 1e-13 * bs.maxabs);
+
+  /* settling: the settle run after each step (the last step has none), and
+   * the interval to the next move (the first step's: settle and rest) */
+  int sst[4], sen[4], tst[4], ten[4];
+  int nst = ns_phase_runs(ph, N, NS_PHASE_STEP, tst, ten, 4), nse = ns_phase_runs(ph, N, NS_PHASE_SETTLE, sst, sen, 4);
+  CHECK(nst == 3 && nse == 2 && a.nsettle == 3 && a.nstep == 2);
+  for (int k = 0; k < 2; k++) {
+    double v = ns_settling_time(x, sen[k], fs, ten[k], w);
+    CHECK_MSG(isnan(v) ? a.settle[k].count < 0 : (double)a.settle[k].count / fs == v, "settle %d: %ld against %g s", k,
+              a.settle[k].count, v);
+    int next = ten[k];
+    while (next < N && (ph[next] == NS_PHASE_SETTLE || ph[next] == NS_PHASE_REST)) next++;
+    double u = ns_settling_time(x, next, fs, ten[k], w);
+    CHECK(isnan(u) ? a.step[k].count < 0 : (double)a.step[k].count / fs == u);
+    CHECK(a.step[k].t_end == ten[k] / fs && a.step[k].t_window == (next - 1) / fs - ten[k] / fs);
+  }
+  CHECK(a.settle[0].count > 0 && a.step[0].count >= a.settle[0].count); /* it does settle, later than at once */
+  CHECK(a.settle[2].count < 0);                                         /* the step at the end */
+
+  /* a non-finite sample poisons the groups it is in, as in the batch functions */
+  ns_stats_acc q = {0};
+  ns_stats_acc_add(&q, 1.0), ns_stats_acc_add(&q, NAN), ns_stats_acc_add(&q, 3.0);
+  ns_stats_acc_result(&q, &s);
+  CHECK(s.n == 3 && all_nan(&s));
+  ns_stats_acc e = {0};
+  ns_stats_acc_result(&e, &s);
+  CHECK(s.n == 0 && all_nan(&s));
+  CHECK(ns_moving_half(fs, 0) == 0 && ns_moving_half(NAN, 1) == 0 && ns_moving_half(fs, 1e-5) == 0);
+}
+
 int main(void)
 {
+  test_streaming();
   test_groups();
   test_membership();
   test_careful();

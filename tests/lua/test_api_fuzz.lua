@@ -63,7 +63,7 @@ check.raises({ "1 .. 1000000 frequencies" }, m.frf, m, "motor_x", long)
 -- method called on something else than its object, a wrong argument type
 -- named with its function and argument, a huge input quoted as an excerpt
 local stage = ns.stage "single_axis_reference"
-check.raises({ "stage:simulate: unknown option 'bogus_option' (options: integrator, sample_rate, sensitivity, tol_scale, trajectory)" },
+check.raises({ "stage:simulate: unknown option 'bogus_option' (options: integrator, sample_rate, sensitivity, state, stream, tol_scale, trajectory)" },
   stage.simulate, stage, { bogus_option = 1 })
 check.raises({ "stage:simulate: expected a table of options, got number" }, stage.simulate, stage, 5)
 check.raises({ "stage:simulate: tol_scale must be a finite number > 0, got x" }, stage.simulate, stage, { tol_scale = "x" })
