@@ -79,7 +79,9 @@ for _, inst in ipairs(study.INSTANCES) do
     if not (inst.csv and grp.name == "isolated") then g[#g + 1] = grp end
   end
   g = study.instance_groups(inst, g)
-  local all = study.batch(ctx, st, g, { series = true, csv = inst.csv and (inst.csv .. "all.csv") or nil })
+  -- (plain samples of every case, for the difference figures: an amplitude minus no vibration)
+  local all = study.batch(ctx, st, g, { series = true, csv = inst.csv and (inst.csv .. "all.csv") or nil,
+    tag = "samples", extract = function(run) return { samples = study.samples(run, study.signals(run), 4) } end })
   local run = { inst = inst, nl = all.nonlinear, cl = all.constant, iso = all.isolated, nlc = all.closed,
                 clc = all["closed constant"] }
   run.t = trend_of(run.nl)
@@ -260,6 +262,11 @@ study.figure(ctx, r, plot.time_history, citems, "fig18_vibration_closed.png",
 study.figure(ctx, r, plot.time_history, citems, "fig18_vibration_closed_settle.png",
   { title = "S4 closed loop: the settle window after the step", xlim = study.settle_xlim(citems[1]) },
   "Closed loop: zoom on the 0.5 s settle window, the positioning errors at their own scale.")
+study.figure(ctx, r, plot.difference, { citems[#citems], citems[1] }, "fig18_vibration_closed_difference.png",
+  { title = ("S4 closed loop: %g µm RMS − no vibration, each error"):format(amps[#amps]) },
+  "Closed loop: the largest amplitude's errors minus those without vibration, sample by sample (2.5 kHz): what "
+    .. "the floor adds through the isolators and the loop (a panel whose difference stays below the 0.01 nm / "
+    .. "0.01 nrad convergence floor says so).")
 study.figure(ctx, r, plot.time_history, study.pick(runs[2].nlc.cases, nil, rms), "paper_fig18_vibration_closed.png",
   { title = ("S4 htype_paper closed loop (isolated base, %s): floor vibration"):format(runs[2].inst.servo) },
   "`htype_paper`, closed loop on the isolators: the same floor and maps on the paper-faithful stage.")
@@ -273,6 +280,9 @@ study.figure(ctx, r, plot.time_history, items, "fig18_vibration.png",
 study.figure(ctx, r, plot.time_history, items, "fig18_vibration_settle.png",
   { title = "S4 open loop: the settle window after the step", xlim = study.settle_xlim(items[1]) },
   "Open loop: zoom on the 0.5 s settle window.")
+study.figure(ctx, r, plot.difference, { items[#items], items[1] }, "fig18_vibration_difference.png",
+  { title = ("S4 open loop: %g µm RMS − no vibration, each error"):format(amps[#amps]) },
+  "Open loop: the largest amplitude's errors minus those without vibration, sample by sample (2.5 kHz).")
 study.figure(ctx, r, plot.bars, nl.cases, "bars.png", { title = "S4 open loop: phase maxima by amplitude",
   groups = { "Sca", "Scw", "St", "PE", "SS" } }, "Open loop: largest |error| per phase by amplitude.")
 study.figure(ctx, r, plot.time_history, study.pick(runs[2].nl.cases, nil, rms), "paper_fig18_vibration.png",
