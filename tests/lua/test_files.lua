@@ -155,12 +155,13 @@ while true do a:write(arg[1]) b:write(arg[1]) end
   end
   print(("test_files: SIGKILL mid-rewrite: %d sets verified, %d without a valid manifest"):format(verified, unmarked))
 
-  -- 6: Ctrl-C during a large write stops it inside the write, leaving the old set whole
+  -- 6: Ctrl-C during a large write stops it inside the write, leaving the old set whole (the signal is
+  -- sent once the write's temporary file exists: 900 001 rows, ≈ 0.5 s of writing, not a fixed delay)
   local big = check.write(tmp .. "/big.lua", [[
 local ns = require "nanostage"
 local r = require("nanostage.run").from_model(ns.core.model { bodies = { { name = "puck", mass = 1,
   inertia = { 1e-3, 1e-3, 1e-3 }, r0 = { 0, 0, 1e-5 } } }, trajectory = { segments = {
-  { kind = "dwell", duration = 30 } } } }, "puck")
+  { kind = "dwell", duration = 90 } } } }, "puck")
 local cols = r.core:columns()
 io.stdout:write("ready\n") io.stdout:flush()
 require("nanostage.results").write(arg[1], { { "timeseries.csv", function(t) return r.core:write_csv(t, cols) end } })
@@ -171,9 +172,10 @@ io.stdout:write("finished\n")
   local t0 = core.proc_clock()
   local out, code = sh(("NANOSTAGE_NO_TRACEBACK=1 %s run %s %s > %s/biglog 2>&1 & p=$!; i=0; "
                         .. "while ! grep -q ready %s/biglog 2>/dev/null && [ $i -lt 600 ]; do sleep 0.02; i=$((i+1)); done; "
-                        .. "sleep 0.2; kill -INT $p; wait $p; s=$?; cat %s/biglog; exit $s")
-                       :format(q(exe), q(big), q(dir), q(tmp), q(tmp), q(tmp)))
-  print(("test_files: Ctrl-C during a 300001-row CSV write: exit %s after %.2f s (including the simulation)")
+                        .. "i=0; while ! ls -a %s | grep -q '[.]tmp$' && [ $i -lt 3000 ]; do sleep 0.005; i=$((i+1)); done; "
+                        .. "kill -INT $p; wait $p; s=$?; cat %s/biglog; exit $s")
+                       :format(q(exe), q(big), q(dir), q(tmp), q(tmp), q(dir), q(tmp)))
+  print(("test_files: Ctrl-C during a 900001-row CSV write: exit %s after %.2f s (including the simulation)")
         :format(tostring(code), core.proc_clock() - t0))
   check.ok(code == 130, "Ctrl-C during a write: status 130, got " .. tostring(code) .. "\n" .. out)
   check.contains(out, { "writing '" .. dir .. "/timeseries.csv': interrupted" }, "stopped inside the write")
