@@ -505,6 +505,9 @@ command {
     { "--set", arg = "PATH=VALUE,...", default = "the stage's values", doc = "the design point (stage:set values)" },
     { "--integrator", arg = "NAME", default = "bdf_dense (auto) or the stage's", doc = "bdf, bdf_dense, bdf_klu or adams" },
     { "--tol-scale", arg = "X", default = "1", doc = "multiplies every solver tolerance" },
+    { "--error-control", doc = "the sensitivities in CVODES' error test: needed at a symmetric design, where "
+      .. "the state's steps do not resolve them (docs/SENSITIVITY.md); costly where a sensitivity is zero by "
+      .. "symmetry" },
     { "-o", "--output", arg = "DIR", default = "out/STAGE-sensitivity", doc = "the result directory" },
   },
   example = "nanostage sensitivity htype_reference --params drive.x.dz,drive.y.dx --set drive.x.dz=10mm",
@@ -524,7 +527,8 @@ command {
     if not integ and stage:get "solver.integrator" == "auto" then integ = "bdf_dense" end
     local tol = opt["tol-scale"] and tonumber(opt["tol-scale"])
     if opt["tol-scale"] and not tol then usage_error("sensitivity", "--tol-scale expects a number") end
-    local result = sens.analyze(stage, params, { integrator = integ, tol_scale = tol })
+    local result = sens.analyze(stage, params,
+      { integrator = integ, tol_scale = tol, error_control = opt["error-control"] and true or nil })
     local dir = opt.output or ("out/" .. pos[1] .. "-sensitivity")
     sens.write(result, stage, dir)
     say(sens.table(result, stage), "\n")
