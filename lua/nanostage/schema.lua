@@ -59,13 +59,13 @@ end
 
 -- the type name of an entry, checked
 local function type_of(entry, path)
+  local where = path ~= "" and api.excerpt(path) or "(root)" -- a bounded quote of a path built from any keys
   if type(entry) ~= "table" or type(entry[1]) ~= "string" then
-    error(("schema error at '%s': an entry must be a table whose first element is a type name")
-          :format(path ~= "" and path or "(root)"), 0)
+    error(("schema error at '%s': an entry must be a table whose first element is a type name"):format(where), 0)
   end
   local t = entry[1]
   if KINDS[t] or PLAIN[t] or t:match "^ref:[%w_]+$" then return t end
-  error(("schema error at '%s': unknown type '%s'"):format(path ~= "" and path or "(root)", t), 0)
+  error(("schema error at '%s': unknown type '%s'"):format(where, api.excerpt(t)), 0)
 end
 
 -- "a length (e.g. '5 mm')", for "expected ..."

@@ -102,7 +102,9 @@ for _, call in ipairs {
   function() return ns.stage(huge) end, function() return stage:get(huge) end,
   function() return ns.library.load("bearing", huge) end, function() return ns.add_path(huge) end,
   function() return v:rms(huge) end, function() return m:frf(huge, { 1 }) end,
-  function() return core.metrics_runs({ huge }, huge) end } do
+  function() return core.metrics_runs({ huge }, huge) end,
+  function() return require("nanostage.schema").describe({ [huge] = 5 }) end, -- fuzzer seed 11
+  function() return require("nanostage.schema").describe({ a = { huge } }) end } do
   local msg = check.raises({ "AAAA" }, call)
   check.ok(#msg < 4096, "a bounded excerpt: " .. #msg .. " bytes")
 end
